@@ -1,0 +1,99 @@
+// Forward kinematics, platform kinematics and the end-effector Jacobian
+// (paper eqs. 1-8, with the third row of eq. 8 corrected as in SPEC §1).
+//
+// Everything is templated on the scalar so that Ceres (ceres::Jet) and
+// finite-difference tests can use the same code as the simulator.
+#pragma once
+
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "cleggtune/model/parameters.h"
+
+namespace cleggtune {
+
+// h_ee = [x_ee, y_ee, z_ee] (m) from q = [x, y, psi, u, omega, th1, th2, th3]
+// (eqs. 1-3). Only x, y, psi and the joint angles are read.
+template <typename T>
+Eigen::Matrix<T, 3, 1> ForwardKinematics(const ManipulatorParameters& p,
+                                         const Eigen::Matrix<T, kStateSize, 1>& q) {
+  using std::cos;
+  using std::sin;
+  const T psi = q[kPsi];
+  const T th1psi = q[kTheta1] + psi;
+  const T th2 = q[kTheta2];
+  const T th23 = q[kTheta2] + q[kTheta3];
+  const T r = T(p.l2) * cos(th2) + T(p.l3) * cos(th23);
+  Eigen::Matrix<T, 3, 1> h;
+  h[0] = q[kX] + T(p.b) * cos(psi) + cos(th1psi) * r;
+  h[1] = q[kY] + T(p.b) * sin(psi) + sin(th1psi) * r;
+  h[2] = T(p.l1 + p.lm) + T(p.l2) * sin(th2) + T(p.l3) * sin(th23);
+  return h;
+}
+
+// Platform kinematics (eqs. 4-6): d/dt [x, y, psi] for the point at distance a
+// ahead of the wheel axle.
+template <typename T>
+Eigen::Matrix<T, 3, 1> PlatformKinematics(const ManipulatorParameters& p, const T& psi,
+                                          const T& u, const T& omega) {
+  using std::cos;
+  using std::sin;
+  Eigen::Matrix<T, 3, 1> d;
+  d[0] = u * cos(psi) - T(p.a) * omega * sin(psi);
+  d[1] = u * sin(psi) + T(p.a) * omega * cos(psi);
+  d[2] = omega;
+  return d;
+}
+
+// J (3x5) with h_ee_dot = J [u, omega, dth1, dth2, dth3]^T (eqs. 7-8; SPEC §1
+// gives the corrected third row [0, 0, 0, r, l3 C23]).
+template <typename T>
+Eigen::Matrix<T, 3, 5> EndEffectorJacobian(const ManipulatorParameters& p,
+                                           const Eigen::Matrix<T, kStateSize, 1>& q) {
+  using std::cos;
+  using std::sin;
+  const T psi = q[kPsi];
+  const T th1psi = q[kTheta1] + psi;
+  const T th2 = q[kTheta2];
+  const T th23 = q[kTheta2] + q[kTheta3];
+  const T c_psi = cos(psi), s_psi = sin(psi);
+  const T c_1psi = cos(th1psi), s_1psi = sin(th1psi);
+  const T c_23 = cos(th23), s_23 = sin(th23);
+  const T r = T(p.l2) * cos(th2) + T(p.l3) * c_23;
+  const T rz = T(p.l2) * sin(th2) + T(p.l3) * s_23;
+  const T ab = T(p.a + p.b);
+  const T l3 = T(p.l3);
+  Eigen::Matrix<T, 3, 5> J;
+  J(0, 0) = c_psi;
+  J(0, 1) = -ab * s_psi - s_1psi * r;
+  J(0, 2) = -s_1psi * r;
+  J(0, 3) = -c_1psi * rz;
+  J(0, 4) = -l3 * c_1psi * s_23;
+  J(1, 0) = s_psi;
+  J(1, 1) = ab * c_psi + c_1psi * r;
+  J(1, 2) = c_1psi * r;
+  J(1, 3) = -s_1psi * rz;
+  J(1, 4) = -l3 * s_1psi * s_23;
+  J(2, 0) = T(0);
+  J(2, 1) = T(0);
+  J(2, 2) = T(0);
+  J(2, 3) = r;
+  J(2, 4) = l3 * c_23;
+  return J;
+}
+
+// Platform dynamics (eq. 9, Martins et al. 2008), templated on the parameters
+// too so that identification can differentiate with respect to B:
+//   udot     =  (B3/B1) omega^2 - (B4/B1) u + u_r / B1
+//   omegadot = -(B5/B2) u omega - (B6/B2) omega + omega_r / B2
+template <typename T, typename TB>
+Eigen::Matrix<T, 2, 1> PlatformDynamics(const TB* B, const T& u, const T& omega,
+                                        const T& u_r, const T& omega_r) {
+  Eigen::Matrix<T, 2, 1> d;
+  d[0] = (B[2] * omega * omega - B[3] * u + u_r) / B[0];
+  d[1] = (-B[4] * u * omega - B[5] * omega + omega_r) / B[1];
+  return d;
+}
+
+}  // namespace cleggtune

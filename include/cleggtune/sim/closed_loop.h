@@ -1,0 +1,142 @@
+// The sampled-data closed loop (SPEC §3): the controller samples at t_k = k Ts,
+// its output is held (zero-order hold), and the plant is integrated between
+// samples by SUNDIALS (CVODE Adams/BDF or ARKODE ERK).
+//
+// ClosedLoop is const after construction and holds no per-run state: a tuner
+// may call Run() for many gain sets from several threads at once.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cleggtune/control/controller.h"
+#include "cleggtune/metrics/metrics.h"
+#include "cleggtune/model/mobile_manipulator.h"
+#include "cleggtune/sim/reference.h"
+#include "cleggtune/sim/scenario.h"
+
+namespace cleggtune {
+
+enum class RunStatus { kOk, kDiverged };
+const char* ToString(RunStatus status);
+
+// One row per controller sample k (only when RunOptions::record_log).
+struct RunLog {
+  std::vector<double> t;           // s
+  std::vector<TaskVector> hd;      // reference position (m)
+  std::vector<TaskVector> hd_dot;  // reference velocity (m/s)
+  std::vector<TaskVector> h;       // true end-effector position (m)
+  std::vector<TaskVector> e;       // true tracking error hd - h (m)
+  std::vector<TaskVector> s;       // sliding surface (m)
+  std::vector<TaskVector> dbar;    // filtered error derivative (m/s)
+  std::vector<Input> U;            // controller output U = U_C + U_D (after limits)
+  std::vector<Input> U_D;          // discontinuous component
+  std::vector<Input> U_applied;    // U + disturbance, what the plant receives
+  std::vector<State> q;            // plant state at t_k
+  std::vector<int> resets;         // axis resets fired at k (0..3)
+  std::vector<unsigned char> damped;  // 1 when the damped pseudoinverse was used
+};
+
+struct IntegratorStats {
+  long steps = 0;
+  long rhs_evals = 0;
+  long error_test_failures = 0;
+};
+
+struct RunResult {
+  std::string controller;
+  RunStatus status = RunStatus::kOk;
+  std::string message;     // why a run diverged; empty when ok
+  double stop_time = 0.0;  // time of the last sample taken (s)
+  long samples = 0;        // samples taken (N when ok)
+  Metrics metrics;         // over the samples taken (partial when diverged)
+  long damped_samples = 0;
+  IntegratorStats integrator;
+  double wall_ms = 0.0;
+  std::optional<RunLog> log;
+};
+
+struct RunOptions {
+  bool record_log = false;
+  // Hold the reference still at its start point (hd_dot = 0): the set-up of
+  // the local stability analysis around the initial configuration.
+  bool hold_reference = false;
+};
+
+class ClosedLoop;
+class PlantIntegrator;
+
+class ClosedLoop {
+ public:
+  // Throws std::invalid_argument when the scenario is invalid.
+  explicit ClosedLoop(const Scenario& scenario);
+
+  const Scenario& scenario() const { return scenario_; }
+  const MobileManipulator& model() const { return model_; }
+  const InclinedSquareReference& reference() const { return reference_; }
+
+  // One closed-loop run. Never throws for numerical outcomes: divergence,
+  // non-finite states and integrator failures come back as a status.
+  // Throws std::invalid_argument only for an invalid controller config.
+  RunResult Run(const ControllerConfig& controller, const RunOptions& options = {}) const;
+
+ private:
+  Scenario scenario_;
+  MobileManipulator model_;
+  InclinedSquareReference reference_;
+};
+
+// One run, sample by sample: what ClosedLoop::Run does, opened up for
+// analyses that need the loop's state between samples (e.g. the one-step map
+// linearised by finite differences). Per-run state only; the loop is shared.
+class ClosedLoopRun {
+ public:
+  ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& controller,
+                const RunOptions& options = {});
+  ~ClosedLoopRun();
+  ClosedLoopRun(const ClosedLoopRun&) = delete;
+  ClosedLoopRun& operator=(const ClosedLoopRun&) = delete;
+
+  // Takes sample k = samples_taken(): measures e_k, computes U_k, adds it to
+  // the metrics (and log), then integrates the plant to t_{k+1}. Returns false
+  // once the run has ended (all N samples taken, or diverged).
+  bool Step();
+  bool finished() const { return finished_; }
+  long samples_taken() const { return k_; }
+  double time() const;  // t_k of the next sample
+
+  // The plant state at t_k and the controller's memory, open for perturbation.
+  State& state() { return q_; }
+  ControllerState& controller_state() { return controller_state_; }
+  const ControlOutput& last_output() const { return last_output_; }
+  const SlidingModeController& controller() const { return controller_; }
+
+  // The result so far (final once finished()).
+  RunResult Result() const;
+
+ private:
+  void Diverge(const std::string& why);
+
+  const ClosedLoop& loop_;
+  RunOptions options_;
+  SlidingModeController controller_;
+  ControllerState controller_state_;
+  MetricsAccumulator metrics_;
+  State q_;
+  ControlOutput last_output_;
+  std::unique_ptr<PlantIntegrator> integrator_;
+  std::mt19937_64 rng_;  // measurement noise, seeded from noise.seed
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  long k_ = 0;
+  long n_ = 0;
+  bool finished_ = false;
+  RunResult result_;
+  double wall_start_ = 0.0;
+};
+
+}  // namespace cleggtune

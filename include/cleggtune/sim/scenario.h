@@ -1,0 +1,78 @@
+// Everything that defines a closed-loop experiment except the controller:
+// plant, sampling, integrator, reference, disturbances, noise, input limits
+// (SPEC §3, §5). Plain structs with the paper's defaults.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cleggtune/model/parameters.h"
+
+namespace cleggtune {
+
+enum class IntegratorMethod {
+  kAdams,  // CVODE Adams-Moulton (default, as the design asks)
+  kBdf,    // CVODE BDF
+  kErk,    // ARKODE ERKStep, Dormand-Prince 5(4)
+};
+const char* ToString(IntegratorMethod method);
+bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method);
+
+struct IntegratorOptions {
+  IntegratorMethod method = IntegratorMethod::kAdams;
+  double rtol = 1e-8;
+  double atol = 1e-10;
+  long max_steps = 100000;  // per sample interval
+  bool IsValid(std::string* error) const;
+};
+
+struct SimulationOptions {
+  double sample_time = 0.01;      // Ts (s)
+  double duration = 40.0;         // s; N = round(duration / Ts) samples
+  double divergence_error = 2.0;  // m: ||e|| beyond this stops the run as diverged
+  IntegratorOptions integrator;
+  long NumSamples() const;
+  bool IsValid(std::string* error) const;
+};
+
+// The paper's inclined square (SPEC §3): starts at the initial end-effector
+// position; edge 1 along +x, edge 2 along (0, cos tilt, sin tilt), then back.
+struct ReferenceOptions {
+  std::string type = "inclined_square";
+  double side = 1.0;       // m
+  double tilt_deg = 20.0;  // deg
+  double edge_time = 10.0; // s per edge
+  bool IsValid(std::string* error) const;
+};
+
+// Added to the applied input U on [start, end).
+struct Disturbance {
+  double start = 15.0;
+  double end = 15.5;
+  Input input = (Input() << 0.3, 0.5, 0.3, -0.3, 0.3).finished();
+};
+
+struct NoiseOptions {
+  double position_std = 0.0;  // m, Gaussian noise on the measured h_ee
+  std::uint64_t seed = 1;
+};
+
+struct Scenario {
+  std::string name = "paper";
+  ManipulatorParameters plant;
+  State initial_state = (State() << 0, 0, 0, 0, 0, 0, 0.7853981633974483, -1.5707963267948966)
+                            .finished();
+  SimulationOptions simulation;
+  ReferenceOptions reference;
+  std::vector<Disturbance> disturbances{Disturbance{}};
+  NoiseOptions noise;
+  // Per-input saturation of the controller output [u, omega, dth1, dth2, dth3]
+  // (symmetric, > 0); none by default.
+  std::optional<Input> limits;
+
+  bool IsValid(std::string* error) const;
+};
+
+}  // namespace cleggtune

@@ -1,0 +1,191 @@
+#include "cleggtune/sim/closed_loop.h"
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+
+#include "sim/plant_integrator.h"
+
+namespace cleggtune {
+namespace {
+
+double NowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+Scenario Validated(const Scenario& scenario) {
+  std::string error;
+  if (!scenario.IsValid(&error)) throw std::invalid_argument("invalid scenario: " + error);
+  return scenario;
+}
+
+}  // namespace
+
+const char* ToString(RunStatus status) { return status == RunStatus::kOk ? "ok" : "diverged"; }
+
+ClosedLoop::ClosedLoop(const Scenario& scenario)
+    : scenario_(Validated(scenario)),
+      model_(scenario_.plant),
+      reference_(scenario_.reference,
+                 ForwardKinematics<double>(scenario_.plant, scenario_.initial_state)) {}
+
+RunResult ClosedLoop::Run(const ControllerConfig& controller, const RunOptions& options) const {
+  ClosedLoopRun run(*this, controller, options);
+  while (run.Step()) {
+  }
+  return run.Result();
+}
+
+ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& controller,
+                             const RunOptions& options)
+    : loop_(loop),
+      options_(options),
+      controller_(controller, loop.scenario().simulation.sample_time),
+      controller_state_(controller_.MakeState()),
+      metrics_(loop.scenario().simulation.sample_time),
+      q_(loop.scenario().initial_state),
+      rng_(loop.scenario().noise.seed) {
+  wall_start_ = NowMs();
+  const Scenario& sc = loop_.scenario();
+  n_ = sc.simulation.NumSamples();
+  result_.controller = controller.name;
+  if (options_.record_log) {
+    result_.log.emplace();
+    RunLog& log = *result_.log;
+    const auto n = static_cast<std::size_t>(n_);
+    log.t.reserve(n); log.hd.reserve(n); log.hd_dot.reserve(n); log.h.reserve(n);
+    log.e.reserve(n); log.s.reserve(n); log.dbar.reserve(n); log.U.reserve(n);
+    log.U_D.reserve(n); log.U_applied.reserve(n); log.q.reserve(n); log.resets.reserve(n);
+    log.damped.reserve(n);
+  }
+  try {
+    integrator_ = std::make_unique<PlantIntegrator>(loop_.model(), sc.simulation.integrator, 0.0,
+                                                    q_.data());
+  } catch (const std::exception& e) {
+    Diverge(std::string("integrator set-up: ") + e.what());
+  }
+}
+
+ClosedLoopRun::~ClosedLoopRun() = default;
+
+double ClosedLoopRun::time() const {
+  // t_k = k Ts, never accumulated (SPEC §3).
+  return static_cast<double>(k_) * loop_.scenario().simulation.sample_time;
+}
+
+void ClosedLoopRun::Diverge(const std::string& why) {
+  result_.status = RunStatus::kDiverged;
+  result_.message = why;
+  finished_ = true;
+}
+
+bool ClosedLoopRun::Step() {
+  if (finished_) return false;
+  const Scenario& sc = loop_.scenario();
+  const double Ts = sc.simulation.sample_time;
+  const double t = time();
+  try {
+    if (!q_.allFinite()) {
+      Diverge("non-finite plant state");
+      return false;
+    }
+    ReferenceSample ref;
+    if (options_.hold_reference) {
+      ref.position = loop_.reference().start();
+      ref.velocity.setZero();
+    } else {
+      ref = loop_.reference().At(t);
+    }
+    const TaskVector h = loop_.model().EndEffector(q_);
+    const TaskVector e = ref.position - h;
+    TaskVector e_measured = e;
+    if (sc.noise.position_std > 0) {
+      for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= sc.noise.position_std * normal_(rng_);
+    }
+    const TaskJacobian J = loop_.model().Jacobian(q_);
+    last_output_ = controller_.Step(controller_state_, e_measured, ref.velocity, J);
+    Input U = last_output_.U;
+    if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
+    last_output_.U = U;
+    metrics_.Add(e, U, last_output_.U_D, last_output_.resets);
+
+    // Disturbances act on the applied input on [start, end); the tolerance
+    // makes a window edge that is a sample instant count as that sample.
+    Input U_applied = U;
+    const double tol = 1e-9 * Ts;
+    for (const Disturbance& d : sc.disturbances) {
+      if (t >= d.start - tol && t < d.end - tol) U_applied += d.input;
+    }
+
+    if (result_.log) {
+      RunLog& log = *result_.log;
+      log.t.push_back(t);
+      log.hd.push_back(ref.position);
+      log.hd_dot.push_back(ref.velocity);
+      log.h.push_back(h);
+      log.e.push_back(e);
+      log.s.push_back(last_output_.s);
+      log.dbar.push_back(controller_state_.reset_integral.filtered_derivative());
+      log.U.push_back(U);
+      log.U_D.push_back(last_output_.U_D);
+      log.U_applied.push_back(U_applied);
+      log.q.push_back(q_);
+      log.resets.push_back(last_output_.resets);
+      log.damped.push_back(last_output_.damped ? 1 : 0);
+    }
+    ++k_;
+
+    const double err = e.norm();
+    if (!(err <= sc.simulation.divergence_error)) {
+      Diverge("tracking error " + std::to_string(err) + " m exceeds divergence_error at t = " +
+              std::to_string(t) + " s");
+      return false;
+    }
+    if (!U.allFinite()) {
+      Diverge("non-finite control output at t = " + std::to_string(t) + " s");
+      return false;
+    }
+    if (k_ >= n_) {
+      finished_ = true;
+      return false;
+    }
+    if (!integrator_) {
+      Diverge("no integrator");
+      return false;
+    }
+
+    // Zero-order hold on [t_k, t_{k+1}): the platform by SUNDIALS, the arm
+    // joints exactly (theta' = dtheta is constant over the interval).
+    const double t_next = time();
+    if (sc.plant.platform == PlatformMode::kKinematic) {
+      q_[kU] = U_applied[0];
+      q_[kOmega] = U_applied[1];
+    }
+    std::string error;
+    if (!integrator_->Advance(t, t_next, U_applied, q_.data(), &error)) {
+      Diverge(error);
+      return false;
+    }
+    const double dt = t_next - t;
+    for (int i = 0; i < 3; ++i) q_[kTheta1 + i] += U_applied[2 + i] * dt;
+    return true;
+  } catch (const std::exception& ex) {
+    Diverge(std::string("exception during the run: ") + ex.what());
+    return false;
+  }
+}
+
+RunResult ClosedLoopRun::Result() const {
+  RunResult r = result_;
+  r.metrics = metrics_.metrics();
+  r.samples = k_;
+  r.stop_time = k_ > 0 ? static_cast<double>(k_ - 1) * loop_.scenario().simulation.sample_time : 0.0;
+  r.damped_samples = controller_state_.damped_samples;
+  if (integrator_) r.integrator = integrator_->stats();
+  r.wall_ms = NowMs() - wall_start_;
+  return r;
+}
+
+}  // namespace cleggtune

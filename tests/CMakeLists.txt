@@ -1,0 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per folder (tests/model, tests/control, ...), so a new
+# test file needs no CMake edit and linking stays cheap on two cores.
+file(GLOB CLEGGTUNE_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${CLEGGTUNE_TEST_DIRS})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(folder ${dir} NAME)
+  if(folder STREQUAL "bench" OR folder STREQUAL "install" OR folder STREQUAL "data")
+    continue()
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cc)
+  if(NOT sources)
+    continue()
+  endif()
+  set(target cleggtune_${folder}_tests)
+  add_executable(${target} ${sources})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${target} PRIVATE cleggtune GTest::gtest_main yaml-cpp
+                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(${target} PRIVATE
+    CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CLEGGTUNE_CLI="$<TARGET_FILE:cleggtune_cli>")
+  add_dependencies(${target} cleggtune_cli)
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# A tiny consumer project built against the installed tree (find_package).
+add_test(NAME Install.ConsumerFindsPackage
+         COMMAND ${CMAKE_COMMAND}
+                 -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DBINARY_DIR=${PROJECT_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(Install.ConsumerFindsPackage PROPERTIES TIMEOUT 600)
+
+if(CLEGGTUNE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
