@@ -139,6 +139,10 @@ PlantIntegrator::PlantIntegrator(const MobileManipulator& model, const Integrato
   m.ctx.reset(ctx);
   // The N_Vector wraps impl's own array: no copies in or out per sample.
   m.y.reset(CheckPtr(N_VMake_Serial(kSize, m.z, ctx), "N_VMake_Serial"));
+  // Fused vector operations: one N_VLinearCombination instead of a chain of
+  // N_VLinearSum calls per stage. With 5-element vectors the per-call overhead
+  // is what costs, so this is measurable (README, benchmark).
+  Check(N_VEnableFusedOps_Serial(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
 
   if (options.method == IntegratorMethod::kErk) {
     m.erk.reset(CheckPtr(ERKStepCreate(PlatformRhs, t0, m.y.get(), ctx), "ERKStepCreate"));
@@ -184,9 +188,11 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
   sunrealtype t_reached = t0;
   int flag = 0;
   const char* call = "";
-  // First-step guess: the previous interval's last step, capped at the
-  // interval, saves the method's own initial-step estimation (extra RHS
-  // evaluations) at every restart.
+  // First-step guess from the previous interval, capped at the interval: it
+  // saves the method's own initial-step estimation (extra RHS evaluations) at
+  // every restart. Measured (README): ERK takes one step per 10 ms sample;
+  // CVODE with the previous interval's *initial* step has 300x fewer
+  // error-test failures than with its final step.
   const double h0 = m.last_step > 0 ? std::min(m.last_step, t1 - t0) : 0.0;
   if (m.erk) {
     void* mem = m.erk.get();
@@ -196,7 +202,7 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
     else if ((flag = ERKStepEvolve(mem, t1, m.y.get(), &t_reached, ARK_NORMAL)) < 0) call = "ERKStepEvolve";
     else {
       sunrealtype h = 0;
-      if (ERKStepGetLastStep(mem, &h) >= 0) m.last_step = h;
+      if (ERKStepGetCurrentStep(mem, &h) >= 0) m.last_step = h;
     }
   } else {
     void* mem = m.cvode.get();
@@ -205,8 +211,10 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
     else if ((flag = CVodeSetStopTime(mem, t1)) < 0) call = "CVodeSetStopTime";
     else if ((flag = CVode(mem, t1, m.y.get(), &t_reached, CV_NORMAL)) < 0) call = "CVode";
     else {
+      // A restart begins at order 1, so the step the previous interval
+      // *started* with is the right guess, not the high-order step it ended with.
       sunrealtype h = 0;
-      if (CVodeGetLastStep(mem, &h) >= 0) m.last_step = h;
+      if (CVodeGetActualInitStep(mem, &h) >= 0) m.last_step = h;
     }
   }
   if (flag < 0) {
