@@ -1,0 +1,29 @@
+// Figures through gnuplot (a subprocess): one script body drawn to both SVG
+// and PNG, each written atomically. The library never prints; gnuplot's own
+// messages are captured and returned in the exception on failure.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace cleggtune {
+
+struct Figure {
+  std::string stem;     // output path without extension: writes stem.svg and stem.png
+  std::string body;     // gnuplot commands after `set terminal/output` (plot, splot, ...)
+  int width = 900;      // pixels
+  int height = 600;
+  // Data blocks: name -> text; written to temporary files that the body can
+  // use as '$DIR/<name>' via the gnuplot variable `datadir` ("plot datadir.'/a.dat'").
+  std::vector<std::pair<std::string, std::string>> data;
+};
+
+// True when a gnuplot executable is on PATH.
+bool GnuplotAvailable();
+
+// Draws the figure to stem.svg and stem.png. Throws std::runtime_error with
+// gnuplot's stderr when gnuplot fails or is missing; the targets are then
+// untouched.
+void DrawFigure(const Figure& figure);
+
+}  // namespace cleggtune
