@@ -53,7 +53,10 @@ void BM_FullRun(benchmark::State& state) {
   RunResult r;
   for (auto _ : state) {
     r = loop.Run(c);
-    benchmark::DoNotOptimize(r.metrics.IAE);
+    // The const overload: the "+m,r" non-const one lets GCC clobber a double
+    // held in a general register (seen here: garbage IAE).
+    const double iae = r.metrics.IAE;
+    benchmark::DoNotOptimize(iae);
   }
   const Metrics& ref = Reference(method, clegg);
   state.counters["relerr_IAE"] = std::abs(r.metrics.IAE - ref.IAE) / ref.IAE;
