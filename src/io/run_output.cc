@@ -79,15 +79,15 @@ std::string SimulationJson(const std::string& study, const std::vector<RunResult
 
 std::string SimulationTable(const std::vector<RunResult>& runs) {
   std::ostringstream os;
-  os << std::left << std::setw(14) << "controller" << std::right << std::setw(11) << "IAE"
-     << std::setw(12) << "ISE" << std::setw(10) << "TVu" << std::setw(10) << "TVu_D"
+  os << std::left << std::setw(14) << "controller" << std::right << std::setw(12) << "IAE"
+     << std::setw(13) << "ISE" << std::setw(12) << "TVu" << std::setw(12) << "TVu_D"
      << std::setw(11) << "max_error" << std::setw(8) << "resets" << "  status\n";
   for (const auto& r : runs) {
     const Metrics& m = r.metrics;
     os << std::left << std::setw(14) << r.controller << std::right << std::fixed
-       << std::setprecision(5) << std::setw(11) << m.IAE << std::setw(12)
-       << std::setprecision(7) << m.ISE << std::setprecision(4) << std::setw(10) << m.TVu
-       << std::setw(10) << m.TVu_D << std::setprecision(5) << std::setw(11) << m.max_error
+       << std::setprecision(5) << std::setw(12) << m.IAE << " " << std::setw(12)
+       << std::setprecision(7) << m.ISE << " " << std::setprecision(4) << std::setw(11) << m.TVu
+       << " " << std::setw(11) << m.TVu_D << std::setprecision(5) << std::setw(11) << m.max_error
        << std::setw(8) << m.resets << "  " << ToString(r.status);
     if (r.status != RunStatus::kOk)
       os << " at t = " << std::setprecision(2) << r.stop_time << " s (" << r.message << ")";

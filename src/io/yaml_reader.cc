@@ -1,0 +1,790 @@
+#include "io/yaml_reader.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <system_error>
+
+namespace cleggtune {
+namespace yaml {
+
+// Where the keys of a document came from. A document read from one file has
+// one leaf (file only) shared by all its nodes. Merge gives every merged map
+// a NodeOrigin with one entry per key, so that keys taken from the base and
+// keys taken from the overlay keep their own files; below an entry whose
+// value was not merged, everything comes from that entry's file.
+struct NodeOrigin {
+  std::string file;
+  std::map<std::string, std::shared_ptr<const NodeOrigin>> keys;
+};
+
+// The constructors and composition helpers that need ConfigNode's insides.
+struct ConfigNodeAccess {
+  static ConfigNode Root(const YAML::Node& node, std::shared_ptr<const NodeOrigin> origin,
+                         int line) {
+    ConfigNode n;
+    n.node_ = node;
+    n.origin_ = std::move(origin);
+    n.line_ = line;
+    n.present_ = true;
+    return n;
+  }
+  static const YAML::Node& Key(const ConfigNode& n) { return n.key_; }
+  static const std::shared_ptr<const NodeOrigin>& Origin(const ConfigNode& n) { return n.origin_; }
+  // `n` with its value replaced by a map built by the caller.
+  static ConfigNode WithValue(const ConfigNode& n, const YAML::Node& value,
+                              std::shared_ptr<const NodeOrigin> origin) {
+    ConfigNode out = n;
+    out.node_ = value;
+    out.origin_ = std::move(origin);
+    return out;
+  }
+};
+
+namespace {
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string Join(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i) out += separator;
+    out += items[i];
+  }
+  return out;
+}
+
+// A scalar as messages quote it, shortened so a pasted blob stays readable.
+std::string QuoteForMessage(const std::string& s) {
+  constexpr std::size_t kMax = 60;
+  if (s.size() <= kMax) return "'" + s + "'";
+  return "'" + s.substr(0, kMax) + "...'";
+}
+
+// Plain (unquoted, untagged) scalars and those explicitly tagged as numbers
+// may be read as numbers. A quoted "0.01" is deliberately a string: the
+// strictness is what catches `seed: "1"` written by a script that meant a
+// string field.
+bool IsNumberLike(const YAML::Node& node, const char* core_tag) {
+  const std::string& tag = node.Tag();
+  return tag == "?" || tag == core_tag;
+}
+
+// std::from_chars rejects a leading '+', which YAML allows.
+std::string_view StripPlus(std::string_view s) {
+  if (s.size() > 1 && s[0] == '+' && s[1] != '-') s.remove_prefix(1);
+  return s;
+}
+
+template <typename T>
+bool ParseInteger(const std::string& text, T* out) {
+  const std::string_view s = StripPlus(text);
+  const char* end = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(s.data(), end, *out, 10);
+  return ec == std::errc() && ptr == end;
+}
+
+bool ParseDouble(const std::string& text, double* out) {
+  const std::string_view s = StripPlus(text);
+  const char* end = s.data() + s.size();
+  const auto [ptr, ec] = std::from_chars(s.data(), end, *out, std::chars_format::general);
+  return ec == std::errc() && ptr == end;
+}
+
+// Scalars YAML (1.1 or 1.2) would read as something other than a string,
+// so QuoteString must quote them.
+bool LooksSpecial(const std::string& s) {
+  static const std::set<std::string> kWords = {
+      "true", "false", "null", "yes", "no", "on", "off", "y", "n", "~", ".inf", ".nan", "-.inf"};
+  if (kWords.count(Lower(s))) return true;
+  double unused;
+  return ParseDouble(s, &unused);
+}
+
+// The origin of `map`'s child `key` (see NodeOrigin).
+std::shared_ptr<const NodeOrigin> ChildOrigin(const ConfigNode& map, const std::string& key) {
+  const auto& origin = ConfigNodeAccess::Origin(map);
+  if (origin && !origin->keys.empty()) {
+    const auto it = origin->keys.find(key);
+    if (it != origin->keys.end()) return it->second;
+  }
+  return origin;
+}
+
+void CheckPlainKey(const ConfigNode& parent, const YAML::Node& key) {
+  if (!key.IsScalar() || key.Scalar().empty()) {
+    ConfigError error(parent.file(), LineOf(key) ? LineOf(key) : parent.line(), parent.path(),
+                      "map keys must be plain names");
+    throw error;
+  }
+}
+
+// Rejects duplicate keys: yaml-cpp keeps both, and which one a lookup finds
+// is not something a user should have to know.
+void CheckNoDuplicates(const ConfigNode& map) {
+  std::map<std::string, int> first_line;
+  for (auto it = map.yaml().begin(); it != map.yaml().end(); ++it) {
+    CheckPlainKey(map, it->first);
+    const std::string& key = it->first.Scalar();
+    const auto [where, inserted] = first_line.emplace(key, LineOf(it->first));
+    if (!inserted) {
+      std::string message = "duplicate key";
+      if (where->second > 0)
+        message += " (first given on line " + std::to_string(where->second) + ")";
+      const auto origin = ChildOrigin(map, key);
+      throw ConfigError(origin ? origin->file : map.file(), LineOf(it->first),
+                        JoinKey(map.path(), key), message);
+    }
+  }
+}
+
+std::string ReadWholeFile(const std::string& path, const std::string& kind) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError(path, 0, "", "cannot open " + kind + " '" + path + "': it is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int error = errno;
+    throw ConfigError(path, 0, "",
+                      "cannot open " + kind + " '" + path + "': " + std::strerror(error));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError(path, 0, "", "cannot read " + kind + " '" + path + "'");
+  return text.str();
+}
+
+std::string CanonicalPath(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::weakly_canonical(path, ec);
+  if (ec) p = std::filesystem::absolute(path, ec).lexically_normal();
+  return p.string();
+}
+
+// `map` with the entry `key` replaced by `value` (keeping its position), or
+// removed when `value` is null. `value`'s own key node is used, so the
+// entry's line stays consistent with its file.
+ConfigNode ReplaceEntry(const ConfigNode& map, const std::string& key, const ConfigNode* value) {
+  YAML::Node out(YAML::NodeType::Map);
+  auto origin = std::make_shared<NodeOrigin>();
+  origin->file = map.file();
+  for (auto it = map.yaml().begin(); it != map.yaml().end(); ++it) {
+    const std::string name = it->first.Scalar();
+    if (name == key) {
+      if (!value) continue;
+      const YAML::Node& value_key = ConfigNodeAccess::Key(*value);
+      out.force_insert(value_key.IsDefined() ? value_key : it->first, value->yaml());
+      origin->keys[name] = ConfigNodeAccess::Origin(*value);
+    } else {
+      out.force_insert(it->first, it->second);
+      origin->keys[name] = ChildOrigin(map, name);
+    }
+  }
+  return ConfigNodeAccess::WithValue(map, out, std::move(origin));
+}
+
+// Composition state: the files being loaded, innermost last, to catch cycles.
+class Composer {
+ public:
+  explicit Composer(const ComposeOptions& options) : options_(options) {}
+
+  ConfigNode Compose(ConfigNode root, const ComposeOptions& options) {
+    if (!root.IsMap()) return root;  // the caller reports what the root should be
+    CheckNoDuplicates(root);
+    for (const std::string& key : options.include_keys) {
+      const ConfigNode entry = root[key];
+      ConfigNode block;
+      if (entry.IsScalar()) {
+        block = IncludedBlock(entry, key);
+      } else if (entry.IsMap() && entry.Has("include")) {
+        CheckNoDuplicates(entry);
+        const ConfigNode base = IncludedBlock(entry["include"], key);
+        block = Merge(base, WithoutKey(entry, "include"));
+      } else {
+        continue;
+      }
+      root = ReplaceEntry(root, key, &block);
+    }
+    if (!options.base_key.empty()) {
+      const ConfigNode base_entry = root[options.base_key];
+      if (base_entry.IsPresent()) {
+        const std::string path = base_entry.ResolvePath(base_entry.AsString());
+        const ConfigNode base = Compose(Enter(base_entry, path, options.base_key), options);
+        Leave();
+        root = Merge(base, WithoutKey(root, options.base_key));
+      }
+    }
+    return root;
+  }
+
+  void Push(const std::string& file) { stack_.push_back(CanonicalPath(file)); }
+
+ private:
+  // The top-level `key` block of the file named by `where` (a string).
+  ConfigNode IncludedBlock(const ConfigNode& where, const std::string& key) {
+    const std::string path = where.ResolvePath(where.AsString());
+    // The included file's own `key` may be an include again; its base key is
+    // not followed, since only its `key` block is used.
+    ComposeOptions only_key;
+    only_key.include_keys = {key};
+    only_key.kind = options_.kind;
+    const std::string hint = "; '" + key +
+                             ":' is either a map or the path of a YAML file with a top-level '" +
+                             key + "' block";
+    const ConfigNode doc = Compose(Enter(where, path, key, hint), only_key);
+    Leave();
+    const ConfigNode block = doc[key];
+    if (!block.IsPresent())
+      where.Fail("included file '" + path + "' has no top-level '" + key + "' block");
+    return block;
+  }
+
+  // Loads `path`, named at `where` by `key`; reports a missing file or a
+  // cycle there, where the user wrote the name.
+  ConfigNode Enter(const ConfigNode& where, const std::string& path, const std::string& key,
+                   const std::string& hint = "") {
+    const std::string canonical = CanonicalPath(path);
+    if (std::find(stack_.begin(), stack_.end(), canonical) != stack_.end()) {
+      std::vector<std::string> chain = stack_;
+      chain.push_back(canonical);
+      where.Fail("include cycle: " + Join(chain, " -> "));
+    }
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      where.Fail("cannot open " + key + " file '" + path + "'" +
+                 (std::filesystem::exists(path, ec) ? ": not a regular file" : ": no such file") +
+                 hint);
+    }
+    stack_.push_back(canonical);
+    return LoadFile(path, key + " file");
+  }
+  void Leave() { stack_.pop_back(); }
+
+  const ComposeOptions& options_;
+  std::vector<std::string> stack_;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Range
+
+Range Range::GreaterThan(double lo, std::string lo_name) {
+  Range r;
+  r.lo_ = lo;
+  r.lo_open_ = true;
+  r.lo_name_ = std::move(lo_name);
+  return r;
+}
+
+Range Range::AtLeast(double lo, std::string lo_name) {
+  Range r;
+  r.lo_ = lo;
+  r.lo_name_ = std::move(lo_name);
+  return r;
+}
+
+Range Range::AtMost(double hi, std::string hi_name) {
+  Range r;
+  r.hi_ = hi;
+  r.hi_name_ = std::move(hi_name);
+  return r;
+}
+
+Range Range::Closed(double lo, double hi) {
+  Range r;
+  r.lo_ = lo;
+  r.hi_ = hi;
+  return r;
+}
+
+bool Range::Contains(double value) const {
+  if (std::isnan(value)) return false;
+  if (lo_ && (lo_open_ ? !(value > *lo_) : !(value >= *lo_))) return false;
+  if (hi_ && (hi_open_ ? !(value < *hi_) : !(value <= *hi_))) return false;
+  return true;
+}
+
+std::string Range::Describe() const {
+  auto bound = [](double v, const std::string& name) {
+    return name.empty() ? FormatNumber(v) : name + " (" + FormatNumber(v) + ")";
+  };
+  if (lo_ && hi_ && lo_name_.empty() && hi_name_.empty()) {
+    return std::string("in ") + (lo_open_ ? "(" : "[") + FormatNumber(*lo_) + ", " +
+           FormatNumber(*hi_) + (hi_open_ ? ")" : "]");
+  }
+  std::string out;
+  if (lo_) out += std::string(lo_open_ ? "> " : ">= ") + bound(*lo_, lo_name_);
+  if (hi_)
+    out +=
+        std::string(out.empty() ? "" : " and ") + (hi_open_ ? "< " : "<= ") + bound(*hi_, hi_name_);
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Free helpers
+
+std::string FormatNumber(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  std::string s(buffer, result.ptr);
+  if (s == "inf") return ".inf";
+  if (s == "-inf") return "-.inf";
+  if (s == "nan" || s == "-nan") return ".nan";
+  const std::size_t e = s.find('e');
+  if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
+  return s;
+}
+
+std::string QuoteString(const std::string& text) {
+  bool plain = !text.empty() && !LooksSpecial(text) &&
+               (std::isalpha(static_cast<unsigned char>(text[0])) || text[0] == '_');
+  for (char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (!(std::isalnum(u) || c == '_' || c == '-' || c == '+' || c == '.' || c == '/'))
+      plain = false;
+  }
+  if (plain) return text;
+  std::string out = "\"";
+  for (char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      default:
+        if (u < 0x20 || u == 0x7f) {
+          char hex[8];
+          std::snprintf(hex, sizeof hex, "\\x%02x", u);
+          out += hex;
+        } else {
+          out += c;  // UTF-8 passes through unchanged
+        }
+    }
+  }
+  return out + "\"";
+}
+
+int LineOf(const YAML::Node& node) {
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  if (mark.is_null() || mark.line < 0) return 0;
+  return mark.line + 1;
+}
+
+std::size_t EditDistance(const std::string& a_in, const std::string& b_in) {
+  const std::string a = Lower(a_in), b = Lower(b_in);
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::optional<std::string> ClosestMatch(const std::string& word,
+                                        const std::vector<std::string>& candidates) {
+  std::optional<std::string> best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  for (const std::string& candidate : candidates) {
+    if (candidate == word) continue;
+    const std::size_t d = EditDistance(word, candidate);
+    // One edit per three characters: `rtl` -> `rtol`, `simulaton` ->
+    // `simulation`, but `seed` is not offered for `name`.
+    const std::size_t allowed =
+        std::max<std::size_t>(1, std::min(word.size(), candidate.size()) / 3);
+    if (d <= allowed && d < best_distance) {
+      best = candidate;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates) {
+  const auto match = ClosestMatch(word, candidates);
+  return match ? " (did you mean '" + *match + "'?)" : "";
+}
+
+std::string JoinKey(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+// ---------------------------------------------------------------------------
+// ConfigNode
+
+const std::string& ConfigNode::file() const {
+  static const std::string kNone;
+  return origin_ ? origin_->file : kNone;
+}
+
+std::string ConfigNode::Describe() const {
+  if (!present_) return "nothing (the key is missing)";
+  switch (node_.Type()) {
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Scalar:
+      return (node_.Tag() == "!" ? "the quoted string " : "") + QuoteForMessage(node_.Scalar());
+    case YAML::NodeType::Sequence: {
+      const std::size_t n = node_.size();
+      return "a list of " + std::to_string(n) + (n == 1 ? " item" : " items");
+    }
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "nothing";
+}
+
+void ConfigNode::Fail(const std::string& message) const {
+  throw ConfigError(file(), line_, path_, message);
+}
+
+void ConfigNode::FailType(const std::string& expected) const {
+  if (!present_) Fail("missing; expected " + expected);
+  Fail("expected " + expected + ", got " + Describe());
+}
+
+std::string ConfigNode::ResolvePath(const std::string& relative) const {
+  namespace fs = std::filesystem;
+  const fs::path p(relative);
+  if (p.is_absolute() || file().empty()) return p.lexically_normal().string();
+  return (fs::path(file()).parent_path() / p).lexically_normal().string();
+}
+
+ConfigNode ConfigNode::Entry(const YAML::Node& key, const YAML::Node& value,
+                             const std::string& name) const {
+  ConfigNode child;
+  child.node_ = value;
+  child.key_ = key;
+  child.origin_ = ChildOrigin(*this, name);
+  child.path_ = JoinKey(path_, name);
+  child.line_ = LineOf(key) ? LineOf(key) : line_;
+  child.present_ = true;
+  return child;
+}
+
+ConfigNode ConfigNode::operator[](const std::string& key) const {
+  if (IsMap()) {
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      if (it->first.IsScalar() && it->first.Scalar() == key)
+        return Entry(it->first, it->second, key);
+    }
+  }
+  ConfigNode absent;
+  absent.origin_ = origin_;
+  absent.path_ = JoinKey(path_, key);
+  absent.line_ = line_;
+  return absent;
+}
+
+ConfigNode ConfigNode::operator[](std::size_t index) const {
+  ConfigNode item;
+  item.origin_ = origin_;  // lists are never merged: items come from the list's file
+  item.path_ = path_ + "[" + std::to_string(index) + "]";
+  item.line_ = line_;
+  if (IsSequence() && index < node_.size()) {
+    item.node_ = node_[index];
+    item.present_ = true;
+    if (const int line = LineOf(item.node_); line > 0 && !item.node_.IsNull()) item.line_ = line;
+  }
+  return item;
+}
+
+std::size_t ConfigNode::size() const { return (IsSequence() || IsMap()) ? node_.size() : 0; }
+
+void ConfigNode::ExpectMap() const {
+  if (!IsMap()) FailType("a map");
+}
+
+void ConfigNode::ExpectSequence() const {
+  if (!IsSequence()) FailType("a list");
+}
+
+std::vector<ConfigNode> ConfigNode::Items() const {
+  ExpectSequence();
+  std::vector<ConfigNode> items;
+  for (std::size_t i = 0; i < node_.size(); ++i) items.push_back((*this)[i]);
+  return items;
+}
+
+std::vector<std::pair<std::string, ConfigNode>> ConfigNode::Entries() const {
+  ExpectMap();
+  std::vector<std::pair<std::string, ConfigNode>> entries;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    CheckPlainKey(*this, it->first);
+    const std::string name = it->first.Scalar();
+    entries.emplace_back(name, Entry(it->first, it->second, name));
+  }
+  return entries;
+}
+
+std::vector<std::string> ConfigNode::Keys() const {
+  std::vector<std::string> keys;
+  for (const auto& entry : Entries()) keys.push_back(entry.first);
+  return keys;
+}
+
+void ConfigNode::CheckKeys(const std::vector<std::string>& allowed) const {
+  ExpectMap();
+  CheckNoDuplicates(*this);
+  for (const auto& [name, child] : Entries()) {
+    if (std::find(allowed.begin(), allowed.end(), name) != allowed.end()) continue;
+    child.Fail("unknown key" + DidYouMean(name, allowed) +
+               "; allowed keys here: " + Join(allowed, ", "));
+  }
+}
+
+double ConfigNode::AsDouble(const Range& range) const {
+  if (!IsScalar()) FailType("a number");
+  double value = 0.0;
+  if (!IsNumberLike(node_, "tag:yaml.org,2002:float") &&
+      !IsNumberLike(node_, "tag:yaml.org,2002:int"))
+    FailType("a number");
+  if (!ParseDouble(node_.Scalar(), &value)) FailType("a number");
+  if (!std::isfinite(value)) FailType("a finite number");
+  if (!range.Contains(value)) Fail("must be " + range.Describe() + ", got " + node_.Scalar());
+  return value;
+}
+
+long ConfigNode::AsLong(const Range& range) const {
+  if (!IsScalar() || !IsNumberLike(node_, "tag:yaml.org,2002:int")) FailType("an integer");
+  long long value = 0;
+  if (!ParseInteger(node_.Scalar(), &value)) FailType("an integer");
+  if (value < std::numeric_limits<long>::min() || value > std::numeric_limits<long>::max())
+    FailType("an integer that fits in a long");
+  if (!range.Contains(static_cast<double>(value)))
+    Fail("must be " + range.Describe() + ", got " + node_.Scalar());
+  return static_cast<long>(value);
+}
+
+int ConfigNode::AsInt(const Range& range) const {
+  const long value = AsLong(range);
+  if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max())
+    Fail(
+        "must be " +
+        Range::Closed(std::numeric_limits<int>::min(), std::numeric_limits<int>::max()).Describe() +
+        ", got " + node_.Scalar());
+  return static_cast<int>(value);
+}
+
+std::uint64_t ConfigNode::AsUint64() const {
+  if (!IsScalar() || !IsNumberLike(node_, "tag:yaml.org,2002:int"))
+    FailType("a non-negative integer");
+  std::uint64_t value = 0;
+  const std::string& text = node_.Scalar();
+  if (!text.empty() && text[0] == '-') FailType("a non-negative integer");
+  if (!ParseInteger(text, &value)) {
+    const bool digits = text.find_first_not_of("+0123456789") == std::string::npos;
+    FailType(digits ? "a non-negative integer below 2^64" : "a non-negative integer");
+  }
+  return value;
+}
+
+bool ConfigNode::AsBool() const {
+  if (IsScalar() && IsNumberLike(node_, "tag:yaml.org,2002:bool")) {
+    const std::string& s = node_.Scalar();
+    if (s == "true" || s == "True" || s == "TRUE") return true;
+    if (s == "false" || s == "False" || s == "FALSE") return false;
+  }
+  FailType("true or false");
+}
+
+std::string ConfigNode::AsString() const {
+  if (!IsScalar()) FailType("a string");
+  return node_.Scalar();
+}
+
+std::vector<double> ConfigNode::AsDoubles(std::size_t length, const Range& range) const {
+  const std::string expected = length == kAnyLength ? std::string("a list of numbers")
+                                                    : "a list of " + std::to_string(length) +
+                                                          (length == 1 ? " number" : " numbers");
+  if (!IsSequence()) FailType(expected);
+  if (length != kAnyLength && node_.size() != length) FailType(expected);
+  std::vector<double> values;
+  for (std::size_t i = 0; i < node_.size(); ++i) values.push_back((*this)[i].AsDouble(range));
+  return values;
+}
+
+std::vector<std::string> ConfigNode::AsStrings() const {
+  if (!IsSequence()) FailType("a list of strings");
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < node_.size(); ++i) values.push_back((*this)[i].AsString());
+  return values;
+}
+
+std::string ConfigNode::AsChoice(const std::vector<std::string>& allowed) const {
+  const std::string expected = "one of " + Join(allowed, " | ");
+  if (!IsScalar()) FailType(expected);
+  const std::string value = node_.Scalar();
+  if (std::find(allowed.begin(), allowed.end(), value) == allowed.end())
+    Fail("unknown value " + QuoteForMessage(value) + "; expected " + expected +
+         DidYouMean(value, allowed));
+  return value;
+}
+
+bool ConfigNode::Read(const std::string& key, double* out, const Range& range) const {
+  const ConfigNode child = (*this)[key];
+  if (!child.IsPresent()) return false;
+  *out = child.AsDouble(range);
+  return true;
+}
+
+bool ConfigNode::Read(const std::string& key, int* out, const Range& range) const {
+  const ConfigNode child = (*this)[key];
+  if (!child.IsPresent()) return false;
+  *out = child.AsInt(range);
+  return true;
+}
+
+bool ConfigNode::Read(const std::string& key, long* out, const Range& range) const {
+  const ConfigNode child = (*this)[key];
+  if (!child.IsPresent()) return false;
+  *out = child.AsLong(range);
+  return true;
+}
+
+bool ConfigNode::Read(const std::string& key, std::uint64_t* out) const {
+  const ConfigNode child = (*this)[key];
+  if (!child.IsPresent()) return false;
+  *out = child.AsUint64();
+  return true;
+}
+
+bool ConfigNode::Read(const std::string& key, bool* out) const {
+  const ConfigNode child = (*this)[key];
+  if (!child.IsPresent()) return false;
+  *out = child.AsBool();
+  return true;
+}
+
+bool ConfigNode::Read(const std::string& key, std::string* out) const {
+  const ConfigNode child = (*this)[key];
+  if (!child.IsPresent()) return false;
+  *out = child.AsString();
+  return true;
+}
+
+std::optional<double> ConfigNode::OptionalDouble(const std::string& key, const Range& range) const {
+  double value = 0.0;
+  if (!Read(key, &value, range)) return std::nullopt;
+  return value;
+}
+
+std::optional<std::string> ConfigNode::OptionalString(const std::string& key) const {
+  std::string value;
+  if (!Read(key, &value)) return std::nullopt;
+  return value;
+}
+
+// ---------------------------------------------------------------------------
+// Loading and composition
+
+ConfigNode LoadString(const std::string& text, const std::string& file_label) {
+  auto origin = std::make_shared<NodeOrigin>();
+  origin->file = file_label;
+  std::vector<YAML::Node> documents;
+  try {
+    documents = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
+    throw ConfigError(file_label, line, "", "invalid YAML: " + e.msg);
+  }
+  if (documents.size() > 1) {
+    const int line = LineOf(documents[1]);
+    throw ConfigError(
+        file_label, line, "",
+        "contains " + std::to_string(documents.size()) + " YAML documents ('---'); expected one");
+  }
+  const YAML::Node root = documents.empty() ? YAML::Node(YAML::NodeType::Null) : documents[0];
+  return ConfigNodeAccess::Root(root, std::move(origin), root.IsNull() ? 0 : LineOf(root));
+}
+
+ConfigNode LoadFile(const std::string& path, const std::string& kind) {
+  return LoadString(ReadWholeFile(path, kind), path);
+}
+
+ConfigNode Merge(const ConfigNode& base, const ConfigNode& overlay) {
+  if (!overlay.IsPresent()) return base;
+  if (!base.IsMap() || !overlay.IsMap()) return overlay;
+  CheckNoDuplicates(base);
+  CheckNoDuplicates(overlay);
+  YAML::Node merged(YAML::NodeType::Map);
+  auto origin = std::make_shared<NodeOrigin>();
+  origin->file = overlay.file();
+  // Base order first (overridden keys stay in place), then overlay's new keys.
+  for (auto it = base.yaml().begin(); it != base.yaml().end(); ++it) {
+    const std::string name = it->first.Scalar();
+    const ConfigNode over = overlay[name];
+    if (over.IsPresent()) {
+      const ConfigNode value = Merge(base[name], over);
+      merged.force_insert(ConfigNodeAccess::Key(over), value.yaml());
+      origin->keys[name] = ConfigNodeAccess::Origin(value);
+    } else {
+      merged.force_insert(it->first, it->second);
+      origin->keys[name] = ChildOrigin(base, name);
+    }
+  }
+  for (auto it = overlay.yaml().begin(); it != overlay.yaml().end(); ++it) {
+    const std::string name = it->first.Scalar();
+    if (base.Has(name)) continue;
+    merged.force_insert(it->first, it->second);
+    origin->keys[name] = ChildOrigin(overlay, name);
+  }
+  return ConfigNodeAccess::WithValue(overlay, merged, std::move(origin));
+}
+
+ConfigNode WithoutKey(const ConfigNode& map, const std::string& key) {
+  if (!map.Has(key)) return map;
+  return ReplaceEntry(map, key, nullptr);
+}
+
+ConfigNode LoadComposed(const std::string& path, const ComposeOptions& options) {
+  ConfigNode root = LoadFile(path, options.kind);
+  Composer composer(options);
+  composer.Push(path);
+  return composer.Compose(root, options);
+}
+
+ConfigNode ParseComposed(const std::string& text, const std::string& file_label,
+                         const ComposeOptions& options) {
+  ConfigNode root = LoadString(text, file_label);
+  Composer composer(options);
+  if (!file_label.empty()) composer.Push(file_label);
+  return composer.Compose(root, options);
+}
+
+}  // namespace yaml
+}  // namespace cleggtune
