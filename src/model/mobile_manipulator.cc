@@ -10,13 +10,12 @@ MobileManipulator::MobileManipulator(const ManipulatorParameters& params) : para
   if (!params_.IsValid(&error)) throw std::invalid_argument("invalid plant: " + error);
 }
 
-Eigen::Vector2d MobileManipulator::VelocityReferences(const State& q, const Input& U) const {
+Eigen::Vector2d MobileManipulator::VelocityReferences(double u, double w, const Input& U) const {
   const auto& B = params_.B;
   if (params_.platform == PlatformMode::kCompensated) {
     // Inner loop that cancels eq. 9's nonlinearity with the plant's own B, so
     // that udot = kv (u_c - u) and omegadot = kv (omega_c - omega).
     const double kv = params_.velocity_loop_gain;
-    const double u = q[kU], w = q[kOmega];
     return {B[0] * kv * (U[0] - u) - B[2] * w * w + B[3] * u,
             B[1] * kv * (U[1] - w) + B[4] * u * w + B[5] * w};
   }
@@ -34,10 +33,7 @@ Eigen::Matrix<double, 5, 1> MobileManipulator::PlatformDerivative(const double* 
     d[3] = 0.0;
     d[4] = 0.0;
   } else {
-    State q = State::Zero();
-    q[kU] = z[3];
-    q[kOmega] = z[4];
-    const Eigen::Vector2d ref = VelocityReferences(q, U);
+    const Eigen::Vector2d ref = VelocityReferences(z[3], z[4], U);
     d.tail<2>() = PlatformDynamics<double, double>(params_.B.data(), z[3], z[4], ref[0], ref[1]);
   }
   return d;

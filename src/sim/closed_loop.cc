@@ -98,13 +98,14 @@ bool ClosedLoopRun::Step() {
     } else {
       ref = loop_.reference().At(t);
     }
-    const TaskVector h = loop_.model().EndEffector(q_);
+    TaskVector h;
+    TaskJacobian J;
+    EndEffectorKinematics<double>(loop_.scenario().plant, q_, &h, &J);
     const TaskVector e = ref.position - h;
     TaskVector e_measured = e;
     if (sc.noise.position_std > 0) {
       for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= sc.noise.position_std * normal_(rng_);
     }
-    const TaskJacobian J = loop_.model().Jacobian(q_);
     last_output_ = controller_.Step(controller_state_, e_measured, ref.velocity, J);
     Input U = last_output_.U;
     if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);

@@ -13,23 +13,69 @@
 
 namespace cleggtune {
 
-// h_ee = [x_ee, y_ee, z_ee] (m) from q = [x, y, psi, u, omega, th1, th2, th3]
-// (eqs. 1-3). Only x, y, psi and the joint angles are read.
+// Forward kinematics (eqs. 1-3) and, when J is not null, the end-effector
+// Jacobian (eqs. 7-8; SPEC §1 gives the corrected third row
+// [0, 0, 0, r, l3 C23]) with h_ee_dot = J [u, omega, dth1, dth2, dth3]^T.
+// One function so the closed loop evaluates the trigonometry once per sample.
+// q = [x, y, psi, u, omega, th1, th2, th3]; only x, y, psi and the joints are read.
 template <typename T>
-Eigen::Matrix<T, 3, 1> ForwardKinematics(const ManipulatorParameters& p,
-                                         const Eigen::Matrix<T, kStateSize, 1>& q) {
+void EndEffectorKinematics(const ManipulatorParameters& p, const Eigen::Matrix<T, kStateSize, 1>& q,
+                           Eigen::Matrix<T, 3, 1>* h, Eigen::Matrix<T, 3, 5>* J) {
   using std::cos;
   using std::sin;
   const T psi = q[kPsi];
   const T th1psi = q[kTheta1] + psi;
   const T th2 = q[kTheta2];
   const T th23 = q[kTheta2] + q[kTheta3];
-  const T r = T(p.l2) * cos(th2) + T(p.l3) * cos(th23);
+  const T c_psi = cos(psi), s_psi = sin(psi);
+  const T c_1psi = cos(th1psi), s_1psi = sin(th1psi);
+  const T c_2 = cos(th2), s_2 = sin(th2);
+  const T c_23 = cos(th23), s_23 = sin(th23);
+  const T l2 = T(p.l2), l3 = T(p.l3);
+  const T r = l2 * c_2 + l3 * c_23;   // horizontal reach of the arm
+  const T rz = l2 * s_2 + l3 * s_23;  // vertical reach of the arm
+  if (h) {
+    (*h)[0] = q[kX] + T(p.b) * c_psi + c_1psi * r;
+    (*h)[1] = q[kY] + T(p.b) * s_psi + s_1psi * r;
+    (*h)[2] = T(p.l1 + p.lm) + rz;
+  }
+  if (J) {
+    const T ab = T(p.a + p.b);
+    Eigen::Matrix<T, 3, 5>& M = *J;
+    M(0, 0) = c_psi;
+    M(0, 1) = -ab * s_psi - s_1psi * r;
+    M(0, 2) = -s_1psi * r;
+    M(0, 3) = -c_1psi * rz;
+    M(0, 4) = -l3 * c_1psi * s_23;
+    M(1, 0) = s_psi;
+    M(1, 1) = ab * c_psi + c_1psi * r;
+    M(1, 2) = c_1psi * r;
+    M(1, 3) = -s_1psi * rz;
+    M(1, 4) = -l3 * s_1psi * s_23;
+    M(2, 0) = T(0);
+    M(2, 1) = T(0);
+    M(2, 2) = T(0);
+    M(2, 3) = r;
+    M(2, 4) = l3 * c_23;
+  }
+}
+
+// h_ee = [x_ee, y_ee, z_ee] (m), eqs. 1-3.
+template <typename T>
+Eigen::Matrix<T, 3, 1> ForwardKinematics(const ManipulatorParameters& p,
+                                         const Eigen::Matrix<T, kStateSize, 1>& q) {
   Eigen::Matrix<T, 3, 1> h;
-  h[0] = q[kX] + T(p.b) * cos(psi) + cos(th1psi) * r;
-  h[1] = q[kY] + T(p.b) * sin(psi) + sin(th1psi) * r;
-  h[2] = T(p.l1 + p.lm) + T(p.l2) * sin(th2) + T(p.l3) * sin(th23);
+  EndEffectorKinematics<T>(p, q, &h, nullptr);
   return h;
+}
+
+// J (3x5), eqs. 7-8 corrected.
+template <typename T>
+Eigen::Matrix<T, 3, 5> EndEffectorJacobian(const ManipulatorParameters& p,
+                                           const Eigen::Matrix<T, kStateSize, 1>& q) {
+  Eigen::Matrix<T, 3, 5> J;
+  EndEffectorKinematics<T>(p, q, nullptr, &J);
+  return J;
 }
 
 // Platform kinematics (eqs. 4-6): d/dt [x, y, psi] for the point at distance a
@@ -44,43 +90,6 @@ Eigen::Matrix<T, 3, 1> PlatformKinematics(const ManipulatorParameters& p, const 
   d[1] = u * sin(psi) + T(p.a) * omega * cos(psi);
   d[2] = omega;
   return d;
-}
-
-// J (3x5) with h_ee_dot = J [u, omega, dth1, dth2, dth3]^T (eqs. 7-8; SPEC §1
-// gives the corrected third row [0, 0, 0, r, l3 C23]).
-template <typename T>
-Eigen::Matrix<T, 3, 5> EndEffectorJacobian(const ManipulatorParameters& p,
-                                           const Eigen::Matrix<T, kStateSize, 1>& q) {
-  using std::cos;
-  using std::sin;
-  const T psi = q[kPsi];
-  const T th1psi = q[kTheta1] + psi;
-  const T th2 = q[kTheta2];
-  const T th23 = q[kTheta2] + q[kTheta3];
-  const T c_psi = cos(psi), s_psi = sin(psi);
-  const T c_1psi = cos(th1psi), s_1psi = sin(th1psi);
-  const T c_23 = cos(th23), s_23 = sin(th23);
-  const T r = T(p.l2) * cos(th2) + T(p.l3) * c_23;
-  const T rz = T(p.l2) * sin(th2) + T(p.l3) * s_23;
-  const T ab = T(p.a + p.b);
-  const T l3 = T(p.l3);
-  Eigen::Matrix<T, 3, 5> J;
-  J(0, 0) = c_psi;
-  J(0, 1) = -ab * s_psi - s_1psi * r;
-  J(0, 2) = -s_1psi * r;
-  J(0, 3) = -c_1psi * rz;
-  J(0, 4) = -l3 * c_1psi * s_23;
-  J(1, 0) = s_psi;
-  J(1, 1) = ab * c_psi + c_1psi * r;
-  J(1, 2) = c_1psi * r;
-  J(1, 3) = -s_1psi * rz;
-  J(1, 4) = -l3 * s_1psi * s_23;
-  J(2, 0) = T(0);
-  J(2, 1) = T(0);
-  J(2, 2) = T(0);
-  J(2, 3) = r;
-  J(2, 4) = l3 * c_23;
-  return J;
 }
 
 // Platform dynamics (eq. 9, Martins et al. 2008), templated on the parameters

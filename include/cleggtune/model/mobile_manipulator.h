@@ -23,7 +23,7 @@ class MobileManipulator {
   // The platform's velocity references [u_r, omega_r] of eq. 9 for the applied
   // command U (SPEC §1, `plant.platform`): the command itself (`dynamic`), or
   // the inner velocity loop's output (`compensated`). Not used for `kinematic`.
-  Eigen::Vector2d VelocityReferences(const State& q, const Input& U) const;
+  Eigen::Vector2d VelocityReferences(double u, double omega, const Input& U) const;
 
   // Full state derivative qdot for a held input U (the applied input, i.e.
   // after disturbances and limits). For `kinematic`, u and omega are taken
