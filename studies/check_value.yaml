@@ -25,7 +25,9 @@ simulation:
   sample_time: 0.01               # Ts (s)
   duration: 40                    # s (N = 4000 samples)
   divergence_error: 2.0           # m: ||e|| beyond this stops a run as diverged
-  integrator: {method: adams, rtol: 1.0e-8, atol: 1.0e-10}   # adams | bdf | erk
+  # erk (ARKODE Dormand-Prince) is both faster and more accurate here than the
+  # default adams (README, "Integrators and speed"), so the shipped studies choose it.
+  integrator: {method: erk, rtol: 1.0e-8, atol: 1.0e-10}   # adams | bdf | erk
 reference:
   type: inclined_square           # later: waypoints
   side: 1.0                       # m
