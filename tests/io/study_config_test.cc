@@ -186,9 +186,7 @@ TEST_F(StudyFiles, MinimalStudyHasTheSpecDefaults) {
   EXPECT_EQ(s.simulation.sample_time, 0.01);
   EXPECT_EQ(s.simulation.duration, 40.0);
   EXPECT_EQ(s.simulation.divergence_error, 2.0);
-  // The shipped study chooses ARKODE Dormand-Prince explicitly (README: faster
-  // and more accurate than the adams default on this plant).
-  EXPECT_EQ(s.simulation.integrator.method, IntegratorMethod::kErk);
+  EXPECT_EQ(s.simulation.integrator.method, IntegratorMethod::kAdams);
   EXPECT_EQ(s.simulation.integrator.rtol, 1e-8);
   EXPECT_EQ(s.simulation.integrator.atol, 1e-10);
   EXPECT_EQ(s.reference.type, "inclined_square");
@@ -248,8 +246,12 @@ TEST(StudyConfig, PaperStudyLoadsThePapersNumbers) {
   }
   EXPECT_EQ(study.controllers[1].k_cl, 0.5);
   EXPECT_EQ(study.controllers[1].reset_filter_window, 5);
-  // Written out in full, the paper study is the default study.
+  // The shipped study chooses ARKODE Dormand-Prince explicitly (README: faster
+  // and more accurate than the adams default on this plant) ...
+  EXPECT_EQ(study.scenario.simulation.integrator.method, IntegratorMethod::kErk);
+  // ... and is otherwise the default study written out in full.
   StudyConfig defaults = ParseStudyConfig("name: paper\n", "");
+  defaults.scenario.simulation.integrator.method = IntegratorMethod::kErk;
   ExpectSameStudy(study, defaults);
 }
 
