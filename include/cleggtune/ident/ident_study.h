@@ -1,0 +1,105 @@
+// The two study files of platform identification (SPEC §6) and what the
+// CLI writes for them:
+//
+//   cleggtune excite   studies/excite_platform.yaml    -> a CSV log (known B)
+//   cleggtune identify studies/identify_platform.yaml  -> results/<name>/
+//
+// Loading validates everything (unknown keys with "did you mean", ranges,
+// every log's columns and cells) before anything is written; bad input
+// throws ConfigError naming the file, line and key. The writers return
+// strings; WriteIdentifyResults writes each file atomically.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cleggtune/ident/excitation.h"
+#include "cleggtune/ident/identification.h"
+#include "cleggtune/ident/platform_log.h"
+
+namespace cleggtune {
+
+// ---- excite ----------------------------------------------------------------
+
+struct ExciteStudy {
+  std::string path;    // the study file ("" when parsed from text)
+  std::string name = "excite";
+  ExcitationConfig excitation;
+  std::string output;  // the CSV to write, resolved against the study file
+  LogColumns columns;  // header names to write
+  int precision = 10;  // significant digits of the velocities in the CSV
+};
+
+ExciteStudy LoadExciteStudy(const std::string& path);
+ExciteStudy ParseExciteStudy(const std::string& text, const std::string& file_label);
+
+// The log as CSV, with '#' comment lines recording the study, B, seeds and
+// noise (ReadPlatformLog skips them).
+std::string ExciteLogCsv(const ExciteStudy& study, const ExcitationResult& result);
+// {"study", "output", "samples", "duration", "sample_time", "B", "noise_std":
+// {"u", "omega"}, "outliers", "wall_ms"}
+std::string ExciteJson(const ExciteStudy& study, const ExcitationResult& result,
+                       const std::string& output, double wall_ms);
+
+// ---- identify --------------------------------------------------------------
+
+struct LogSource {
+  std::string path;  // resolved against the study file
+  LogColumns columns;
+  std::string key;   // "logs[0]", for messages
+};
+
+struct IdentifyStudy {
+  std::string path;  // the study file
+  std::string name = "identify";
+  std::vector<LogSource> logs;
+  IdentificationOptions options;
+  // Known parameters (e.g. the B of a synthetic log), compared in the report.
+  std::optional<std::array<double, 6>> reference_B;
+  // true: parameters that are not identifiable make `identify` fail (exit 2,
+  // nothing written) instead of being reported with null intervals.
+  bool fail_if_unidentifiable = false;
+  bool plots = true;
+};
+
+IdentifyStudy LoadIdentifyStudy(const std::string& path);
+IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& file_label);
+
+// Reads every log of the study (ConfigError on a bad file, column or cell).
+std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study);
+
+// IdentifyPlatform with the study's options; bad input (too few samples,
+// Ceres failure, and unidentifiable parameters with fail_if_unidentifiable)
+// becomes ConfigError naming the study file.
+IdentificationResult RunIdentifyStudy(const IdentifyStudy& study,
+                                      const std::vector<PlatformLog>& logs,
+                                      const IdentificationCallback& progress = {});
+
+// summary.json (a superset of SPEC §6's `--json` object: study, B, std, ci95,
+// identifiable, fit_percent, equation_error_B, termination, wall_ms, ...).
+// Unknown values (not identifiable) are null.
+std::string IdentifySummaryJson(const IdentifyStudy& study, const IdentificationResult& result,
+                                int indent = 2);
+// identified.yaml: a top-level `plant:` block with the identified B (which a
+// study includes with `plant: path/to/identified.yaml`), and an
+// `identification:` block with the uncertainty and provenance.
+std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResult& result);
+// report.md: the tables of estimates, intervals, fit and solver outcome.
+std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResult& result,
+                           const std::string& figure_note);
+// The resolved study (every default written out) as YAML that
+// LoadIdentifyStudy accepts again from `directory` (log paths are written
+// relative to it).
+std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory);
+
+// Writes identified.yaml, summary.json, report.md, config.yaml and (when
+// study.plots and gnuplot is available) fit.svg / fit.png into `directory`,
+// each atomically. Returns notes (e.g. why the figure was skipped).
+std::vector<std::string> WriteIdentifyResults(const std::string& directory,
+                                              const IdentifyStudy& study,
+                                              const std::vector<PlatformLog>& logs,
+                                              const IdentificationResult& result);
+
+}  // namespace cleggtune

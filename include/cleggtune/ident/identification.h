@@ -1,0 +1,148 @@
+// Identification of the platform parameters B1..B6 (eq. 9) from one or more
+// logs: equation-error start, output-error refinement (Ceres), uncertainty,
+// identifiability and validation (SPEC §6).
+//
+// The output-error fit minimises, over B and (by default) each log's initial
+// velocities x0 = [u(t_0), omega(t_0)],
+//
+//   1/2 sum_logs sum_k sum_{y in u, omega} w_y^2 rho_y( (yhat_k - y_k)^2 )
+//
+// over the estimation part of each log, where yhat is the RK4 simulation of
+// eq. 9 from the logged inputs (platform_simulation.h), rho the robust loss
+// (identity, Huber or Cauchy with scale c_y, in the output's units) and w_y a
+// per-output weight. With automatic weights (default), a first pass weighs
+// by 1/std(y); later passes weigh by 1/sigma_y, sigma_y the robust (MAD)
+// scale of the previous pass's residuals, until sigma_y settles (5 %, at
+// most 4 passes), so that the covariance holds for outputs with different
+// noise levels. An automatic loss scale is c_y = k sigma_y likewise.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cleggtune/ident/equation_error.h"
+#include "cleggtune/ident/platform_log.h"
+
+namespace cleggtune {
+
+inline constexpr const char* kParameterNames[6] = {"B1", "B2", "B3", "B4", "B5", "B6"};
+// Index 0..5 of "B1".."B6", or -1.
+int ParameterIndex(const std::string& name);
+
+enum class LossType { kNone, kHuber, kCauchy };
+const char* ToString(LossType loss);
+bool ParseLossType(const std::string& name, LossType* loss);
+
+struct IdentificationOptions {
+  // Start: the equation-error estimate, or given values.
+  bool initial_from_equation_error = true;
+  std::array<double, 6> initial{0.2604, 0.2509, -4.99e-4, 0.9965, 0.00263, 1.0768};
+  SavitzkyGolayOptions derivative;
+
+  LossType loss = LossType::kNone;
+  // Loss scale c (m/s and rad/s). Absent: auto, c_y = k sigma_y with the
+  // classic 95 %-efficiency constants k = 1.345 (Huber), 2.385 (Cauchy).
+  std::optional<double> loss_scale;
+  // Per-output residual weights [w_u, w_omega]; absent: auto (see above).
+  std::optional<std::array<double, 2>> weights;
+
+  double validation_fraction = 0.3;  // the last part (in time) of each log
+  InputHold input_hold = InputHold::kZeroOrderHold;
+  bool estimate_initial_state = true;  // false: x0 = the first measured sample
+  double max_step = 0.0025;            // s, RK4 step bound of the simulation
+
+  // Bounds (default: B1, B2, B4, B6 >= 1e-6, i.e. > 0; B3, B5 free) and fixed
+  // parameters (held at fixed_value, in the equation-error start too).
+  std::array<double, 6> lower{1e-6, 1e-6, -1e300, 1e-6, -1e300, 1e-6};
+  std::array<double, 6> upper{1e300, 1e300, 1e300, 1e300, 1e300, 1e300};
+  std::array<bool, 6> fixed{};
+  std::array<double, 6> fixed_value{};  // used where fixed[i]
+
+  int max_iterations = 100;
+  double function_tolerance = 1e-12;
+  double gradient_tolerance = 1e-14;
+  double parameter_tolerance = 1e-12;
+  // Identifiability: with the Jacobian's columns scaled to unit norm, a
+  // singular value below max(sv) / max_condition marks a direction the data
+  // do not determine; parameters that take part in it are not identifiable.
+  double max_condition = 1e8;
+
+  bool IsValid(std::string* error) const;
+};
+
+// One line per solver iteration and stage, for a progress display.
+struct IdentificationProgress {
+  std::string stage;  // "output error (pass 1/2)" ...
+  int iteration = 0;
+  double cost = 0.0;
+};
+using IdentificationCallback = std::function<void(const IdentificationProgress&)>;
+
+struct LogFit {
+  std::string source;
+  std::size_t samples = 0, estimation_samples = 0;
+  double split_time = 0.0;  // validation starts here
+  std::array<double, 2> x0{};  // initial [u, omega] used
+  // Free-run simulation over the whole log with the estimate.
+  std::vector<double> u_sim, omega_sim;
+  double fit_u = 0.0, fit_omega = 0.0;  // % on this log's validation part
+};
+
+struct IdentificationResult {
+  std::array<double, 6> B{};
+  std::array<double, 6> std_error{};                 // NaN where not identifiable
+  std::array<std::array<double, 2>, 6> ci95{};        // NaN where not identifiable
+  std::array<bool, 6> identifiable{};
+  std::array<bool, 6> fixed{};
+  std::array<bool, 6> at_bound{};
+  std::array<std::array<double, 6>, 6> correlation{};  // NaN rows/cols where unknown
+  bool covariance_ok = false;
+  std::string covariance_message;
+  std::vector<std::string> not_identifiable;  // names, e.g. {"B3", "B5"}
+  std::vector<double> singular_values;        // of the column-scaled Jacobian
+  double condition_number = 0.0;
+
+  std::array<double, 6> start{};  // where the output-error fit started
+  bool start_from_equation_error = true;
+  EquationErrorResult equation_error;  // always computed (reported as the start)
+
+  double initial_cost = 0.0, final_cost = 0.0;  // Ceres cost of the last pass
+  int iterations = 0;                           // all passes together
+  int passes = 0;
+  std::string termination;  // Ceres: CONVERGENCE, NO_CONVERGENCE, ...
+  std::string message;      // Ceres' message
+  bool converged = false;
+  std::array<double, 2> weights{};      // w_u, w_omega of the last pass
+  std::array<double, 2> noise_sigma{};  // estimated noise std of u, omega (robust)
+  std::array<double, 2> loss_scale{};   // c_u, c_omega used (0 without a loss)
+  double residual_variance = 0.0;       // sigma^2 factor of the covariance
+  std::size_t residuals = 0, free_parameters = 0;
+
+  double fit_u = 0.0, fit_omega = 0.0;  // % on the validation data of all logs
+  bool fit_on_validation = true;        // false when validation_fraction = 0
+  std::vector<LogFit> logs;
+  double wall_ms = 0.0;
+  std::vector<std::string> notes;  // warnings for the report and stderr
+};
+
+// Fit percentage 100 (1 - ||y - yhat|| / ||y - mean(y)||).
+double FitPercent(const std::vector<double>& y, const std::vector<double>& yhat);
+
+// Runs the whole identification. Throws std::invalid_argument for bad input
+// (options, fewer estimation samples than free parameters, an empty log) and
+// IdentificationError when Ceres fails (its message is kept).
+IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
+                                      const IdentificationOptions& options,
+                                      const IdentificationCallback& progress = {});
+
+class IdentificationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace cleggtune

@@ -1,0 +1,73 @@
+// cleggtune identify STUDY.yaml [--out DIR] [--json]
+//
+// Fits the platform parameters B1..B6 (eq. 9) to the study's logs and writes
+// results/<name>/ (identified.yaml, summary.json, report.md, config.yaml,
+// fit.svg, fit.png). Everything that can be wrong with the input is found
+// before anything is written.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "cleggtune/ident/ident_study.h"
+#include "cli/command.h"
+
+namespace {
+
+struct IdentifyArgs {
+  std::string study;
+  std::string out;
+  bool json = false;
+};
+
+int RunIdentify(const IdentifyArgs& args) {
+  using namespace cleggtune;
+  const IdentifyStudy study = LoadIdentifyStudy(args.study);
+  const std::vector<PlatformLog> logs = ReadStudyLogs(study);
+  std::size_t samples = 0;
+  for (const auto& log : logs) samples += log.size();
+  std::cerr << "identify " << study.name << ": " << logs.size() << " log(s), " << samples << " samples\n";
+  const IdentificationResult result = RunIdentifyStudy(study, logs, [](const IdentificationProgress& p) {
+    std::ostringstream line;
+    line << p.stage << ": iteration " << p.iteration << ", cost " << std::setprecision(6) << p.cost;
+    cli::PrintProgress(line.str());
+  });
+  cli::EndProgress();
+  for (const auto& note : result.notes) std::cerr << "note: " << note << "\n";
+
+  const std::string dir = args.out.empty() ? "results/" + study.name : args.out;
+  for (const auto& note : WriteIdentifyResults(dir, study, logs, result)) std::cerr << "note: " << note << "\n";
+
+  if (args.json) {
+    std::cout << IdentifySummaryJson(study, result);
+  } else {
+    std::cout << "study " << study.name << " (" << args.study << "): " << result.termination << " after "
+              << result.iterations << " iterations, " << std::setprecision(4) << result.wall_ms << " ms\n";
+    std::cout << std::setw(4) << "" << std::setw(15) << "estimate" << std::setw(13) << "std" << "  95 % interval\n";
+    for (int i = 0; i < 6; ++i) {
+      std::cout << std::setw(4) << kParameterNames[i] << std::setw(15) << std::setprecision(7) << result.B[i];
+      if (result.fixed[i]) std::cout << std::setw(13) << "fixed";
+      else if (!result.identifiable[i]) std::cout << std::setw(13) << "-" << "  not identifiable";
+      else std::cout << std::setw(13) << std::setprecision(3) << result.std_error[i] << "  [" << std::setprecision(6)
+                     << result.ci95[i][0] << ", " << result.ci95[i][1] << "]";
+      std::cout << "\n";
+    }
+    std::cout << "fit on " << (result.fit_on_validation ? "validation" : "estimation") << " data: u "
+              << std::setprecision(4) << result.fit_u << " %, omega " << result.fit_omega << " %\n"
+              << "wrote " << dir << "/\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+CLEGGTUNE_REGISTER_COMMAND(identify, [](CLI::App& app) -> cleggtune::cli::Action {
+  auto args = std::make_shared<IdentifyArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "identify", "Fit the platform parameters B1..B6 to logs (equation error, then output error in Ceres)");
+  sub->add_option("study", args->study, "Identification study (YAML)")->required();
+  sub->add_option("--out", args->out, "Results directory (default: results/<name>)");
+  sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (SPEC §6)");
+  return [args] { return RunIdentify(*args); };
+});

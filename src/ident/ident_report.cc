@@ -1,0 +1,454 @@
+// What `excite` and `identify` write: the CSV log, summary.json,
+// identified.yaml, report.md, config.yaml and the fit figure.
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cleggtune/ident/ident_study.h"
+#include "cleggtune/io/atomic_file.h"
+#include "cleggtune/io/gnuplot.h"
+#include "io/yaml_reader.h"
+
+#ifndef CLEGGTUNE_VERSION
+#define CLEGGTUNE_VERSION "unknown"
+#endif
+
+namespace cleggtune {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using yaml::FormatNumber;
+
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json Array(const std::array<double, 6>& a) {
+  json j = json::array();
+  for (double v : a) j.push_back(Number(v));
+  return j;
+}
+
+std::string YamlList(const std::array<double, 6>& a) {
+  std::string s = "[";
+  for (int i = 0; i < 6; ++i) s += (i ? ", " : "") + FormatNumber(a[i]);
+  return s + "]";
+}
+
+std::string Sig(double v, int digits = 6) {
+  if (!std::isfinite(v)) return "—";
+  std::ostringstream s;
+  s << std::setprecision(digits) << v;
+  return s.str();
+}
+
+std::string Today() {
+  const std::time_t now = std::time(nullptr);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%d", std::gmtime(&now));
+  return buffer;
+}
+
+std::string Relative(const std::string& path, const std::string& directory) {
+  std::error_code ec;
+  const fs::path target = fs::absolute(path, ec);
+  const fs::path base = fs::absolute(directory.empty() ? "." : directory, ec);
+  const fs::path rel = target.lexically_relative(base);
+  return rel.empty() ? path : rel.generic_string();
+}
+
+json ColumnsJson(const LogColumns& c) {
+  return {{"t", c.t}, {"u_ref", c.u_ref}, {"omega_ref", c.omega_ref}, {"u", c.u}, {"omega", c.omega}};
+}
+
+json OptionsJson(const IdentifyStudy& study) {
+  const IdentificationOptions& o = study.options;
+  json j;
+  j["initial"] = o.initial_from_equation_error ? json("equation_error") : Array(o.initial);
+  j["loss"] = ToString(o.loss);
+  j["loss_scale"] = o.loss_scale ? json(*o.loss_scale) : json("auto");
+  j["weights"] = o.weights ? json({(*o.weights)[0], (*o.weights)[1]}) : json("auto");
+  j["validation_fraction"] = o.validation_fraction;
+  j["input_hold"] = ToString(o.input_hold);
+  j["initial_state"] = o.estimate_initial_state ? "estimate" : "measured";
+  json bounds, fixed = json::object();
+  for (int i = 0; i < 6; ++i) {
+    bounds[kParameterNames[i]] = {{"min", o.lower[i] > -1e300 ? json(o.lower[i]) : json("none")},
+                                  {"max", o.upper[i] < 1e300 ? json(o.upper[i]) : json("none")}};
+    if (o.fixed[i]) fixed[kParameterNames[i]] = o.fixed_value[i];
+  }
+  j["bounds"] = bounds;
+  j["fixed"] = fixed;
+  j["derivative"] = {{"window", o.derivative.window}, {"order", o.derivative.order}};
+  j["max_step"] = o.max_step;
+  j["max_iterations"] = o.max_iterations;
+  j["function_tolerance"] = o.function_tolerance;
+  j["gradient_tolerance"] = o.gradient_tolerance;
+  j["parameter_tolerance"] = o.parameter_tolerance;
+  j["max_condition"] = o.max_condition;
+  if (study.reference_B) j["reference_B"] = Array(*study.reference_B);
+  j["fail_if_unidentifiable"] = study.fail_if_unidentifiable;
+  return j;
+}
+
+}  // namespace
+
+// ---- excite ----------------------------------------------------------------
+
+std::string ExciteLogCsv(const ExciteStudy& study, const ExcitationResult& r) {
+  const ExcitationConfig& c = study.excitation;
+  std::ostringstream b, seeds, noise;
+  b << "B = " << YamlList(c.B) << " (SPEC §1 eq. 9: B1..B6)";
+  seeds << "excitation: u_ref " << ToString(c.u_ref.type) << ", omega_ref " << ToString(c.omega_ref.type)
+        << ", sample_time " << FormatNumber(c.sample_time) << " s, jitter " << FormatNumber(c.jitter)
+        << " s, seed " << c.seed << ", RK4 with " << c.substeps << " substeps per sample";
+  noise << "noise std: u " << FormatNumber(r.u_noise_std) << " m/s, omega " << FormatNumber(r.omega_noise_std)
+        << " rad/s, seed " << c.noise_seed << ", outliers " << r.outliers;
+  const std::vector<std::string> comments = {
+      "cleggtune " CLEGGTUNE_VERSION " excite, study " + study.name +
+          (study.path.empty() ? "" : " (" + study.path + ")"),
+      b.str(), seeds.str(), noise.str(),
+      "columns: t (s), u_ref (m/s), omega_ref (rad/s), u (m/s), omega (rad/s); inputs held between samples"};
+  return FormatPlatformLog(r.log, study.columns, study.precision, comments);
+}
+
+std::string ExciteJson(const ExciteStudy& study, const ExcitationResult& r, const std::string& output,
+                       double wall_ms) {
+  json j;
+  j["study"] = study.name;
+  j["output"] = output;
+  j["samples"] = r.log.size();
+  j["duration"] = study.excitation.duration;
+  j["sample_time"] = study.excitation.sample_time;
+  j["jitter"] = study.excitation.jitter;
+  j["B"] = Array(study.excitation.B);
+  j["noise_std"] = {{"u", r.u_noise_std}, {"omega", r.omega_noise_std}};
+  j["outliers"] = r.outliers;
+  j["wall_ms"] = wall_ms;
+  return j.dump(2) + "\n";
+}
+
+// ---- identify --------------------------------------------------------------
+
+std::string IdentifySummaryJson(const IdentifyStudy& study, const IdentificationResult& r, int indent) {
+  json j;
+  j["study"] = study.name;
+  j["B"] = Array(r.B);
+  j["std"] = Array(r.std_error);
+  json ci = json::array();
+  for (int i = 0; i < 6; ++i) {
+    if (std::isfinite(r.ci95[i][0]) && std::isfinite(r.ci95[i][1])) ci.push_back({r.ci95[i][0], r.ci95[i][1]});
+    else ci.push_back(nullptr);
+  }
+  j["ci95"] = ci;
+  j["identifiable"] = r.identifiable;
+  j["fit_percent"] = {{"u", Number(r.fit_u)}, {"omega", Number(r.fit_omega)}};
+  j["fit_on"] = r.fit_on_validation ? "validation" : "estimation";
+  j["equation_error_B"] = Array(r.equation_error.B);
+  j["termination"] = r.termination;
+  j["wall_ms"] = r.wall_ms;
+
+  j["parameters"] = json::array();
+  for (int i = 0; i < 6; ++i) {
+    json p = {{"name", kParameterNames[i]},     {"estimate", Number(r.B[i])},
+              {"std", Number(r.std_error[i])},  {"ci95", ci[i]},
+              {"identifiable", r.identifiable[i]}, {"fixed", r.fixed[i]},
+              {"at_bound", r.at_bound[i]},      {"start", Number(r.start[i])},
+              {"equation_error", Number(r.equation_error.B[i])}};
+    if (study.reference_B) {
+      p["reference"] = (*study.reference_B)[i];
+      p["error_percent"] = Number(100.0 * (r.B[i] - (*study.reference_B)[i]) / std::abs((*study.reference_B)[i]));
+    }
+    j["parameters"].push_back(p);
+  }
+  json corr = json::array();
+  for (int i = 0; i < 6; ++i) {
+    json row = json::array();
+    for (int k = 0; k < 6; ++k) row.push_back(Number(r.correlation[i][k]));
+    corr.push_back(row);
+  }
+  j["correlation"] = corr;
+  j["not_identifiable"] = r.not_identifiable;
+  j["fixed"] = r.fixed;
+  j["at_bound"] = r.at_bound;
+  j["start"] = Array(r.start);
+  j["start_from"] = r.start_from_equation_error ? "equation_error" : "initial";
+  j["equation_error"] = {{"B", Array(r.equation_error.B)},
+                         {"rows", r.equation_error.rows},
+                         {"condition_u", Number(r.equation_error.condition_u)},
+                         {"condition_omega", Number(r.equation_error.condition_omega)},
+                         {"rms_residual_u", r.equation_error.rms_residual_u},
+                         {"rms_residual_omega", r.equation_error.rms_residual_omega}};
+  j["cost"] = r.final_cost;
+  j["initial_cost"] = r.initial_cost;
+  j["final_cost"] = r.final_cost;
+  j["iterations"] = r.iterations;
+  j["passes"] = r.passes;
+  j["converged"] = r.converged;
+  j["message"] = r.message;
+  j["residuals"] = r.residuals;
+  j["free_parameters"] = r.free_parameters;
+  j["noise_sigma"] = {{"u", r.noise_sigma[0]}, {"omega", r.noise_sigma[1]}};
+  j["weights"] = {{"u", r.weights[0]}, {"omega", r.weights[1]}};
+  j["loss"] = {{"type", ToString(study.options.loss)},
+               {"scale", {{"u", r.loss_scale[0]}, {"omega", r.loss_scale[1]}}}};
+  j["covariance"] = {{"ok", r.covariance_ok},
+                     {"message", r.covariance_message},
+                     {"residual_variance", Number(r.residual_variance)},
+                     {"interval", "estimate +- 1.96 std (normal, 95 %)"}};
+  j["identifiability"] = {{"singular_values", r.singular_values},
+                          {"condition_number", Number(r.condition_number)},
+                          {"max_condition", study.options.max_condition},
+                          {"not_identifiable", r.not_identifiable}};
+  json logs = json::array();
+  for (std::size_t l = 0; l < r.logs.size(); ++l) {
+    const LogFit& f = r.logs[l];
+    logs.push_back({{"path", l < study.logs.size() ? study.logs[l].path : f.source},
+                    {"samples", f.samples},
+                    {"estimation_samples", f.estimation_samples},
+                    {"split_time", f.split_time},
+                    {"x0", {f.x0[0], f.x0[1]}},
+                    {"fit_percent", {{"u", Number(f.fit_u)}, {"omega", Number(f.fit_omega)}}}});
+  }
+  j["logs"] = logs;
+  j["notes"] = r.notes;
+  j["cleggtune_version"] = CLEGGTUNE_VERSION;
+  json config;
+  config["name"] = study.name;
+  config["logs"] = json::array();
+  for (const LogSource& s : study.logs) config["logs"].push_back({{"path", s.path}, {"columns", ColumnsJson(s.columns)}});
+  config["identification"] = OptionsJson(study);
+  j["config"] = config;
+  return j.dump(indent) + "\n";
+}
+
+std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResult& r) {
+  std::ostringstream y;
+  y << "# Platform parameters B1..B6 (SPEC §1, eq. 9) identified by `cleggtune identify`\n"
+    << "# from study '" << study.name << "' on " << Today() << " (cleggtune " CLEGGTUNE_VERSION ").\n"
+    << "# Use it in a study with `plant: path/to/identified.yaml` (or {include: ..., key: value}).\n";
+  if (!r.not_identifiable.empty()) {
+    y << "# WARNING: not identifiable from the logs: ";
+    for (std::size_t i = 0; i < r.not_identifiable.size(); ++i) y << (i ? ", " : "") << r.not_identifiable[i];
+    y << "; those values are arbitrary.\n";
+  }
+  y << "plant:\n  B: " << YamlList(r.B) << "\n";
+  y << "identification:\n"
+    << "  study: " << yaml::QuoteString(study.name) << "\n"
+    << "  std: [";
+  for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (std::isfinite(r.std_error[i]) ? FormatNumber(r.std_error[i]) : "null");
+  y << "]\n  identifiable: [";
+  for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (r.identifiable[i] ? "true" : "false");
+  y << "]\n  fit_percent: {u: " << (std::isfinite(r.fit_u) ? FormatNumber(r.fit_u) : "null")
+    << ", omega: " << (std::isfinite(r.fit_omega) ? FormatNumber(r.fit_omega) : "null") << "}\n"
+    << "  termination: " << r.termination << "\n"
+    << "  logs:\n";
+  for (const LogSource& s : study.logs) y << "    - " << yaml::QuoteString(s.path) << "\n";
+  return y.str();
+}
+
+std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResult& r,
+                           const std::string& figure_note) {
+  std::ostringstream m;
+  m << "# Platform identification: " << study.name << "\n\n"
+    << "Parameters B1..B6 of the platform dynamics (SPEC §1, eq. 9), fitted by output error "
+       "(simulated minus measured u and omega, Ceres) from an equation-error start.\n\n";
+  m << "## Data\n\n| log | samples | estimation samples | validation from t = | fit u % | fit omega % |\n"
+       "|---|---|---|---|---|---|\n";
+  for (std::size_t l = 0; l < r.logs.size(); ++l) {
+    const LogFit& f = r.logs[l];
+    m << "| " << (l < study.logs.size() ? study.logs[l].path : f.source) << " | " << f.samples << " | "
+      << f.estimation_samples << " | " << Sig(f.split_time) << " s | " << Sig(f.fit_u, 5) << " | "
+      << Sig(f.fit_omega, 5) << " |\n";
+  }
+  m << "\nFit on the " << (r.fit_on_validation ? "validation" : "estimation")
+    << " data, 100 (1 - ||y - yhat|| / ||y - mean(y)||): **u " << Sig(r.fit_u, 5) << " %, omega "
+    << Sig(r.fit_omega, 5) << " %**.\n\n";
+  m << "## Estimates\n\n| parameter | equation error (start) | estimate | std | 95 % interval |";
+  if (study.reference_B) m << " reference | error % |";
+  m << " identifiable |\n|---|---|---|---|---|";
+  if (study.reference_B) m << "---|---|";
+  m << "---|\n";
+  for (int i = 0; i < 6; ++i) {
+    m << "| " << kParameterNames[i] << " | " << Sig(r.equation_error.B[i]) << " | " << Sig(r.B[i], 8) << " | ";
+    if (r.fixed[i]) m << "fixed | fixed |";
+    else if (!r.identifiable[i]) m << "— | — (not identifiable) |";
+    else if (!std::isfinite(r.ci95[i][0])) m << Sig(r.std_error[i], 3) << " | — (at a bound) |";
+    else m << Sig(r.std_error[i], 3) << " | [" << Sig(r.ci95[i][0], 7) << ", " << Sig(r.ci95[i][1], 7) << "] |";
+    if (study.reference_B) {
+      const double ref = (*study.reference_B)[i];
+      m << " " << Sig(ref) << " | " << Sig(100.0 * (r.B[i] - ref) / std::abs(ref), 3) << " |";
+    }
+    m << " " << (r.identifiable[i] ? "yes" : "**no**") << " |\n";
+  }
+  m << "\nIntervals: estimate ± 1.96 std; std from ceres::Covariance of the free parameters "
+       "(B and the initial velocities of each log), scaled by the residual variance "
+    << Sig(r.residual_variance, 4) << ".\n";
+  if (!r.not_identifiable.empty()) {
+    m << "\n**Not identifiable from these logs:** ";
+    for (std::size_t i = 0; i < r.not_identifiable.size(); ++i) m << (i ? ", " : "") << r.not_identifiable[i];
+    m << ". Their values are arbitrary and have no interval.\n";
+  }
+  m << "\n## Correlation\n\n|   |";
+  for (int i = 0; i < 6; ++i) m << " " << kParameterNames[i] << " |";
+  m << "\n|---|---|---|---|---|---|---|\n";
+  for (int i = 0; i < 6; ++i) {
+    m << "| " << kParameterNames[i] << " |";
+    for (int k = 0; k < 6; ++k) m << " " << Sig(r.correlation[i][k], 3) << " |";
+    m << "\n";
+  }
+  m << "\n## Solver\n\n"
+    << "- loss: " << ToString(study.options.loss);
+  if (study.options.loss != LossType::kNone)
+    m << ", scale u " << Sig(r.loss_scale[0], 3) << " m/s, omega " << Sig(r.loss_scale[1], 3) << " rad/s";
+  m << "\n- weights: u " << Sig(r.weights[0], 4) << ", omega " << Sig(r.weights[1], 4)
+    << " (" << (study.options.weights ? "given" : "auto: 1 / robust noise scale") << ")\n"
+    << "- noise std (robust, from the residuals): u " << Sig(r.noise_sigma[0], 3) << " m/s, omega "
+    << Sig(r.noise_sigma[1], 3) << " rad/s\n"
+    << "- Ceres: " << r.termination << " after " << r.iterations << " iterations (" << r.passes
+    << " pass" << (r.passes > 1 ? "es" : "") << "), cost " << Sig(r.initial_cost, 4) << " -> "
+    << Sig(r.final_cost, 6) << "; " << r.message << "\n"
+    << "- identifiability: condition number of the column-scaled Jacobian " << Sig(r.condition_number, 4)
+    << " (limit " << Sig(study.options.max_condition, 3) << ")\n"
+    << "- residuals " << r.residuals << ", free parameters " << r.free_parameters << ", input hold "
+    << ToString(study.options.input_hold) << ", RK4 step <= " << Sig(study.options.max_step) << " s\n"
+    << "- wall time " << Sig(r.wall_ms, 4) << " ms\n";
+  if (!r.notes.empty()) {
+    m << "\n## Notes\n\n";
+    for (const auto& n : r.notes) m << "- " << n << "\n";
+  }
+  m << "\n## Fit\n\n";
+  if (figure_note.empty()) {
+    m << "Measured (grey) and simulated (colour) velocities on the "
+      << (r.fit_on_validation ? "validation" : "estimation") << " data, and the residuals:\n\n![fit](fit.svg)\n";
+  } else {
+    m << figure_note << "\n";
+  }
+  return m.str();
+}
+
+std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory) {
+  const IdentificationOptions& o = study.options;
+  std::ostringstream y;
+  y << "# Resolved identification study (every default written out); paths relative to this file.\n"
+    << "name: " << yaml::QuoteString(study.name) << "\nlogs:\n";
+  for (const LogSource& s : study.logs) {
+    y << "  - path: " << yaml::QuoteString(Relative(s.path, directory)) << "\n"
+      << "    columns: {t: " << yaml::QuoteString(s.columns.t) << ", u_ref: " << yaml::QuoteString(s.columns.u_ref)
+      << ", omega_ref: " << yaml::QuoteString(s.columns.omega_ref) << ", u: " << yaml::QuoteString(s.columns.u)
+      << ", omega: " << yaml::QuoteString(s.columns.omega) << "}\n";
+  }
+  y << "identification:\n"
+    << "  initial: " << (o.initial_from_equation_error ? "equation_error" : YamlList(o.initial)) << "\n"
+    << "  loss: " << ToString(o.loss) << "\n"
+    << "  loss_scale: " << (o.loss_scale ? FormatNumber(*o.loss_scale) : "auto") << "\n"
+    << "  weights: "
+    << (o.weights ? "[" + FormatNumber((*o.weights)[0]) + ", " + FormatNumber((*o.weights)[1]) + "]" : "auto") << "\n"
+    << "  validation_fraction: " << FormatNumber(o.validation_fraction) << "\n"
+    << "  input_hold: " << ToString(o.input_hold) << "\n"
+    << "  initial_state: " << (o.estimate_initial_state ? "estimate" : "measured") << "\n"
+    << "  bounds:\n";
+  for (int i = 0; i < 6; ++i) {
+    y << "    " << kParameterNames[i] << ": {min: " << (o.lower[i] > -1e300 ? FormatNumber(o.lower[i]) : "none")
+      << ", max: " << (o.upper[i] < 1e300 ? FormatNumber(o.upper[i]) : "none") << "}\n";
+  }
+  bool any_fixed = false;
+  for (bool f : o.fixed) any_fixed = any_fixed || f;
+  if (any_fixed) {
+    y << "  fixed: {";
+    bool first = true;
+    for (int i = 0; i < 6; ++i) {
+      if (!o.fixed[i]) continue;
+      y << (first ? "" : ", ") << kParameterNames[i] << ": " << FormatNumber(o.fixed_value[i]);
+      first = false;
+    }
+    y << "}\n";
+  }
+  y << "  derivative: {window: " << o.derivative.window << ", order: " << o.derivative.order << "}\n"
+    << "  max_step: " << FormatNumber(o.max_step) << "\n"
+    << "  max_iterations: " << o.max_iterations << "\n"
+    << "  function_tolerance: " << FormatNumber(o.function_tolerance) << "\n"
+    << "  gradient_tolerance: " << FormatNumber(o.gradient_tolerance) << "\n"
+    << "  parameter_tolerance: " << FormatNumber(o.parameter_tolerance) << "\n"
+    << "  max_condition: " << FormatNumber(o.max_condition) << "\n";
+  if (study.reference_B) y << "  reference_B: " << YamlList(*study.reference_B) << "\n";
+  y << "  fail_if_unidentifiable: " << (study.fail_if_unidentifiable ? "true" : "false") << "\n"
+    << "plots: " << (study.plots ? "true" : "false") << "\n";
+  return y.str();
+}
+
+namespace {
+
+Figure FitFigure(const std::string& stem, const std::vector<PlatformLog>& logs, const IdentificationResult& r) {
+  Figure f;
+  f.stem = stem;
+  f.width = 1000;
+  f.height = 700;
+  std::ostringstream data;
+  data << std::setprecision(7);
+  for (std::size_t l = 0; l < logs.size() && l < r.logs.size(); ++l) {
+    const LogFit& fit = r.logs[l];
+    const std::size_t from = r.fit_on_validation ? fit.estimation_samples : 0;
+    if (l > 0) data << "\n";  // a blank line breaks the curves between logs
+    for (std::size_t k = from; k < logs[l].size(); ++k) {
+      data << logs[l].t[k] << ' ' << logs[l].u[k] << ' ' << fit.u_sim[k] << ' ' << logs[l].omega[k] << ' '
+           << fit.omega_sim[k] << '\n';
+    }
+  }
+  f.data.push_back({"fit.dat", data.str()});
+  std::ostringstream b;
+  const std::string part = r.fit_on_validation ? "validation" : "estimation";
+  b << "set multiplot layout 2,2 title 'Platform identification: measured vs simulated (" << part << " data)'\n"
+    << "set grid\nset key top right box opaque\nset xlabel 't (s)'\n"
+    << "set ylabel 'u (m/s)'\n"
+    << "plot datadir.'/fit.dat' using 1:2 with lines lw 0.6 lc rgb '#aaaaaa' title 'measured', "
+       "'' using 1:3 with lines lw 1.5 lc rgb '#1f77b4' title 'simulated (fit "
+    << Sig(r.fit_u, 4) << " %)'\n"
+    << "set ylabel 'omega (rad/s)'\n"
+    << "plot datadir.'/fit.dat' using 1:4 with lines lw 0.6 lc rgb '#aaaaaa' title 'measured', "
+       "'' using 1:5 with lines lw 1.5 lc rgb '#d62728' title 'simulated (fit "
+    << Sig(r.fit_omega, 4) << " %)'\n"
+    << "set ylabel 'u residual (m/s)'\nunset key\n"
+    << "plot datadir.'/fit.dat' using 1:($3-$2) with lines lw 0.8 lc rgb '#1f77b4'\n"
+    << "set ylabel 'omega residual (rad/s)'\n"
+    << "plot datadir.'/fit.dat' using 1:($5-$4) with lines lw 0.8 lc rgb '#d62728'\n"
+    << "unset multiplot\n";
+  f.body = b.str();
+  return f;
+}
+
+}  // namespace
+
+std::vector<std::string> WriteIdentifyResults(const std::string& directory, const IdentifyStudy& study,
+                                              const std::vector<PlatformLog>& logs,
+                                              const IdentificationResult& result) {
+  std::vector<std::string> notes;
+  EnsureDirectory(directory);
+  std::string figure_note;
+  if (!study.plots) {
+    figure_note = "(figure disabled: `plots: false`)";
+  } else if (!GnuplotAvailable()) {
+    figure_note = "(figure skipped: gnuplot was not found on PATH)";
+    notes.push_back("gnuplot not found: fit.svg / fit.png not written");
+  } else {
+    try {
+      DrawFigure(FitFigure((fs::path(directory) / "fit").string(), logs, result));
+    } catch (const std::exception& e) {
+      figure_note = "(figure failed: gnuplot reported an error)";
+      notes.push_back(std::string("fit figure not written: ") + e.what());
+    }
+  }
+  const fs::path dir(directory);
+  WriteFileAtomic((dir / "config.yaml").string(), IdentifyStudyYaml(study, directory));
+  WriteFileAtomic((dir / "identified.yaml").string(), IdentifiedYaml(study, result));
+  WriteFileAtomic((dir / "report.md").string(), IdentifyReport(study, result, figure_note));
+  // Last: summary.json is what scripts look for.
+  WriteFileAtomic((dir / "summary.json").string(), IdentifySummaryJson(study, result));
+  return notes;
+}
+
+}  // namespace cleggtune
