@@ -1,0 +1,49 @@
+// Writes a reproduction to its directory (results/<study>/ by default):
+//   tables.json   every number (report/tables.h), compared by the tests
+//   config.yaml   the resolved study and `reproduce:` block (reads back)
+//   report.md     tables and figures (figures/*.png, *.svg)
+//   report.html   the same, self-contained (figures embedded as base64 PNG)
+// Every file is written atomically.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cleggtune/report/figures.h"
+#include "cleggtune/report/reproduce.h"
+
+namespace cleggtune {
+
+struct ReportOptions {
+  bool figures = true;   // draw the figures (needs gnuplot)
+  int threads = 0;       // gnuplot processes at once; 0 = all cores
+  std::string command;   // the command line, for the report
+  // Called after each figure with (done, total).
+  std::function<void(std::size_t, std::size_t)> figure_progress;
+};
+
+struct ReportFiles {
+  std::string dir;
+  std::string tables, config, markdown, html;
+  std::vector<std::string> figures;  // stems drawn (stem.svg, stem.png)
+  std::string figures_skipped;       // why no figures were drawn ("" when drawn)
+};
+
+// Throws std::runtime_error when a file cannot be written or gnuplot fails.
+ReportFiles WriteReproduction(const Reproduction& rep, const std::string& dir,
+                              const ReportOptions& options = {});
+
+// The report's text; `figures` are those drawn (each with its PNG at
+// `<dir>/figures/<id>.png` for the HTML). Exposed for tests.
+std::string ReportMarkdown(const Reproduction& rep, const std::vector<ReportFigure>& figures,
+                           const ReportOptions& options);
+std::string ReportHtml(const Reproduction& rep, const std::vector<ReportFigure>& figures,
+                       const ReportOptions& options);
+
+// The resolved study (io/study_config.h's ToYaml) plus the `reproduce:` block.
+std::string ResolvedConfigYaml(const Reproduction& rep);
+
+std::string Base64(const std::string& bytes);
+
+}  // namespace cleggtune

@@ -1,0 +1,372 @@
+#include "cleggtune/report/tables.h"
+
+#include <sys/utsname.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <sundials/sundials_config.h>
+
+#include "io/json_output.h"
+
+#ifndef CLEGGTUNE_VERSION
+#define CLEGGTUNE_VERSION "unknown"
+#endif
+
+namespace cleggtune {
+namespace {
+
+using nlohmann::json;
+
+// NaN / inf are not JSON: written as null.
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json IntegratorJson(const IntegratorOptions& o) {
+  return {{"method", ToString(o.method)}, {"rtol", o.rtol}, {"atol", o.atol}};
+}
+
+json ControllerJson(const ControllerConfig& c) {
+  json j = {{"name", c.name},   {"type", ToString(c.type)},
+            {"lambda1", c.lambda1}, {"kD", c.k_d}, {"delta", c.delta}};
+  if (c.type == ControllerType::kSmcClegg) {
+    j["K_Cl"] = c.k_cl;
+    j["reset_filter_window"] = c.reset_filter_window;
+  }
+  return j;
+}
+
+json RecordJson(const RunRecord& r) {
+  json j = {{"platform", r.platform}, {"controller", r.controller}, {"status", ToString(r.status)}};
+  j.update(MetricsJson(r.metrics));
+  j["stop_time"] = r.stop_time;
+  j["damped_samples"] = r.damped_samples;
+  j["message"] = r.message;
+  j["wall_ms"] = r.wall_ms;
+  return j;
+}
+
+json ModeJson(const StabilityMode& m) {
+  json states = json::array();
+  for (const auto& [name, w] : m.states) states.push_back({{"state", name}, {"weight", w}});
+  return {{"re", m.eigenvalue.real()},
+          {"im", m.eigenvalue.imag()},
+          {"modulus", m.modulus},
+          {"frequency_hz", m.frequency_hz},
+          {"growth_per_s", Number(m.growth_per_s)},
+          {"states", states}};
+}
+
+json StabilityJson(const StabilityRow& row) {
+  const StabilityResult& r = row.result;
+  json eig = json::array();
+  for (const auto& z : r.eigenvalues) eig.push_back({z.real(), z.imag()});
+  return {{"platform", row.platform},
+          {"controller", row.controller},
+          {"mode", ToString(r.mode)},
+          {"verdict", ToString(r.verdict)},
+          {"spectral_radius", r.spectral_radius},
+          {"radius_excluding_neutral", r.radius_excluding_neutral},
+          {"decays_except_neutral", r.decays_except_neutral},
+          {"neutral_count", r.neutral_count},
+          {"neutral_plant_directions", r.neutral_plant_directions},
+          {"neutral_integral_directions", r.neutral_integral_directions},
+          {"neutral_semisimple", r.neutral_semisimple},
+          {"dominant", ModeJson(r.dominant)},
+          {"eigenvalues", eig}};
+}
+
+json MapJson(const StabilityMapRow& row, bool compact) {
+  const StabilityMap& m = row.map;
+  std::size_t stable = 0;
+  for (double r : m.radius) stable += r < 1.0;
+  json j = {{"platform", row.platform},
+            {"mode", ToString(m.mode)},
+            {"delta", m.delta},
+            {"K_Cl", m.k_cl},
+            {"paper_point", {{"lambda1", row.paper_lambda1}, {"kD", row.paper_k_d}}},
+            {"points", m.radius.size()},
+            {"stable_share", m.radius.empty() ? 0.0 : static_cast<double>(stable) / m.radius.size()}};
+  if (!compact) {
+    j["lambda1"] = m.lambda1;
+    j["kD"] = m.k_d;
+    j["radius_excluding_neutral"] = m.radius;  // row-major [lambda1][kD]
+  }
+  return j;
+}
+
+json SweepJson(const Sweep& s) {
+  json points = json::array();
+  for (const SweepPoint& p : s.points) {
+    json j = RecordJson(p.run);
+    j["value"] = p.value;
+    points.push_back(j);
+  }
+  return {{"name", s.name}, {"parameter", s.parameter}, {"points", points}};
+}
+
+json DistributionJson(const Distribution& d) {
+  return {{"count", d.count}, {"mean", d.mean},     {"std", d.std},   {"min", d.min},
+          {"p05", d.p05},     {"median", d.median}, {"p95", d.p95},   {"max", d.max}};
+}
+
+json MonteCarloJson(const MonteCarloResult& mc, const MonteCarloOptions& o, bool compact) {
+  json j = {{"platform", mc.platform},
+            {"runs", mc.draws.size()},
+            {"band", o.band},
+            {"seed", o.seed},
+            {"IAE", {{"SMC", DistributionJson(mc.smc_IAE)}, {"SMC+Clegg", DistributionJson(mc.clegg_IAE)}}},
+            {"TVu", {{"SMC", DistributionJson(mc.smc_TVu)}, {"SMC+Clegg", DistributionJson(mc.clegg_TVu)}}},
+            {"diverged", {{"SMC", mc.diverged_smc}, {"SMC+Clegg", mc.diverged_clegg}}},
+            {"share_clegg_better", {{"IAE", mc.share_clegg_better_IAE},
+                                    {"TVu", mc.share_clegg_better_TVu},
+                                    {"both", mc.share_clegg_better_both}}}};
+  if (!compact) {
+    json draws = json::array();
+    for (const MonteCarloDraw& d : mc.draws) {
+      draws.push_back({{"index", d.index},
+                       {"B", d.B},
+                       {"SMC", {{"status", ToString(d.smc.status)}, {"IAE", d.smc.metrics.IAE},
+                                {"TVu", d.smc.metrics.TVu}, {"max_error", d.smc.metrics.max_error}}},
+                       {"SMC+Clegg", {{"status", ToString(d.smc_clegg.status)},
+                                      {"IAE", d.smc_clegg.metrics.IAE},
+                                      {"TVu", d.smc_clegg.metrics.TVu},
+                                      {"max_error", d.smc_clegg.metrics.max_error}}}});
+    }
+    j["draws"] = draws;
+  }
+  return j;
+}
+
+std::string Run(const char* cmd) {
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd, "r"), pclose);
+  if (!pipe) return "";
+  std::string out;
+  std::array<char, 256> buf;
+  while (fgets(buf.data(), static_cast<int>(buf.size()), pipe.get())) out += buf.data();
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+// ---- comparison ----
+
+const std::set<std::string> kIgnoredKeys = {"run_info", "wall_ms", "message", "note", "states"};
+
+void Compare(const json& a, const json& b, const std::string& path, const std::string& key,
+             const TableTolerance& tol, std::vector<std::string>* out) {
+  auto where = [&] { return path.empty() ? std::string("(root)") : path; };
+  if (a.is_number() && b.is_number()) {
+    const double x = a.get<double>(), y = b.get<double>();
+    const bool resets = key == "resets";
+    const double rtol = resets ? tol.resets_rtol : tol.rtol;
+    const double atol = resets ? tol.resets_atol : tol.atol;
+    if (!(std::abs(x - y) <= atol + rtol * std::max(std::abs(x), std::abs(y)))) {
+      std::ostringstream os;
+      os << std::setprecision(10) << where() << ": " << x << " vs " << y;
+      out->push_back(os.str());
+    }
+    return;
+  }
+  if (a.type() != b.type()) {
+    out->push_back(where() + ": " + a.dump() + " vs " + b.dump());
+    return;
+  }
+  if (a.is_object()) {
+    for (auto it = a.begin(); it != a.end(); ++it) {
+      if (kIgnoredKeys.count(it.key())) continue;
+      const std::string p = path.empty() ? it.key() : path + "." + it.key();
+      if (!b.contains(it.key())) {
+        out->push_back(p + ": missing in the fresh tables");
+        continue;
+      }
+      Compare(it.value(), b.at(it.key()), p, it.key(), tol, out);
+    }
+    for (auto it = b.begin(); it != b.end(); ++it) {
+      if (!kIgnoredKeys.count(it.key()) && !a.contains(it.key()))
+        out->push_back((path.empty() ? it.key() : path + "." + it.key()) + ": not in the committed tables");
+    }
+    return;
+  }
+  if (a.is_array()) {
+    if (a.size() != b.size()) {
+      out->push_back(where() + ": " + std::to_string(a.size()) + " items vs " + std::to_string(b.size()));
+      return;
+    }
+    for (std::size_t i = 0; i < a.size(); ++i)
+      Compare(a[i], b[i], path + "[" + std::to_string(i) + "]", key, tol, out);
+    return;
+  }
+  if (a != b) out->push_back(where() + ": " + a.dump() + " vs " + b.dump());
+}
+
+std::string Fmt(double v, int precision = 5) {
+  std::ostringstream os;
+  os << std::setprecision(precision) << v;
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> Versions() {
+  std::vector<std::pair<std::string, std::string>> v;
+  v.emplace_back("cleggtune", CLEGGTUNE_VERSION);
+  v.emplace_back("SUNDIALS", SUNDIALS_VERSION);
+  v.emplace_back("Eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) +
+                              "." + std::to_string(EIGEN_MINOR_VERSION));
+  v.emplace_back("nlohmann_json", std::to_string(NLOHMANN_JSON_VERSION_MAJOR) + "." +
+                                      std::to_string(NLOHMANN_JSON_VERSION_MINOR) + "." +
+                                      std::to_string(NLOHMANN_JSON_VERSION_PATCH));
+#if defined(__clang__)
+  v.emplace_back("compiler", std::string("clang ") + __clang_version__);
+#elif defined(__GNUC__)
+  v.emplace_back("compiler", std::string("g++ ") + __VERSION__);
+#endif
+  const std::string gp = Run("gnuplot --version 2>/dev/null");
+  v.emplace_back("gnuplot", gp.empty() ? "not found" : gp);
+  struct utsname u;
+  if (uname(&u) == 0) v.emplace_back("os", std::string(u.sysname) + " " + u.release + " " + u.machine);
+  return v;
+}
+
+std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) {
+  json j;
+  j["study"] = rep.study.scenario.name;
+  j["integrator"] = IntegratorJson(rep.integrator);
+  j["controllers"] = {ControllerJson(rep.smc), ControllerJson(rep.smc_clegg)};
+  json paper = json::array();
+  for (const PaperTable1Row& r : PaperTable1())
+    paper.push_back({{"metric", r.metric}, {"SMC", r.smc}, {"SMC+Clegg", r.smc_clegg},
+                     {"delta_percent", r.delta_percent}});
+  j["paper_table1"] = paper;
+
+  json table1 = json::array();
+  for (const Table1Row& row : rep.table1) {
+    json r = RecordJson(row.run);
+    r["tail_start"] = row.evidence.tail_start;
+    r["tail_max_error"] = row.evidence.tail_max_error;
+    r["tail_rms_error"] = row.evidence.tail_rms_error;
+    r["oscillation_hz"] = row.evidence.dominant_hz;
+    r["oscillation_amplitude"] = row.evidence.dominant_amplitude;
+    r["tracks"] = row.evidence.tracks;
+    table1.push_back(r);
+  }
+  j["table1"] = table1;
+
+  json claims = json::array();
+  for (const Claim& c : rep.claims) {
+    claims.push_back({{"platform", c.platform},
+                      {"metric", c.metric},
+                      {"holds", c.holds},
+                      {"SMC", c.smc},
+                      {"SMC+Clegg", c.smc_clegg},
+                      {"delta_percent", c.delta_percent},
+                      {"paper_delta_percent", c.paper_delta_percent},
+                      {"both_track", c.both_track},
+                      {"note", c.note}});
+  }
+  j["claims"] = claims;
+
+  const IntegratorCheck& ic = rep.integrator_check;
+  json check = {{"ran", ic.ran}, {"used", IntegratorJson(ic.used)}, {"study", IntegratorJson(ic.study)}};
+  if (ic.ran) {
+    json rows = json::array();
+    for (const IntegratorCheckRow& r : ic.rows) {
+      json row = {{"platform", r.platform}, {"controller", r.controller}, {"status", ToString(r.status)},
+                  {"max_rel_diff", r.max_rel_diff}};
+      row.update(MetricsJson(r.metrics));
+      rows.push_back(row);
+    }
+    check["rows"] = rows;
+    check["claims_changed"] = ic.claims_changed;
+  }
+  j["integrator_check"] = check;
+
+  json stab = json::array();
+  for (const StabilityRow& row : rep.stability) stab.push_back(StabilityJson(row));
+  j["stability"] = stab;
+  json maps = json::array();
+  for (const auto* list : {&rep.maps_flow, &rep.maps_reset})
+    for (const StabilityMapRow& row : *list) maps.push_back(MapJson(row, compact));
+  j["stability_maps"] = maps;
+
+  j["k_cl_sweep"] = SweepJson(rep.k_cl);
+  j["sample_time_sweep"] = SweepJson(rep.sample_time);
+  j["noise_sweep"] = SweepJson(rep.noise);
+  j["saturation_sweep"] = SweepJson(rep.saturation);
+  j["saturation_sweep"]["base"] = rep.options.saturation_base;
+  j["noise_sweep"]["seed"] = rep.study.scenario.noise.seed;
+
+  json mc = json::array();
+  for (const MonteCarloResult& m : rep.monte_carlo) mc.push_back(MonteCarloJson(m, rep.options.monte_carlo, compact));
+  j["monte_carlo"] = mc;
+  json inv = json::array();
+  for (const BInvariance& b : rep.b_invariance)
+    inv.push_back({{"platform", b.platform}, {"band", rep.options.monte_carlo.band}, {"max_rel_diff", b.max_rel_diff}});
+  j["b_invariance"] = inv;
+
+  json info = {{"wall_ms", rep.wall_ms}, {"threads", rep.threads}, {"runs", rep.runs}};
+  json versions = json::object();
+  for (const auto& [name, value] : Versions()) versions[name] = value;
+  info["versions"] = versions;
+  j["run_info"] = info;
+  return j.dump(indent) + "\n";
+}
+
+std::vector<std::string> CompareTablesJson(const std::string& expected, const std::string& actual,
+                                           const TableTolerance& tolerance) {
+  json a, b;
+  try {
+    a = json::parse(expected);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("the committed tables are not JSON: ") + e.what());
+  }
+  try {
+    b = json::parse(actual);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(std::string("the fresh tables are not JSON: ") + e.what());
+  }
+  std::vector<std::string> out;
+  Compare(a, b, "", "", tolerance, &out);
+  return out;
+}
+
+std::string Table1Text(const Reproduction& rep) {
+  std::ostringstream os;
+  os << "Table 1 (integrator " << ToString(rep.integrator.method) << ", rtol " << rep.integrator.rtol
+     << "): SMC vs SMC+Clegg, delta % = reduction by SMC+Clegg\n";
+  os << std::left << std::setw(13) << "platform" << std::setw(8) << "metric" << std::right
+     << std::setw(13) << "SMC" << std::setw(13) << "SMC+Clegg" << std::setw(10) << "delta %"
+     << std::setw(10) << "paper %" << "  claim\n";
+  for (const PaperTable1Row& p : PaperTable1()) {
+    os << std::left << std::setw(13) << "(paper)" << std::setw(8) << p.metric << std::right
+       << std::setw(13) << Fmt(p.smc) << std::setw(13) << Fmt(p.smc_clegg) << std::setw(10)
+       << Fmt(p.delta_percent, 4) << std::setw(10) << Fmt(p.delta_percent, 4) << "  holds (paper)\n";
+  }
+  for (const Claim& c : rep.claims) {
+    os << std::left << std::setw(13) << c.platform << std::setw(8) << c.metric << std::right
+       << std::setw(13) << Fmt(c.smc) << std::setw(13) << Fmt(c.smc_clegg) << std::setw(10)
+       << Fmt(c.delta_percent, 4) << std::setw(10) << Fmt(c.paper_delta_percent, 4) << "  "
+       << (c.holds ? "holds" : "does not hold") << (c.both_track ? "" : " (loop does not settle)")
+       << "\n";
+  }
+  os << "runs:\n";
+  for (const Table1Row& r : rep.table1) {
+    os << "  " << std::left << std::setw(12) << r.run.platform << std::setw(11) << r.run.controller
+       << ToString(r.run.status) << ", max ||e|| " << Fmt(r.run.metrics.max_error, 4) << " m, last "
+       << Fmt(rep.options.tail_window, 3) << " s: max " << Fmt(r.evidence.tail_max_error, 3)
+       << " m, rms " << Fmt(r.evidence.tail_rms_error, 3) << " m, strongest "
+       << Fmt(r.evidence.dominant_hz, 3) << " Hz (" << Fmt(r.evidence.dominant_amplitude, 3)
+       << " m), resets " << r.run.metrics.resets << (r.evidence.tracks ? "" : "  DOES NOT SETTLE")
+       << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace cleggtune
