@@ -110,7 +110,7 @@ struct PlantIntegrator::Impl {
   RhsData data;
   double z[kSize] = {0, 0, 0, 0, 0};
   double last_step = 0.0;  // last accepted step: the next interval's first guess
-  IntegratorStats total;   // summed over intervals (a re-init resets the counters)
+  IntegratorStats total;   // over the whole run
   // Declaration order is destruction order reversed: the context outlives
   // every object created in it.
   std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
@@ -196,7 +196,10 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
   const double h0 = m.last_step > 0 ? std::min(m.last_step, t1 - t0) : 0.0;
   if (m.erk) {
     void* mem = m.erk.get();
-    if ((flag = ERKStepReInit(mem, PlatformRhs, t0, m.y.get())) < 0) call = "ERKStepReInit";
+    // ERKStepReset restarts the one-step method at (t0, z) with the new input
+    // (the FSAL stage is recomputed) and keeps the step-size history; a full
+    // ERKStepReInit also re-validates the Butcher table at every sample.
+    if ((flag = ERKStepReset(mem, t0, m.y.get())) < 0) call = "ERKStepReset";
     else if ((flag = ERKStepSetInitStep(mem, h0)) < 0) call = "ERKStepSetInitStep";
     else if ((flag = ERKStepSetStopTime(mem, t1)) < 0) call = "ERKStepSetStopTime";
     else if ((flag = ERKStepEvolve(mem, t1, m.y.get(), &t_reached, ARK_NORMAL)) < 0) call = "ERKStepEvolve";
@@ -229,11 +232,13 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
   std::memcpy(z, m.z, sizeof(m.z));
   long v = 0;
   if (m.erk) {
+    // A reset keeps ERKStep's counters: they are totals already.
     void* mem = m.erk.get();
-    if (ERKStepGetNumSteps(mem, &v) >= 0) m.total.steps += v;
-    if (ERKStepGetNumRhsEvals(mem, &v) >= 0) m.total.rhs_evals += v;
-    if (ERKStepGetNumErrTestFails(mem, &v) >= 0) m.total.error_test_failures += v;
+    if (ERKStepGetNumSteps(mem, &v) >= 0) m.total.steps = v;
+    if (ERKStepGetNumRhsEvals(mem, &v) >= 0) m.total.rhs_evals = v;
+    if (ERKStepGetNumErrTestFails(mem, &v) >= 0) m.total.error_test_failures = v;
   } else {
+    // CVodeReInit zeroes CVODE's counters: sum them over the intervals.
     void* mem = m.cvode.get();
     if (CVodeGetNumSteps(mem, &v) >= 0) m.total.steps += v;
     if (CVodeGetNumRhsEvals(mem, &v) >= 0) m.total.rhs_evals += v;
