@@ -1,0 +1,186 @@
+// Pareto-front search for two objectives of a Problem (problem.h).
+//
+// Method (the numbers are fractions of the evaluation budget E; f~ are the
+// objectives normalised by the current front's ideal and nadir points):
+//  1. design (10 %, at most 512): the initial points (e.g. the configured
+//     gains) and a seeded, digitally shifted Sobol design;
+//  2. anchors (20 %): for each objective, a global GN_DIRECT_L search of the
+//     penalised objective refined by LN_COBYLA with the constraints, plus
+//     (starts - 1) COBYLA runs from diverse good archive points;
+//  3. sweep (35 %): `points` subproblems, each from `starts` diverse archive
+//     points (fewer starts, then fewer points, when the share cannot give
+//     each local search 5 (d + 1) evaluations).
+//     epsilon_constraint: minimise f1~ subject to f2~ <= eps_j,
+//     eps_j = j / (points - 1), j = 0 .. points - 1.
+//     tchebycheff (augmented, the second method): minimise
+//     max_i w_i (f~_i - z_i) + rho sum_i w_i f~_i, z = -0.01, rho = 0.01,
+//     in epigraph form for COBYLA, the weights pointing from z through
+//     evenly spaced points of the chord between the anchors;
+//  4. refinement (the rest): rounds of max(8, points) subproblems of 4 (d + 1)
+//     evaluations aimed at the longest normalised gaps between neighbours of
+//     the current front, warm-started from a gap end; epsilon_constraint puts
+//     the bound at the gap's middle on whichever objective spans the gap more,
+//     tchebycheff aims its weights at the gap's middle. The two extremes are
+//     polished lexicographically (min f2 s.t. f1 <= f1 of the min-f1 end, and
+//     the converse) whenever they change. Each gap is tried once; the search
+//     ends when the budget is used or no untried gap is left.
+//
+// Every evaluation goes into the archive; feasibility (run completed and
+// every MetricConstraint satisfied) is decided here, never taken from NLopt;
+// the front is the non-dominated filter of the feasible archive. A run that
+// stopped early is infeasible and penalised (f~ = g~ = 10 + 10 (1 - progress)).
+//
+// Determinism: subproblems of a round are independent tasks whose inputs are
+// fixed before the round (starts from the archive, normalisation) and whose
+// budgets are counted in objective queries (a cache hit counts), so the
+// results do not depend on the number of threads or on timing; the tasks'
+// evaluations are merged into the archive in task order. The one allowed
+// nondeterminism is the wall-time budget: when it stops a search, the
+// result's status says so.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cleggtune/tuning/pareto.h"
+#include "cleggtune/tuning/problem.h"
+
+namespace cleggtune::tuning {
+
+enum class FrontMethod { kEpsilonConstraint, kTchebycheff };
+const char* ToString(FrontMethod method);  // "epsilon_constraint", "tchebycheff"
+bool ParseFrontMethod(const std::string& name, FrontMethod* method);
+
+// metric <= max and/or metric >= min, checked on every evaluation.
+struct MetricConstraint {
+  std::string metric;
+  std::optional<double> max;
+  std::optional<double> min;
+};
+
+struct FrontSearchOptions {
+  std::array<std::string, 2> objectives{"IAE", "TVu"};  // both minimised
+  std::vector<MetricConstraint> constraints;
+  FrontMethod method = FrontMethod::kEpsilonConstraint;
+  int points = 15;              // subproblems of the first sweep (>= 2)
+  long max_evaluations = 3000;  // objective queries, cache hits included (> 0)
+  double max_seconds = 120.0;   // wall time (> 0)
+  int starts = 4;               // local searches per anchor / sweep subproblem (>= 1)
+  std::uint64_t seed = 1;
+  int threads = 0;              // 0: all cores
+  // Points in [0, 1]^d evaluated before the design (e.g. the configured gains).
+  std::vector<std::vector<double>> initial_points;
+  // Interruption (for tests of --resume, and SIGINT): the search ends with
+  // status kInterrupted once this many evaluations were computed in this
+  // session (-1: no limit), or when *stop becomes true.
+  long max_new_evaluations = -1;
+  const std::atomic<bool>* stop = nullptr;
+
+  // Names the first problem found (unknown metric, bad budget, ...).
+  bool IsValid(const Problem& problem, std::string* error) const;
+};
+
+// Evaluations by the exact bit patterns of Problem::Parameters(x), shared by
+// the tasks of a search and, for --resume, filled from evaluations.csv.
+// Thread-safe; a key is computed by one thread only: the others wait for it.
+class EvaluationCache {
+ public:
+  using Key = std::vector<std::uint64_t>;
+  static Key MakeKey(const std::vector<double>& parameters);
+
+  // `preloaded`: the entry comes from an earlier session (Preload).
+  bool Find(const Key& key, Evaluation* out, bool* preloaded = nullptr) const;
+  // Found: *out holds the entry (after waiting while another thread computes
+  // it) and true is returned. Otherwise false: the caller now computes the
+  // key and must call Fulfil, or Release if it does not.
+  bool FindOrReserve(const Key& key, Evaluation* out, bool* preloaded = nullptr);
+  void Fulfil(const Key& key, const Evaluation& evaluation);
+  void Release(const Key& key);
+  // False (and nothing changes) when the key is present.
+  bool Insert(const Key& key, const Evaluation& evaluation);
+  void Preload(const Key& key, const Evaluation& evaluation);
+  std::size_t size() const;
+
+ private:
+  struct Entry {
+    Evaluation evaluation;
+    bool preloaded = false;
+  };
+  mutable std::mutex mutex_;
+  std::condition_variable computed_;
+  std::map<Key, Entry> entries_;
+  std::set<Key> in_flight_;
+};
+
+struct ArchiveEntry {
+  std::vector<double> x;           // in [0, 1]^d
+  std::vector<double> parameters;  // Problem::Parameters(x)
+  Evaluation evaluation;
+  ObjectivePoint objectives{0.0, 0.0};  // the two objective metrics
+  bool feasible = false;   // completed and every constraint satisfied
+  double violation = 0.0;  // sum of relative constraint violations; inf when not completed
+  std::string subproblem;  // the step of the search that asked for it first
+  bool replayed = false;   // answered from a preloaded cache entry (resume)
+};
+
+enum class SearchStatus {
+  kCompleted,    // budget used (or nothing left to refine)
+  kTimeLimit,    // max_seconds stopped it: the one timing-dependent outcome
+  kInterrupted,  // max_new_evaluations or *stop
+};
+const char* ToString(SearchStatus status);  // "completed", "time_limit", "interrupted"
+
+struct FrontSearchResult {
+  std::vector<ArchiveEntry> archive;  // every distinct evaluation, deterministic order
+  std::vector<std::size_t> front;     // archive indices: feasible non-dominated, by f1 ascending
+  std::optional<std::size_t> knee;    // archive index (KneeIndex of the front)
+  // Archive indices of the front's ends: [0] min f1, [1] min f2.
+  std::array<std::optional<std::size_t>, 2> anchors;
+  long queries = 0;      // objective queries made (<= max_evaluations)
+  long simulations = 0;  // evaluations computed in this session
+  long replayed = 0;     // archive entries answered from preloaded cache entries
+  long infeasible = 0;   // archive entries that are not feasible (incl. not completed)
+  long not_completed = 0;  // runs that stopped early (diverged)
+  SearchStatus status = SearchStatus::kCompleted;
+  std::string message;   // e.g. "no feasible evaluation" or why it stopped
+  int rounds = 0;
+  int threads = 1;
+  std::map<std::string, long> nlopt_results;  // "LN_COBYLA XTOL_REACHED" -> count
+  double wall_ms = 0.0;
+};
+
+struct SearchProgress {
+  std::string phase;  // "design", "anchors", "sweep", "refine"
+  long queries = 0;
+  long budget = 0;
+  long simulations = 0;
+  std::size_t front_size = 0;
+};
+
+struct FrontSearchCallbacks {
+  // Once per evaluation computed in this session, serialised (called under a
+  // lock from worker threads): e.g. appending it to evaluations.csv at once.
+  std::function<void(const ArchiveEntry&)> on_new_evaluation;
+  // From the calling thread, after each round.
+  std::function<void(const SearchProgress&)> on_progress;
+};
+
+// Throws std::invalid_argument when the options are invalid for the
+// problem; rethrows what Problem::Evaluate throws. `cache` may be null.
+FrontSearchResult SearchFront(const Problem& problem, const FrontSearchOptions& options,
+                              EvaluationCache* cache = nullptr,
+                              const FrontSearchCallbacks& callbacks = {});
+
+// The objective points of the front of `result` (in front order).
+std::vector<ObjectivePoint> FrontPoints(const FrontSearchResult& result);
+
+}  // namespace cleggtune::tuning

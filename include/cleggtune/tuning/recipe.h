@@ -1,0 +1,64 @@
+// Tuning recipes (tuning/*.yaml: what is searched) and tuning studies
+// (studies/*.yaml: on which scenario, for which controllers), SPEC §7.
+//
+// Both are read strictly (unknown keys, wrong types, out-of-range values ->
+// ConfigError with file:line and the key); every key has a default, so an
+// absent `gains:` searches SPEC §7's four gains.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cleggtune/io/study_config.h"
+#include "cleggtune/tuning/front_search.h"
+#include "cleggtune/tuning/search_space.h"
+
+namespace cleggtune::tuning {
+
+struct TuningRecipe {
+  std::string path;  // the file it was read from ("" when inline in a study)
+  std::string name = "iae_tvu";
+  // The searched gains, in the order lambda1, kD, delta, K_Cl; gains not
+  // listed keep the controller's configured value. K_Cl applies to
+  // smc_clegg controllers only (SearchSpaceFor drops it for smc).
+  std::vector<GainRange> gains = DefaultGains();
+  std::array<std::string, 2> objectives{"IAE", "TVu"};
+  std::vector<MetricConstraint> constraints;
+  FrontMethod method = FrontMethod::kEpsilonConstraint;
+  int points = 15;
+  long evaluations = 3000;  // per controller (objective queries)
+  double seconds = 120.0;   // per controller
+  int starts = 4;
+  std::uint64_t seed = 1;
+  int threads = 0;  // 0: all cores
+
+  // SPEC §7: lambda1 [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log,
+  // K_Cl [0, 1] linear.
+  static std::vector<GainRange> DefaultGains();
+  SearchSpace SearchSpaceFor(const ControllerConfig& controller) const;
+  FrontSearchOptions SearchOptions() const;
+};
+
+// The recipe as YAML that LoadTuningRecipe reads back (every default written).
+std::string ToYaml(const TuningRecipe& recipe);
+
+// Throws ConfigError naming file:line and key.
+TuningRecipe LoadTuningRecipe(const std::string& path);
+TuningRecipe ParseTuningRecipe(const std::string& yaml_text, const std::string& file_label);
+
+struct TuningStudy {
+  std::string path;
+  StudyConfig study;              // scenario + controllers (SPEC §5)
+  TuningRecipe recipe;
+  std::vector<std::string> tune;  // controller names to tune, in order
+};
+
+// A study file: SPEC §5's keys (composed with `scenario: file.yaml`), plus
+//   tuning: path/to/recipe.yaml | {recipe keys...} | {include: path, key: override...}
+//   tune: [controller names]   (absent: every controller)
+TuningStudy LoadTuningStudy(const std::string& path);
+TuningStudy ParseTuningStudy(const std::string& yaml_text, const std::string& file_label);
+
+}  // namespace cleggtune::tuning

@@ -1,0 +1,105 @@
+// A tuning study end to end: for each controller named in `tune`, a Pareto
+// front search (front_search.h) of the closed loop, then the comparison of
+// the fronts, and the files of results/<study>/:
+//
+//   evaluations.csv        every evaluation ever made (appended as they come,
+//                          rewritten in canonical order at the end)
+//   front_<controller>.csv the feasible non-dominated points, by objective 1
+//   summary.json           SPEC §7's object plus normalisation, anchors, knee,
+//                          budget use, NLopt statistics, seed, threads, versions
+//   report.md              front tables, knee gains as YAML, comparison
+//   knee.yaml              a study `cleggtune simulate` runs: the knee gains
+//   pareto.svg, pareto.png both fronts, the configured gains and the knees
+//   study.yaml, recipe.yaml  the resolved inputs (study.yaml guards --resume)
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/tuning/front_search.h"
+#include "cleggtune/tuning/pareto.h"
+#include "cleggtune/tuning/recipe.h"
+
+namespace cleggtune::tuning {
+
+struct TuneOptions {
+  std::string out_dir;   // "" -> results/<study name>
+  bool resume = false;   // replay out_dir/evaluations.csv instead of recomputing
+  int threads = -1;      // >= 0 overrides the recipe's `threads`
+  long max_evaluations = -1;  // > 0 overrides the recipe's budget.evaluations
+  double max_seconds = -1;    // > 0 overrides the recipe's budget.seconds
+  // Stop as interrupted after this many new evaluations in this session
+  // (all controllers together; -1: no limit), or when *stop becomes true.
+  long stop_after = -1;
+  const std::atomic<bool>* stop = nullptr;
+  bool draw_figure = true;  // pareto.svg/png (needs gnuplot; skipped with a note otherwise)
+  std::function<void(const std::string& controller, const SearchProgress& progress)> on_progress;
+};
+
+// A front or anchor point in the study's terms.
+struct TunedPoint {
+  std::size_t archive_index = 0;
+  ControllerConfig controller;      // the configured controller with these gains
+  std::vector<double> gains;        // lambda1, kD, delta, K_Cl
+  std::vector<double> metrics;      // ClosedLoopProblem::MetricNames() order
+  ObjectivePoint objectives{0.0, 0.0};
+  std::vector<std::string> on_bound;  // "lambda1=min", ...
+  bool feasible = false;
+};
+
+struct ControllerTuning {
+  ControllerConfig configured;   // as in the study (e.g. the paper's gains)
+  SearchSpace space;
+  FrontSearchResult search;
+  std::vector<TunedPoint> front;  // in front order
+  std::optional<TunedPoint> knee;
+  std::array<std::optional<TunedPoint>, 2> anchors;  // min objective 1, min objective 2
+  HypervolumeReport hypervolume;  // normalised by this front's own extremes
+  double common_hypervolume = 0.0;  // on TuningStudyResult::common
+  RunResult configured_run;       // the configured gains, run as given
+  bool configured_feasible = false;
+  double wall_ms = 0.0;
+};
+
+struct TuningStudyResult {
+  TuningStudy study;
+  std::string out_dir;
+  std::vector<std::string> metric_names;
+  std::vector<ControllerTuning> controllers;
+  // Normalisation of the union of all fronts and the common reference point
+  // (1.1, 1.1) in its units; `hypervolume` unused (see common_hypervolume).
+  HypervolumeReport common;
+  // dominated_share[i][j]: share of controller i's front dominated by j's.
+  std::vector<std::vector<double>> dominated_share;
+  SearchStatus status = SearchStatus::kCompleted;  // the worst of the controllers'
+  long preloaded = 0;    // evaluations read back from evaluations.csv (--resume)
+  std::string figure;    // "pareto.svg, pareto.png" or why it was skipped
+  int threads = 1;
+  long evaluations_budget = 0;  // per controller, as used (recipe or override)
+  double seconds_budget = 0.0;
+  double wall_ms = 0.0;
+};
+
+// Runs the study and writes its files. Throws ConfigError for a --resume
+// whose study.yaml differs from the study's, std::runtime_error for I/O.
+TuningStudyResult RunTuningStudy(const TuningStudy& study, const TuneOptions& options = {});
+
+// SPEC §7's JSON object (with extra keys); the content of summary.json.
+std::string TuningJson(const TuningStudyResult& result, int indent = 2);
+// The summary table printed by `cleggtune tune`.
+std::string TuningTable(const TuningStudyResult& result);
+
+// The hypervolumes of `fronts` on their common reference point: the
+// normalisation of the union of the fronts, reference (1 + margin, 1 + margin).
+std::vector<double> CommonHypervolumes(const std::vector<std::vector<ObjectivePoint>>& fronts,
+                                       HypervolumeReport* common = nullptr);
+
+// Front points (objective columns `objective1`, `objective2`) read back from
+// a front_<controller>.csv. Throws std::runtime_error.
+std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
+                                         const std::string& objective2);
+
+}  // namespace cleggtune::tuning

@@ -1,0 +1,111 @@
+// cleggtune tune STUDY.yaml [--json] [--resume] [--out DIR] [--threads N]
+//                           [--evaluations N] [--seconds S] [--stop-after N] [--no-figure]
+#include <atomic>
+#include <csignal>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "cleggtune/tuning/recipe.h"
+#include "cleggtune/tuning/tuning_study.h"
+#include "cli/command.h"
+
+namespace {
+
+struct TuneArgs {
+  std::string study;
+  bool json = false;
+  bool resume = false;
+  std::string out;
+  int threads = -1;
+  long evaluations = -1;
+  double seconds = -1;
+  long stop_after = -1;
+  bool no_figure = false;
+};
+
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+
+int RunTune(const TuneArgs& args) {
+  using namespace cleggtune;
+  using namespace cleggtune::tuning;
+  // All of the input is checked before anything is written or run.
+  const TuningStudy study = LoadTuningStudy(args.study);
+
+  TuneOptions options;
+  options.out_dir = args.out;
+  options.resume = args.resume;
+  options.threads = args.threads;
+  options.max_evaluations = args.evaluations;
+  options.max_seconds = args.seconds;
+  options.stop_after = args.stop_after;
+  options.draw_figure = !args.no_figure;
+  options.stop = &g_interrupted;
+  options.on_progress = [](const std::string& controller, const SearchProgress& p) {
+    std::ostringstream line;
+    line << controller << ": " << p.phase << ", " << p.queries << "/" << p.budget << " evaluations ("
+         << p.simulations << " simulated), front " << p.front_size << " points";
+    cli::PrintProgress(line.str());
+  };
+
+  // Ctrl-C ends the study cleanly: what was evaluated is kept, and
+  // --resume continues from it.
+  struct sigaction action = {};
+  action.sa_handler = OnInterrupt;
+  sigemptyset(&action.sa_mask);
+  struct sigaction previous = {};
+  sigaction(SIGINT, &action, &previous);
+  TuningStudyResult result;
+  try {
+    result = RunTuningStudy(study, options);
+  } catch (...) {
+    sigaction(SIGINT, &previous, nullptr);
+    cli::EndProgress();
+    throw;
+  }
+  sigaction(SIGINT, &previous, nullptr);
+  cli::EndProgress();
+
+  if (args.json) {
+    std::cout << TuningJson(result) << "\n";
+  } else {
+    std::cout << "study " << study.study.scenario.name << " (" << args.study << "): "
+              << ToString(result.status) << ", " << result.wall_ms / 1000.0 << " s, " << result.threads
+              << " threads\n"
+              << TuningTable(result) << "wrote " << result.out_dir << "/ (evaluations.csv, front_*.csv, "
+              << "summary.json, report.md, knee.yaml; figure: " << result.figure << ")\n";
+  }
+  if (result.status == SearchStatus::kInterrupted) {
+    std::cerr << "interrupted: continue with `cleggtune tune " << args.study << " --resume"
+              << (args.out.empty() ? "" : " --out " + args.out) << "`\n";
+    if (g_interrupted.load()) return 130;
+  }
+  return 0;
+}
+
+}  // namespace
+
+CLEGGTUNE_REGISTER_COMMAND(tune, [](CLI::App& app) -> cleggtune::cli::Action {
+  auto args = std::make_shared<TuneArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "tune", "Search the Pareto fronts of a tuning study's controllers (SPEC section 7)");
+  sub->add_option("study", args->study, "Tuning study (YAML)")->required();
+  sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
+  sub->add_flag("--resume", args->resume,
+                "Continue from the evaluations.csv of an earlier (interrupted) run without repeating evaluations");
+  sub->add_option("--out", args->out, "Results directory (default results/<study name>)");
+  sub->add_option("--threads", args->threads, "Threads (overrides the recipe; 0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--evaluations", args->evaluations,
+                  "Evaluation budget per controller (overrides the recipe)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--seconds", args->seconds, "Time budget per controller in s (overrides the recipe)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--stop-after", args->stop_after,
+                  "Stop as if interrupted after this many new evaluations (for testing --resume)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-figure", args->no_figure, "Do not draw pareto.svg/png");
+  return [args] { return RunTune(*args); };
+});

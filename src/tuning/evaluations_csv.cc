@@ -1,0 +1,207 @@
+#include "tuning/evaluations_csv.h"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+namespace cleggtune::tuning::internal {
+namespace {
+
+// Splits one CSV record (RFC 4180 quoting); false when a quote is unbalanced.
+bool SplitCsv(const std::string& line, std::vector<std::string>* fields) {
+  fields->clear();
+  std::string field;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields->push_back(field);
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  if (quoted) return false;
+  fields->push_back(field);
+  return true;
+}
+
+bool ParseDouble(const std::string& s, double* out) {
+  if (s == "nan") {
+    *out = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (s == "inf") {
+    *out = std::numeric_limits<double>::infinity();
+    return true;
+  }
+  if (s == "-inf") {
+    *out = -std::numeric_limits<double>::infinity();
+    return true;
+  }
+  const char* begin = s.data();
+  const char* end = s.data() + s.size();
+  const auto result = std::from_chars(begin, end, *out);
+  return result.ec == std::errc() && result.ptr == end;
+}
+
+}  // namespace
+
+std::string FormatDouble(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  return std::string(buffer, result.ptr);
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string q = "\"";
+  for (char c : text) {
+    if (c == '"') q += "\"\"";
+    else if (c == '\n' || c == '\r') q += ' ';  // one record per line
+    else q += c;
+  }
+  return q + "\"";
+}
+
+std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,
+                              const std::vector<std::string>& metric_names) {
+  std::string h = "controller,subproblem";
+  for (const std::string& p : parameter_names) {
+    h += ',';
+    h += p;
+  }
+  h += ",status,feasible";
+  for (const std::string& m : metric_names) {
+    h += ',';
+    h += m;
+  }
+  h += ",progress,message\n";
+  return h;
+}
+
+std::string EvaluationRowCsv(const EvaluationRow& row) {
+  std::string s = CsvField(row.controller);
+  const auto add = [&s](const std::string& field) {
+    s += ',';
+    s += field;
+  };
+  add(CsvField(row.subproblem));
+  for (double p : row.parameters) add(FormatDouble(p));
+  add(row.evaluation.completed ? "ok" : "diverged");
+  add(row.feasible ? "1" : "0");
+  for (double m : row.evaluation.metrics) add(FormatDouble(m));
+  add(FormatDouble(row.evaluation.progress));
+  add(CsvField(row.evaluation.message));
+  s += '\n';
+  return s;
+}
+
+std::string EvaluationRowCsv(const std::string& controller, const ArchiveEntry& entry) {
+  EvaluationRow row;
+  row.controller = controller;
+  row.subproblem = entry.subproblem;
+  row.parameters = entry.parameters;
+  row.evaluation = entry.evaluation;
+  row.feasible = entry.feasible;
+  return EvaluationRowCsv(row);
+}
+
+std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
+                                              const std::vector<std::string>& parameter_names,
+                                              const std::vector<std::string>& metric_names) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<EvaluationRow> rows;
+  std::size_t pos = 0;
+  std::vector<std::string> fields;
+  std::map<std::string, std::size_t> column;
+  bool have_header = false;
+  while (pos < text.size()) {
+    const std::size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) break;  // a torn last line: not a record
+    const std::string line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (line.empty()) continue;
+    if (!SplitCsv(line, &fields)) continue;
+    if (!have_header) {
+      for (std::size_t i = 0; i < fields.size(); ++i) column[fields[i]] = i;
+      std::vector<std::string> needed = {"controller", "subproblem", "status", "progress", "message"};
+      needed.insert(needed.end(), parameter_names.begin(), parameter_names.end());
+      needed.insert(needed.end(), metric_names.begin(), metric_names.end());
+      for (const std::string& n : needed) {
+        if (!column.count(n)) throw std::runtime_error("'" + path + "' has no column '" + n + "'");
+      }
+      have_header = true;
+      continue;
+    }
+    if (fields.size() != column.size()) continue;
+    EvaluationRow row;
+    row.controller = fields[column["controller"]];
+    row.subproblem = fields[column["subproblem"]];
+    bool ok = true;
+    for (const std::string& p : parameter_names) {
+      double v = 0;
+      ok = ok && ParseDouble(fields[column[p]], &v);
+      row.parameters.push_back(v);
+    }
+    for (const std::string& m : metric_names) {
+      double v = 0;
+      ok = ok && ParseDouble(fields[column[m]], &v);
+      row.evaluation.metrics.push_back(v);
+    }
+    const std::string& status = fields[column["status"]];
+    ok = ok && (status == "ok" || status == "diverged");
+    row.evaluation.completed = status == "ok";
+    ok = ok && ParseDouble(fields[column["progress"]], &row.evaluation.progress);
+    row.evaluation.message = fields[column["message"]];
+    if (column.count("feasible")) row.feasible = fields[column["feasible"]] == "1";
+    if (ok) rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+AppendLog::AppendLog(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "ab");
+  if (!file_) throw std::runtime_error("cannot append to '" + path + "': " + std::strerror(errno));
+}
+
+AppendLog::~AppendLog() { Close(); }
+
+void AppendLog::Append(const std::string& line) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!file_) return;
+  // One fwrite + fflush per record: a crash tears at most the last line,
+  // which the reader skips.
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+    throw std::runtime_error("cannot append to '" + path_ + "': " + std::strerror(errno));
+}
+
+void AppendLog::Close() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+}
+
+}  // namespace cleggtune::tuning::internal

@@ -1,0 +1,59 @@
+// Private: evaluations.csv, the persistent archive of a tuning study.
+//
+//   controller,subproblem,<parameters...>,status,feasible,<metrics...>,progress,message
+//
+// Numbers are written in the shortest form that reads back to the same bits
+// (std::to_chars), so a resumed study replays exactly what was computed.
+// Rows are appended one whole line at a time while a study runs; a reader
+// skips a torn last line (a crash mid-write) and any malformed row.
+#pragma once
+
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "cleggtune/tuning/front_search.h"
+
+namespace cleggtune::tuning::internal {
+
+struct EvaluationRow {
+  std::string controller;
+  std::string subproblem;
+  std::vector<double> parameters;
+  Evaluation evaluation;
+  bool feasible = false;
+};
+
+std::string FormatDouble(double value);  // shortest round-trip form; "nan", "inf"
+std::string CsvField(const std::string& text);  // quoted when it holds , " or a newline
+
+std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,
+                              const std::vector<std::string>& metric_names);
+std::string EvaluationRowCsv(const std::string& controller, const ArchiveEntry& entry);
+std::string EvaluationRowCsv(const EvaluationRow& row);
+
+// Rows of a file whose header has these parameter and metric columns (in any
+// order; extra columns ignored). Throws std::runtime_error naming the file
+// when the header lacks a needed column.
+std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
+                                              const std::vector<std::string>& parameter_names,
+                                              const std::vector<std::string>& metric_names);
+
+// Appends whole lines (each flushed) to a file; thread-safe.
+class AppendLog {
+ public:
+  explicit AppendLog(const std::string& path);  // throws std::runtime_error
+  ~AppendLog();
+  AppendLog(const AppendLog&) = delete;
+  AppendLog& operator=(const AppendLog&) = delete;
+  void Append(const std::string& line);  // `line` ends with '\n'
+  void Close();
+
+ private:
+  std::mutex mutex_;
+  std::FILE* file_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace cleggtune::tuning::internal

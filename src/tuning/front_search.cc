@@ -1,0 +1,897 @@
+#include "cleggtune/tuning/front_search.h"
+
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+
+#include "cleggtune/tuning/design.h"
+#include "tuning/nlopt_search.h"
+
+namespace cleggtune::tuning {
+
+const char* ToString(FrontMethod method) {
+  return method == FrontMethod::kEpsilonConstraint ? "epsilon_constraint" : "tchebycheff";
+}
+
+bool ParseFrontMethod(const std::string& name, FrontMethod* method) {
+  if (name == "epsilon_constraint") *method = FrontMethod::kEpsilonConstraint;
+  else if (name == "tchebycheff") *method = FrontMethod::kTchebycheff;
+  else return false;
+  return true;
+}
+
+const char* ToString(SearchStatus status) {
+  switch (status) {
+    case SearchStatus::kCompleted: return "completed";
+    case SearchStatus::kTimeLimit: return "time_limit";
+    case SearchStatus::kInterrupted: return "interrupted";
+  }
+  return "?";
+}
+
+bool FrontSearchOptions::IsValid(const Problem& problem, std::string* error) const {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  const std::vector<std::string> names = problem.MetricNames();
+  auto known = [&](const std::string& m) { return std::find(names.begin(), names.end(), m) != names.end(); };
+  for (const std::string& o : objectives) {
+    if (!known(o)) return fail("unknown objective metric '" + o + "'");
+  }
+  if (objectives[0] == objectives[1]) return fail("the two objectives must differ, both are '" + objectives[0] + "'");
+  for (const MetricConstraint& c : constraints) {
+    if (!known(c.metric)) return fail("unknown constraint metric '" + c.metric + "'");
+    if (!c.max && !c.min) return fail("constraint on '" + c.metric + "' has neither max nor min");
+    if (c.max && c.min && !(*c.min <= *c.max)) return fail("constraint on '" + c.metric + "' has min > max");
+  }
+  if (problem.Dimension() < 1) return fail("the problem has no searched coordinate");
+  if (points < 2) return fail("points must be >= 2");
+  if (max_evaluations <= 0) return fail("max_evaluations must be > 0");
+  if (!(max_seconds > 0)) return fail("max_seconds must be > 0");
+  if (starts < 1) return fail("starts must be >= 1");
+  if (threads < 0) return fail("threads must be >= 0");
+  for (const auto& x : initial_points) {
+    if (static_cast<int>(x.size()) != problem.Dimension())
+      return fail("an initial point has " + std::to_string(x.size()) + " coordinates, the problem " +
+                  std::to_string(problem.Dimension()));
+  }
+  return true;
+}
+
+// ---- EvaluationCache ----
+
+EvaluationCache::Key EvaluationCache::MakeKey(const std::vector<double>& parameters) {
+  Key key(parameters.size());
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    // +0.0 and -0.0 are the same gain.
+    const double v = parameters[i] == 0.0 ? 0.0 : parameters[i];
+    key[i] = std::bit_cast<std::uint64_t>(v);
+  }
+  return key;
+}
+
+bool EvaluationCache::Find(const Key& key, Evaluation* out, bool* preloaded) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = entries_.find(key);
+  if (it == entries_.end()) return false;
+  if (out) *out = it->second.evaluation;
+  if (preloaded) *preloaded = it->second.preloaded;
+  return true;
+}
+
+bool EvaluationCache::FindOrReserve(const Key& key, Evaluation* out, bool* preloaded) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    const auto it = entries_.find(key);
+    if (it != entries_.end()) {
+      if (out) *out = it->second.evaluation;
+      if (preloaded) *preloaded = it->second.preloaded;
+      return true;
+    }
+    if (!in_flight_.count(key)) break;
+    computed_.wait(lock);
+  }
+  in_flight_.insert(key);
+  return false;
+}
+
+void EvaluationCache::Fulfil(const Key& key, const Evaluation& evaluation) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    entries_.emplace(key, Entry{evaluation, false});
+    in_flight_.erase(key);
+  }
+  computed_.notify_all();
+}
+
+void EvaluationCache::Release(const Key& key) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    in_flight_.erase(key);
+  }
+  computed_.notify_all();
+}
+
+bool EvaluationCache::Insert(const Key& key, const Evaluation& evaluation) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return entries_.emplace(key, Entry{evaluation, false}).second;
+}
+
+void EvaluationCache::Preload(const Key& key, const Evaluation& evaluation) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  entries_.insert_or_assign(key, Entry{evaluation, true});
+}
+
+std::size_t EvaluationCache::size() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return entries_.size();
+}
+
+std::vector<ObjectivePoint> FrontPoints(const FrontSearchResult& result) {
+  std::vector<ObjectivePoint> points;
+  for (std::size_t i : result.front) points.push_back(result.archive[i].objectives);
+  return points;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using internal::NloptAlgorithm;
+using internal::NloptMinimise;
+using internal::NloptProblem;
+
+// Penalty of a run that stopped early, in normalised objective units (the
+// front spans [0, 1]): far worse than any front point, and decreasing with
+// the fraction of the run completed.
+constexpr double kPenalty = 10.0;
+// Augmented Tchebycheff: utopia z = ideal - kUtopiaOffset, augmentation rho.
+constexpr double kUtopiaOffset = 0.01;
+constexpr double kRho = 0.01;
+// Two starts of one subproblem are at least this far apart (max-norm in x).
+constexpr double kDistinctStart = 0.15;
+
+double Penalty(const Evaluation& e) {
+  return kPenalty + kPenalty * (1.0 - std::clamp(e.progress, 0.0, 1.0));
+}
+
+double Chebyshev(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+// One bound of a constraint: g = sign (value - bound) / scale <= 0.
+struct Bound {
+  int metric = 0;
+  double bound = 0.0;
+  double sign = 1.0;  // +1 for max, -1 for min
+  double scale = 1.0;
+};
+
+enum class SubKind { kObjective, kEpsilon, kTchebycheff };
+
+// One scalar subproblem, fixed before its round.
+struct Subproblem {
+  SubKind kind = SubKind::kObjective;
+  int objective = 0;  // the minimised objective (kObjective, kEpsilon)
+  double epsilon = 0.0;  // kEpsilon: f~_{1 - objective} <= epsilon
+  ObjectivePoint weights{0.5, 0.5};  // kTchebycheff
+  Normalisation norm;
+};
+
+struct Task {
+  enum class Kind { kEvaluate, kLocal, kGlobalThenLocal };
+  Kind kind = Kind::kEvaluate;
+  std::string label;
+  std::vector<std::vector<double>> points;  // kEvaluate
+  Subproblem sub;
+  ArchiveEntry start;        // kLocal / kGlobalThenLocal: the start point
+  long budget = 0;           // objective queries
+  long global_budget = 0;    // kGlobalThenLocal: DIRECT's share
+  double initial_step = 0.1;
+  double direct_worst = 1.0;  // kGlobalThenLocal: worst feasible f~ before the round
+
+  std::vector<ArchiveEntry> evals;
+  long queries = 0;
+  std::vector<std::string> nlopt_results;
+  std::exception_ptr error;
+};
+
+class Search {
+ public:
+  Search(const Problem& problem, const FrontSearchOptions& options, EvaluationCache* cache,
+         const FrontSearchCallbacks& callbacks)
+      : problem_(problem), options_(options), callbacks_(callbacks), d_(problem.Dimension()) {
+    std::string error;
+    if (!options_.IsValid(problem_, &error)) throw std::invalid_argument("front search: " + error);
+    cache_ = cache ? cache : &own_cache_;
+    const std::vector<std::string> names = problem_.MetricNames();
+    auto index = [&](const std::string& m) {
+      return static_cast<int>(std::find(names.begin(), names.end(), m) - names.begin());
+    };
+    objective_[0] = index(options_.objectives[0]);
+    objective_[1] = index(options_.objectives[1]);
+    for (const MetricConstraint& c : options_.constraints) {
+      if (c.max) bounds_.push_back({index(c.metric), *c.max, 1.0, *c.max != 0 ? std::abs(*c.max) : 1.0});
+      if (c.min) bounds_.push_back({index(c.metric), *c.min, -1.0, *c.min != 0 ? std::abs(*c.min) : 1.0});
+    }
+    threads_ = options_.threads > 0 ? options_.threads
+                                    : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    remaining_ = options_.max_evaluations;
+  }
+
+  FrontSearchResult Run();
+
+ private:
+  // ---- evaluation ----
+  ArchiveEntry MakeEntry(const std::vector<double>& x, std::vector<double> parameters,
+                         const Evaluation& e) const;
+  bool Query(Task& task, const double* x, ArchiveEntry* out);
+  bool Stopping() const { return time_up_ || interrupted_; }
+  double SecondsLeft() const {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_time_).count();
+    return options_.max_seconds - elapsed;
+  }
+
+  // ---- scoring ----
+  ObjectivePoint Normalised(const ArchiveEntry& e, const Normalisation& n) const {
+    if (!e.evaluation.completed || !std::isfinite(e.violation)) {
+      const double p = Penalty(e.evaluation);
+      return {p, p};
+    }
+    return n.Apply(e.objectives);
+  }
+  std::vector<double> ConstraintValues(const ArchiveEntry& e) const;
+  double SubValue(const ArchiveEntry& e, const Subproblem& s) const;
+  std::pair<double, double> Merit(const ArchiveEntry& e, const Subproblem& s) const;
+  std::vector<std::size_t> SelectStarts(const Subproblem& s, int count) const;
+
+  // ---- tasks and rounds ----
+  void RunTask(Task& task);
+  void RunCobyla(Task& task, const ArchiveEntry& start, long budget);
+  void RunDirect(Task& task, long budget);
+  void RunRound(std::vector<Task>& tasks, const std::string& phase);
+  Task LocalTask(std::string label, const Subproblem& s, std::size_t start, long budget,
+                 double initial_step) const;
+
+  // ---- the front ----
+  std::vector<std::size_t> CurrentFront() const;
+  Normalisation SearchNormalisation() const;
+
+  void Design();
+  void Anchors();
+  void Sweep();
+  enum class RefineOutcome { kRan, kNoBudget, kNoGap };
+  RefineOutcome Refine();  // one refinement round
+  FrontSearchResult Finish();
+
+  const Problem& problem_;
+  FrontSearchOptions options_;
+  FrontSearchCallbacks callbacks_;
+  EvaluationCache own_cache_;
+  EvaluationCache* cache_ = nullptr;
+  int d_;
+  int objective_[2] = {0, 1};
+  std::vector<Bound> bounds_;
+  int threads_ = 1;
+
+  std::vector<ArchiveEntry> archive_;
+  std::map<EvaluationCache::Key, std::size_t> archive_index_;
+  long remaining_ = 0;  // queries left
+  long queries_ = 0;
+  int rounds_ = 0;
+  std::map<std::string, long> nlopt_results_;
+  std::set<std::pair<std::size_t, std::size_t>> tried_gaps_;
+  std::set<std::size_t> polished_ends_;
+
+  Clock::time_point start_time_;
+  std::atomic<bool> time_up_{false};
+  std::atomic<bool> interrupted_{false};
+  std::atomic<long> new_evaluations_{0};
+  std::atomic<long> simulations_{0};
+  std::mutex callback_mutex_;
+  std::string message_;
+};
+
+// ---------------------------------------------------------------------------
+
+std::vector<double> Search::ConstraintValues(const ArchiveEntry& e) const {
+  std::vector<double> g(bounds_.size());
+  const bool failed = !e.evaluation.completed || !std::isfinite(e.violation);
+  for (std::size_t k = 0; k < bounds_.size(); ++k) {
+    if (failed) {
+      g[k] = Penalty(e.evaluation);
+      continue;
+    }
+    const Bound& b = bounds_[k];
+    const double v = e.evaluation.metrics[static_cast<std::size_t>(b.metric)];
+    g[k] = std::isfinite(v) ? b.sign * (v - b.bound) / b.scale : kPenalty;
+  }
+  return g;
+}
+
+ArchiveEntry Search::MakeEntry(const std::vector<double>& x, std::vector<double> parameters,
+                               const Evaluation& e) const {
+  ArchiveEntry a;
+  a.x = x;
+  a.parameters = std::move(parameters);
+  a.evaluation = e;
+  const auto metric = [&](int i) {
+    return static_cast<std::size_t>(i) < e.metrics.size() ? e.metrics[static_cast<std::size_t>(i)]
+                                                          : std::numeric_limits<double>::quiet_NaN();
+  };
+  a.objectives = {metric(objective_[0]), metric(objective_[1])};
+  if (!e.completed || !std::isfinite(a.objectives[0]) || !std::isfinite(a.objectives[1])) {
+    a.violation = std::numeric_limits<double>::infinity();
+    a.feasible = false;
+    return a;
+  }
+  double violation = 0.0;
+  for (const Bound& b : bounds_) {
+    const double v = metric(b.metric);
+    if (!std::isfinite(v)) {
+      violation = std::numeric_limits<double>::infinity();
+      break;
+    }
+    violation += std::max(0.0, b.sign * (v - b.bound) / b.scale);
+  }
+  a.violation = violation;
+  a.feasible = violation == 0.0;
+  return a;
+}
+
+bool Search::Query(Task& task, const double* xp, ArchiveEntry* out) {
+  if (task.queries >= task.budget) return false;
+  if (options_.stop && options_.stop->load()) interrupted_ = true;
+  if (Stopping()) return false;
+  if (SecondsLeft() <= 0) {
+    time_up_ = true;
+    return false;
+  }
+  std::vector<double> x(xp, xp + d_);
+  for (double& v : x) v = std::clamp(v, 0.0, 1.0);
+  std::vector<double> parameters = problem_.Parameters(x);
+  const EvaluationCache::Key key = EvaluationCache::MakeKey(parameters);
+  Evaluation e;
+  bool preloaded = false;
+  if (!cache_->FindOrReserve(key, &e, &preloaded)) {
+    // This thread computes the key; others asking for it wait, so every
+    // distinct evaluation is computed once whatever the number of threads.
+    if (options_.max_new_evaluations >= 0 && new_evaluations_.fetch_add(1) >= options_.max_new_evaluations) {
+      interrupted_ = true;
+      cache_->Release(key);
+      return false;
+    }
+    try {
+      e = problem_.Evaluate(x);
+      ++simulations_;
+      if (callbacks_.on_new_evaluation) {
+        ArchiveEntry fresh = MakeEntry(x, parameters, e);
+        fresh.subproblem = task.label;
+        std::lock_guard<std::mutex> lock(callback_mutex_);
+        callbacks_.on_new_evaluation(fresh);
+      }
+    } catch (...) {
+      cache_->Release(key);
+      throw;
+    }
+    cache_->Fulfil(key, e);
+  }
+  ++task.queries;
+  ArchiveEntry entry = MakeEntry(x, std::move(parameters), e);
+  entry.subproblem = task.label;
+  entry.replayed = preloaded;
+  task.evals.push_back(entry);
+  if (out) *out = std::move(entry);
+  return true;
+}
+
+double Search::SubValue(const ArchiveEntry& e, const Subproblem& s) const {
+  const ObjectivePoint f = Normalised(e, s.norm);
+  if (s.kind == SubKind::kTchebycheff) {
+    const double z = -kUtopiaOffset;
+    return std::max(s.weights[0] * (f[0] - z), s.weights[1] * (f[1] - z)) +
+           kRho * (s.weights[0] * f[0] + s.weights[1] * f[1]);
+  }
+  return f[static_cast<std::size_t>(s.objective)];
+}
+
+std::pair<double, double> Search::Merit(const ArchiveEntry& e, const Subproblem& s) const {
+  double violation = e.violation;
+  if (s.kind == SubKind::kEpsilon && std::isfinite(violation)) {
+    const ObjectivePoint f = Normalised(e, s.norm);
+    violation += std::max(0.0, f[static_cast<std::size_t>(1 - s.objective)] - s.epsilon);
+  }
+  return {violation, SubValue(e, s)};
+}
+
+std::vector<std::size_t> Search::SelectStarts(const Subproblem& s, int count) const {
+  std::vector<std::pair<std::pair<double, double>, std::size_t>> ranked;
+  ranked.reserve(archive_.size());
+  for (std::size_t i = 0; i < archive_.size(); ++i) ranked.push_back({Merit(archive_[i], s), i});
+  std::sort(ranked.begin(), ranked.end());
+  std::vector<std::size_t> chosen;
+  for (const auto& [merit, i] : ranked) {
+    if (static_cast<int>(chosen.size()) >= count) break;
+    bool distinct = true;
+    for (std::size_t c : chosen) distinct = distinct && Chebyshev(archive_[i].x, archive_[c].x) >= kDistinctStart;
+    if (distinct) chosen.push_back(i);
+  }
+  return chosen;
+}
+
+Task Search::LocalTask(std::string label, const Subproblem& s, std::size_t start, long budget,
+                       double initial_step) const {
+  Task t;
+  t.kind = Task::Kind::kLocal;
+  t.label = std::move(label);
+  t.sub = s;
+  t.start = archive_[start];
+  t.budget = budget;
+  t.initial_step = initial_step;
+  return t;
+}
+
+void Search::RunCobyla(Task& task, const ArchiveEntry& start, long budget) {
+  if (budget <= 0 || Stopping()) return;
+  const Subproblem& s = task.sub;
+  const bool tchebycheff = s.kind == SubKind::kTchebycheff;
+  const int n = d_ + (tchebycheff ? 1 : 0);
+  const int m_extra = s.kind == SubKind::kEpsilon ? 1 : tchebycheff ? 2 : 0;
+  const int m = static_cast<int>(bounds_.size()) + m_extra;
+
+  NloptProblem p;
+  p.algorithm = NloptAlgorithm::kCobyla;
+  p.lower.assign(static_cast<std::size_t>(n), 0.0);
+  p.upper.assign(static_cast<std::size_t>(n), 1.0);
+  p.x0 = start.x;
+  p.constraints = m;
+  p.initial_step = task.initial_step;
+  p.max_evaluations = budget;
+  const double left = SecondsLeft();
+  if (left <= 0) {
+    time_up_ = true;
+    return;
+  }
+  p.max_seconds = std::max(left, 1e-3);
+  const double z = -kUtopiaOffset;
+  if (tchebycheff) {
+    // Epigraph of the augmented Tchebycheff function: minimise
+    // t + rho (w . f~) subject to w_i (f~_i - z_i) <= t.
+    const ObjectivePoint f0 = Normalised(start, s.norm);
+    const double t0 = std::max(s.weights[0] * (f0[0] - z), s.weights[1] * (f0[1] - z));
+    p.lower.back() = -1.0;
+    p.upper.back() = 4.0 * kPenalty;
+    p.x0.push_back(std::clamp(t0, p.lower.back(), p.upper.back()));
+  }
+  p.function = [&](const double* x, double* f, double* c) {
+    ArchiveEntry e;
+    if (!Query(task, x, &e)) return false;
+    const ObjectivePoint fn = Normalised(e, s.norm);
+    const std::vector<double> g = ConstraintValues(e);
+    std::copy(g.begin(), g.end(), c);
+    if (s.kind == SubKind::kObjective) {
+      *f = fn[static_cast<std::size_t>(s.objective)];
+    } else if (s.kind == SubKind::kEpsilon) {
+      *f = fn[static_cast<std::size_t>(s.objective)];
+      c[g.size()] = fn[static_cast<std::size_t>(1 - s.objective)] - s.epsilon;
+    } else {
+      const double t = x[d_];
+      *f = t + kRho * (s.weights[0] * fn[0] + s.weights[1] * fn[1]);
+      c[g.size()] = s.weights[0] * (fn[0] - z) - t;
+      c[g.size() + 1] = s.weights[1] * (fn[1] - z) - t;
+    }
+    return true;
+  };
+  const internal::NloptOutcome outcome = NloptMinimise(p);
+  task.nlopt_results.push_back(outcome.algorithm + " " + outcome.result);
+}
+
+void Search::RunDirect(Task& task, long budget) {
+  if (budget <= 0 || Stopping()) return;
+  const Subproblem& s = task.sub;
+  NloptProblem p;
+  p.algorithm = NloptAlgorithm::kDirectL;
+  p.lower.assign(static_cast<std::size_t>(d_), 0.0);
+  p.upper.assign(static_cast<std::size_t>(d_), 1.0);
+  p.x0.assign(static_cast<std::size_t>(d_), 0.5);
+  p.max_evaluations = budget;
+  const double left = SecondsLeft();
+  if (left <= 0) {
+    time_up_ = true;
+    return;
+  }
+  p.max_seconds = std::max(left, 1e-3);
+  // DIRECT takes bounds only: every infeasible point ranks after the worst
+  // feasible one known, then by its violation.
+  p.function = [&](const double* x, double* f, double*) {
+    ArchiveEntry e;
+    if (!Query(task, x, &e)) return false;
+    const double value = SubValue(e, s);
+    if (e.feasible) {
+      *f = value;
+    } else if (std::isfinite(e.violation)) {
+      *f = std::max(value, task.direct_worst) + 1.0 + 10.0 * e.violation;
+    } else {
+      *f = task.direct_worst + 1.0 + 10.0 * Penalty(e.evaluation);
+    }
+    return true;
+  };
+  const internal::NloptOutcome outcome = NloptMinimise(p);
+  task.nlopt_results.push_back(outcome.algorithm + " " + outcome.result);
+}
+
+void Search::RunTask(Task& task) {
+  try {
+    switch (task.kind) {
+      case Task::Kind::kEvaluate:
+        for (const auto& x : task.points) {
+          if (!Query(task, x.data(), nullptr)) break;
+        }
+        break;
+      case Task::Kind::kLocal:
+        RunCobyla(task, task.start, task.budget);
+        break;
+      case Task::Kind::kGlobalThenLocal: {
+        RunDirect(task, task.global_budget);
+        // Refine the best of the start and everything DIRECT saw.
+        const ArchiveEntry* best = &task.start;
+        auto better = [&](const ArchiveEntry& a, const ArchiveEntry& b) {
+          return Merit(a, task.sub) < Merit(b, task.sub);
+        };
+        for (const ArchiveEntry& e : task.evals) {
+          if (better(e, *best)) best = &e;
+        }
+        const ArchiveEntry start = *best;
+        RunCobyla(task, start, task.budget - task.queries);
+        break;
+      }
+    }
+  } catch (...) {
+    task.error = std::current_exception();
+  }
+}
+
+void Search::RunRound(std::vector<Task>& tasks, const std::string& phase) {
+  if (tasks.empty()) return;
+  ++rounds_;
+  // Largest budgets first (LPT scheduling) so that no thread is left with a
+  // long task at the end; the execution order changes nothing in the results.
+  std::vector<std::size_t> order(tasks.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return tasks[a].budget > tasks[b].budget; });
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next++; i < tasks.size(); i = next++) RunTask(tasks[order[i]]);
+  };
+  const int helpers = std::min<int>(threads_, static_cast<int>(tasks.size())) - 1;
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(std::max(helpers, 0)));
+  for (int i = 0; i < helpers; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+
+  // Merge in task order: the archive does not depend on which thread ran what.
+  for (Task& t : tasks) {
+    if (t.error) std::rethrow_exception(t.error);
+    queries_ += t.queries;
+    remaining_ -= t.queries;
+    for (const std::string& r : t.nlopt_results) ++nlopt_results_[r];
+    for (ArchiveEntry& e : t.evals) {
+      EvaluationCache::Key key = EvaluationCache::MakeKey(e.parameters);
+      if (archive_index_.emplace(std::move(key), archive_.size()).second) archive_.push_back(std::move(e));
+    }
+    t.evals.clear();
+  }
+  if (callbacks_.on_progress) {
+    SearchProgress progress;
+    progress.phase = phase;
+    progress.queries = queries_;
+    progress.budget = options_.max_evaluations;
+    progress.simulations = simulations_.load();
+    progress.front_size = CurrentFront().size();
+    callbacks_.on_progress(progress);
+  }
+}
+
+std::vector<std::size_t> Search::CurrentFront() const {
+  std::vector<ObjectivePoint> points;
+  std::vector<std::size_t> feasible;
+  for (std::size_t i = 0; i < archive_.size(); ++i) {
+    if (!archive_[i].feasible) continue;
+    feasible.push_back(i);
+    points.push_back(archive_[i].objectives);
+  }
+  std::vector<std::size_t> front;
+  for (std::size_t k : NonDominatedIndices(points)) front.push_back(feasible[k]);
+  return front;
+}
+
+Normalisation Search::SearchNormalisation() const {
+  const std::vector<std::size_t> front = CurrentFront();
+  if (front.size() >= 2) {
+    Normalisation n;
+    n.ideal = {archive_[front.front()].objectives[0], archive_[front.back()].objectives[1]};
+    n.nadir = {archive_[front.back()].objectives[0], archive_[front.front()].objectives[1]};
+    return n;
+  }
+  // Too few feasible points for a front: the range of what completed.
+  Normalisation n;
+  bool any = false;
+  for (const ArchiveEntry& e : archive_) {
+    if (!std::isfinite(e.violation)) continue;
+    if (!e.feasible && front.size() == 1) continue;
+    for (int i = 0; i < 2; ++i) {
+      n.ideal[i] = any ? std::min(n.ideal[i], e.objectives[i]) : e.objectives[i];
+      n.nadir[i] = any ? std::max(n.nadir[i], e.objectives[i]) : e.objectives[i];
+    }
+    any = true;
+  }
+  if (!any) return Normalisation{};
+  return n;
+}
+
+// ---- phases ----
+
+void Search::Design() {
+  const long n_design = std::min<long>(
+      remaining_, std::clamp<long>(options_.max_evaluations / 10, std::min<long>(2L * d_ + 2, remaining_), 512));
+  std::vector<std::vector<double>> points = options_.initial_points;
+  const long n_sobol = std::max<long>(0, n_design - static_cast<long>(points.size()));
+  for (auto& x : SobolDesign(static_cast<int>(n_sobol), d_, options_.seed)) points.push_back(std::move(x));
+  if (static_cast<long>(points.size()) > remaining_) points.resize(static_cast<std::size_t>(remaining_));
+  // One task per point: evaluations are independent, so any thread may take any.
+  std::vector<Task> tasks;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Task t;
+    t.kind = Task::Kind::kEvaluate;
+    t.label = i < options_.initial_points.size() ? "start" : "design";
+    t.points = {points[i]};
+    t.budget = 1;
+    tasks.push_back(std::move(t));
+  }
+  RunRound(tasks, "design");
+}
+
+void Search::Anchors() {
+  const long per_objective = std::min(remaining_, options_.max_evaluations / 5) / 2;
+  if (per_objective < d_ + 2) return;
+  const Normalisation norm = SearchNormalisation();
+  const int starts = options_.starts;
+  // With several starts, half of each objective's share goes to the global
+  // search (DIRECT then COBYLA), the other half to COBYLA from other starts.
+  const long global = starts > 1 ? per_objective / 2 : per_objective;
+  const long local = starts > 1 ? (per_objective - global) / (starts - 1) : 0;
+  std::vector<Task> tasks;
+  for (int i = 0; i < 2; ++i) {
+    Subproblem s;
+    s.kind = SubKind::kObjective;
+    s.objective = i;
+    s.norm = norm;
+    const std::vector<std::size_t> chosen = SelectStarts(s, starts);
+    if (chosen.empty()) continue;
+    const std::string name = "anchor " + options_.objectives[static_cast<std::size_t>(i)];
+    Task g;
+    g.kind = Task::Kind::kGlobalThenLocal;
+    g.label = name + " (DIRECT_L+COBYLA)";
+    g.sub = s;
+    g.start = archive_[chosen[0]];
+    g.budget = global;
+    g.global_budget = global * 2 / 3;
+    g.initial_step = 0.1;
+    double worst = 0.0;
+    for (const ArchiveEntry& e : archive_) {
+      if (e.feasible) worst = std::max(worst, SubValue(e, s));
+    }
+    g.direct_worst = archive_.empty() ? 1.0 : std::max(worst, 1.0);
+    tasks.push_back(std::move(g));
+    if (local >= d_ + 2) {
+      for (std::size_t k = 1; k < chosen.size(); ++k)
+        tasks.push_back(LocalTask(name + " start " + std::to_string(k + 1), s, chosen[k], local, 0.1));
+    }
+  }
+  RunRound(tasks, "anchors");
+}
+
+void Search::Sweep() {
+  const long share = std::min(remaining_, options_.max_evaluations * 35 / 100);
+  const long min_task = 5L * (d_ + 1);
+  int points = options_.points;
+  int starts = options_.starts;
+  // Fewer starts, then fewer points, when the share cannot give each local
+  // search a useful budget.
+  while (starts > 1 && share / (static_cast<long>(points) * starts) < min_task) --starts;
+  while (points > 2 && share / points < min_task) --points;
+  const long per_task = share / (static_cast<long>(points) * starts);
+  if (per_task < d_ + 2) return;
+  const Normalisation norm = SearchNormalisation();
+  std::vector<Task> tasks;
+  for (int j = 0; j < points; ++j) {
+    const double u = static_cast<double>(j) / (points - 1);
+    Subproblem s;
+    s.norm = norm;
+    std::string label;
+    if (options_.method == FrontMethod::kEpsilonConstraint) {
+      s.kind = SubKind::kEpsilon;
+      s.objective = 0;
+      s.epsilon = u;
+      label = "eps " + std::to_string(j + 1) + "/" + std::to_string(points);
+    } else {
+      // The direction from the utopia point through (u, 1 - u).
+      s.kind = SubKind::kTchebycheff;
+      const double z = -kUtopiaOffset;
+      const ObjectivePoint w{1.0 / (u - z), 1.0 / (1.0 - u - z)};
+      s.weights = {w[0] / (w[0] + w[1]), w[1] / (w[0] + w[1])};
+      label = "tch " + std::to_string(j + 1) + "/" + std::to_string(points);
+    }
+    const std::vector<std::size_t> chosen = SelectStarts(s, starts);
+    for (std::size_t k = 0; k < chosen.size(); ++k)
+      tasks.push_back(LocalTask(label + " start " + std::to_string(k + 1), s, chosen[k], per_task, 0.1));
+  }
+  RunRound(tasks, "sweep");
+}
+
+Search::RefineOutcome Search::Refine() {
+  const long min_task = d_ + 2;
+  const long per_task = std::min<long>(remaining_, 4L * (d_ + 1));
+  if (per_task < min_task) return RefineOutcome::kNoBudget;
+  const std::vector<std::size_t> front = CurrentFront();
+  if (front.empty()) return RefineOutcome::kNoGap;
+  const Normalisation norm = SearchNormalisation();
+  const int max_tasks = std::max(8, options_.points);
+
+  struct Candidate {
+    double priority;
+    std::size_t a, b;  // archive indices (a = b: an end to polish)
+    int kind;          // 0 gap, 1 polish the min-f1 end, 2 polish the min-f2 end
+  };
+  std::vector<Candidate> candidates;
+  // The ends first: polishing an extreme lexicographically moves the nadir.
+  if (!polished_ends_.count(front.front())) candidates.push_back({1e300, front.front(), front.front(), 1});
+  if (front.size() > 1 && !polished_ends_.count(front.back()))
+    candidates.push_back({1e300, front.back(), front.back(), 2});
+  for (std::size_t k = 0; k + 1 < front.size(); ++k) {
+    const std::size_t a = front[k], b = front[k + 1];
+    if (tried_gaps_.count({a, b})) continue;
+    const ObjectivePoint fa = norm.Apply(archive_[a].objectives);
+    const ObjectivePoint fb = norm.Apply(archive_[b].objectives);
+    const double area = (fb[0] - fa[0]) * (fa[1] - fb[1]);
+    if (!(area > 1e-12)) continue;
+    // The length of the gap, not its area: a gap along a flat or steep part
+    // of the front has a thin rectangle but may hide a large improvement.
+    const double priority = std::hypot(fb[0] - fa[0], fa[1] - fb[1]);
+    candidates.push_back({priority, a, b, 0});
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& x, const Candidate& y) { return x.priority > y.priority; });
+  if (candidates.size() > static_cast<std::size_t>(max_tasks)) candidates.resize(static_cast<std::size_t>(max_tasks));
+  if (candidates.empty()) return RefineOutcome::kNoGap;
+
+  std::vector<Task> tasks;
+  long allotted = 0;
+  for (const Candidate& c : candidates) {
+    if (allotted + per_task > remaining_) break;
+    Subproblem s;
+    s.norm = norm;
+    const ObjectivePoint fa = norm.Apply(archive_[c.a].objectives);
+    const ObjectivePoint fb = norm.Apply(archive_[c.b].objectives);
+    std::size_t start = c.a;
+    double step = 0.05;
+    std::string label;
+    if (c.kind == 1) {
+      // min f2 s.t. f1 <= f1 of the min-f1 end.
+      polished_ends_.insert(c.a);
+      s.kind = SubKind::kEpsilon;
+      s.objective = 1;
+      s.epsilon = fa[0];
+      label = "polish end " + options_.objectives[0];
+    } else if (c.kind == 2) {
+      polished_ends_.insert(c.a);
+      s.kind = SubKind::kEpsilon;
+      s.objective = 0;
+      s.epsilon = fa[1];
+      label = "polish end " + options_.objectives[1];
+    } else {
+      tried_gaps_.insert({c.a, c.b});
+      step = std::clamp(Chebyshev(archive_[c.a].x, archive_[c.b].x), 0.01, 0.1);
+      const ObjectivePoint mid{(fa[0] + fb[0]) / 2, (fa[1] + fb[1]) / 2};
+      if (options_.method == FrontMethod::kEpsilonConstraint) {
+        s.kind = SubKind::kEpsilon;
+        if (fa[1] - fb[1] > fb[0] - fa[0]) {
+          // The gap spans f2 more: fix f1 at the middle, minimise f2 from a.
+          s.objective = 1;
+          s.epsilon = mid[0];
+          start = c.a;
+        } else {
+          s.objective = 0;
+          s.epsilon = mid[1];
+          start = c.b;
+        }
+        label = "refine eps";
+      } else {
+        s.kind = SubKind::kTchebycheff;
+        const double z = -kUtopiaOffset;
+        const ObjectivePoint w{1.0 / (mid[0] - z), 1.0 / (mid[1] - z)};
+        s.weights = {w[0] / (w[0] + w[1]), w[1] / (w[0] + w[1])};
+        start = SubValue(archive_[c.a], s) <= SubValue(archive_[c.b], s) ? c.a : c.b;
+        label = "refine tch";
+      }
+    }
+    tasks.push_back(LocalTask(label + " r" + std::to_string(rounds_ + 1), s, start, per_task, step));
+    allotted += per_task;
+  }
+  if (tasks.empty()) return RefineOutcome::kNoBudget;
+  RunRound(tasks, "refine");
+  return RefineOutcome::kRan;
+}
+
+FrontSearchResult Search::Finish() {
+  FrontSearchResult r;
+  r.front = CurrentFront();
+  if (!r.front.empty()) {
+    std::vector<ObjectivePoint> points;
+    for (std::size_t i : r.front) points.push_back(archive_[i].objectives);
+    r.knee = r.front[KneeIndex(points)];
+    r.anchors = {r.front.front(), r.front.back()};
+  }
+  for (const ArchiveEntry& e : archive_) {
+    if (!e.feasible) ++r.infeasible;
+    if (!e.evaluation.completed) ++r.not_completed;
+    if (e.replayed) ++r.replayed;
+  }
+  r.queries = queries_;
+  r.simulations = simulations_.load();
+  r.rounds = rounds_;
+  r.threads = threads_;
+  r.nlopt_results = nlopt_results_;
+  if (interrupted_) {
+    r.status = SearchStatus::kInterrupted;
+    r.message = "interrupted after " + std::to_string(r.simulations) + " new evaluations";
+  } else if (time_up_) {
+    r.status = SearchStatus::kTimeLimit;
+    r.message = "stopped by the time budget (" + std::to_string(options_.max_seconds) + " s) after " +
+                std::to_string(queries_) + " of " + std::to_string(options_.max_evaluations) + " queries";
+  } else {
+    r.status = SearchStatus::kCompleted;
+    r.message = message_;
+  }
+  if (r.front.empty()) r.message += std::string(r.message.empty() ? "" : "; ") + "no feasible evaluation";
+  r.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - start_time_).count();
+  r.archive = std::move(archive_);
+  return r;
+}
+
+FrontSearchResult Search::Run() {
+  start_time_ = Clock::now();
+  Design();
+  if (!Stopping()) Anchors();
+  if (!Stopping()) Sweep();
+  while (!Stopping() && remaining_ > 0) {
+    const RefineOutcome outcome = Refine();
+    if (outcome == RefineOutcome::kRan) continue;
+    if (outcome == RefineOutcome::kNoGap)
+      message_ = "no gap left to refine; " + std::to_string(remaining_) + " queries of the budget unused";
+    break;
+  }
+  return Finish();
+}
+
+}  // namespace
+
+FrontSearchResult SearchFront(const Problem& problem, const FrontSearchOptions& options,
+                              EvaluationCache* cache, const FrontSearchCallbacks& callbacks) {
+  Search search(problem, options, cache, callbacks);
+  return search.Run();
+}
+
+}  // namespace cleggtune::tuning

@@ -1,0 +1,288 @@
+// The CI tuning study (studies/pareto_ci.yaml: the paper's plant on a 10-s
+// scenario, 500 evaluations per controller) end to end, on the real closed
+// loop: convergence check (SMC is SMC+Clegg with K_Cl = 0), determinism
+// across thread counts, --resume, the JSON contract of SPEC §7, and the
+// files of results/<study>/.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cleggtune/io/config_error.h"
+#include "cleggtune/tuning/closed_loop_problem.h"
+#include "cleggtune/tuning/tuning_study.h"
+
+namespace cleggtune::tuning {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string ReadFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct Output {
+  int code = -1;
+  std::string out, err;
+};
+
+Output RunCli(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd = std::string(CLEGGTUNE_CLI) + " " + args + " 2> " + err.string();
+  Output o;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
+  const int status = pclose(p);
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.err = ReadFile(err);
+  return o;
+}
+
+double ClosedLoopProblemGain(const TunedPoint& p, const std::string& name) {
+  const auto& names = ClosedLoopProblem::GainNames();
+  return p.gains[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin())];
+}
+
+const std::string kStudy = std::string(CLEGGTUNE_SOURCE_DIR) + "/studies/pareto_ci.yaml";
+
+// The study is run on two threads (and, for the determinism test, on one)
+// at most once per test program, when a test first needs it: ctest runs each
+// test in its own process, so nothing is computed that the test does not use.
+class CiStudy : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("cleggtune-tune-" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    two_.reset();
+    one_.reset();
+    delete dir_;
+  }
+  static const TuningStudyResult& Run(std::unique_ptr<TuningStudyResult>* slot, int threads, const char* name) {
+    if (!*slot) {
+      TuneOptions options;
+      options.out_dir = (*dir_ / name).string();
+      options.threads = threads;
+      options.draw_figure = threads == 2;
+      *slot = std::make_unique<TuningStudyResult>(RunTuningStudy(LoadTuningStudy(kStudy), options));
+    }
+    return **slot;
+  }
+  static const TuningStudyResult& Two() { return Run(&two_, 2, "two"); }
+  static const TuningStudyResult& One() { return Run(&one_, 1, "one"); }
+  static fs::path* dir_;
+  static std::unique_ptr<TuningStudyResult> two_;
+  static std::unique_ptr<TuningStudyResult> one_;
+};
+fs::path* CiStudy::dir_ = nullptr;
+std::unique_ptr<TuningStudyResult> CiStudy::two_;
+std::unique_ptr<TuningStudyResult> CiStudy::one_;
+
+TEST_F(CiStudy, SmcCleggFrontIsAtLeastSmcsMinusOnePercent) {
+  // SMC+Clegg's search space contains SMC's (K_Cl = 0 reproduces SMC bit for
+  // bit), so a converged search cannot give it a worse front.
+  ASSERT_EQ(Two().controllers.size(), 2u);
+  const ControllerTuning& smc = Two().controllers[0];
+  const ControllerTuning& clegg = Two().controllers[1];
+  ASSERT_EQ(smc.configured.name, "SMC");
+  ASSERT_EQ(clegg.configured.name, "SMC+Clegg");
+  EXPECT_GE(clegg.common_hypervolume, 0.99 * smc.common_hypervolume)
+      << "SMC " << smc.common_hypervolume << ", SMC+Clegg " << clegg.common_hypervolume;
+  for (const ControllerTuning& c : Two().controllers) {
+    EXPECT_EQ(c.search.status, SearchStatus::kCompleted) << c.search.message;
+    EXPECT_GE(c.front.size(), 20u);
+    EXPECT_LE(c.search.queries, 500);
+  }
+}
+
+TEST_F(CiStudy, OneAndTwoThreadsWriteIdenticalFrontsAndArchives) {
+  Two();  // the files compared below
+  One();
+  for (const std::string f : {"front_SMC.csv", "front_SMC_Clegg.csv", "evaluations.csv"}) {
+    const std::string a = ReadFile(*dir_ / "one" / f), b = ReadFile(*dir_ / "two" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, b) << f << " differs between 1 and 2 threads";
+  }
+  EXPECT_EQ(One().controllers[0].search.threads, 1);
+  EXPECT_EQ(Two().controllers[0].search.threads, 2);
+}
+
+TEST_F(CiStudy, EveryEvaluationIsInEvaluationsCsvWithFeasibilityCheckedByTheToolkit) {
+  Two();  // the files compared below
+  std::ifstream in(*dir_ / "two" / "evaluations.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line,
+            "controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,ISE,TVu,TVu_D,max_error,resets,samples,"
+            "stop_time,progress,message");
+  long rows = 0, diverged = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ASSERT_GE(f.size(), 17u) << line;
+    const bool ok = f[6] == "ok";
+    diverged += ok ? 0 : 1;
+    // feasible = the run completed and max_error <= 0.2 (the recipe's constraint).
+    EXPECT_EQ(f[7] == "1", ok && std::stod(f[12]) <= 0.2) << line;
+  }
+  long archived = 0, not_completed = 0;
+  for (const ControllerTuning& c : Two().controllers) {
+    archived += static_cast<long>(c.search.archive.size());
+    not_completed += c.search.not_completed;
+  }
+  EXPECT_EQ(rows, archived);
+  EXPECT_EQ(diverged, not_completed);
+}
+
+TEST_F(CiStudy, FrontPointsOnASearchBoundAreFlagged) {
+  long flagged = 0;
+  for (const ControllerTuning& c : Two().controllers) {
+    for (const TunedPoint& p : c.front) {
+      bool on = false;
+      for (std::size_t g = 0; g < c.space.gains.size(); ++g) {
+        const GainRange& r = c.space.gains[g];
+        const double x = r.ToScaled(ClosedLoopProblemGain(p, r.name));
+        on = on || x <= 1e-3 || x >= 1 - 1e-3;
+      }
+      EXPECT_EQ(on, !p.on_bound.empty());
+      flagged += on ? 1 : 0;
+    }
+  }
+  // The default bounds do limit this problem (e.g. kD at 0.1, delta at 2).
+  EXPECT_GT(flagged, 0);
+}
+
+TEST_F(CiStudy, WritesTheResultFiles) {
+  Two();  // the files compared below
+  for (const std::string f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv", "summary.json", "report.md",
+                              "knee.yaml", "study.yaml", "recipe.yaml", "pareto.svg", "pareto.png"}) {
+    EXPECT_TRUE(fs::exists(*dir_ / "two" / f)) << f;
+  }
+  const std::string report = ReadFile(*dir_ / "two" / "report.md");
+  EXPECT_NE(report.find("## Comparison of the fronts"), std::string::npos);
+  EXPECT_NE(report.find("```yaml"), std::string::npos);
+  // Front CSVs read back to the fronts found.
+  const auto front = ReadFrontCsv((*dir_ / "two" / "front_SMC.csv").string(), "IAE", "TVu");
+  ASSERT_EQ(front.size(), Two().controllers[0].front.size());
+  EXPECT_EQ(front[0][0], Two().controllers[0].front[0].objectives[0]);
+}
+
+TEST_F(CiStudy, KneeYamlIsAStudyThatSimulateRuns) {
+  Two();  // the files compared below
+  const Output o = RunCli("simulate " + (*dir_ / "two" / "knee.yaml").string() + " --json", *dir_);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json j = json::parse(o.out);
+  ASSERT_EQ(j["runs"].size(), 4u);
+  // The knee gains reproduce the front's numbers.
+  const ControllerTuning& smc = Two().controllers[0];
+  ASSERT_TRUE(smc.knee);
+  EXPECT_EQ(j["runs"][2]["controller"], "SMC knee");
+  EXPECT_NEAR(j["runs"][2]["IAE"].get<double>(), smc.knee->objectives[0], 1e-9 * smc.knee->objectives[0]);
+  EXPECT_NEAR(j["runs"][2]["TVu"].get<double>(), smc.knee->objectives[1], 1e-9 * smc.knee->objectives[1]);
+}
+
+TEST_F(CiStudy, ResumeAfterAnInterruptionEndsWithTheSameFrontsWithoutRepeatingEvaluations) {
+  Two();  // the files compared below
+  const fs::path out = *dir_ / "resume";
+  const Output cut = RunCli("tune " + kStudy + " --out " + out.string() + " --stop-after 180 --no-figure --json", *dir_);
+  ASSERT_EQ(cut.code, 0) << cut.err;
+  const json first = json::parse(cut.out);
+  EXPECT_EQ(first["status"], "interrupted");
+  long simulated_first = 0;
+  for (const auto& c : first["controllers"]) simulated_first += c["simulated"].get<long>();
+  EXPECT_EQ(simulated_first, 180);
+  // A crash while appending tears the last row: chop its end off. The torn
+  // row is not trusted, so one evaluation is made again.
+  const fs::path csv = out / "evaluations.csv";
+  fs::resize_file(csv, fs::file_size(csv) - 7);
+
+  const Output rest = RunCli("tune " + kStudy + " --out " + out.string() + " --resume --no-figure --json", *dir_);
+  ASSERT_EQ(rest.code, 0) << rest.err;
+  const json second = json::parse(rest.out);
+  EXPECT_EQ(second["status"], "completed");
+  EXPECT_EQ(second["preloaded_evaluations"].get<long>(), 179);
+  long total = 0, simulated = 0, replayed = 0;
+  for (const auto& c : second["controllers"]) {
+    total += c["evaluations"].get<long>();
+    simulated += c["simulated"].get<long>();
+    replayed += c["replayed"].get<long>();
+  }
+  EXPECT_EQ(replayed, 179);
+  EXPECT_EQ(simulated + replayed, total);  // nothing else evaluated twice
+  for (const std::string f : {"front_SMC.csv", "front_SMC_Clegg.csv", "evaluations.csv"})
+    EXPECT_EQ(ReadFile(out / f), ReadFile(*dir_ / "two" / f)) << f;
+
+  // Resuming a finished study replays everything and simulates nothing.
+  const Output again = RunCli("tune " + kStudy + " --out " + out.string() + " --resume --no-figure --json", *dir_);
+  ASSERT_EQ(again.code, 0) << again.err;
+  for (const auto& c : json::parse(again.out)["controllers"]) EXPECT_EQ(c["simulated"].get<long>(), 0);
+}
+
+TEST_F(CiStudy, ResumeRefusesEvaluationsOfAnotherScenario) {
+  Two();  // the files compared below
+  const fs::path out = *dir_ / "other";
+  fs::create_directories(out);
+  fs::copy_file(*dir_ / "two" / "evaluations.csv", out / "evaluations.csv");
+  std::string yaml = ReadFile(*dir_ / "two" / "study.yaml");
+  yaml.replace(yaml.find("duration: 10"), 12, "duration: 9");
+  std::ofstream(out / "study.yaml") << yaml;
+  TuneOptions options;
+  options.out_dir = out.string();
+  options.resume = true;
+  try {
+    RunTuningStudy(LoadTuningStudy(kStudy), options);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--resume needs the same"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CiStudy, JsonHasSpecSevensKeys) {
+  const json j = json::parse(TuningJson(Two()));
+  EXPECT_EQ(j["study"], "pareto_ci");
+  ASSERT_EQ(j["controllers"].size(), 2u);
+  for (const auto& c : j["controllers"]) {
+    EXPECT_TRUE(c["controller"].is_string());
+    EXPECT_TRUE(c["hypervolume"].is_number());
+    ASSERT_EQ(c["reference_point"].size(), 2u);
+    ASSERT_GT(c["front"].size(), 0u);
+    for (const char* k : {"lambda1", "kD", "delta", "K_Cl", "IAE", "TVu", "on_bound"})
+      EXPECT_TRUE(c["front"][0].contains(k)) << k;
+    EXPECT_TRUE(c["knee"].contains("lambda1"));
+    EXPECT_TRUE(c["evaluations"].is_number_integer());
+    EXPECT_TRUE(c["diverged"].is_number_integer());
+    EXPECT_TRUE(c["normalisation"].contains("ideal"));
+    EXPECT_TRUE(c["nlopt"]["results"].is_object());
+  }
+  EXPECT_EQ(j["controllers"][0]["front"][0]["K_Cl"], 0.0);  // SMC
+  ASSERT_EQ(j["common"]["reference_point"].size(), 2u);
+  EXPECT_TRUE(j["common"]["hypervolume"]["SMC"].is_number());
+  EXPECT_TRUE(j["common"]["hypervolume"]["SMC+Clegg"].is_number());
+  EXPECT_TRUE(j["wall_ms"].is_number());
+  // The same object is summary.json.
+  const json summary = json::parse(ReadFile(*dir_ / "two" / "summary.json"));
+  EXPECT_EQ(summary["controllers"][1]["front"], j["controllers"][1]["front"]);
+}
+
+}  // namespace
+}  // namespace cleggtune::tuning
