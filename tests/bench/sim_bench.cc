@@ -1,8 +1,9 @@
-// One full 40-s default run (SPEC §3 scenario, paper gains) per controller,
-// integrator method and tolerance. Counters give the accuracy: the relative
+// One full 40-s default run (SPEC §3 scenario) per controller, integrator
+// method, tolerance and gain set. Counters give the accuracy: the relative
 // deviation of IAE / TVu from a run with the same method at rtol 1e-12.
 // SMC+Clegg's reset decisions flip under round-off-level changes, so its
-// metrics move by ~1e-5 whatever the tolerance; read SMC's for accuracy.
+// metrics move whatever the tolerance (and much more in the paper gains'
+// oscillation); read SMC's for accuracy.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -14,11 +15,18 @@
 namespace cleggtune {
 namespace {
 
-ControllerConfig Controller(bool clegg) {
+// Paper gains (lambda1 28, kD 11.5, delta 0.8, K_Cl 0.5), which oscillate on
+// the dynamic platform, or SPEC §4's check gains (10, 1, 0.2, 0.5), which settle.
+ControllerConfig Controller(bool clegg, bool check_gains) {
   ControllerConfig c;
   c.name = clegg ? "SMC+Clegg" : "SMC";
   c.type = clegg ? ControllerType::kSmcClegg : ControllerType::kSmc;
-  return c;  // paper gains: lambda1 28, kD 11.5, delta 0.8, K_Cl 0.5
+  if (check_gains) {
+    c.lambda1 = 10;
+    c.k_d = 1;
+    c.delta = 0.2;
+  }
+  return c;
 }
 
 Scenario MakeScenario(IntegratorMethod method, double rtol) {
@@ -29,17 +37,17 @@ Scenario MakeScenario(IntegratorMethod method, double rtol) {
   return sc;
 }
 
-const Metrics& Reference(IntegratorMethod method, bool clegg) {
+const Metrics& Reference(bool clegg, bool check_gains) {
   static std::mutex mu;
-  static std::map<std::pair<int, bool>, Metrics> cache;
+  static std::map<std::pair<bool, bool>, Metrics> cache;
   std::lock_guard<std::mutex> lock(mu);
-  const auto key = std::make_pair(static_cast<int>(method), clegg);
+  const auto key = std::make_pair(clegg, check_gains);
   auto it = cache.find(key);
   if (it == cache.end()) {
     // The reference is CVODE BDF at 1e-12 for every method, so the counters
     // compare methods on one yardstick.
     const ClosedLoop loop(MakeScenario(IntegratorMethod::kBdf, 1e-12));
-    it = cache.emplace(key, loop.Run(Controller(clegg)).metrics).first;
+    it = cache.emplace(key, loop.Run(Controller(clegg, check_gains)).metrics).first;
   }
   return it->second;
 }
@@ -48,8 +56,9 @@ void BM_FullRun(benchmark::State& state) {
   const auto method = static_cast<IntegratorMethod>(state.range(0));
   const double rtol = std::pow(10.0, -static_cast<double>(state.range(1)));
   const bool clegg = state.range(2) != 0;
+  const bool check_gains = state.range(3) != 0;
   const ClosedLoop loop(MakeScenario(method, rtol));
-  const ControllerConfig c = Controller(clegg);
+  const ControllerConfig c = Controller(clegg, check_gains);
   RunResult r;
   for (auto _ : state) {
     r = loop.Run(c);
@@ -58,21 +67,23 @@ void BM_FullRun(benchmark::State& state) {
     const double iae = r.metrics.IAE;
     benchmark::DoNotOptimize(iae);
   }
-  const Metrics& ref = Reference(method, clegg);
+  const Metrics& ref = Reference(clegg, check_gains);
   state.counters["relerr_IAE"] = std::abs(r.metrics.IAE - ref.IAE) / ref.IAE;
   state.counters["relerr_TVu"] = std::abs(r.metrics.TVu - ref.TVu) / ref.TVu;
   state.counters["steps"] = static_cast<double>(r.integrator.steps);
   state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
   state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;
-  state.SetLabel(std::string(ToString(method)) + (clegg ? " SMC+Clegg" : " SMC"));
+  state.SetLabel(std::string(ToString(method)) + (clegg ? " SMC+Clegg" : " SMC") +
+                 (check_gains ? " check gains" : " paper gains"));
 }
 
 BENCHMARK(BM_FullRun)
     ->ArgsProduct({{static_cast<int>(IntegratorMethod::kAdams), static_cast<int>(IntegratorMethod::kBdf),
                     static_cast<int>(IntegratorMethod::kErk)},
                    {6, 8},
+                   {0, 1},
                    {0, 1}})
-    ->ArgNames({"method", "rtol_exp", "clegg"})
+    ->ArgNames({"method", "rtol_exp", "clegg", "check_gains"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
 
