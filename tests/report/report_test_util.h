@@ -2,6 +2,8 @@
 // a temporary directory / subprocess helper.
 #pragma once
 
+#include "test_util/cli_runner.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,34 +64,5 @@ class TempDir {
  private:
   fs::path path_;
 };
-
-inline std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-struct Output {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-// Runs `command` through the shell; stdout captured, stderr to a file in `dir`.
-inline Output RunCommand(const std::string& command, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = command + " 2> '" + err.string() + "'";
-  Output o;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return o;
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
-  const int status = pclose(p);
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.err = ReadText(err);
-  return o;
-}
 
 }  // namespace cleggtune::testing_util

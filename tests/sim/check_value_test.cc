@@ -4,20 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/sim/closed_loop.h"
+#include "sim/check_gains.h"
 
 namespace cleggtune {
 namespace {
 
-ControllerConfig CheckGains(ControllerType type) {
-  ControllerConfig c;
-  c.name = type == ControllerType::kSmc ? "SMC" : "SMC+Clegg";
-  c.type = type;
-  c.lambda1 = 10;
-  c.k_d = 1;
-  c.delta = 0.2;
-  c.k_cl = 0.5;
-  return c;
-}
+using testing_util::CheckGains;
 
 void ExpectWithin(double actual, double expected, const char* what) {
   EXPECT_NEAR(actual, expected, 0.005 * std::abs(expected)) << what;

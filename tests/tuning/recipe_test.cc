@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "test_util/cli_runner.h"
 #include "cleggtune/io/config_error.h"
 #include "cleggtune/tuning/recipe.h"
 
@@ -198,27 +199,9 @@ TEST_F(RecipeFiles, StudyErrorsPointAtTheirFileAndLine) {
 
 // ---- the CLI: exit code 2 and the message on stderr ----
 
-struct Output {
-  int code = -1;
-  std::string out, err;
-};
+using testing_util::Output;
+using testing_util::RunCli;
 
-Output RunCli(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(CLEGGTUNE_CLI) + " " + args + " 2> " + err.string();
-  Output o;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
-  const int status = pclose(p);
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  o.err = ss.str();
-  return o;
-}
 
 TEST_F(RecipeFiles, TheCliExitsWithTwoOnABadRecipeAndWritesNothing) {
   Write("bad_recipe.yaml", "name: r\nbudget: {evaluations: -3}\n");

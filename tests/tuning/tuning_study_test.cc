@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "test_util/cli_runner.h"
 #include "cleggtune/io/config_error.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/tuning_study.h"
@@ -27,31 +28,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
-struct Output {
-  int code = -1;
-  std::string out, err;
-};
+using testing_util::Output;
+using testing_util::RunCli;
+using testing_util::ReadText;
 
-Output RunCli(const std::string& args, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string cmd = std::string(CLEGGTUNE_CLI) + " " + args + " 2> " + err.string();
-  Output o;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
-  const int status = pclose(p);
-  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  o.err = ReadFile(err);
-  return o;
-}
 
 double ClosedLoopProblemGain(const TunedPoint& p, const std::string& name) {
   const auto& names = ClosedLoopProblem::GainNames();
@@ -117,7 +98,7 @@ TEST_F(CiStudy, OneAndTwoThreadsWriteIdenticalFrontsAndArchives) {
   Two();  // the files compared below
   One();
   for (const std::string f : {"front_SMC.csv", "front_SMC_Clegg.csv", "evaluations.csv"}) {
-    const std::string a = ReadFile(*dir_ / "one" / f), b = ReadFile(*dir_ / "two" / f);
+    const std::string a = ReadText(*dir_ / "one" / f), b = ReadText(*dir_ / "two" / f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_EQ(a, b) << f << " differs between 1 and 2 threads";
   }
@@ -178,7 +159,7 @@ TEST_F(CiStudy, WritesTheResultFiles) {
                               "knee.yaml", "study.yaml", "recipe.yaml", "pareto.svg", "pareto.png"}) {
     EXPECT_TRUE(fs::exists(*dir_ / "two" / f)) << f;
   }
-  const std::string report = ReadFile(*dir_ / "two" / "report.md");
+  const std::string report = ReadText(*dir_ / "two" / "report.md");
   EXPECT_NE(report.find("## Comparison of the fronts"), std::string::npos);
   EXPECT_NE(report.find("```yaml"), std::string::npos);
   // Front CSVs read back to the fronts found.
@@ -230,7 +211,7 @@ TEST_F(CiStudy, ResumeAfterAnInterruptionEndsWithTheSameFrontsWithoutRepeatingEv
   EXPECT_EQ(replayed, 179);
   EXPECT_EQ(simulated + replayed, total);  // nothing else evaluated twice
   for (const std::string f : {"front_SMC.csv", "front_SMC_Clegg.csv", "evaluations.csv"})
-    EXPECT_EQ(ReadFile(out / f), ReadFile(*dir_ / "two" / f)) << f;
+    EXPECT_EQ(ReadText(out / f), ReadText(*dir_ / "two" / f)) << f;
 
   // Resuming a finished study replays everything and simulates nothing.
   const Output again = RunCli("tune " + kStudy + " --out " + out.string() + " --resume --no-figure --json", *dir_);
@@ -243,7 +224,7 @@ TEST_F(CiStudy, ResumeRefusesEvaluationsOfAnotherScenario) {
   const fs::path out = *dir_ / "other";
   fs::create_directories(out);
   fs::copy_file(*dir_ / "two" / "evaluations.csv", out / "evaluations.csv");
-  std::string yaml = ReadFile(*dir_ / "two" / "study.yaml");
+  std::string yaml = ReadText(*dir_ / "two" / "study.yaml");
   yaml.replace(yaml.find("duration: 10"), 12, "duration: 9");
   std::ofstream(out / "study.yaml") << yaml;
   TuneOptions options;
@@ -280,7 +261,7 @@ TEST_F(CiStudy, JsonHasSpecSevensKeys) {
   EXPECT_TRUE(j["common"]["hypervolume"]["SMC+Clegg"].is_number());
   EXPECT_TRUE(j["wall_ms"].is_number());
   // The same object is summary.json.
-  const json summary = json::parse(ReadFile(*dir_ / "two" / "summary.json"));
+  const json summary = json::parse(ReadText(*dir_ / "two" / "summary.json"));
   EXPECT_EQ(summary["controllers"][1]["front"], j["controllers"][1]["front"]);
 }
 
