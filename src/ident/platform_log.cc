@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "cleggtune/io/config_error.h"
+#include "io/yaml_reader.h"
 
 namespace cleggtune {
 namespace {
@@ -38,24 +39,6 @@ std::vector<std::string_view> Split(std::string_view line, char delimiter) {
 bool IsBlankOrComment(std::string_view line) {
   const std::string_view s = Trim(line);
   return s.empty() || s.front() == '#';
-}
-
-// Levenshtein distance, for "did you mean".
-std::size_t EditDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
-                        std::tolower(static_cast<unsigned char>(b[j - 1]));
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (same ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
 }
 
 }  // namespace
@@ -140,7 +123,7 @@ PlatformLog ParsePlatformLog(const std::string& text, const std::string& source,
         bool taken = false;
         for (int o = 0; o < 5; ++o) taken = taken || (o != c && h == *wanted[o].second);
         if (taken) continue;
-        const std::size_t d = EditDistance(h, name);
+        const std::size_t d = yaml::EditDistance(std::string(h), name);
         if (d < best) {
           best = d;
           hint = " (did you mean '" + std::string(h) + "'?)";
