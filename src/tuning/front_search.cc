@@ -241,6 +241,17 @@ class Search {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_time_).count();
     return options_.max_seconds - elapsed;
   }
+  // Gives an NLopt call what is left of the study's time budget; false (and
+  // the study marked as out of time) when nothing is left.
+  bool SetTimeLimit(NloptProblem* p) {
+    const double left = SecondsLeft();
+    if (left <= 0) {
+      time_up_ = true;
+      return false;
+    }
+    p->max_seconds = std::max(left, 1e-3);
+    return true;
+  }
 
   // ---- scoring ----
   ObjectivePoint Normalised(const ArchiveEntry& e, const Normalisation& n) const {
@@ -457,12 +468,7 @@ void Search::RunCobyla(Task& task, const ArchiveEntry& start, long budget) {
   p.constraints = m;
   p.initial_step = task.initial_step;
   p.max_evaluations = budget;
-  const double left = SecondsLeft();
-  if (left <= 0) {
-    time_up_ = true;
-    return;
-  }
-  p.max_seconds = std::max(left, 1e-3);
+  if (!SetTimeLimit(&p)) return;
   const double z = -kUtopiaOffset;
   if (tchebycheff) {
     // Epigraph of the augmented Tchebycheff function: minimise
@@ -505,12 +511,7 @@ void Search::RunDirect(Task& task, long budget) {
   p.upper.assign(static_cast<std::size_t>(d_), 1.0);
   p.x0.assign(static_cast<std::size_t>(d_), 0.5);
   p.max_evaluations = budget;
-  const double left = SecondsLeft();
-  if (left <= 0) {
-    time_up_ = true;
-    return;
-  }
-  p.max_seconds = std::max(left, 1e-3);
+  if (!SetTimeLimit(&p)) return;
   // DIRECT takes bounds only: every infeasible point ranks after the worst
   // feasible one known, then by its violation.
   p.function = [&](const double* x, double* f, double*) {
