@@ -10,8 +10,8 @@
 
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/ident_study.h"
-#include "cleggtune/io/atomic_file.h"
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/config_error.h"
 #include "cli/command.h"
 
 namespace {

@@ -9,7 +9,7 @@
 
 #include <unistd.h>
 
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 #include "cli/command.h"
 
 namespace cleggtune::cli {

@@ -4,9 +4,9 @@
 #include <thread>
 #include <vector>
 
-#include "cleggtune/io/atomic_file.h"
-#include "cleggtune/io/run_output.h"
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/report/run_output.h"
+#include "cleggtune/config/study_config.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cli/command.h"
 

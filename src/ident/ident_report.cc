@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/ident/ident_study.h"
-#include "cleggtune/io/atomic_file.h"
-#include "cleggtune/io/gnuplot.h"
-#include "io/yaml_reader.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/gnuplot.h"
+#include "config/yaml_reader.h"
 
 #ifndef CLEGGTUNE_VERSION
 #define CLEGGTUNE_VERSION "unknown"

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "cleggtune/io/config_error.h"
-#include "io/yaml_reader.h"
+#include "cleggtune/common/config_error.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

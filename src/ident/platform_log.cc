@@ -9,8 +9,8 @@
 #include <string_view>
 #include <system_error>
 
-#include "cleggtune/io/config_error.h"
-#include "io/yaml_reader.h"
+#include "cleggtune/common/config_error.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

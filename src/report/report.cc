@@ -9,9 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cleggtune/io/atomic_file.h"
-#include "cleggtune/io/gnuplot.h"
-#include "cleggtune/report/parallel.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/common/thread_pool.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "cleggtune/report/parallel.h"
+#include "cleggtune/common/thread_pool.h"
 
 namespace cleggtune {
 namespace {

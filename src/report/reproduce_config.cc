@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-#include "io/yaml_reader.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

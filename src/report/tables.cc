@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sundials/sundials_config.h>
 
-#include "io/json_output.h"
+#include "common/json_output.h"
 
 #ifndef CLEGGTUNE_VERSION
 #define CLEGGTUNE_VERSION "unknown"

@@ -6,10 +6,10 @@
 #include <set>
 #include <sstream>
 
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
-#include "io/yaml_reader.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune::tuning {
 namespace {

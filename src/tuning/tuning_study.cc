@@ -14,13 +14,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cleggtune/io/atomic_file.h"
-#include "cleggtune/io/config_error.h"
-#include "cleggtune/io/gnuplot.h"
-#include "cleggtune/io/run_output.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/config_error.h"
+#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
-#include "io/json_output.h"
-#include "io/yaml_reader.h"
+#include "common/json_output.h"
+#include "config/yaml_reader.h"
 #include "tuning/evaluations_csv.h"
 #include "tuning/nlopt_search.h"
 

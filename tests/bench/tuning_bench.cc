@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/design.h"
 #include "cleggtune/tuning/front_search.h"

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
-#include "cleggtune/io/config_error.h"
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/common/config_error.h"
+#include "cleggtune/config/study_config.h"
 
 namespace cleggtune {
 namespace {

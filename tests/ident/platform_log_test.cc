@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 
 namespace cleggtune {
 namespace {

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/report/reproduce.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "test_util/cli_runner.h"
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/recipe.h"
 
 namespace cleggtune::tuning {

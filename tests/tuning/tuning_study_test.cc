@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util/cli_runner.h"
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/tuning_study.h"
 

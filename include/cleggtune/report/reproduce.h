@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/io/study_config.h"
-#include "cleggtune/report/stability.h"
+#include "cleggtune/config/study_config.h"
+#include "cleggtune/analysis/stability.h"
 #include "cleggtune/sim/closed_loop.h"
 
 namespace cleggtune {

@@ -24,7 +24,7 @@
 
 #include <string>
 
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/config/study_config.h"
 #include "cleggtune/report/reproduce.h"
 
 namespace cleggtune {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/front_search.h"
 #include "cleggtune/tuning/search_space.h"
 

@@ -1,4 +1,4 @@
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 
 #include <string>
 #include <utility>

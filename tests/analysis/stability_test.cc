@@ -1,5 +1,5 @@
 // The local stability analysis against cases with a known answer (issue 5).
-#include "cleggtune/report/stability.h"
+#include "cleggtune/analysis/stability.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,10 +1,10 @@
-#include "cleggtune/io/run_output.h"
+#include "cleggtune/report/run_output.h"
 
 #include <cstdio>
 #include <iomanip>
 #include <sstream>
 
-#include "io/json_output.h"
+#include "common/json_output.h"
 
 namespace cleggtune {
 

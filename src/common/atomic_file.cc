@@ -1,4 +1,4 @@
-#include "cleggtune/io/atomic_file.h"
+#include "cleggtune/common/atomic_file.h"
 
 #include <fcntl.h>
 #include <unistd.h>

@@ -1,7 +1,7 @@
 // The YAML study config (SPEC §5, §7), the strict reader under it and atomic
 // writes. Error tests check the exact file, line and dotted key of the
 // ConfigError, since pointing the user at the right place is the point.
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/config/study_config.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/io/atomic_file.h"
-#include "cleggtune/io/config_error.h"
-#include "io/yaml_reader.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/config_error.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

@@ -1,4 +1,4 @@
-#include "cleggtune/report/parallel.h"
+#include "cleggtune/common/thread_pool.h"
 
 #include <algorithm>
 #include <atomic>

@@ -4,15 +4,15 @@
 // the struct (Scenario, ControllerConfig, ...) has in code, so the defaults
 // live in one place. Range checks are done here, where the file and line are
 // known; the structs' IsValid() is called afterwards as a backstop.
-#include "cleggtune/io/study_config.h"
+#include "cleggtune/config/study_config.h"
 
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include "cleggtune/io/config_error.h"
-#include "io/yaml_reader.h"
+#include "cleggtune/common/config_error.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

@@ -1,4 +1,4 @@
-#include "cleggtune/io/gnuplot.h"
+#include "cleggtune/common/gnuplot.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -10,7 +10,7 @@
 
 #include <sys/wait.h>
 
-#include "cleggtune/io/atomic_file.h"
+#include "cleggtune/common/atomic_file.h"
 
 namespace cleggtune {
 namespace fs = std::filesystem;

@@ -1,4 +1,4 @@
-#include "io/yaml_reader.h"
+#include "config/yaml_reader.h"
 
 #include <algorithm>
 #include <cctype>

@@ -1,4 +1,4 @@
-#include "cleggtune/report/stability.h"
+#include "cleggtune/analysis/stability.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
-#include "cleggtune/report/parallel.h"
+#include "cleggtune/common/thread_pool.h"
 #include "cleggtune/sim/closed_loop.h"
 
 namespace cleggtune {

@@ -45,7 +45,7 @@
 #include <utility>
 #include <vector>
 
-#include "cleggtune/io/config_error.h"
+#include "cleggtune/common/config_error.h"
 
 namespace cleggtune {
 
