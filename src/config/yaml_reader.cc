@@ -1,5 +1,7 @@
 #include "config/yaml_reader.h"
 
+#include "cleggtune/common/input_file.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -151,20 +153,11 @@ void CheckNoDuplicates(const ConfigNode& map) {
   }
 }
 
+// Through common/input_file.h: a device, FIFO or directory named as a config
+// file is refused (never read: /dev/zero would grow without bound), and so is
+// a file over the config size cap.
 std::string ReadWholeFile(const std::string& path, const std::string& kind) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ConfigError(path, 0, "", "cannot open " + kind + " '" + path + "': it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int error = errno;
-    throw ConfigError(path, 0, "",
-                      "cannot open " + kind + " '" + path + "': " + std::strerror(error));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, 0, "", "cannot read " + kind + " '" + path + "'");
-  return text.str();
+  return ReadConfigFile(path, kind);
 }
 
 std::string CanonicalPath(const std::string& path) {

@@ -1,0 +1,57 @@
+// Reading user-named input files safely. Every file cleggtune reads because
+// a user named it (a study, a recipe, an included plant, a log, a bag) goes
+// through here, so that a device, a FIFO or a directory named as input is
+// refused with a clear message instead of blocking or streaming forever, and
+// a config file has a size cap.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+namespace cleggtune {
+
+// Config files (YAML) larger than this are refused: a study is a few kB.
+inline constexpr std::uintmax_t kMaxConfigFileBytes = 16u << 20;  // 16 MiB
+
+// An open input file that is known to be a regular file.
+class InputFile {
+ public:
+  // Opens `path` (`kind` names it in messages: "study file", "log").
+  // Throws ConfigError(path, 0, "", ...) when it does not exist, cannot be
+  // opened, is not a regular file (directory, device, FIFO, socket), or is
+  // larger than `max_bytes` (0: no cap). Never blocks on a FIFO: the file is
+  // opened non-blocking and checked with fstat before anything is read.
+  static InputFile Open(const std::string& path, const std::string& kind,
+                        std::uintmax_t max_bytes = 0);
+
+  InputFile(InputFile&&) noexcept;
+  InputFile& operator=(InputFile&&) noexcept;
+  ~InputFile();
+
+  const std::string& path() const { return path_; }
+  std::uintmax_t size() const { return size_; }  // bytes, at open time
+  int fd() const { return fd_; }
+  // A stdio stream on the descriptor (owned by this object; created once).
+  std::FILE* stream();
+  // The whole content. Throws ConfigError on a read error.
+  std::string ReadAll();
+
+ private:
+  InputFile(std::string path, std::string kind, int fd, std::uintmax_t size);
+  std::string path_;
+  std::string kind_;
+  int fd_ = -1;
+  std::uintmax_t size_ = 0;
+  std::FILE* stream_ = nullptr;
+};
+
+// Throws as InputFile::Open does, without keeping the file open (for inputs
+// that a library opens by path itself, e.g. SQLite).
+void CheckInputFile(const std::string& path, const std::string& kind, std::uintmax_t max_bytes = 0);
+
+// Reads a whole config file with the kMaxConfigFileBytes cap.
+std::string ReadConfigFile(const std::string& path, const std::string& kind);
+
+}  // namespace cleggtune
