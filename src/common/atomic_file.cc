@@ -1,6 +1,7 @@
 #include "cleggtune/common/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -44,7 +45,49 @@ class TempFile {
   std::string path_;
 };
 
+const char* KindOf(mode_t mode) {
+  if (S_ISLNK(mode)) return "a symbolic link";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
 }  // namespace
+
+UnsafeOutputError::UnsafeOutputError(const std::string& path, const std::string& why)
+    : ConfigError(path, 0, "", "not written: " + why) {}
+
+void CheckReplaceable(const std::string& path) {
+  struct stat st = {};
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    throw Failure("cannot inspect", path, errno);
+  }
+  if (S_ISREG(st.st_mode)) return;
+  throw UnsafeOutputError(path, std::string("it is ") + KindOf(st.st_mode) +
+                                    ", and cleggtune only ever replaces regular files");
+}
+
+bool IsAtomicTemporaryName(const std::string& name, long* pid) {
+  // ".<target>.tmp.<pid>.<n>"
+  if (name.size() < 8 || name[0] != '.') return false;
+  const std::size_t last_dot = name.rfind('.');
+  if (last_dot == std::string::npos || last_dot + 1 >= name.size()) return false;
+  const std::size_t pid_dot = name.rfind('.', last_dot - 1);
+  if (pid_dot == std::string::npos || pid_dot < 5) return false;
+  if (name.compare(pid_dot - 4, 4, ".tmp") != 0) return false;
+  const std::string digits_pid = name.substr(pid_dot + 1, last_dot - pid_dot - 1);
+  const std::string digits_n = name.substr(last_dot + 1);
+  const auto all_digits = [](const std::string& d) {
+    return !d.empty() && d.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!all_digits(digits_pid) || !all_digits(digits_n) || digits_pid.size() > 9) return false;
+  if (pid) *pid = std::stol(digits_pid);
+  return true;
+}
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {
   namespace fs = std::filesystem;
@@ -55,6 +98,7 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   if (dir.empty()) dir = ".";
   if (target.filename().empty())
     throw std::runtime_error("cannot write '" + path + "': not a file name");
+  CheckReplaceable(path);
 
   // open(O_EXCL) with a unique name rather than mkstemp(): mkstemp creates
   // the file 0600, while results should get the usual umask-derived mode.
@@ -92,6 +136,9 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   // crash can leave an empty file under the final name.
   if (::fsync(temp.fd()) != 0) throw Failure("cannot fsync", temp.path(), errno);
   if (temp.Close() != 0) throw Failure("cannot close", temp.path(), errno);
+  // Checked again just before the rename: what was absent at the start may
+  // have been planted while the content was written.
+  CheckReplaceable(path);
   if (::rename(temp.path().c_str(), path.c_str()) != 0)
     throw Failure("cannot rename a temporary file onto", path, errno);
   temp.Release();
@@ -105,8 +152,33 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
+std::FILE* OpenForAppend(const std::string& path) {
+  CheckReplaceable(path);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
+  if (fd < 0) throw Failure("cannot append to", path, errno);
+  struct stat st = {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw UnsafeOutputError(path, "it is not a regular file; cleggtune only appends to regular files");
+  }
+  std::FILE* file = ::fdopen(fd, "ab");
+  if (!file) {
+    const int error = errno;
+    ::close(fd);
+    throw Failure("cannot append to", path, error);
+  }
+  return file;
+}
+
 void EnsureDirectory(const std::string& path) {
   std::error_code error;
+  if (std::filesystem::exists(path, error) && !std::filesystem::is_directory(path, error)) {
+    struct stat st = {};
+    const bool have = ::lstat(path.c_str(), &st) == 0;
+    throw UnsafeOutputError(path, std::string("it exists and is ") +
+                                      (have ? KindOf(st.st_mode) : "not a directory") +
+                                      ", not a directory");
+  }
   std::filesystem::create_directories(path, error);
   if (error) throw std::runtime_error("cannot create directory '" + path + "': " + error.message());
   if (!std::filesystem::is_directory(path, error))

@@ -1,5 +1,7 @@
 #include "tuning/evaluations_csv.h"
 
+#include "cleggtune/common/atomic_file.h"
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -182,9 +184,48 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
   return rows;
 }
 
+bool PlausibleRow(const EvaluationRow& row, const std::vector<std::string>& metric_names, long samples) {
+  if (row.evaluation.metrics.size() != metric_names.size()) return false;
+  for (std::size_t i = 0; i < metric_names.size(); ++i) {
+    const double v = row.evaluation.metrics[i];
+    const std::string& name = metric_names[i];
+    if (!std::isfinite(v)) return false;
+    if ((name == "IAE" || name == "ISE" || name == "TVu" || name == "TVu_D" || name == "max_error" ||
+         name == "resets" || name == "stop_time") &&
+        v < 0)
+      return false;
+    if (name == "resets" && v != std::floor(v)) return false;
+    if (name == "samples") {
+      if (v != std::floor(v) || v < 0) return false;
+      if (row.evaluation.completed && v != static_cast<double>(samples)) return false;
+      if (!row.evaluation.completed && v > static_cast<double>(samples)) return false;
+    }
+  }
+  const double p = row.evaluation.progress;
+  if (!(p >= 0 && p <= 1)) return false;
+  for (double x : row.parameters)
+    if (!std::isfinite(x)) return false;
+  return true;
+}
+
+long CountDataRows(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  long lines = 0;
+  std::string line;
+  bool header = false;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (!header) {
+      header = true;
+      continue;
+    }
+    ++lines;
+  }
+  return lines;
+}
+
 AppendLog::AppendLog(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "ab");
-  if (!file_) throw std::runtime_error("cannot append to '" + path + "': " + std::strerror(errno));
+  file_ = OpenForAppend(path);  // refuses a device, FIFO or symbolic link planted there
 }
 
 AppendLog::~AppendLog() { Close(); }
