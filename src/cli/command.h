@@ -11,6 +11,8 @@
 // std::invalid_argument for bad user input (main() prints it and exits 2).
 #pragma once
 
+#include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <vector>
@@ -34,6 +36,30 @@ struct CommandRegistrar {
     CommandRegistry().push_back({name, std::move(setup)});
   }
 };
+
+// Option checks shared by the subcommands: `--out ""` is an error (it once
+// did nothing, silently), and a number must be finite (`--seconds nan` was
+// accepted and ignored).
+inline const CLI::Validator& NonEmptyPath() {
+  static const CLI::Validator v(
+      [](std::string& value) -> std::string {
+        return value.empty() ? std::string("must not be empty (give a path)") : std::string();
+      },
+      "PATH");
+  return v;
+}
+inline const CLI::Validator& FinitePositive() {
+  static const CLI::Validator v(
+      [](std::string& value) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(value.c_str(), &end);
+        if (end == value.c_str() || *end != '\0' || !std::isfinite(x) || !(x > 0))
+          return "must be a finite number > 0, got '" + value + "'";
+        return std::string();
+      },
+      "POSITIVE");
+  return v;
+}
 
 // Progress lines on stderr that overwrite themselves on a terminal.
 void PrintProgress(const std::string& line);

@@ -55,7 +55,7 @@ CLEGGTUNE_REGISTER_COMMAND(excite, [](CLI::App& app) -> cleggtune::cli::Action {
   CLI::App* sub = app.add_subcommand(
       "excite", "Write a synthetic platform identification log (known B, designed excitation, noise)");
   sub->add_option("study", args->study, "Excite study (YAML)")->required();
-  sub->add_option("--out", args->out, "CSV to write (default: the study's `output`)");
+  sub->add_option("--out", args->out, "CSV to write (default: the study's `output`)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_flag("--json", args->json, "Print a JSON summary on stdout");
   return [args] { return RunExcite(*args); };
 });

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "cleggtune/common/output_directory.h"
 #include "cleggtune/ident/ident_study.h"
 #include "cli/command.h"
 
@@ -25,6 +26,11 @@ int RunIdentify(const IdentifyArgs& args) {
   using namespace cleggtune;
   const IdentifyStudy study = LoadIdentifyStudy(args.study);
   const std::vector<PlatformLog> logs = ReadStudyLogs(study);
+  const std::string dir = args.out.empty() ? "results/" + study.name : args.out;
+  // Locked once the input is known good and before the fit: a second writer
+  // fails now, not after the work.
+  OutputDirectory out = OutputDirectory::Open(dir, "identify");
+  out.CheckTargets({"config.yaml", "identified.yaml", "report.md", "summary.json", "fit.svg", "fit.png"});
   std::size_t samples = 0;
   for (const auto& log : logs) samples += log.size();
   std::cerr << "identify " << study.name << ": " << logs.size() << " log(s), " << samples << " samples\n";
@@ -36,8 +42,7 @@ int RunIdentify(const IdentifyArgs& args) {
   cli::EndProgress();
   for (const auto& note : result.notes) std::cerr << "note: " << note << "\n";
 
-  const std::string dir = args.out.empty() ? "results/" + study.name : args.out;
-  for (const auto& note : WriteIdentifyResults(dir, study, logs, result)) std::cerr << "note: " << note << "\n";
+  for (const auto& note : WriteIdentifyResults(out, study, logs, result)) std::cerr << "note: " << note << "\n";
 
   if (args.json) {
     std::cout << IdentifySummaryJson(study, result);
@@ -67,7 +72,7 @@ CLEGGTUNE_REGISTER_COMMAND(identify, [](CLI::App& app) -> cleggtune::cli::Action
   CLI::App* sub = app.add_subcommand(
       "identify", "Fit the platform parameters B1..B6 to logs (equation error, then output error in Ceres)");
   sub->add_option("study", args->study, "Identification study (YAML)")->required();
-  sub->add_option("--out", args->out, "Results directory (default: results/<name>)");
+  sub->add_option("--out", args->out, "Results directory (default: results/<name>)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (SPEC §6)");
   return [args] { return RunIdentify(*args); };
 });

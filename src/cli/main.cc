@@ -7,12 +7,40 @@
 #include <memory>
 #include <stdexcept>
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <new>
+
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cli/command.h"
 
 namespace cleggtune::cli {
+namespace {
+
+volatile sig_atomic_t g_signal = 0;
+
+// The first Ctrl-C (or SIGTERM) asks every long loop to stop: the command
+// ends within about a second with exit code 130 (143), leaving no half
+// written file under a final name. A second one ends the process at once.
+extern "C" void OnStopSignal(int signal) {
+  if (g_signal != 0) _exit(128 + signal);
+  g_signal = signal;
+  cleggtune::RequestCancellation();
+}
+
+void InstallStopHandlers() {
+  struct sigaction action = {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+int CancelledExitCode() { return 128 + (g_signal != 0 ? static_cast<int>(g_signal) : SIGINT); }
+
+}  // namespace
 
 std::vector<CommandEntry>& CommandRegistry() {
   static std::vector<CommandEntry> registry;
@@ -57,12 +85,27 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
 
+  InstallStopHandlers();
   try {
     for (auto& [sub, action] : actions) {
-      if (sub->parsed()) return action();
+      if (sub->parsed()) {
+        const int code = action();
+        // A command that finished its work although Ctrl-C came still says so.
+        if (code == 0 && cleggtune::CancellationRequested()) return CancelledExitCode();
+        return code;
+      }
     }
     std::cerr << "error: no subcommand\n";
     return 2;
+  } catch (const cleggtune::Cancelled&) {
+    EndProgress();
+    std::cerr << "interrupted: stopped before writing results; nothing was replaced\n";
+    return CancelledExitCode();
+  } catch (const std::bad_alloc&) {
+    EndProgress();
+    std::cerr << "error: out of memory (std::bad_alloc); the study asks for more memory than this "
+                 "machine has: reduce its duration, sample count or log sizes\n";
+    return 1;
   } catch (const cleggtune::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
@@ -70,6 +113,11 @@ int main(int argc, char** argv) {
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
+    if (cleggtune::CancellationRequested()) {
+      EndProgress();
+      std::cerr << "interrupted: " << e.what() << "\n";
+      return CancelledExitCode();
+    }
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }

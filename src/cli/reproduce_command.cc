@@ -9,11 +9,14 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/input_file.h"
+#include "cleggtune/common/output_directory.h"
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
@@ -52,11 +55,14 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
   std::string committed;
   if (args.check) {
     const std::string path = args.check_file.empty() ? out + "/tables.json" : args.check_file;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::invalid_argument("--check: cannot read " + path);
-    std::ostringstream os;
-    os << in.rdbuf();
-    committed = os.str();
+    committed = InputFile::Open(path, "tables file (--check)").ReadAll();
+  }
+
+  // The directory is locked before the work (a second writer fails now).
+  std::optional<OutputDirectory> dir;
+  if (!args.check) {
+    dir.emplace(OutputDirectory::Open(out, "reproduce"));
+    dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html"});
   }
 
   // Progress on stderr, at most ~5 lines a second.
@@ -90,7 +96,7 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     cli::PrintProgress("reproduce " + rs.study.scenario.name + ": figure " + std::to_string(done) + "/" +
                        std::to_string(total) + " " + Fixed(Seconds(t0), 1) + " s");
   };
-  const ReportFiles files = WriteReproduction(rep, out, ro);
+  const ReportFiles files = WriteReproduction(rep, *dir, ro);
   cli::PrintProgress("reproduce " + rs.study.scenario.name + ": done in " + Fixed(Seconds(t0), 1) + " s (" +
                      std::to_string(rep.runs) + " runs, " + std::to_string(files.figures.size()) + " figures)");
   cli::EndProgress();
@@ -121,14 +127,15 @@ CLEGGTUNE_REGISTER_COMMAND(reproduce, [](CLI::App& app) -> cleggtune::cli::Actio
       "K_Cl / sample-time / noise / saturation sweeps and a Monte-Carlo over B; writes results/<study>/");
   sub->add_option("study", args->study, "Study config (YAML), default studies/paper.yaml");
   sub->add_flag("--json", args->json, "Print one JSON object {table1, claims, ...} on stdout instead of the table");
-  sub->add_option("--out", args->out, "Output directory (default results/<study name>)");
+  sub->add_option("--out", args->out, "Output directory (default results/<study name>)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_flag("--no-figures", args->no_figures, "Write the tables and the report without figures");
   sub->add_option("--threads", args->threads, "Threads (default: reproduce.threads of the study; 0 = all cores)")
       ->check(CLI::Range(0, 256));
   sub->add_flag("--check", args->check,
                 "Compare a fresh run with the committed tables (OUT/tables.json) within tolerance; write "
                 "nothing; exit 1 on a difference");
-  sub->add_option("--check-file", args->check_file, "Tables to compare with (default OUT/tables.json)");
+  sub->add_option("--check-file", args->check_file, "Tables to compare with (default OUT/tables.json)")
+      ->check(cleggtune::cli::NonEmptyPath());
   return [args] {
     std::string command = "cleggtune reproduce " + args->study;
     if (args->json) command += " --json";

@@ -1,13 +1,14 @@
 // cleggtune simulate STUDY.yaml [--json] [--out DIR]
 #include <iostream>
+#include <memory>
+#include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "cleggtune/common/atomic_file.h"
-#include "cleggtune/report/run_output.h"
+#include "cleggtune/common/output_directory.h"
 #include "cleggtune/config/study_config.h"
-#include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/report/run_output.h"
+#include "cleggtune/sim/simulation_study.h"
 #include "cli/command.h"
 
 namespace {
@@ -21,34 +22,27 @@ struct SimulateArgs {
 int RunSimulate(const SimulateArgs& args) {
   using namespace cleggtune;
   // Everything that can be wrong with the input is found before anything is
-  // written, so a bad study never leaves a half-written DIR.
+  // written, and DIR is locked before the runs (a second writer fails now,
+  // not after the work).
   const StudyConfig study = LoadStudyConfig(args.study);
-  const ClosedLoop loop(study.scenario);
-  RunOptions options;
-  options.record_log = !args.out.empty();
-
-  // One thread per controller: the loop is const and each run owns its state.
-  std::vector<RunResult> results(study.controllers.size());
-  std::vector<std::thread> workers;
-  for (std::size_t i = 0; i < study.controllers.size(); ++i) {
-    workers.emplace_back([&, i] { results[i] = loop.Run(study.controllers[i], options); });
-  }
-  for (auto& w : workers) w.join();
-
+  std::optional<OutputDirectory> dir;
   if (!args.out.empty()) {
-    EnsureDirectory(args.out);
-    for (const auto& r : results) {
-      WriteFileAtomic(args.out + "/" + SafeFileName(r.controller) + ".csv", RunLogCsv(r));
-    }
-    WriteFileAtomic(args.out + "/config.yaml", ToYaml(study));
-    WriteFileAtomic(args.out + "/metrics.json", SimulationJson(study.scenario.name, results));
+    dir.emplace(OutputDirectory::Open(args.out, "simulate"));
+    std::vector<std::string> names = {"config.yaml", "metrics.json"};
+    for (const ControllerConfig& c : study.controllers) names.push_back(SafeFileName(c.name) + ".csv");
+    dir->CheckTargets(names);
   }
+  SimulateOptions options;
+  options.record_log = dir.has_value();
+  const SimulationResult result = RunSimulation(study, options);
+  if (dir) WriteSimulation(result, *dir);
+
   if (args.json) {
-    std::cout << SimulationJson(study.scenario.name, results);
+    std::cout << SimulationJson(study.scenario.name, result.runs);
   } else {
     std::cout << "study " << study.scenario.name << " (" << args.study << ")\n"
-              << SimulationTable(results);
-    if (!args.out.empty()) std::cout << "wrote " << args.out << "/\n";
+              << SimulationTable(result.runs);
+    if (dir) std::cout << "wrote " << args.out << "/\n";
   }
   return 0;
 }
@@ -60,6 +54,9 @@ CLEGGTUNE_REGISTER_COMMAND(simulate, [](CLI::App& app) -> cleggtune::cli::Action
   CLI::App* sub = app.add_subcommand("simulate", "Run the closed loop of a study for each controller");
   sub->add_option("study", args->study, "Study config (YAML)")->required();
   sub->add_flag("--json", args->json, "Print the metrics as one JSON object on stdout");
-  sub->add_option("--out", args->out, "Write per-controller CSV logs, metrics.json and the resolved config here");
+  sub->add_option("--out", args->out,
+                  "Write per-controller CSV logs, metrics.json and the resolved config here (one "
+                  "consistent set, replacing the previous run's)")
+      ->check(cleggtune::cli::NonEmptyPath());
   return [args] { return RunSimulate(*args); };
 });

@@ -1,11 +1,11 @@
 // cleggtune tune STUDY.yaml [--json] [--resume] [--out DIR] [--threads N]
 //                           [--evaluations N] [--seconds S] [--stop-after N] [--no-figure]
 #include <atomic>
-#include <csignal>
 #include <iostream>
 #include <sstream>
 #include <string>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/tuning/recipe.h"
 #include "cleggtune/tuning/tuning_study.h"
 #include "cli/command.h"
@@ -16,6 +16,7 @@ struct TuneArgs {
   std::string study;
   bool json = false;
   bool resume = false;
+  bool overwrite = false;
   std::string out;
   int threads = -1;
   long evaluations = -1;
@@ -23,10 +24,6 @@ struct TuneArgs {
   long stop_after = -1;
   bool no_figure = false;
 };
-
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
 
 int RunTune(const TuneArgs& args) {
   using namespace cleggtune;
@@ -37,12 +34,19 @@ int RunTune(const TuneArgs& args) {
   TuneOptions options;
   options.out_dir = args.out;
   options.resume = args.resume;
+  options.overwrite = args.overwrite;
+  options.on_note = [](const std::string& note) {
+    cli::EndProgress();
+    std::cerr << "note: " << note << "\n";
+  };
   options.threads = args.threads;
   options.max_evaluations = args.evaluations;
   options.max_seconds = args.seconds;
   options.stop_after = args.stop_after;
   options.draw_figure = !args.no_figure;
-  options.stop = &g_interrupted;
+  // Ctrl-C (main's handler sets the flag) ends the study cleanly: what was
+  // evaluated is kept, and --resume continues from it.
+  options.stop = &CancellationFlag();
   options.on_progress = [](const std::string& controller, const SearchProgress& p) {
     std::ostringstream line;
     line << controller << ": " << p.phase << ", " << p.queries << "/" << p.budget << " evaluations ("
@@ -50,23 +54,18 @@ int RunTune(const TuneArgs& args) {
     cli::PrintProgress(line.str());
   };
 
-  // Ctrl-C ends the study cleanly: what was evaluated is kept, and
-  // --resume continues from it.
-  struct sigaction action = {};
-  action.sa_handler = OnInterrupt;
-  sigemptyset(&action.sa_mask);
-  struct sigaction previous = {};
-  sigaction(SIGINT, &action, &previous);
   TuningStudyResult result;
   try {
     result = RunTuningStudy(study, options);
   } catch (...) {
-    sigaction(SIGINT, &previous, nullptr);
     cli::EndProgress();
     throw;
   }
-  sigaction(SIGINT, &previous, nullptr);
   cli::EndProgress();
+  if (result.resume_rejected > 0)
+    std::cerr << "note: " << result.resume_rejected
+              << " row(s) of evaluations.csv failed the resume checks (sample count, finite and "
+                 "non-negative metrics) and were evaluated again\n";
 
   if (args.json) {
     std::cout << TuningJson(result) << "\n";
@@ -80,7 +79,7 @@ int RunTune(const TuneArgs& args) {
   if (result.status == SearchStatus::kInterrupted) {
     std::cerr << "interrupted: continue with `cleggtune tune " << args.study << " --resume"
               << (args.out.empty() ? "" : " --out " + args.out) << "`\n";
-    if (g_interrupted.load()) return 130;
+    if (CancellationRequested()) return 130;
   }
   return 0;
 }
@@ -95,14 +94,16 @@ CLEGGTUNE_REGISTER_COMMAND(tune, [](CLI::App& app) -> cleggtune::cli::Action {
   sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   sub->add_flag("--resume", args->resume,
                 "Continue from the evaluations.csv of an earlier (interrupted) run without repeating evaluations");
-  sub->add_option("--out", args->out, "Results directory (default results/<study name>)");
+  sub->add_flag("--overwrite", args->overwrite,
+                "Start afresh over a results directory that holds an earlier run's evaluations (they are discarded)");
+  sub->add_option("--out", args->out, "Results directory (default results/<study name>)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--threads", args->threads, "Threads (overrides the recipe; 0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 1024));
   sub->add_option("--evaluations", args->evaluations,
                   "Evaluation budget per controller (overrides the recipe)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1L, 1000000000L));
   sub->add_option("--seconds", args->seconds, "Time budget per controller in s (overrides the recipe)")
-      ->check(CLI::PositiveNumber);
+      ->check(cleggtune::cli::FinitePositive());
   sub->add_option("--stop-after", args->stop_after,
                   "Stop as if interrupted after this many new evaluations (for testing --resume)")
       ->check(CLI::NonNegativeNumber);

@@ -1,5 +1,7 @@
 #include "cleggtune/common/thread_pool.h"
 
+#include "cleggtune/common/cancellation.h"
+
 #include <algorithm>
 #include <atomic>
 #include <exception>
@@ -29,6 +31,9 @@ void ParallelFor(std::size_t n, int threads, const std::function<void(std::size_
   auto work = [&] {
     for (;;) {
       if (failed.load()) return;
+      // Ctrl-C: no new job starts; the ones running finish (a closed-loop
+      // run polls the flag itself and ends within a sample).
+      if (CancellationRequested()) return;
       const std::size_t i = next.fetch_add(1);
       if (i >= n) return;
       try {
@@ -53,6 +58,9 @@ void ParallelFor(std::size_t n, int threads, const std::function<void(std::size_
     for (std::size_t t = 0; t < workers; ++t) pool.emplace_back(work);
     for (auto& t : pool) t.join();
   }
+  // A job that failed because the run under it was cancelled reports the
+  // cancellation, not its own error.
+  ThrowIfCancelled();
   if (error) std::rethrow_exception(error);
 }
 

@@ -6,12 +6,14 @@
 // known; the structs' IsValid() is called afterwards as a backstop.
 #include "cleggtune/config/study_config.h"
 
+#include <cstdio>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/file_name.h"
 #include "config/yaml_reader.h"
 
 namespace cleggtune {
@@ -45,8 +47,21 @@ const std::vector<std::string> kTopLevelKeys = {"name", "plant", "simulation", "
 // A section given as `key:` with nothing after it means "all defaults".
 bool IsAbsentOrNull(const ConfigNode& node) { return !node.IsPresent() || node.IsNull(); }
 
+// A NUL, newline or other control character in a name reaches file names,
+// CSV cells and terminal output; refuse it where the name is read.
+void CheckPrintable(const ConfigNode& node, const std::string& name) {
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02x", c);
+      node.Fail(std::string("must not contain control characters (found ") + code + ")");
+    }
+  }
+}
+
 // Results go to results/<name>/, so a name must be one path component.
 void CheckName(const ConfigNode& node, const std::string& name) {
+  CheckPrintable(node, name);
   if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos ||
       name.find('\\') != std::string::npos)
     node.Fail("must be a non-empty name without '/' (it names the results directory), got '" +
@@ -116,7 +131,7 @@ void ReadIntegrator(const ConfigNode& node, IntegratorOptions* o) {
 
 void ReadSimulation(const ConfigNode& node, SimulationOptions* s) {
   if (IsAbsentOrNull(node)) return;
-  node.CheckKeys({"sample_time", "duration", "divergence_error", "integrator"});
+  node.CheckKeys({"sample_time", "duration", "divergence_error", "max_samples", "integrator"});
   node.Read("sample_time", &s->sample_time, Range::Positive());  // s
   const ConfigNode duration = node["duration"];
   if (duration.IsPresent()) {
@@ -127,7 +142,29 @@ void ReadSimulation(const ConfigNode& node, SimulationOptions* s) {
                              "), got " + yaml::FormatNumber(s->sample_time));
   }
   node.Read("divergence_error", &s->divergence_error, Range::Positive());  // m
+  node.Read("max_samples", &s->max_samples, Range::AtLeast(1));
   ReadIntegrator(node["integrator"], &s->integrator);
+  // N = duration / Ts must be a whole number the run can honour (a duration
+  // of 1e17 s once ran one sample and reported all metrics 0 as "ok").
+  if (const std::string why = s->SampleCountError(); !why.empty()) {
+    // Point at the key written in the file being read (a study that
+    // overrides its scenario's sample_time is told about its own line).
+    // (ConfigNode is never reassigned: yaml-cpp's Node::operator= writes
+    // through to the node it refers to.)
+    const std::vector<std::string> keys = {"duration", "sample_time", "max_samples"};
+    std::string chosen;
+    for (const std::string& key : keys) {
+      if (node.Has(key) && chosen.empty()) chosen = key;
+    }
+    for (const std::string& key : keys) {
+      if (node.Has(key) && node[key].file() == node.file()) {
+        chosen = key;
+        break;
+      }
+    }
+    if (chosen.empty()) node.Fail(why);
+    node[chosen].Fail(why);
+  }
 }
 
 void ReadReference(const ConfigNode& node, ReferenceOptions* r) {
@@ -175,6 +212,7 @@ ControllerConfig ReadController(const ConfigNode& node) {
   if (const ConfigNode name = node["name"]; name.IsPresent()) {
     c.name = name.AsString();
     if (c.name.empty()) name.Fail("must be a non-empty name");
+    CheckPrintable(name, c.name);
   }
   if (const ConfigNode type = node["type"]; type.IsPresent()) {
     const std::string name = type.AsChoice(ControllerTypeNames());
@@ -212,15 +250,24 @@ std::vector<ControllerConfig> ReadControllers(const ConfigNode& node) {
   if (items.empty()) node.Fail("expected at least one controller, got an empty list");
   std::vector<ControllerConfig> out;
   std::map<std::string, int> first_line;
+  // Per-controller files are named SafeFileName(name): two names that map to
+  // the same file (A/B and A_B) would overwrite each other's results.
+  std::map<std::string, std::string> by_file_name;
   for (const ConfigNode& item : items) {
     out.push_back(ReadController(item));
     const std::string& name = out.back().name;
+    const ConfigNode at = item.Has("name") ? item["name"] : item;
     const auto [where, inserted] = first_line.emplace(name, item.line());
     if (!inserted) {
       // Results and `tune:` refer to controllers by name.
-      const ConfigNode at = item.Has("name") ? item["name"] : item;
       at.Fail("duplicate controller name '" + name + "' (first used on line " +
               std::to_string(where->second) + "); names must be unique");
+    }
+    const auto [same, fresh] = by_file_name.emplace(SafeFileName(name), name);
+    if (!fresh) {
+      at.Fail("controller names '" + same->second + "' and '" + name +
+              "' both give the file name '" + same->first +
+              "' (characters other than letters, digits, '-', '_' and '.' become '_'); rename one");
     }
   }
   return out;
@@ -286,6 +333,21 @@ StudyConfig ReadStudyConfig(const yaml::ConfigNode& root,
   study.controllers =
       root.Has("controllers") ? ReadControllers(root["controllers"]) : DefaultControllers();
 
+  // The moving-average window is allocated per run: it cannot exceed the
+  // run's N samples (a window of 1e9 once aborted with std::bad_alloc).
+  const long n = s.simulation.NumSamples();
+  const std::vector<ConfigNode> items =
+      root.Has("controllers") ? root["controllers"].Items() : std::vector<ConfigNode>{};
+  for (std::size_t i = 0; i < study.controllers.size(); ++i) {
+    if (study.controllers[i].reset_filter_window > n) {
+      const ConfigNode at = i < items.size() && items[i].Has("reset_filter_window")
+                                ? items[i]["reset_filter_window"]
+                                : root;
+      at.Fail("must be at most the run's " + std::to_string(n) + " samples (duration / sample_time), got " +
+              std::to_string(study.controllers[i].reset_filter_window));
+    }
+  }
+
   // Backstop: the checks above should have caught everything IsValid knows.
   std::string error;
   if (!s.IsValid(&error)) throw ConfigError(root.file(), 0, "", error);
@@ -333,6 +395,7 @@ std::string ToYaml(const StudyConfig& study) {
       << "  sample_time: " << Num(s.simulation.sample_time) << "  # s\n"
       << "  duration: " << Num(s.simulation.duration) << "  # s\n"
       << "  divergence_error: " << Num(s.simulation.divergence_error) << "  # m\n"
+      << "  max_samples: " << s.simulation.max_samples << "\n"
       << "  integrator: {method: " << ToString(integ.method) << ", rtol: " << Num(integ.rtol)
       << ", atol: " << Num(integ.atol) << ", max_steps: " << integ.max_steps << "}\n";
   out << "reference:\n"

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/ident/ident_study.h"
+
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/gnuplot.h"
 #include "config/yaml_reader.h"
@@ -423,11 +425,13 @@ Figure FitFigure(const std::string& stem, const std::vector<PlatformLog>& logs, 
 
 }  // namespace
 
-std::vector<std::string> WriteIdentifyResults(const std::string& directory, const IdentifyStudy& study,
+std::vector<std::string> WriteIdentifyResults(OutputDirectory& out, const IdentifyStudy& study,
                                               const std::vector<PlatformLog>& logs,
                                               const IdentificationResult& result) {
   std::vector<std::string> notes;
-  EnsureDirectory(directory);
+  const std::string& directory = out.path();
+  // One set: written into the staging area, moved into place together.
+  OutputDirectory::Transaction run = out.Begin();
   std::string figure_note;
   if (!study.plots) {
     figure_note = "(figure disabled: `plots: false`)";
@@ -436,18 +440,19 @@ std::vector<std::string> WriteIdentifyResults(const std::string& directory, cons
     notes.push_back("gnuplot not found: fit.svg / fit.png not written");
   } else {
     try {
-      DrawFigure(FitFigure((fs::path(directory) / "fit").string(), logs, result));
+      DrawFigure(FitFigure(run.StagedPath("fit"), logs, result));
     } catch (const std::exception& e) {
       figure_note = "(figure failed: gnuplot reported an error)";
       notes.push_back(std::string("fit figure not written: ") + e.what());
     }
   }
-  const fs::path dir(directory);
-  WriteFileAtomic((dir / "config.yaml").string(), IdentifyStudyYaml(study, directory));
-  WriteFileAtomic((dir / "identified.yaml").string(), IdentifiedYaml(study, result));
-  WriteFileAtomic((dir / "report.md").string(), IdentifyReport(study, result, figure_note));
-  // Last: summary.json is what scripts look for.
-  WriteFileAtomic((dir / "summary.json").string(), IdentifySummaryJson(study, result));
+  // Log paths in config.yaml are relative to the final directory.
+  run.Write("config.yaml", IdentifyStudyYaml(study, directory));
+  run.Write("identified.yaml", IdentifiedYaml(study, result));
+  run.Write("report.md", IdentifyReport(study, result, figure_note));
+  run.Write("summary.json", IdentifySummaryJson(study, result));
+  ThrowIfCancelled();
+  run.Commit();
   return notes;
 }
 

@@ -99,6 +99,13 @@ ExciteStudy ReadExciteStudy(const ConfigNode& root) {
     e.CheckKeys({"duration", "sample_time", "jitter", "seed", "initial_state", "u_ref", "omega_ref", "substeps"});
     e.Read("sample_time", &c.sample_time, Range::Positive());
     e.Read("duration", &c.duration, Range::AtLeast(2 * c.sample_time, "2 sample_time"));
+    // The log is built in memory (a few hundred bytes a sample): bound it.
+    constexpr double kMaxExcitationSamples = 1e8;
+    if (!(c.duration / c.sample_time <= kMaxExcitationSamples)) {
+      const ConfigNode at = e.Has("duration") ? e["duration"] : e["sample_time"];
+      at.Fail("duration / sample_time = " + yaml::FormatNumber(c.duration / c.sample_time) +
+              " samples is more than the 1e8 an excitation log may have");
+    }
     e.Read("jitter", &c.jitter, Range::NonNegative());
     if (!(c.jitter < 0.5 * c.sample_time)) {
       e["jitter"].Fail("must be < sample_time / 2 = " + yaml::FormatNumber(0.5 * c.sample_time) +

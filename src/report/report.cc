@@ -1,5 +1,7 @@
 #include "cleggtune/report/report.h"
 
+#include "cleggtune/common/cancellation.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -729,35 +731,42 @@ std::string ReportHtml(const Reproduction& rep, const std::vector<ReportFigure>&
   return HtmlIn(rep, figures, options, dir);
 }
 
-ReportFiles WriteReproduction(const Reproduction& rep, const std::string& dir, const ReportOptions& options) {
+ReportFiles WriteReproduction(const Reproduction& rep, OutputDirectory& out, const ReportOptions& options) {
+  const std::string& dir = out.path();
   ReportFiles files;
   files.dir = dir;
-  EnsureDirectory(dir);
+  // Everything is drawn and written into the staging area and appears in
+  // `dir` together at Commit: an interrupted or failed reproduction leaves
+  // the previous report whole.
+  OutputDirectory::Transaction run = out.Begin();
+  const std::string staged_root = run.StagedPath("");
   std::vector<ReportFigure> drawn;
   if (!options.figures) {
     files.figures_skipped = "figures disabled";
   } else if (!GnuplotAvailable()) {
     files.figures_skipped = "gnuplot not found on PATH";
   } else {
-    EnsureDirectory(dir + "/figures");
-    std::vector<ReportFigure> figs = ReproductionFigures(rep, dir);
+    run.StagedPath("figures/");
+    std::vector<ReportFigure> figs = ReproductionFigures(rep, staged_root);
     ParallelFor(
         figs.size(), options.threads, [&](std::size_t i) { DrawFigure(figs[i].figure); },
         [&](std::size_t done) {
           if (options.figure_progress) options.figure_progress(done, figs.size());
         });
-    for (const ReportFigure& f : figs) files.figures.push_back(f.figure.stem);
+    for (const ReportFigure& f : figs) files.figures.push_back(dir + "/figures/" + f.id);
     drawn = std::move(figs);
   }
   files.tables = dir + "/tables.json";
   files.config = dir + "/config.yaml";
   files.markdown = dir + "/report.md";
   files.html = dir + "/report.html";
-  WriteFileAtomic(files.tables, ReproductionJson(rep));
-  WriteFileAtomic(files.config, "# Resolved by cleggtune reproduce; cleggtune reproduce reads it back.\n" +
-                                    ResolvedConfigYaml(rep));
-  WriteFileAtomic(files.markdown, ReportMarkdown(rep, drawn, options));
-  WriteFileAtomic(files.html, HtmlIn(rep, drawn, options, dir));
+  run.Write("tables.json", ReproductionJson(rep));
+  run.Write("config.yaml", "# Resolved by cleggtune reproduce; cleggtune reproduce reads it back.\n" +
+                               ResolvedConfigYaml(rep));
+  run.Write("report.md", ReportMarkdown(rep, drawn, options));
+  run.Write("report.html", HtmlIn(rep, drawn, options, staged_root));
+  ThrowIfCancelled();
+  run.Commit();
   return files;
 }
 

@@ -116,6 +116,17 @@ ReproduceStudy Read(const ConfigNode& root) {
   ReproduceStudy out;
   out.study = ReadStudyConfig(root, {"reproduce"});
   ReadOptions(root["reproduce"], &out.options);
+  // Every swept sample time must give the study's duration a whole number of
+  // samples within simulation.max_samples, like the study's own.
+  const ConfigNode sample_times = root["reproduce"]["sample_times"];
+  for (std::size_t i = 0; i < out.options.sample_times.size(); ++i) {
+    SimulationOptions sim = out.study.scenario.simulation;
+    sim.sample_time = out.options.sample_times[i];
+    if (const std::string why = sim.SampleCountError(); !why.empty()) {
+      const ConfigNode at = sample_times.IsPresent() ? sample_times[i] : root;
+      at.Fail(why);
+    }
+  }
   // The pair compared must exist before anything runs.
   int smc = 0, clegg = 0;
   for (const ControllerConfig& c : out.study.controllers) {

@@ -1,9 +1,15 @@
 #include "cleggtune/report/run_output.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iomanip>
 #include <sstream>
+#include <stdexcept>
 
+#include "cleggtune/common/cancellation.h"
 #include "common/json_output.h"
 
 namespace cleggtune {
@@ -38,20 +44,25 @@ const std::vector<std::string>& RunLogColumns() {
   return columns;
 }
 
-std::string RunLogCsv(const RunResult& result) {
+void FormatRunLogCsv(const RunResult& result, const std::function<void(const std::string&)>& sink) {
   std::string out;
   const auto& cols = RunLogColumns();
   for (std::size_t i = 0; i < cols.size(); ++i) {
     out += cols[i];
     out += i + 1 < cols.size() ? ',' : '\n';
   }
-  if (!result.log) return out;
+  if (!result.log) {
+    sink(out);
+    return;
+  }
   const RunLog& log = *result.log;
   char buf[64];
   auto put = [&](double v) {
     std::snprintf(buf, sizeof buf, "%.10g,", v);
     out += buf;
   };
+  // In chunks of ~1 MB, so that a long run's log is never held as one string.
+  constexpr std::size_t kChunk = 1 << 20;
   for (std::size_t k = 0; k < log.t.size(); ++k) {
     put(log.t[k]);
     for (const TaskVector* v : {&log.hd[k], &log.hd_dot[k], &log.h[k], &log.e[k], &log.s[k],
@@ -66,7 +77,17 @@ std::string RunLogCsv(const RunResult& result) {
     put(log.U_D[k].norm());
     std::snprintf(buf, sizeof buf, "%.10g\n", log.e[k].norm());
     out += buf;
+    if (out.size() >= kChunk) {
+      sink(out);
+      out.clear();
+    }
   }
+  if (!out.empty()) sink(out);
+}
+
+std::string RunLogCsv(const RunResult& result) {
+  std::string out;
+  FormatRunLogCsv(result, [&out](const std::string& chunk) { out += chunk; });
   return out;
 }
 
@@ -97,14 +118,32 @@ std::string SimulationTable(const std::vector<RunResult>& runs) {
   return os.str();
 }
 
-std::string SafeFileName(const std::string& name) {
-  std::string s;
-  for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '-' || c == '_' || c == '.';
-    s += ok ? c : '_';
+
+}  // namespace cleggtune
+
+namespace cleggtune {
+
+void WriteSimulation(const SimulationResult& result, OutputDirectory& dir) {
+  OutputDirectory::Transaction run = dir.Begin();
+  for (const RunResult& r : result.runs) {
+    if (!r.log) continue;
+    const std::string path = run.StagedPath(SafeFileName(r.controller) + ".csv");
+    std::FILE* file = std::fopen(path.c_str(), "wb");
+    if (!file) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+    bool ok = true;
+    FormatRunLogCsv(r, [&](const std::string& chunk) {
+      ok = ok && std::fwrite(chunk.data(), 1, chunk.size(), file) == chunk.size();
+      ThrowIfCancelled();
+    });
+    ok = (std::fflush(file) == 0) && ok;
+    ok = (::fsync(::fileno(file)) == 0) && ok;
+    ok = (std::fclose(file) == 0) && ok;
+    if (!ok) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
   }
-  return s.empty() ? "_" : s;
+  run.Write("config.yaml", ToYaml(result.study));
+  run.Write("metrics.json", SimulationJson(result.study.scenario.name, result.runs));
+  ThrowIfCancelled();
+  run.Commit();
 }
 
 }  // namespace cleggtune

@@ -23,7 +23,14 @@ Scenario Validated(const Scenario& scenario) {
 
 }  // namespace
 
-const char* ToString(RunStatus status) { return status == RunStatus::kOk ? "ok" : "diverged"; }
+const char* ToString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kCancelled: return "cancelled";
+  }
+  return "?";
+}
 
 ClosedLoop::ClosedLoop(const Scenario& scenario)
     : scenario_(Validated(scenario)),
@@ -86,6 +93,12 @@ bool ClosedLoopRun::Step() {
   const Scenario& sc = loop_.scenario();
   const double Ts = sc.simulation.sample_time;
   const double t = time();
+  if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) {
+    result_.status = RunStatus::kCancelled;
+    result_.message = "cancelled at t = " + std::to_string(t) + " s";
+    finished_ = true;
+    return false;
+  }
   try {
     if (!q_.allFinite()) {
       Diverge("non-finite plant state");

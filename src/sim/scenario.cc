@@ -41,7 +41,37 @@ bool IntegratorOptions::IsValid(std::string* error) const {
 
 long SimulationOptions::NumSamples() const {
   // N = duration / Ts, rounded so that 40 / 0.01 gives 4000 and not 3999.
-  return static_cast<long>(std::floor(duration / sample_time + 1e-9));
+  const double n = std::floor(duration / sample_time + 1e-9);
+  return n >= 0 && n <= static_cast<double>(max_samples) ? static_cast<long>(n) : 0;
+}
+
+std::string SimulationOptions::SampleCountError() const {
+  std::ostringstream why;
+  why.precision(10);
+  if (!(sample_time > 0) || !std::isfinite(sample_time) || !std::isfinite(duration)) {
+    why << "duration " << duration << " s and sample_time " << sample_time << " s must be finite and > 0";
+    return why.str();
+  }
+  const double ratio = duration / sample_time;
+  if (!std::isfinite(ratio) || ratio > static_cast<double>(max_samples) * (1 + 1e-9)) {
+    why << "duration " << duration << " s at sample_time " << sample_time << " s is " << ratio
+        << " samples, more than simulation.max_samples (" << max_samples << ")";
+    return why.str();
+  }
+  const double n = std::round(ratio);
+  if (n < 1) {
+    why << "duration " << duration << " s is shorter than one sample_time (" << sample_time << " s)";
+    return why.str();
+  }
+  // A ratio off a whole number by more than round-off would drop (or invent)
+  // part of a sample: say so rather than simulate a different duration.
+  if (std::abs(ratio - n) > 1e-9 * std::max(1.0, n)) {
+    why << "duration " << duration << " s is not a whole number of sample times (" << sample_time
+        << " s): " << ratio << " samples; use e.g. duration " << std::floor(ratio) * sample_time
+        << " or " << std::ceil(ratio) * sample_time;
+    return why.str();
+  }
+  return "";
 }
 
 bool SimulationOptions::IsValid(std::string* error) const {
@@ -50,6 +80,9 @@ bool SimulationOptions::IsValid(std::string* error) const {
     why << "simulation.sample_time = " << sample_time << " must be > 0; ";
   else if (!(duration >= sample_time) || !std::isfinite(duration))
     why << "simulation.duration = " << duration << " must be >= sample_time (" << sample_time << "); ";
+  else if (const std::string n = SampleCountError(); !n.empty())
+    why << "simulation: " << n << "; ";
+  if (max_samples < 1) why << "simulation.max_samples = " << max_samples << " must be >= 1; ";
   if (!(divergence_error > 0))
     why << "simulation.divergence_error = " << divergence_error << " must be > 0; ";
   std::string sub;

@@ -77,7 +77,11 @@ std::vector<std::string> ClosedLoopProblem::MetricNames() const {
 }
 
 Evaluation ClosedLoopProblem::Evaluate(const std::vector<double>& x) const {
-  const RunResult r = loop_.Run(Controller(x));
+  // The search stops between evaluations on Ctrl-C; a run cut off halfway
+  // must never be archived as a result, so this run does not poll the flag.
+  RunOptions options;
+  options.cancel = nullptr;
+  const RunResult r = loop_.Run(Controller(x), options);
   Evaluation e;
   e.completed = r.status == RunStatus::kOk;
   e.progress = samples_ > 0 ? static_cast<double>(r.samples) / static_cast<double>(samples_) : 1.0;

@@ -40,6 +40,15 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
                                               const std::vector<std::string>& parameter_names,
                                               const std::vector<std::string>& metric_names);
 
+// Whether a row read back for --resume can be trusted: a completed run took
+// exactly `samples` samples, its metrics are finite, and IAE, ISE, TVu,
+// TVu_D, max_error and resets are >= 0 (resets a whole number); a run that
+// stopped early took fewer. `metric_names` gives the row's metric order.
+bool PlausibleRow(const EvaluationRow& row, const std::vector<std::string>& metric_names, long samples);
+
+// Data rows (lines after the header) of an evaluations.csv.
+long CountDataRows(const std::string& path);
+
 // Appends whole lines (each flushed) to a file; thread-safe.
 class AppendLog {
  public:

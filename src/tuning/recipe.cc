@@ -3,6 +3,7 @@
 #include "cleggtune/tuning/recipe.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -65,6 +66,22 @@ std::vector<GainRange> ReadGains(const ConfigNode& node) {
       at.Fail("a log scale needs min > 0, got min " + yaml::FormatNumber(range.min) +
               " (use scale: linear)");
     }
+    // The search maps x in [0, 1] to min (max/min)^x (log) or min + x (max -
+    // min): both must be finite, and the range must survive the 12 digits
+    // gains are rounded to, or every point lands on a bound.
+    const double span = range.scale == GainScale::kLog ? range.max / range.min : range.max - range.min;
+    if (!std::isfinite(span) || !std::isfinite(std::log(span))) {
+      const ConfigNode at = g.Has("max") ? g["max"] : g;
+      at.Fail("the range [" + yaml::FormatNumber(range.min) + ", " + yaml::FormatNumber(range.max) +
+              "] is too wide to search: " +
+              (range.scale == GainScale::kLog ? std::string("max / min") : std::string("max - min")) +
+              " overflows a double; narrow it");
+    }
+    if (!((range.max - range.min) > 1e-9 * std::max(std::abs(range.min), std::abs(range.max)))) {
+      const ConfigNode at = g.Has("max") ? g["max"] : g;
+      at.Fail("the range [" + yaml::FormatNumber(range.min) + ", " + yaml::FormatNumber(range.max) +
+              "] is narrower than the 12 significant digits gains are rounded to; widen it or fix the gain");
+    }
     out.push_back(range);
   }
   return out;
@@ -113,15 +130,20 @@ TuningRecipe ReadRecipe(const ConfigNode& root) {
     front.CheckKeys({"method", "points"});
     if (const ConfigNode m = front["method"]; m.IsPresent()) ParseFrontMethod(m.AsChoice(MethodNames()), &r.method);
     front.Read("points", &r.points, Range::AtLeast(2));
+    if (r.points > 10000) front["points"].Fail("must be <= 10000 (each point is a local search), got " + std::to_string(r.points));
   }
   if (const ConfigNode budget = root["budget"]; budget.IsPresent() && !budget.IsNull()) {
     budget.CheckKeys({"evaluations", "seconds", "starts"});
     budget.Read("evaluations", &r.evaluations, Range::Positive());
+    if (r.evaluations > 1000000000L)
+      budget["evaluations"].Fail("must be <= 1e9 per controller, got " + std::to_string(r.evaluations));
     budget.Read("seconds", &r.seconds, Range::Positive());
     budget.Read("starts", &r.starts, Range::AtLeast(1));
+    if (r.starts > 1000) budget["starts"].Fail("must be <= 1000, got " + std::to_string(r.starts));
   }
   root.Read("seed", &r.seed);
   root.Read("threads", &r.threads, Range::NonNegative());
+  if (r.threads > 1024) root["threads"].Fail("must be <= 1024 (0 = all cores), got " + std::to_string(r.threads));
   return r;
 }
 

@@ -17,6 +17,8 @@
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/gnuplot.h"
+#include "cleggtune/common/input_file.h"
+#include "cleggtune/common/output_directory.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "common/json_output.h"
@@ -40,12 +42,9 @@ double NowMs() {
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+// Files of an earlier session in the results directory (regular files only:
+// CheckTargets refused anything else before they are read).
+std::string ReadText(const std::string& path) { return InputFile::Open(path, "results file").ReadAll(); }
 
 // The six run metrics of SPEC §4 (the problem also reports samples and
 // stop_time, which stay in evaluations.csv).
@@ -151,11 +150,11 @@ std::string Gnu(const std::string& s) {
   return q;
 }
 
-Figure ParetoFigure(const TuningStudyResult& r) {
+Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   const std::array<std::string, 2>& obj = r.study.recipe.objectives;
   static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   Figure f;
-  f.stem = r.out_dir + "/pareto";
+  f.stem = stem;
   f.width = 1300;
   f.height = 560;
   std::ostringstream plots_front, plots_all;
@@ -428,10 +427,38 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   }
 
   // ---- the results directory, and what an earlier session left there ----
-  EnsureDirectory(res.out_dir);
+  // One writer per directory: a second `tune` on the same --out fails here.
+  OutputDirectory out = OutputDirectory::Open(res.out_dir, "tune");
+  {
+    std::vector<std::string> names = {"evaluations.csv", "study.yaml", "recipe.yaml", "knee.yaml",
+                                      "report.md",       "summary.json", "pareto.svg", "pareto.png"};
+    for (const std::string& name : t.tune) names.push_back("front_" + SafeFileName(name) + ".csv");
+    out.CheckTargets(names);
+  }
   const std::string csv_path = res.out_dir + "/evaluations.csv";
   const std::string study_path = res.out_dir + "/study.yaml";
   const std::string study_yaml = ToYaml(t.study);
+  const long existing_rows = fs::exists(csv_path) ? internal::CountDataRows(csv_path) : 0;
+  if (!opt.resume && existing_rows > 0) {
+    // Starting afresh would discard them: only on request.
+    if (!opt.overwrite)
+      throw ConfigError(csv_path, 0, "",
+                        "holds " + std::to_string(existing_rows) +
+                            " evaluations of an earlier run; continue it with --resume, or discard them "
+                            "with --overwrite");
+    if (opt.on_note)
+      opt.on_note("discarding " + std::to_string(existing_rows) + " evaluations and the results of the earlier run in " +
+                  res.out_dir + "/ (--overwrite)");
+  }
+  if (!opt.resume && opt.overwrite) {
+    out.DiscardPrevious();
+    std::error_code ec;
+    fs::remove(csv_path, ec);  // an evaluations.csv of a session killed before its first commit
+  }
+  if (opt.resume && fs::exists(csv_path) && !fs::exists(study_path))
+    throw ConfigError(csv_path, 0, "",
+                      "--resume: there is no study.yaml beside it, so nothing says which scenario and controllers "
+                      "these evaluations belong to; run without --resume (with --overwrite) to start over");
   std::map<std::string, std::unique_ptr<EvaluationCache>> caches;
   for (const std::string& name : t.tune) caches[name] = std::make_unique<EvaluationCache>();
   std::vector<internal::EvaluationRow> previous;
@@ -447,6 +474,16 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
       WriteFileAtomic(csv_path, internal::EvaluationsHeader(parameter_names, res.metric_names));
     } else {
       previous = internal::ReadEvaluationsCsv(csv_path, parameter_names, res.metric_names);
+      // Trust nothing that cannot be checked: a row whose sample count is
+      // not this study's N, or whose metrics are not finite and >= 0, is
+      // evaluated again (and never reaches a front).
+      const long n = t.study.scenario.simulation.NumSamples();
+      std::vector<internal::EvaluationRow> kept;
+      for (internal::EvaluationRow& row : previous) {
+        if (internal::PlausibleRow(row, res.metric_names, n)) kept.push_back(std::move(row));
+        else ++res.resume_rejected;
+      }
+      previous = std::move(kept);
       // A session killed mid-write leaves a torn last line: end it, so that
       // the rows appended now start on a line of their own.
       if (text.back() != '\n') internal::AppendLog(csv_path).Append("\n");
@@ -517,6 +554,12 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
     log.Close();
   }
 
+  // ---- the final set, written together (the live evaluations.csv is
+  // replaced by its canonical form in the same commit) ----
+  OutputDirectory::Transaction final_set = out.Begin();
+  final_set.Keep("study.yaml");
+  final_set.Keep("recipe.yaml");
+
   // ---- evaluations.csv in canonical order: each archive in turn, then any
   // earlier evaluation this session did not ask for (nothing is dropped) ----
   {
@@ -533,7 +576,7 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
       if (written[row.controller].insert(EvaluationCache::MakeKey(row.parameters)).second)
         csv += internal::EvaluationRowCsv(row);
     }
-    WriteFileAtomic(csv_path, csv);
+    final_set.Write("evaluations.csv", csv);
   }
 
   // ---- comparison on the common reference point ----
@@ -549,23 +592,24 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
 
   // ---- files ----
   for (const ControllerTuning& c : res.controllers)
-    WriteFileAtomic(res.out_dir + "/front_" + SafeFileName(c.configured.name) + ".csv", FrontCsv(c, res.metric_names));
-  WriteFileAtomic(res.out_dir + "/knee.yaml", KneeStudyYaml(res));
+    final_set.Write("front_" + SafeFileName(c.configured.name) + ".csv", FrontCsv(c, res.metric_names));
+  final_set.Write("knee.yaml", KneeStudyYaml(res));
   if (!opt.draw_figure) {
     res.figure = "not drawn (disabled)";
   } else if (!GnuplotAvailable()) {
     res.figure = "not drawn: gnuplot not found on PATH";
   } else {
     try {
-      DrawFigure(ParetoFigure(res));
+      DrawFigure(ParetoFigure(res, final_set.StagedPath("pareto")));
       res.figure = "pareto.svg, pareto.png";
     } catch (const std::exception& e) {
       res.figure = std::string("not drawn: ") + e.what();
     }
   }
   res.wall_ms = NowMs() - t0;
-  WriteFileAtomic(res.out_dir + "/report.md", ReportMarkdown(res));
-  WriteFileAtomic(res.out_dir + "/summary.json", TuningJson(res) + "\n");
+  final_set.Write("report.md", ReportMarkdown(res));
+  final_set.Write("summary.json", TuningJson(res) + "\n");
+  final_set.Commit();
   return res;
 }
 
@@ -653,6 +697,7 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
   j["common"] = common;
   j["status"] = ToString(r.status);
   j["preloaded_evaluations"] = r.preloaded;
+  j["resume_rejected"] = r.resume_rejected;
   j["out_dir"] = r.out_dir;
   j["figure"] = r.figure;
   j["threads"] = r.threads;

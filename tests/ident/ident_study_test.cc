@@ -262,7 +262,8 @@ TEST(IdentifyResults, WritesEveryFileAndIdentifiedYamlFeedsAStudy) {
   const std::vector<PlatformLog> logs = ReadStudyLogs(s);
   const IdentificationResult r = RunIdentifyStudy(s, logs);
   const fs::path out = dir.path() / "results";
-  const std::vector<std::string> notes = WriteIdentifyResults(out.string(), s, logs, r);
+  OutputDirectory results = OutputDirectory::Open(out.string(), "identify");
+  const std::vector<std::string> notes = WriteIdentifyResults(results, s, logs, r);
   for (const char* f : {"identified.yaml", "summary.json", "report.md", "config.yaml"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }

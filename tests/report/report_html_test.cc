@@ -65,7 +65,8 @@ class WrittenReport : public ::testing::Test {
     rep_ = new Reproduction(RunReproduction(rs.study, rs.options));
     ReportOptions ro;
     ro.command = "report_html_test";
-    files_ = new ReportFiles(WriteReproduction(*rep_, dir_->path.string(), ro));
+    OutputDirectory out = OutputDirectory::Open(dir_->path.string(), "reproduce");
+    files_ = new ReportFiles(WriteReproduction(*rep_, out, ro));
   }
   static void TearDownTestSuite() {
     delete files_;

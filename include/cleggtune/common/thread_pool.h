@@ -16,6 +16,8 @@ int ResolveThreadCount(int requested);
 // called after each job from the finishing thread, under a lock, with the
 // number of jobs finished so far. The first exception thrown by a job is
 // rethrown here after all threads have stopped; remaining jobs are skipped.
+// When the cancellation flag (cancellation.h) is set, no new job starts and
+// Cancelled is thrown once the running ones have returned.
 void ParallelFor(std::size_t n, int threads, const std::function<void(std::size_t)>& job,
                  const std::function<void(std::size_t)>& done = {});
 

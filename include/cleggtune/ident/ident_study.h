@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/output_directory.h"
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/identification.h"
 #include "cleggtune/ident/platform_log.h"
@@ -95,9 +96,10 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
 std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory);
 
 // Writes identified.yaml, summary.json, report.md, config.yaml and (when
-// study.plots and gnuplot is available) fit.svg / fit.png into `directory`,
-// each atomically. Returns notes (e.g. why the figure was skipped).
-std::vector<std::string> WriteIdentifyResults(const std::string& directory,
+// study.plots and gnuplot is available) fit.svg / fit.png into `out` as one
+// set (a transaction: the previous set stays whole until this one is
+// complete). Returns notes (e.g. why the figure was skipped).
+std::vector<std::string> WriteIdentifyResults(OutputDirectory& out,
                                               const IdentifyStudy& study,
                                               const std::vector<PlatformLog>& logs,
                                               const IdentificationResult& result);

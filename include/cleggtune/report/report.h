@@ -3,13 +3,14 @@
 //   config.yaml   the resolved study and `reproduce:` block (reads back)
 //   report.md     tables and figures (figures/*.png, *.svg)
 //   report.html   the same, self-contained (figures embedded as base64 PNG)
-// Every file is written atomically.
+// The set is written atomically (common/output_directory.h).
 #pragma once
 
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/output_directory.h"
 #include "cleggtune/report/figures.h"
 #include "cleggtune/report/reproduce.h"
 
@@ -30,8 +31,11 @@ struct ReportFiles {
   std::string figures_skipped;       // why no figures were drawn ("" when drawn)
 };
 
-// Throws std::runtime_error when a file cannot be written or gnuplot fails.
-ReportFiles WriteReproduction(const Reproduction& rep, const std::string& dir,
+// Writes report.md, report.html, tables.json, config.yaml and figures/ as one
+// set (a transaction of `out`: the previous report stays whole until the new
+// one is complete). Throws std::runtime_error when a file cannot be written
+// or gnuplot fails, Cancelled on Ctrl-C.
+ReportFiles WriteReproduction(const Reproduction& rep, OutputDirectory& out,
                               const ReportOptions& options = {});
 
 // The report's text; `figures` are those drawn (each with its PNG at

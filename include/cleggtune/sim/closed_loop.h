@@ -6,6 +6,7 @@
 // may call Run() for many gain sets from several threads at once.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -14,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/model/mobile_manipulator.h"
@@ -22,7 +24,11 @@
 
 namespace cleggtune {
 
-enum class RunStatus { kOk, kDiverged };
+enum class RunStatus {
+  kOk,         // all N samples taken
+  kDiverged,   // stopped early: ||e|| > divergence_error, non-finite values, integrator failure
+  kCancelled,  // stopped early by the cancellation flag (Ctrl-C): not a result
+};
 const char* ToString(RunStatus status);
 
 // One row per controller sample k (only when RunOptions::record_log).
@@ -66,6 +72,10 @@ struct RunOptions {
   // Hold the reference still at its start point (hd_dot = 0): the set-up of
   // the local stability analysis around the initial configuration.
   bool hold_reference = false;
+  // Polled once per sample: when set, the run ends with status kCancelled.
+  // The process-wide flag by default; null for callers that stop between
+  // runs themselves (the tuner never archives a cut-off run).
+  const std::atomic<bool>* cancel = &CancellationFlag();
 };
 
 class ClosedLoop;

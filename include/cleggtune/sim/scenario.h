@@ -30,10 +30,17 @@ struct IntegratorOptions {
 
 struct SimulationOptions {
   double sample_time = 0.01;      // Ts (s)
-  double duration = 40.0;         // s; N = round(duration / Ts) samples
+  double duration = 40.0;         // s; N = duration / Ts samples, a whole number
   double divergence_error = 2.0;  // m: ||e|| beyond this stops the run as diverged
+  // Upper bound on N: a duration or sample time that asks for more samples
+  // is an error, not a run that silently does something else.
+  long max_samples = 100000000;
   IntegratorOptions integrator;
+  // N; meaningful when SampleCountError() is empty.
   long NumSamples() const;
+  // Why N = duration / Ts cannot be honoured ("" when it can): not a whole
+  // number of samples, fewer than 1, more than max_samples, or not finite.
+  std::string SampleCountError() const;
   bool IsValid(std::string* error) const;
 };
 

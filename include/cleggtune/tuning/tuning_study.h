@@ -28,6 +28,9 @@ namespace cleggtune::tuning {
 struct TuneOptions {
   std::string out_dir;   // "" -> results/<study name>
   bool resume = false;   // replay out_dir/evaluations.csv instead of recomputing
+  // Without resume, a directory that holds evaluations is refused (exit 2)
+  // unless overwrite: then the earlier run's files are discarded first.
+  bool overwrite = false;
   int threads = -1;      // >= 0 overrides the recipe's `threads`
   long max_evaluations = -1;  // > 0 overrides the recipe's budget.evaluations
   double max_seconds = -1;    // > 0 overrides the recipe's budget.seconds
@@ -37,6 +40,8 @@ struct TuneOptions {
   const std::atomic<bool>* stop = nullptr;
   bool draw_figure = true;  // pareto.svg/png (needs gnuplot; skipped with a note otherwise)
   std::function<void(const std::string& controller, const SearchProgress& progress)> on_progress;
+  // Notes for the user (e.g. what --overwrite discards), when they happen.
+  std::function<void(const std::string& note)> on_note;
 };
 
 // A front or anchor point in the study's terms.
@@ -76,6 +81,9 @@ struct TuningStudyResult {
   std::vector<std::vector<double>> dominated_share;
   SearchStatus status = SearchStatus::kCompleted;  // the worst of the controllers'
   long preloaded = 0;    // evaluations read back from evaluations.csv (--resume)
+  // Rows of evaluations.csv that failed the resume checks (wrong sample
+  // count, non-finite or negative metrics): evaluated again, never replayed.
+  long resume_rejected = 0;
   std::string figure;    // "pareto.svg, pareto.png" or why it was skipped
   int threads = 1;
   long evaluations_budget = 0;  // per controller, as used (recipe or override)
