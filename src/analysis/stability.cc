@@ -34,7 +34,7 @@ Scenario RestScenario(const Scenario& scenario, const IntegratorOptions& integra
 // with no reset decision involved.
 ControllerConfig SurfaceEquivalent(const ControllerConfig& controller) {
   ControllerConfig c = controller;
-  c.type = ControllerType::kSmc;
+  c.type = "smc";
   c.name = controller.name + " (linearised)";
   return c;
 }

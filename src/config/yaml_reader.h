@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/config/schema.h"
 
 namespace cleggtune {
 
@@ -53,30 +54,9 @@ struct StudyConfig;
 
 namespace yaml {
 
-// ---------------------------------------------------------------------------
-// Allowed ranges of numbers, with the wording used in messages.
-class Range {
- public:
-  static Range Any() { return Range(); }
-  static Range Positive() { return GreaterThan(0.0); }      // > 0
-  static Range NonNegative() { return AtLeast(0.0); }       // >= 0
-  static Range UnitInterval() { return Closed(0.0, 1.0); }  // in [0, 1]
-  // > lo. `lo_name` names where the bound comes from, e.g. "start" gives
-  // "must be > start (15)".
-  static Range GreaterThan(double lo, std::string lo_name = "");
-  static Range AtLeast(double lo, std::string lo_name = "");  // >= lo
-  static Range AtMost(double hi, std::string hi_name = "");   // <= hi
-  static Range Closed(double lo, double hi);                  // in [lo, hi]
-
-  bool Contains(double value) const;
-  // "> 0", ">= 0.01 (simulation.sample_time)", "in [0, 1]"; "" for Any().
-  std::string Describe() const;
-
- private:
-  std::optional<double> lo_, hi_;
-  bool lo_open_ = false, hi_open_ = false;
-  std::string lo_name_, hi_name_;
-};
+// Allowed ranges of numbers (declared in the public config/schema.h, so
+// that structs can state their keys' ranges without yaml-cpp).
+using cleggtune::Range;
 
 // Shortest text that reads back to exactly `value` ("0.01", "1.0e-08",
 // "28"); the exponent form always has a '.' so YAML 1.1 readers (PyYAML) see

@@ -1,76 +1,117 @@
 #include "cleggtune/control/controller.h"
 
-#include <bit>
-#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace cleggtune {
+#include "cleggtune/control/smc.h"
+#include "config/archives.h"
 
-const char* ToString(ControllerType type) {
-  return type == ControllerType::kSmc ? "smc" : "smc_clegg";
+namespace cleggtune {
+namespace {
+
+// The built-in types, in documentation order: adding a type is one line here
+// plus its own header/source pair.
+std::vector<ControllerTypeInfo> BuiltInControllerTypes() {
+  std::vector<ControllerTypeInfo> types;
+  for (auto& t : SmcTypes()) types.push_back(std::move(t));
+  return types;
 }
 
-bool ParseControllerType(const std::string& name, ControllerType* type) {
-  if (name == "smc") *type = ControllerType::kSmc;
-  else if (name == "smc_clegg") *type = ControllerType::kSmcClegg;
-  else return false;
-  return true;
+const ControllerTypeInfo& TypeOf(const ControllerConfig& c) {
+  const ControllerTypeInfo* t = FindControllerType(c.type);
+  if (!t) throw std::invalid_argument("controller '" + c.name + "': unknown type '" + c.type + "'");
+  return *t;
+}
+
+template <typename F>
+auto WithMember(const ControllerKey& key, F&& f) {
+  return std::visit(std::forward<F>(f), key.member);
+}
+
+}  // namespace
+
+const ControllerKey* ControllerTypeInfo::FindKey(std::string_view key) const {
+  for (const ControllerKey& k : keys)
+    if (key == k.name) return &k;
+  return nullptr;
+}
+
+const std::vector<ControllerTypeInfo>& ControllerTypes() {
+  static const std::vector<ControllerTypeInfo> types = BuiltInControllerTypes();
+  return types;
+}
+
+const ControllerTypeInfo* FindControllerType(std::string_view name) {
+  for (const ControllerTypeInfo& t : ControllerTypes())
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+std::vector<std::string> ControllerTypeNames() {
+  std::vector<std::string> names;
+  for (const ControllerTypeInfo& t : ControllerTypes()) names.push_back(t.name);
+  return names;
+}
+
+double ControllerConfig::EffectiveKcl() const { return HasKey("K_Cl") ? k_cl : 0.0; }
+
+bool ControllerConfig::HasKey(std::string_view key) const {
+  const ControllerTypeInfo* t = FindControllerType(type);
+  return t && t->FindKey(key);
+}
+
+double ControllerConfig::Get(std::string_view key) const {
+  const ControllerKey* k = TypeOf(*this).FindKey(key);
+  if (!k) throw std::invalid_argument("controller '" + name + "' (type " + type + ") has no key '" + std::string(key) + "'");
+  return WithMember(*k, [this](auto member) { return static_cast<double>(this->*member); });
+}
+
+void ControllerConfig::Set(std::string_view key, double value) {
+  const ControllerKey* k = TypeOf(*this).FindKey(key);
+  if (!k) throw std::invalid_argument("controller '" + name + "' (type " + type + ") has no key '" + std::string(key) + "'");
+  WithMember(*k, [this, value](auto member) {
+    using T = std::remove_reference_t<decltype(this->*member)>;
+    this->*member = static_cast<T>(value);
+  });
+}
+
+template <typename Archive>
+void ControllerConfig::Serialize(Archive* a) {
+  a->Visit("name", &name, Key().Doc("unique name (results and `tune:` refer to it; it names the log files)"));
+  a->Visit("type", &type, Key().Choices(ControllerTypeNames()).Doc("the controller type (see the types' table)"));
+  const ControllerTypeInfo* t = FindControllerType(type);
+  if (!t) return;  // the reader reported it; IsValid reports it
+  for (const ControllerKey& key : t->keys) {
+    WithMember(key, [&](auto member) { a->Visit(key.name, &(this->*member), key.spec); });
+  }
+}
+CLEGGTUNE_SERIALIZE(ControllerConfig);
+
+std::string ControllerConfig::ExplainUnknownKey(const std::string& key) const {
+  std::string types;
+  for (const ControllerTypeInfo& t : ControllerTypes()) {
+    if (t.FindKey(key)) types += (types.empty() ? "" : ", ") + t.name;
+  }
+  if (types.empty()) return "";
+  return key + " applies only to " + types + "; controller '" + name + "' has type " + type;
 }
 
 bool ControllerConfig::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (!(lambda1 > 0) || !std::isfinite(lambda1)) why << "lambda1 = " << lambda1 << " must be > 0; ";
-  if (!(k_d >= 0) || !std::isfinite(k_d)) why << "kD = " << k_d << " must be >= 0; ";
-  if (!(delta > 0) || !std::isfinite(delta)) why << "delta = " << delta << " must be > 0; ";
-  if (!(k_cl >= 0 && k_cl <= 1)) why << "K_Cl = " << k_cl << " must be in [0, 1]; ";
-  if (reset_filter_window < 1) why << "reset_filter_window = " << reset_filter_window << " must be >= 1; ";
-  if (!(sigma_min >= 0)) why << "sigma_min = " << sigma_min << " must be >= 0; ";
-  if (!(damping > 0)) why << "damping = " << damping << " must be > 0; ";
-  const std::string s = why.str();
-  if (s.empty()) return true;
-  if (error) *error = "controller '" + name + "': " + s.substr(0, s.size() - 2);
+  if (!FindControllerType(type)) {
+    if (error) *error = "controller '" + name + "': unknown type '" + type + "'";
+    return false;
+  }
+  std::string why;
+  if (config::ValidateStruct(*this, "", &why)) return true;
+  if (error) *error = "controller '" + name + "': " + why;
   return false;
 }
 
-SlidingModeController::SlidingModeController(const ControllerConfig& config, double sample_time)
-    : config_(config), sample_time_(sample_time), k_cl_(config.EffectiveKcl()) {
+std::unique_ptr<Controller> MakeController(const ControllerConfig& config, double sample_time) {
   std::string error;
-  if (!config_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!config.IsValid(&error)) throw std::invalid_argument(error);
   if (!(sample_time > 0)) throw std::invalid_argument("sample time must be > 0");
-}
-
-ControllerState SlidingModeController::MakeState() const {
-  return ControllerState(config_.reset_filter_window, sample_time_);
-}
-
-ControlOutput SlidingModeController::Step(ControllerState& st, const TaskVector& e,
-                                          const TaskVector& hd_dot, const TaskJacobian& J) const {
-  ControlOutput out;
-  // The reset integral advances for both laws (its resets are reported only
-  // for SMC+Clegg); with K_Cl = 0 its weight is exactly zero, so SMC+Clegg
-  // with K_Cl = 0 reproduces SMC bit for bit.
-  const unsigned fired = st.reset_integral.Step(e);
-  if (config_.type == ControllerType::kSmcClegg) out.resets = std::popcount(fired);
-
-  // eq. 27 (weights as in the paper's text, SPEC §2):
-  //   s_Cl = e + lambda1 ((1 - K_Cl) I_all + K_Cl I_reset);  K_Cl = 0 gives eq. 13.
-  const double l1 = config_.lambda1;
-  out.s = e + l1 * ((1.0 - k_cl_) * st.integral_all + k_cl_ * st.reset_integral.value());
-
-  const Pseudoinverse pinv = ComputePseudoinverse(J, config_.sigma_min, config_.damping);
-  out.damped = pinv.damped;
-  out.sigma_min = pinv.sigma_min;
-  if (pinv.damped) ++st.damped_samples;
-
-  // eq. 18 (typo fixed: hd_dot) and eq. 22.
-  out.U_C = pinv.matrix * (hd_dot + l1 * e);
-  out.U_D = pinv.matrix * (config_.k_d * out.s / (out.s.norm() + config_.delta));
-  out.U = out.U_C + out.U_D;
-
-  // I_all_{k+1} = I_all_k + Ts e_k.
-  st.integral_all += sample_time_ * e;
-  return out;
+  return TypeOf(config).make(config, sample_time);
 }
 
 }  // namespace cleggtune

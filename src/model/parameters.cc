@@ -3,45 +3,38 @@
 #include <cmath>
 #include <sstream>
 
+#include "config/archives.h"
+
 namespace cleggtune {
 
-const char* ToString(PlatformMode mode) {
-  switch (mode) {
-    case PlatformMode::kDynamic: return "dynamic";
-    case PlatformMode::kKinematic: return "kinematic";
-    case PlatformMode::kCompensated: return "compensated";
+template <typename Archive>
+void ManipulatorParameters::Serialize(Archive* ar) {  // (`a` is a key here)
+  // l2 and l3 are the arm links the Jacobian divides by in the pseudoinverse;
+  // the offsets may be zero.
+  ar->Visit("l1", &l1, Key().Unit("m").In(Range::NonNegative()).Doc("arm link 1 (shoulder height above the base)"));
+  ar->Visit("l2", &l2, Key().Unit("m").In(Range::Positive()).Doc("arm link 2"));
+  ar->Visit("l3", &l3, Key().Unit("m").In(Range::Positive()).Doc("arm link 3"));
+  ar->Visit("lm", &lm, Key().Unit("m").In(Range::NonNegative()).Doc("height of the arm's base on the platform"));
+  ar->Visit("a", &a, Key().Unit("m").In(Range::NonNegative()).Doc("point of interest ahead of the wheel axis"));
+  ar->Visit("b", &b, Key().Unit("m").In(Range::NonNegative()).Doc("arm offset from the point of interest"));
+  ar->Visit("B", &B, Key().Unit("SI units (m, s, rad)").Doc("platform dynamics B1..B6 of eq. 9 (Martins et al. 2008); B1, B2 > 0"));
+  // B1 and B2 divide eq. 9.
+  for (int i = 0; i < 2; ++i) {
+    ar->Check({i == 0 ? "B[0]" : "B[1]"}, [this, i]() -> std::string {
+      if (B[static_cast<std::size_t>(i)] > 0) return "";
+      return "must be > 0, got " + yaml::FormatNumber(B[static_cast<std::size_t>(i)]);
+    });
   }
-  return "?";
+  ar->Visit("platform", &platform, Key().Doc("how u_c, omega_c reach the platform"));
+  ar->Visit("velocity_loop_gain", &velocity_loop_gain,
+           Key().Unit("1/s").In(Range::Positive()).Doc("kv of the `compensated` inner loop"));
 }
-
-bool ParsePlatformMode(const std::string& name, PlatformMode* mode) {
-  if (name == "dynamic") *mode = PlatformMode::kDynamic;
-  else if (name == "kinematic") *mode = PlatformMode::kKinematic;
-  else if (name == "compensated") *mode = PlatformMode::kCompensated;
-  else return false;
-  return true;
-}
+CLEGGTUNE_SERIALIZE(ManipulatorParameters);
 
 bool ManipulatorParameters::IsValid(std::string* error) const {
-  std::ostringstream why;
-  const std::pair<const char*, double> lengths[] = {
-      {"l1", l1}, {"l2", l2}, {"l3", l3}, {"lm", lm}, {"a", a}, {"b", b}};
-  for (const auto& [name, value] : lengths) {
-    if (!std::isfinite(value)) why << "plant." << name << " = " << value << " is not finite; ";
-  }
-  if (!(l2 > 0)) why << "plant.l2 = " << l2 << " must be > 0; ";
-  if (!(l3 > 0)) why << "plant.l3 = " << l3 << " must be > 0; ";
-  for (int i = 0; i < 6; ++i) {
-    if (!std::isfinite(B[i])) why << "plant.B[" << i << "] = " << B[i] << " is not finite; ";
-  }
-  // B1 and B2 are the inertia-like terms that divide eq. 9.
-  if (!(B[0] > 0)) why << "plant.B[0] (B1) = " << B[0] << " must be > 0; ";
-  if (!(B[1] > 0)) why << "plant.B[1] (B2) = " << B[1] << " must be > 0; ";
-  if (!(velocity_loop_gain > 0) || !std::isfinite(velocity_loop_gain))
-    why << "plant.velocity_loop_gain = " << velocity_loop_gain << " must be > 0; ";
-  std::string s = why.str();
-  if (s.empty()) return true;
-  if (error) *error = s.substr(0, s.size() - 2);
+  std::string why;
+  if (config::ValidateStruct(*this, "plant", &why)) return true;
+  if (error) *error = why;
   return false;
 }
 

@@ -115,8 +115,8 @@ void SelectControllerPair(const StudyConfig& study, ControllerConfig* smc,
   const ControllerConfig* a = nullptr;
   const ControllerConfig* b = nullptr;
   for (const ControllerConfig& c : study.controllers) {
-    if (c.type == ControllerType::kSmc && !a) a = &c;
-    if (c.type == ControllerType::kSmcClegg && !b) b = &c;
+    if (c.type == "smc" && !a) a = &c;
+    if (c.type == "smc_clegg" && !b) b = &c;
   }
   if (!a || !b) {
     throw std::invalid_argument(

@@ -16,7 +16,7 @@ std::vector<PlatformMode> ReadPlatforms(const ConfigNode& node) {
   std::vector<PlatformMode> out;
   for (const ConfigNode& item : node.Items()) {
     PlatformMode mode;
-    ParsePlatformMode(item.AsChoice(kPlatformNames), &mode);
+    ParseEnum(item.AsChoice(kPlatformNames), &mode);
     for (PlatformMode m : out)
       if (m == mode) item.Fail("platform listed twice");
     out.push_back(mode);
@@ -28,7 +28,7 @@ std::vector<PlatformMode> ReadPlatforms(const ConfigNode& node) {
 IntegratorOptions ReadIntegrator(const ConfigNode& node, IntegratorOptions o) {
   node.CheckKeys({"method", "rtol", "atol", "max_steps"});
   if (const ConfigNode method = node["method"]; method.IsPresent()) {
-    ParseIntegratorMethod(method.AsChoice({"adams", "bdf", "erk"}), &o.method);
+    ParseEnum(method.AsChoice(EnumNames<IntegratorMethod>()), &o.method);
   }
   node.Read("rtol", &o.rtol, Range::Positive());
   node.Read("atol", &o.atol, Range::Positive());
@@ -130,8 +130,8 @@ ReproduceStudy Read(const ConfigNode& root) {
   // The pair compared must exist before anything runs.
   int smc = 0, clegg = 0;
   for (const ControllerConfig& c : out.study.controllers) {
-    smc += c.type == ControllerType::kSmc;
-    clegg += c.type == ControllerType::kSmcClegg;
+    smc += c.type == "smc";
+    clegg += c.type == "smc_clegg";
   }
   if (smc == 0 || clegg == 0) {
     const ConfigNode controllers = root["controllers"];

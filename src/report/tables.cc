@@ -34,9 +34,9 @@ json IntegratorJson(const IntegratorOptions& o) {
 }
 
 json ControllerJson(const ControllerConfig& c) {
-  json j = {{"name", c.name},   {"type", ToString(c.type)},
+  json j = {{"name", c.name},   {"type", c.type},
             {"lambda1", c.lambda1}, {"kD", c.k_d}, {"delta", c.delta}};
-  if (c.type == ControllerType::kSmcClegg) {
+  if (c.type == "smc_clegg") {
     j["K_Cl"] = c.k_cl;
     j["reset_filter_window"] = c.reset_filter_window;
   }

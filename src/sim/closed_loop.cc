@@ -49,8 +49,8 @@ ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& con
                              const RunOptions& options)
     : loop_(loop),
       options_(options),
-      controller_(controller, loop.scenario().simulation.sample_time),
-      controller_state_(controller_.MakeState()),
+      controller_(MakeController(controller, loop.scenario().simulation.sample_time)),
+      controller_state_(controller_->MakeState()),
       metrics_(loop.scenario().simulation.sample_time),
       q_(loop.scenario().initial_state),
       rng_(loop.scenario().noise.seed) {
@@ -119,7 +119,7 @@ bool ClosedLoopRun::Step() {
     if (sc.noise.position_std > 0) {
       for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= sc.noise.position_std * normal_(rng_);
     }
-    last_output_ = controller_.Step(controller_state_, e_measured, ref.velocity, J);
+    last_output_ = controller_->Step(controller_state_, e_measured, ref.velocity, J);
     Input U = last_output_.U;
     if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
     last_output_.U = U;
@@ -141,7 +141,7 @@ bool ClosedLoopRun::Step() {
       log.h.push_back(h);
       log.e.push_back(e);
       log.s.push_back(last_output_.s);
-      log.dbar.push_back(controller_state_.reset_integral.filtered_derivative());
+      log.dbar.push_back(controller_state_.reset.dbar);
       log.U.push_back(U);
       log.U_D.push_back(last_output_.U_D);
       log.U_applied.push_back(U_applied);

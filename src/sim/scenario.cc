@@ -3,41 +3,50 @@
 #include <cmath>
 #include <sstream>
 
+#include "config/archives.h"
+
 namespace cleggtune {
 
-const char* ToString(IntegratorMethod method) {
-  switch (method) {
-    case IntegratorMethod::kAdams: return "adams";
-    case IntegratorMethod::kBdf: return "bdf";
-    case IntegratorMethod::kErk: return "erk";
-  }
-  return "?";
-}
-
-bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method) {
-  if (name == "adams") *method = IntegratorMethod::kAdams;
-  else if (name == "bdf") *method = IntegratorMethod::kBdf;
-  else if (name == "erk") *method = IntegratorMethod::kErk;
-  else return false;
-  return true;
-}
-
-namespace {
-bool Finish(std::ostringstream& why, std::string* error) {
-  const std::string s = why.str();
-  if (s.empty()) return true;
-  if (error) *error = s.substr(0, s.size() - 2);
-  return false;
-}
-}  // namespace
 
 bool IntegratorOptions::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (!(rtol > 0)) why << "simulation.integrator.rtol = " << rtol << " must be > 0; ";
-  if (!(atol > 0)) why << "simulation.integrator.atol = " << atol << " must be > 0; ";
-  if (max_steps < 1) why << "simulation.integrator.max_steps = " << max_steps << " must be >= 1; ";
-  return Finish(why, error);
+  std::string why;
+  if (config::ValidateStruct(*this, "simulation.integrator", &why)) return true;
+  if (error) *error = why;
+  return false;
 }
+
+template <typename Archive>
+void IntegratorOptions::Serialize(Archive* a) {
+  a->Visit("method", &method, Key().Doc("the ODE solver between samples"));
+  a->Visit("rtol", &rtol, Key().In(Range::Positive()).Doc("relative tolerance"));
+  a->Visit("atol", &atol, Key().In(Range::Positive()).Doc("absolute tolerance"));
+  a->Visit("max_steps", &max_steps, Key().In(Range::AtLeast(1)).Doc("internal steps allowed per sample interval"));
+}
+CLEGGTUNE_SERIALIZE(IntegratorOptions);
+
+template <typename Archive>
+void SimulationOptions::Serialize(Archive* a) {
+  a->Visit("sample_time", &sample_time, Key().Unit("s").In(Range::Positive()).Doc("Ts, the control period"));
+  // At least one sample: N = duration / Ts >= 1.
+  a->Visit("duration", &duration,
+           Key().Unit("s").In(Range::AtLeast(sample_time, "simulation.sample_time")).Doc("N = duration / Ts samples, a whole number"));
+  // With the default duration, the offending key is the sample time.
+  a->Check({"sample_time"}, [this]() -> std::string {
+    if (duration >= sample_time) return "";
+    return "must be <= simulation.duration (" + yaml::FormatNumber(duration) + "), got " +
+           yaml::FormatNumber(sample_time);
+  });
+  a->Visit("divergence_error", &divergence_error,
+           Key().Unit("m").In(Range::Positive()).Doc("a run stops as diverged when ||e|| exceeds it"));
+  a->Visit("max_samples", &max_samples,
+           Key().In(Range::AtLeast(1)).Doc("N above this is an error (guards against absurd durations)"));
+  a->Visit("integrator", &integrator, Key().Flow().Doc("how the plant is integrated between samples"));
+  // N = duration / Ts must be a whole number the run can honour (a duration
+  // of 1e17 s once ran one sample and reported all metrics 0 as "ok"); it is
+  // reported at the key written in the file being read.
+  a->Check({"duration", "sample_time", "max_samples"}, [this] { return SampleCountError(); });
+}
+CLEGGTUNE_SERIALIZE(SimulationOptions);
 
 long SimulationOptions::NumSamples() const {
   // N = duration / Ts, rounded so that 40 / 0.01 gives 4000 and not 3999.
@@ -75,48 +84,103 @@ std::string SimulationOptions::SampleCountError() const {
 }
 
 bool SimulationOptions::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (!(sample_time > 0) || !std::isfinite(sample_time))
-    why << "simulation.sample_time = " << sample_time << " must be > 0; ";
-  else if (!(duration >= sample_time) || !std::isfinite(duration))
-    why << "simulation.duration = " << duration << " must be >= sample_time (" << sample_time << "); ";
-  else if (const std::string n = SampleCountError(); !n.empty())
-    why << "simulation: " << n << "; ";
-  if (max_samples < 1) why << "simulation.max_samples = " << max_samples << " must be >= 1; ";
-  if (!(divergence_error > 0))
-    why << "simulation.divergence_error = " << divergence_error << " must be > 0; ";
-  std::string sub;
-  if (!integrator.IsValid(&sub)) why << sub << "; ";
-  return Finish(why, error);
+  std::string why;
+  if (config::ValidateStruct(*this, "simulation", &why)) return true;
+  if (error) *error = why;
+  return false;
 }
+
+template <typename Archive>
+void ReferenceOptions::Serialize(Archive* a) {
+  // Only the paper's square exists so far ("later: waypoints").
+  a->Visit("type", &type, Key().Choices({"inclined_square"}).Doc("the reference path"));
+  a->Visit("side", &side, Key().Unit("m").In(Range::Positive()).Doc("side of the square"));
+  a->Visit("tilt_deg", &tilt_deg, Key().Unit("deg").Doc("tilt of edge 2 out of the horizontal plane"));
+  a->Visit("edge_time", &edge_time, Key().Unit("s").In(Range::Positive()).Doc("time per edge (constant speed)"));
+}
+CLEGGTUNE_SERIALIZE(ReferenceOptions);
 
 bool ReferenceOptions::IsValid(std::string* error) const {
-  std::ostringstream why;
-  if (type != "inclined_square") why << "reference.type = '" << type << "' must be inclined_square; ";
-  if (!(side > 0) || !std::isfinite(side)) why << "reference.side = " << side << " must be > 0; ";
-  if (!std::isfinite(tilt_deg)) why << "reference.tilt_deg = " << tilt_deg << " must be finite; ";
-  if (!(edge_time > 0) || !std::isfinite(edge_time))
-    why << "reference.edge_time = " << edge_time << " must be > 0; ";
-  return Finish(why, error);
+  std::string why;
+  if (config::ValidateStruct(*this, "reference", &why)) return true;
+  if (error) *error = why;
+  return false;
 }
 
-bool Scenario::IsValid(std::string* error) const {
-  std::ostringstream why;
-  std::string sub;
-  if (!plant.IsValid(&sub)) why << sub << "; ";
-  if (!simulation.IsValid(&sub)) why << sub << "; ";
-  if (!reference.IsValid(&sub)) why << sub << "; ";
-  for (std::size_t i = 0; i < disturbances.size(); ++i) {
-    const auto& d = disturbances[i];
-    if (!(d.end >= d.start))
-      why << "disturbances[" << i << "]: end = " << d.end << " must be >= start = " << d.start << "; ";
-    if (!d.input.allFinite()) why << "disturbances[" << i << "].input must be finite; ";
+template <typename Archive>
+void Disturbance::Serialize(Archive* a) {
+  a->Visit("start", &start, Key().Unit("s").Doc("window [start, end) in which `input` is added to U"));
+  // [start, end): end == start is an empty window, not an error.
+  a->Visit("end", &end, Key().Unit("s").In(Range::AtLeast(start, "start")).Doc("end of the window (excluded)"));
+  a->Check({"start"}, [this]() -> std::string {
+    if (end >= start) return "";
+    return "must be <= end (" + yaml::FormatNumber(end) + "), got " + yaml::FormatNumber(start);
+  });
+  a->Visit("input", &input, Key().Unit("m/s, rad/s x4").Doc("added to the applied input [u, omega, dth1, dth2, dth3]"));
+}
+CLEGGTUNE_SERIALIZE(Disturbance);
+
+template <typename Archive>
+void NoiseOptions::Serialize(Archive* a) {
+  a->Visit("position_std", &position_std,
+           Key().Unit("m").In(Range::NonNegative()).Doc("std of Gaussian noise on the measured h_ee"));
+  a->Visit("seed", &seed, Key().Doc("seed of the noise (std::mt19937_64)"));
+}
+CLEGGTUNE_SERIALIZE(NoiseOptions);
+
+namespace {
+
+// The `initial_state:` map over the State vector q0.
+struct InitialStateKeys {
+  State* q = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("x", &(*q)[kX], Key().Unit("m"));
+    a->Visit("y", &(*q)[kY], Key().Unit("m"));
+    a->Visit("psi", &(*q)[kPsi], Key().Unit("rad"));
+    a->Visit("u", &(*q)[kU], Key().Unit("m/s"));
+    a->Visit("omega", &(*q)[kOmega], Key().Unit("rad/s"));
+    Eigen::Vector3d theta = q->segment<3>(kTheta1);
+    a->Visit("theta", &theta, Key().Unit("rad").Doc("arm joints theta1..3"));
+    q->segment<3>(kTheta1) = theta;  // a reader's value
   }
-  if (!(noise.position_std >= 0)) why << "noise.position_std = " << noise.position_std << " must be >= 0; ";
-  if (limits && !((limits->array() > 0).all()))
-    why << "limits must all be > 0; ";
-  if (!initial_state.allFinite()) why << "plant.initial_state must be finite; ";
-  return Finish(why, error);
+};
+
+// The `plant:` block: the manipulator's parameters and q0.
+struct PlantKeys {
+  ManipulatorParameters* p = nullptr;
+  State* q0 = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    p->Serialize(a);
+    InitialStateKeys q{q0};
+    a->Visit("initial_state", &q, Key().Flow().Unit("m, rad, m/s, rad/s").Doc("q0 = [x, y, psi, u, omega, theta1..3]"));
+  }
+};
+
+}  // namespace
+
+template <typename Archive>
+void Scenario::Serialize(Archive* a) {
+  PlantKeys plant_keys{&plant, &initial_state};
+  // `include` is consumed by composition; accepted for its "did you mean".
+  a->Visit("plant", &plant_keys,
+           Key().AlsoAllowed({"include"}).Doc("the mobile manipulator (or the path of a file with a top-level plant: block)"));
+  a->Visit("simulation", &simulation, Key().Doc("sampling, duration and integrator"));
+  a->Visit("reference", &reference, Key().Doc("the reference path"));
+  a->Visit("disturbances", &disturbances, Key().Doc("inputs added on time windows; [] for none"));
+  a->Visit("noise", &noise, Key().Flow().Doc("measurement noise on h_ee"));
+  // Symmetric saturation |U_i| <= limit_i, so each must be > 0.
+  a->Visit("limits", &limits,
+           Key().In(Range::Positive()).Unit("m/s, rad/s x4").Doc("per-input saturation of U; null for none"));
+}
+CLEGGTUNE_SERIALIZE(Scenario);
+
+bool Scenario::IsValid(std::string* error) const {
+  std::string why;
+  if (config::ValidateStruct(*this, "", &why)) return true;
+  if (error) *error = why;
+  return false;
 }
 
 }  // namespace cleggtune

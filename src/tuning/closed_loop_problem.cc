@@ -33,9 +33,9 @@ ClosedLoopProblem::ClosedLoopProblem(const ClosedLoop& loop, ControllerConfig ba
     const auto& names = GainNames();
     if (std::find(names.begin(), names.end(), g.name) == names.end())
       throw std::invalid_argument("unknown gain '" + g.name + "'");
-    if (g.name == "K_Cl" && base_.type != ControllerType::kSmcClegg)
+    if (g.name == "K_Cl" && base_.type != "smc_clegg")
       throw std::invalid_argument("K_Cl is searched only for smc_clegg controllers ('" + base_.name + "' is " +
-                                  ToString(base_.type) + ")");
+                                  base_.type + ")");
     if (!(g.min < g.max)) throw std::invalid_argument("gain '" + g.name + "': min must be < max");
   }
 }
@@ -60,7 +60,7 @@ ControllerConfig ClosedLoopProblem::ControllerWithParameters(const std::vector<d
   ControllerConfig c = base_;
   const auto& names = GainNames();
   for (std::size_t i = 0; i < names.size() && i < parameters.size(); ++i) {
-    if (names[i] == "K_Cl" && c.type != ControllerType::kSmcClegg) continue;
+    if (names[i] == "K_Cl" && c.type != "smc_clegg") continue;
     SetGain(&c, names[i], parameters[i]);
   }
   return c;

@@ -1,5 +1,5 @@
-// Tuning recipes and studies, read through io/yaml_reader.h (the one strict
-// YAML layer): this file only says which keys exist and what they may hold.
+// Tuning recipes and studies, declared once (config/schema.h) and read,
+// written and documented through config/archives.h.
 #include "cleggtune/tuning/recipe.h"
 
 #include <algorithm>
@@ -10,26 +10,22 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
+#include "config/archives.h"
 #include "config/yaml_reader.h"
 
 namespace cleggtune::tuning {
 namespace {
 
 using yaml::ConfigNode;
-using yaml::Range;
-
-const std::vector<std::string> kRecipeKeys = {"name",  "gains",  "objectives", "constraints", "front",
-                                              "budget", "seed", "threads"};
 
 std::vector<std::string> MethodNames() {
   return {ToString(FrontMethod::kEpsilonConstraint), ToString(FrontMethod::kTchebycheff)};
 }
 
-// What each gain may be, whatever the scale (controller.h's IsValid).
-Range GainDomain(const std::string& name) {
-  if (name == "kD") return Range::NonNegative();
-  if (name == "K_Cl") return Range::UnitInterval();
-  return Range::Positive();  // lambda1, delta
+std::string MetricChoices() {
+  std::string s;
+  for (const std::string& m : MetricNames()) s += (s.empty() ? "" : " | ") + m;
+  return s;
 }
 
 GainRange DefaultGain(const std::string& name) {
@@ -39,8 +35,15 @@ GainRange DefaultGain(const std::string& name) {
   return GainRange{name, 0.0, 1.0, GainScale::kLinear};
 }
 
+GainRange FromTunable(const TunableGain& t) {
+  return GainRange{t.name, t.min, t.max, t.log_scale ? GainScale::kLog : GainScale::kLinear};
+}
+
+// `gains:` is a map keyed by gain names (those of the registered controller
+// types), each a GainRange declaration laid over the gain's default.
 std::vector<GainRange> ReadGains(const ConfigNode& node) {
-  const std::vector<std::string>& names = ClosedLoopProblem::GainNames();
+  std::vector<std::string> names;
+  for (const GainRange& g : TuningRecipe::DefaultGains()) names.push_back(g.name);
   node.CheckKeys(names);
   if (node.size() == 0) node.Fail("expected at least one gain to search, got an empty map");
   std::vector<GainRange> out;
@@ -48,102 +51,124 @@ std::vector<GainRange> ReadGains(const ConfigNode& node) {
     const ConfigNode g = node[name];
     if (!g.IsPresent()) continue;
     GainRange range = DefaultGain(name);
-    if (!g.IsNull()) {
-      g.CheckKeys({"min", "max", "scale"});
-      const Range domain = GainDomain(name);
-      g.Read("min", &range.min, domain);
-      g.Read("max", &range.max, domain);
-      if (const ConfigNode scale = g["scale"]; scale.IsPresent())
-        range.scale = scale.AsChoice({"log", "linear"}) == "log" ? GainScale::kLog : GainScale::kLinear;
-    }
-    if (!(range.min < range.max)) {
-      const ConfigNode at = g.Has("min") ? g["min"] : g.Has("max") ? g["max"] : g;
-      at.Fail("the lower bound must be < the upper bound, got min " + yaml::FormatNumber(range.min) +
-              " >= max " + yaml::FormatNumber(range.max));
-    }
-    if (range.scale == GainScale::kLog && !(range.min > 0)) {
-      const ConfigNode at = g.Has("min") ? g["min"] : g;
-      at.Fail("a log scale needs min > 0, got min " + yaml::FormatNumber(range.min) +
-              " (use scale: linear)");
-    }
-    // The search maps x in [0, 1] to min (max/min)^x (log) or min + x (max -
-    // min): both must be finite, and the range must survive the 12 digits
-    // gains are rounded to, or every point lands on a bound.
-    const double span = range.scale == GainScale::kLog ? range.max / range.min : range.max - range.min;
-    if (!std::isfinite(span) || !std::isfinite(std::log(span))) {
-      const ConfigNode at = g.Has("max") ? g["max"] : g;
-      at.Fail("the range [" + yaml::FormatNumber(range.min) + ", " + yaml::FormatNumber(range.max) +
-              "] is too wide to search: " +
-              (range.scale == GainScale::kLog ? std::string("max / min") : std::string("max - min")) +
-              " overflows a double; narrow it");
-    }
-    if (!((range.max - range.min) > 1e-9 * std::max(std::abs(range.min), std::abs(range.max)))) {
-      const ConfigNode at = g.Has("max") ? g["max"] : g;
-      at.Fail("the range [" + yaml::FormatNumber(range.min) + ", " + yaml::FormatNumber(range.max) +
-              "] is narrower than the 12 significant digits gains are rounded to; widen it or fix the gain");
-    }
+    config::ReadArchive::ReadStruct(g, &range);
     out.push_back(range);
   }
   return out;
 }
 
-std::vector<MetricConstraint> ReadConstraints(const ConfigNode& node) {
-  std::vector<MetricConstraint> out;
-  if (node.IsNull()) return out;
-  for (const ConfigNode& item : node.Items()) {
-    item.CheckKeys({"metric", "max", "min"});
-    MetricConstraint c;
-    if (!item.Has("metric")) item.Fail("a constraint needs a metric (one of " + [] {
-      std::string s;
-      for (const std::string& m : MetricNames()) s += (s.empty() ? "" : " | ") + m;
-      return s;
-    }() + ")");
-    c.metric = item["metric"].AsChoice(MetricNames());
-    c.max = item.OptionalDouble("max");
-    c.min = item.OptionalDouble("min");
-    if (!c.max && !c.min) item.Fail("a constraint needs max and/or min");
-    if (c.max && c.min && !(*c.min <= *c.max))
-      item["min"].Fail("must be <= max (" + yaml::FormatNumber(*c.max) + "), got " + yaml::FormatNumber(*c.min));
-    out.push_back(c);
+// The `front:` and `budget:` blocks over the recipe's flat fields.
+struct FrontKeys {
+  TuningRecipe* r = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    std::string method = ToString(r->method);
+    a->Visit("method", &method, Key().Choices(MethodNames()).Doc("how the front's subproblems are posed"));
+    ParseFrontMethod(method, &r->method);
+    a->Visit("points", &r->points, Key().In(Range::AtLeast(2)).Doc("subproblems of the first sweep"));
+    a->Check({"points"}, [this]() -> std::string {
+      return r->points > 10000 ? "must be <= 10000 (each point is a local search), got " + std::to_string(r->points)
+                               : "";
+    });
   }
-  return out;
-}
+};
+
+struct BudgetKeys {
+  TuningRecipe* r = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("evaluations", &r->evaluations,
+             Key().In(Range::Positive()).Doc("objective queries per controller (cache hits count)"));
+    a->Check({"evaluations"}, [this]() -> std::string {
+      return r->evaluations > 1000000000L
+                 ? "must be <= 1e9 per controller, got " + std::to_string(r->evaluations)
+                 : "";
+    });
+    a->Visit("seconds", &r->seconds, Key().Unit("s").In(Range::Positive()).Doc("wall-time backstop per controller"));
+    a->Visit("starts", &r->starts, Key().In(Range::AtLeast(1)).Doc("local searches per anchor and sweep subproblem"));
+    a->Check({"starts"}, [this]() -> std::string {
+      return r->starts > 1000 ? "must be <= 1000, got " + std::to_string(r->starts) : "";
+    });
+  }
+};
+
+// A constraint item: {metric, max and/or min}.
+struct ConstraintKeys {
+  MetricConstraint c;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("metric", &c.metric, Key().Choices(MetricNames()).Doc("a run metric"));
+    a->Visit("max", &c.max, Key().OmitDefault().Doc("metric <= max"));
+    a->Visit("min", &c.min, Key().OmitDefault().Doc("metric >= min"));
+    a->Check({"metric"}, [this]() -> std::string {
+      return c.metric.empty() ? "a constraint needs a metric (one of " + MetricChoices() + ")" : "";
+    });
+    a->Check({"max", "min"}, [this]() -> std::string {
+      if (c.metric.empty()) return "";
+      return !c.max && !c.min ? "a constraint needs max and/or min" : "";
+    });
+    a->Check({"min"}, [this]() -> std::string {
+      if (c.max && c.min && !(*c.min <= *c.max))
+        return "must be <= max (" + yaml::FormatNumber(*c.max) + "), got " + yaml::FormatNumber(*c.min);
+      return "";
+    });
+  }
+};
+
+// The recipe's top-level keys (`gains` is read and written separately: its
+// keys are the gain names).
+struct RecipeKeys {
+  TuningRecipe* r = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("name", &r->name, Key().Doc("a label"));
+    std::vector<std::string> objectives(r->objectives.begin(), r->objectives.end());
+    a->Visit("objectives", &objectives, Key().Choices(MetricNames()).Doc("two different run metrics, both minimised"));
+    a->Check({"objectives"}, [&]() -> std::string {
+      return objectives.size() != 2 ? "expected a list of 2 metrics (both minimised), got a list of " +
+                                          std::to_string(objectives.size()) +
+                                          (objectives.size() == 1 ? " item" : " items")
+                                    : "";
+    });
+    a->Check({"objectives[1]"}, [&]() -> std::string {
+      return objectives.size() == 2 && objectives[0] == objectives[1]
+                 ? "the two objectives must differ, both are '" + objectives[0] + "'"
+                 : "";
+    });
+    if (objectives.size() == 2) r->objectives = {objectives[0], objectives[1]};
+    std::vector<ConstraintKeys> constraints;
+    for (const MetricConstraint& c : r->constraints) constraints.push_back({c});
+    a->Visit("constraints", &constraints, Key().Doc("{metric, max} and/or {metric, min}, checked on every run"));
+    r->constraints.clear();
+    for (const ConstraintKeys& c : constraints) r->constraints.push_back(c.c);
+    FrontKeys front{r};
+    a->Visit("front", &front, Key().Flow().Doc("the front's construction"));
+    BudgetKeys budget{r};
+    a->Visit("budget", &budget, Key().Flow().Doc("what a controller's search may spend"));
+    a->Visit("seed", &r->seed, Key().Doc("seed of the Sobol design (its digital shift)"));
+    a->Visit("threads", &r->threads, Key().In(Range::NonNegative()).Doc("worker threads; 0 = all cores"));
+    a->Check({"threads"}, [this]() -> std::string {
+      return r->threads > 1024 ? "must be <= 1024 (0 = all cores), got " + std::to_string(r->threads) : "";
+    });
+  }
+};
 
 TuningRecipe ReadRecipe(const ConfigNode& root) {
   TuningRecipe r;
   if (root.IsNull()) return r;  // an empty recipe: all defaults
   if (!root.IsMap()) root.Fail("expected a map of recipe keys (gains, objectives, ...), got " + root.Describe());
-  root.CheckKeys(kRecipeKeys);
   r.path = root.file();
-  root.Read("name", &r.name);
-  if (const ConfigNode gains = root["gains"]; gains.IsPresent()) r.gains = ReadGains(gains);
-  if (const ConfigNode objectives = root["objectives"]; objectives.IsPresent()) {
-    const std::vector<ConfigNode> items = objectives.Items();
-    if (items.size() != 2)
-      objectives.Fail("expected a list of 2 metrics (both minimised), got " + objectives.Describe());
-    for (std::size_t i = 0; i < 2; ++i) r.objectives[i] = items[i].AsChoice(MetricNames());
-    if (r.objectives[0] == r.objectives[1])
-      items[1].Fail("the two objectives must differ, both are '" + r.objectives[0] + "'");
+  RecipeKeys keys{&r};
+  config::ReadArchive::ReadStruct(root, &keys, {"gains"});
+  if (const ConfigNode gains = root["gains"]; gains.IsPresent()) {
+    if (gains.IsNull()) {
+      r.gains = TuningRecipe::DefaultGains();
+      r.gains_from_types = true;
+    } else {
+      r.gains = ReadGains(gains);
+      r.gains_from_types = false;
+    }
   }
-  if (const ConfigNode c = root["constraints"]; c.IsPresent()) r.constraints = ReadConstraints(c);
-  if (const ConfigNode front = root["front"]; front.IsPresent() && !front.IsNull()) {
-    front.CheckKeys({"method", "points"});
-    if (const ConfigNode m = front["method"]; m.IsPresent()) ParseFrontMethod(m.AsChoice(MethodNames()), &r.method);
-    front.Read("points", &r.points, Range::AtLeast(2));
-    if (r.points > 10000) front["points"].Fail("must be <= 10000 (each point is a local search), got " + std::to_string(r.points));
-  }
-  if (const ConfigNode budget = root["budget"]; budget.IsPresent() && !budget.IsNull()) {
-    budget.CheckKeys({"evaluations", "seconds", "starts"});
-    budget.Read("evaluations", &r.evaluations, Range::Positive());
-    if (r.evaluations > 1000000000L)
-      budget["evaluations"].Fail("must be <= 1e9 per controller, got " + std::to_string(r.evaluations));
-    budget.Read("seconds", &r.seconds, Range::Positive());
-    budget.Read("starts", &r.starts, Range::AtLeast(1));
-    if (r.starts > 1000) budget["starts"].Fail("must be <= 1000, got " + std::to_string(r.starts));
-  }
-  root.Read("seed", &r.seed);
-  root.Read("threads", &r.threads, Range::NonNegative());
-  if (r.threads > 1024) root["threads"].Fail("must be <= 1024 (0 = all cores), got " + std::to_string(r.threads));
   return r;
 }
 
@@ -169,22 +194,33 @@ TuningRecipe ReadStudyRecipe(const ConfigNode& node) {
   return r;
 }
 
-std::string Num(double v) { return yaml::FormatNumber(v); }
-
 }  // namespace
 
 std::vector<GainRange> TuningRecipe::DefaultGains() {
-  return {{"lambda1", 1.0, 40.0, GainScale::kLog},
-          {"kD", 0.1, 20.0, GainScale::kLog},
-          {"delta", 0.05, 2.0, GainScale::kLog},
-          {"K_Cl", 0.0, 1.0, GainScale::kLinear}};
+  // The union of the registered types' default search spaces, in
+  // registration order (a gain two types share keeps the first's bounds).
+  std::vector<GainRange> out;
+  for (const ControllerTypeInfo& t : ControllerTypes()) {
+    for (const TunableGain& g : t.tunable) {
+      bool seen = false;
+      for (const GainRange& o : out) seen = seen || o.name == g.name;
+      if (!seen) out.push_back(FromTunable(g));
+    }
+  }
+  return out;
 }
 
 SearchSpace TuningRecipe::SearchSpaceFor(const ControllerConfig& controller) const {
   SearchSpace space;
+  if (gains_from_types) {
+    if (const ControllerTypeInfo* t = FindControllerType(controller.type)) {
+      for (const TunableGain& g : t->tunable) space.gains.push_back(FromTunable(g));
+    }
+    return space;
+  }
+  // The listed gains the controller's type has (K_Cl only where it applies).
   for (const GainRange& g : gains) {
-    if (g.name == "K_Cl" && controller.type != ControllerType::kSmcClegg) continue;
-    space.gains.push_back(g);
+    if (controller.HasKey(g.name)) space.gains.push_back(g);
   }
   return space;
 }
@@ -203,31 +239,37 @@ FrontSearchOptions TuningRecipe::SearchOptions() const {
   return o;
 }
 
-std::string ToYaml(const TuningRecipe& r) {
-  std::ostringstream out;
-  out << "name: " << yaml::QuoteString(r.name) << "\n";
-  out << "gains:\n";
-  for (const GainRange& g : r.gains)
-    out << "  " << g.name << ": {min: " << Num(g.min) << ", max: " << Num(g.max) << ", scale: " << ToString(g.scale)
-        << "}\n";
-  out << "objectives: [" << r.objectives[0] << ", " << r.objectives[1] << "]\n";
-  if (r.constraints.empty()) {
-    out << "constraints: []\n";
+std::string ToYaml(const TuningRecipe& recipe) {
+  TuningRecipe r = recipe;
+  RecipeKeys keys{&r};
+  std::string out = config::WriteYaml(keys);
+  // `gains:` second, as the recipes are written by hand.
+  std::string gains;
+  if (r.gains_from_types) {
+    gains = "gains: null  # each controller type's default search space\n";
   } else {
-    out << "constraints:\n";
-    for (const MetricConstraint& c : r.constraints) {
-      out << "  - {metric: " << c.metric;
-      if (c.max) out << ", max: " << Num(*c.max);
-      if (c.min) out << ", min: " << Num(*c.min);
-      out << "}\n";
-    }
+    gains = "gains:\n";
+    for (GainRange& g : r.gains) gains += "  " + g.name + ": " + config::FlowMapText(g) + "\n";
   }
-  out << "front: {method: " << ToString(r.method) << ", points: " << r.points << "}\n";
-  out << "budget: {evaluations: " << r.evaluations << ", seconds: " << Num(r.seconds) << ", starts: " << r.starts
-      << "}\n";
-  out << "seed: " << r.seed << "\n";
-  out << "threads: " << r.threads << "\n";
-  return out.str();
+  const std::size_t after_name = out.find('\n') + 1;
+  return out.substr(0, after_name) + gains + out.substr(after_name);
+}
+
+std::vector<KeyDoc> RecipeKeysDoc() {
+  TuningRecipe r;
+  RecipeKeys keys{&r};
+  std::vector<KeyDoc> rows = config::DocumentStruct(keys);
+  KeyDoc gains;
+  gains.path = "gains";
+  gains.type = "map";
+  gains.doc = "the searched gains by name (null: each controller type's default search space); gains not listed keep "
+              "the controller's value";
+  rows.insert(rows.begin() + 1, gains);
+  GainRange example{"<gain>", 0.0, 1.0, GainScale::kLinear};
+  std::vector<KeyDoc> gain_rows = config::DocumentStruct(example, "gains.<gain>");
+  for (KeyDoc& row : gain_rows) row.default_value = "the gain's default";
+  rows.insert(rows.begin() + 2, gain_rows.begin(), gain_rows.end());
+  return rows;
 }
 
 TuningRecipe LoadTuningRecipe(const std::string& path) {

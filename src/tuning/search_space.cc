@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "cleggtune/control/controller.h"
+#include "config/archives.h"
+
 namespace cleggtune::tuning {
 namespace {
 
@@ -20,7 +23,45 @@ double Round12(double v) {
 
 }  // namespace
 
-const char* ToString(GainScale scale) { return scale == GainScale::kLog ? "log" : "linear"; }
+Range GainDomain(const std::string& name) {
+  for (const ControllerTypeInfo& t : ControllerTypes()) {
+    if (const ControllerKey* k = t.FindKey(name)) return k->spec.range;
+  }
+  return Range::Any();
+}
+
+template <typename Archive>
+void GainRange::Serialize(Archive* a) {
+  const Range domain = GainDomain(name);
+  a->Visit("min", &min, Key().In(domain).Doc("lower bound of the search box"));
+  a->Visit("max", &max, Key().In(domain).Doc("upper bound of the search box"));
+  a->Visit("scale", &scale, Key().Doc("how x in [0, 1] maps onto [min, max]"));
+  a->Check({"min", "max"}, [this]() -> std::string {
+    if (min < max) return "";
+    return "the lower bound must be < the upper bound, got min " + yaml::FormatNumber(min) + " >= max " +
+           yaml::FormatNumber(max);
+  });
+  a->Check({"min"}, [this]() -> std::string {
+    if (scale != GainScale::kLog || min > 0) return "";
+    return "a log scale needs min > 0, got min " + yaml::FormatNumber(min) + " (use scale: linear)";
+  });
+  // The search maps x in [0, 1] to min (max/min)^x (log) or min + x (max -
+  // min): both must be finite, and the range must survive the 12 digits
+  // gains are rounded to, or every point lands on a bound.
+  a->Check({"max"}, [this]() -> std::string {
+    if (!(min < max) || (scale == GainScale::kLog && !(min > 0))) return "";  // reported above
+    const double span = scale == GainScale::kLog ? max / min : max - min;
+    if (!std::isfinite(span) || !std::isfinite(std::log(span)))
+      return "the range [" + yaml::FormatNumber(min) + ", " + yaml::FormatNumber(max) + "] is too wide to search: " +
+             (scale == GainScale::kLog ? std::string("max / min") : std::string("max - min")) +
+             " overflows a double; narrow it";
+    if (!((max - min) > 1e-9 * std::max(std::abs(min), std::abs(max))))
+      return "the range [" + yaml::FormatNumber(min) + ", " + yaml::FormatNumber(max) +
+             "] is narrower than the 12 significant digits gains are rounded to; widen it or fix the gain";
+    return "";
+  });
+}
+CLEGGTUNE_SERIALIZE(GainRange);
 
 double GainRange::ToValue(double x) const {
   x = std::clamp(x, 0.0, 1.0);

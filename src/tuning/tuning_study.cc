@@ -46,6 +46,18 @@ double NowMs() {
 // CheckTargets refused anything else before they are read).
 std::string ReadText(const std::string& path) { return InputFile::Open(path, "results file").ReadAll(); }
 
+// Whether the study.yaml an earlier session wrote describes the same study:
+// the same text, or (written by another version's writer) the same study
+// once read back and written again.
+bool SameStudy(const std::string& study_path, const std::string& study_yaml) {
+  if (ReadText(study_path) == study_yaml) return true;
+  try {
+    return ToYaml(LoadStudyConfig(study_path)) == study_yaml;
+  } catch (const ConfigError&) {
+    return false;  // not a study this version reads: not the same one
+  }
+}
+
 // The six run metrics of SPEC §4 (the problem also reports samples and
 // stop_time, which stay in evaluations.csv).
 const std::vector<std::string>& PointMetrics() {
@@ -316,10 +328,10 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   for (const ControllerTuning& c : r.controllers) {
     if (!c.knee) continue;
     const ControllerConfig& k = c.knee->controller;
-    md << "  - {name: " << yaml::QuoteString(c.configured.name + " knee") << ", type: " << ToString(k.type)
+    md << "  - {name: " << yaml::QuoteString(c.configured.name + " knee") << ", type: " << k.type
        << ", lambda1: " << yaml::FormatNumber(k.lambda1) << ", kD: " << yaml::FormatNumber(k.k_d)
        << ", delta: " << yaml::FormatNumber(k.delta);
-    if (k.type == ControllerType::kSmcClegg) md << ", K_Cl: " << yaml::FormatNumber(k.k_cl);
+    if (k.type == "smc_clegg") md << ", K_Cl: " << yaml::FormatNumber(k.k_cl);
     md << "}\n";
   }
   md << "```\n\n";
@@ -465,7 +477,7 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   if (opt.resume && fs::exists(csv_path)) {
     // Evaluations stay valid while the scenario and the controllers' fixed
     // settings stay the same; the recipe (bounds, budget, seed) may change.
-    if (fs::exists(study_path) && ReadText(study_path) != study_yaml)
+    if (fs::exists(study_path) && !SameStudy(study_path, study_yaml))
       throw ConfigError(study_path, 0, "",
                         "the study's scenario or controllers differ from those of the evaluations in " + csv_path +
                             "; --resume needs the same ones (run without --resume to start over)");
@@ -632,7 +644,7 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
   for (const ControllerTuning& c : r.controllers) {
     json jc;
     jc["controller"] = c.configured.name;
-    jc["type"] = ToString(c.configured.type);
+    jc["type"] = c.configured.type;
     jc["hypervolume"] = c.hypervolume.hypervolume;
     jc["reference_point"] = {c.hypervolume.reference[0], c.hypervolume.reference[1]};
     jc["normalisation"] = NormalisationJson(c.hypervolume);

@@ -23,7 +23,7 @@ Scenario Kinematic(double Ts = 0.01) {
 ControllerConfig Smc(double lambda1, double k_d, double delta = 0.8) {
   ControllerConfig c;
   c.name = "SMC";
-  c.type = ControllerType::kSmc;
+  c.type = "smc";
   c.lambda1 = lambda1;
   c.k_d = k_d;
   c.delta = delta;
@@ -33,7 +33,7 @@ ControllerConfig Smc(double lambda1, double k_d, double delta = 0.8) {
 ControllerConfig Clegg(double lambda1, double k_d, double delta, double k_cl) {
   ControllerConfig c = Smc(lambda1, k_d, delta);
   c.name = "SMC+Clegg";
-  c.type = ControllerType::kSmcClegg;
+  c.type = "smc_clegg";
   c.k_cl = k_cl;
   return c;
 }

@@ -114,11 +114,12 @@ BENCHMARK(BM_ResetElementPlusSuperTwisting);
 // SMC+Clegg's whole sample (reset integral, surface, pseudoinverse, U).
 void BM_SmcCleggControllerStep(benchmark::State& state) {
   ControllerConfig cfg;
-  cfg.type = ControllerType::kSmcClegg;
+  cfg.type = "smc_clegg";
   cfg.lambda1 = 10;
   cfg.k_d = 1;
   cfg.delta = 0.2;
-  const SlidingModeController ctrl(cfg, kTs);
+  const auto ctrl_ptr = MakeController(cfg, kTs);
+  const Controller& ctrl = *ctrl_ptr;
   TaskJacobian J = TaskJacobian::Zero();
   J.leftCols<3>().setIdentity();
   J(0, 3) = 0.2;

@@ -20,7 +20,7 @@ namespace {
 ControllerConfig Controller(bool clegg, bool check_gains) {
   ControllerConfig c;
   c.name = clegg ? "SMC+Clegg" : "SMC";
-  c.type = clegg ? ControllerType::kSmcClegg : ControllerType::kSmc;
+  c.type = clegg ? "smc_clegg" : "smc";
   if (check_gains) {
     c.lambda1 = 10;
     c.k_d = 1;

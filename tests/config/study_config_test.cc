@@ -208,9 +208,9 @@ TEST_F(StudyFiles, AbsentControllersAreThePaperControllers) {
   const ControllerConfig& smc = study.controllers[0];
   const ControllerConfig& clegg = study.controllers[1];
   EXPECT_EQ(smc.name, "SMC");
-  EXPECT_EQ(smc.type, ControllerType::kSmc);
+  EXPECT_EQ(smc.type, "smc");
   EXPECT_EQ(clegg.name, "SMC+Clegg");
-  EXPECT_EQ(clegg.type, ControllerType::kSmcClegg);
+  EXPECT_EQ(clegg.type, "smc_clegg");
   for (const ControllerConfig* c : {&smc, &clegg}) {
     EXPECT_EQ(c->lambda1, 28.0);
     EXPECT_EQ(c->k_d, 11.5);
@@ -236,9 +236,9 @@ TEST(StudyConfig, PaperStudyLoadsThePapersNumbers) {
   EXPECT_EQ(study.scenario.disturbances[0].input[3], -0.3);
   ASSERT_EQ(study.controllers.size(), 2u);
   EXPECT_EQ(study.controllers[0].name, "SMC");
-  EXPECT_EQ(study.controllers[0].type, ControllerType::kSmc);
+  EXPECT_EQ(study.controllers[0].type, "smc");
   EXPECT_EQ(study.controllers[1].name, "SMC+Clegg");
-  EXPECT_EQ(study.controllers[1].type, ControllerType::kSmcClegg);
+  EXPECT_EQ(study.controllers[1].type, "smc_clegg");
   for (const ControllerConfig& c : study.controllers) {
     EXPECT_EQ(c.lambda1, 28.0);
     EXPECT_EQ(c.k_d, 11.5);
@@ -269,8 +269,8 @@ TEST(StudyConfig, CheckValueStudyHasTheCheckGainsOnThePaperScenario) {
     EXPECT_EQ(c.k_d, 1.0);
     EXPECT_EQ(c.delta, 0.2);
   }
-  EXPECT_EQ(check.controllers[0].type, ControllerType::kSmc);
-  EXPECT_EQ(check.controllers[1].type, ControllerType::kSmcClegg);
+  EXPECT_EQ(check.controllers[0].type, "smc");
+  EXPECT_EQ(check.controllers[1].type, "smc_clegg");
   EXPECT_EQ(check.controllers[1].k_cl, 0.5);
   EXPECT_EQ(check.scenario.plant.platform, PlatformMode::kDynamic);
 }
@@ -830,11 +830,11 @@ TEST(StudyConfig, ToYamlRoundTripsEveryValueExactly) {
   s.limits = (Input() << 0.5, 1, 2, 3, 1e-3).finished();
   ControllerConfig a;
   a.name = "true";  // a name that YAML would read as a bool unless quoted
-  a.type = ControllerType::kSmc;
+  a.type = "smc";
   a.lambda1 = 12.345678901234567;
   ControllerConfig b;
   b.name = "SMC+Clegg (W=7)";
-  b.type = ControllerType::kSmcClegg;
+  b.type = "smc_clegg";
   b.k_cl = 0.0;
   b.reset_filter_window = 7;
   b.sigma_min = 0.0;

@@ -61,11 +61,12 @@ TEST(ResetIntegral, NoResetBeforeSampleTwo) {
 TEST(SlidingModeController, SurfaceWeightsFollowThePapersText) {
   const double Ts = 0.5;
   ControllerConfig cfg;
-  cfg.type = ControllerType::kSmcClegg;
+  cfg.type = "smc_clegg";
   cfg.lambda1 = 2.0;
   cfg.k_cl = 0.25;
   cfg.reset_filter_window = 1;
-  SlidingModeController ctrl(cfg, Ts);
+  const auto ctrl_ptr = MakeController(cfg, Ts);
+  const Controller& ctrl = *ctrl_ptr;
   ControllerState st = ctrl.MakeState();
   TaskJacobian J = TaskJacobian::Zero();
   J.leftCols<3>().setIdentity();

@@ -42,7 +42,7 @@ TEST(SlidingSurface, HandComputedSurfaceAndBoundaryLayer) {
 TEST(SlidingSurface, ReproducesTheSlidingModeControllerBitForBit) {
   std::mt19937_64 rng(12);
   std::normal_distribution<double> normal(0.0, 1.0);
-  for (ControllerType type : {ControllerType::kSmc, ControllerType::kSmcClegg}) {
+  for (const std::string type : {"smc", "smc_clegg"}) {
     ControllerConfig cfg;
     cfg.type = type;
     cfg.lambda1 = 10;
@@ -50,7 +50,8 @@ TEST(SlidingSurface, ReproducesTheSlidingModeControllerBitForBit) {
     cfg.delta = 0.2;
     cfg.k_cl = 0.5;
     const double Ts = 0.01;
-    const SlidingModeController ctrl(cfg, Ts);
+    const auto ctrl_ptr = MakeController(cfg, Ts);
+    const Controller& ctrl = *ctrl_ptr;
     ControllerState st = ctrl.MakeState();
     TaskVector walk = TaskVector::Zero();
     long resets = 0;
@@ -62,14 +63,14 @@ TEST(SlidingSurface, ReproducesTheSlidingModeControllerBitForBit) {
       const TaskVector integral_all = st.integral_all;  // I_all_k, before the step
       const ControlOutput out = ctrl.Step(st, walk, hd_dot, J);
       resets += out.resets;
-      const TaskVector s = SlidingSurface(walk, integral_all, st.reset_integral.value(), cfg.lambda1,
+      const TaskVector s = SlidingSurface(walk, integral_all, st.reset.value, cfg.lambda1,
                                           cfg.EffectiveKcl());
       const Pseudoinverse pinv = ComputePseudoinverse(J, cfg.sigma_min, cfg.damping);
       const Input U_D = pinv.matrix * BoundaryLayer(s, cfg.k_d, cfg.delta);
-      ASSERT_TRUE(SameBits(s, out.s)) << ToString(type) << " k " << k;
-      ASSERT_TRUE(SameBits(U_D, out.U_D)) << ToString(type) << " k " << k;
+      ASSERT_TRUE(SameBits(s, out.s)) << type << " k " << k;
+      ASSERT_TRUE(SameBits(U_D, out.U_D)) << type << " k " << k;
     }
-    if (type == ControllerType::kSmcClegg) {
+    if (type == "smc_clegg") {
       EXPECT_GT(resets, 1000);
     }
   }

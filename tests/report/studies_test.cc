@@ -27,10 +27,10 @@ Scenario Short(PlatformMode mode, double duration = 4.0) {
   return s;
 }
 
-ControllerConfig Controller(ControllerType type) {
+ControllerConfig Controller(const std::string& type) {
   ControllerConfig c;
   c.type = type;
-  c.name = type == ControllerType::kSmc ? "SMC" : "SMC+Clegg";
+  c.name = type == "smc" ? "SMC" : "SMC+Clegg";
   c.lambda1 = 10;
   c.k_d = 1;
   c.delta = 0.2;
@@ -49,9 +49,9 @@ void ExpectSameMetrics(const Metrics& a, const Metrics& b) {
 TEST(KclSweep, KclZeroPointEqualsTheSmcRun) {
   for (PlatformMode mode : {PlatformMode::kDynamic, PlatformMode::kCompensated}) {
     const Scenario s = Short(mode);
-    const Sweep sweep = RunKclSweep(s, Controller(ControllerType::kSmcClegg), {0.0, 0.5, 1.0}, 2);
+    const Sweep sweep = RunKclSweep(s, Controller("smc_clegg"), {0.0, 0.5, 1.0}, 2);
     ASSERT_EQ(sweep.points.size(), 3u);
-    const RunResult smc = ClosedLoop(s).Run(Controller(ControllerType::kSmc));
+    const RunResult smc = ClosedLoop(s).Run(Controller("smc"));
     ASSERT_EQ(sweep.points[0].run.status, RunStatus::kOk);
     EXPECT_EQ(sweep.points[0].value, 0.0);
     // K_Cl = 0 weights the reset integral by exactly zero (SPEC §2).
@@ -67,7 +67,7 @@ TEST(MonteCarlo, ReproducibleForASeedAndIndependentOfThreads) {
   o.runs = 6;
   o.band = 0.2;
   o.seed = 42;
-  const auto smc = Controller(ControllerType::kSmc), clegg = Controller(ControllerType::kSmcClegg);
+  const auto smc = Controller("smc"), clegg = Controller("smc_clegg");
   const MonteCarloResult one = RunMonteCarlo(s, smc, clegg, o, 1);
   const MonteCarloResult three = RunMonteCarlo(s, smc, clegg, o, 3);
   const MonteCarloResult again = RunMonteCarlo(s, smc, clegg, o, 2);

@@ -6,9 +6,9 @@
 
 namespace cleggtune::testing_util {
 
-inline ControllerConfig CheckGains(ControllerType type, double k_cl = 0.5) {
+inline ControllerConfig CheckGains(const std::string& type, double k_cl = 0.5) {
   ControllerConfig c;
-  c.name = type == ControllerType::kSmc ? "SMC" : "SMC+Clegg";
+  c.name = type == "smc" ? "SMC" : "SMC+Clegg";
   c.type = type;
   c.lambda1 = 10;
   c.k_d = 1;

@@ -21,7 +21,7 @@ TEST_P(CheckValue, SmcMatchesSpecWithinHalfPercent) {
   Scenario sc;
   sc.simulation.integrator.method = GetParam();
   ClosedLoop loop(sc);
-  const RunResult r = loop.Run(CheckGains(ControllerType::kSmc));
+  const RunResult r = loop.Run(CheckGains("smc"));
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.samples, 4000);
   ExpectWithin(r.metrics.IAE, 0.21043, "IAE");
@@ -35,7 +35,7 @@ TEST_P(CheckValue, SmcCleggMatchesSpecWithinHalfPercent) {
   Scenario sc;
   sc.simulation.integrator.method = GetParam();
   ClosedLoop loop(sc);
-  const RunResult r = loop.Run(CheckGains(ControllerType::kSmcClegg));
+  const RunResult r = loop.Run(CheckGains("smc_clegg"));
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   ExpectWithin(r.metrics.IAE, 0.16917, "IAE");
   ExpectWithin(r.metrics.ISE, 0.0018497, "ISE");

@@ -19,8 +19,8 @@ TEST(ClosedLoop, CleggWithZeroResetProportionEqualsSmcSampleForSample) {
   const ClosedLoop loop(sc);
   RunOptions opt;
   opt.record_log = true;
-  const RunResult smc = loop.Run(CheckGains(ControllerType::kSmc), opt);
-  const RunResult clegg = loop.Run(CheckGains(ControllerType::kSmcClegg, 0.0), opt);
+  const RunResult smc = loop.Run(CheckGains("smc"), opt);
+  const RunResult clegg = loop.Run(CheckGains("smc_clegg", 0.0), opt);
   ASSERT_EQ(smc.status, RunStatus::kOk);
   ASSERT_EQ(clegg.status, RunStatus::kOk);
   ASSERT_EQ(smc.log->U.size(), 2000u);
@@ -35,7 +35,7 @@ TEST(ClosedLoop, CleggWithZeroResetProportionEqualsSmcSampleForSample) {
   // The resets still fire (and are counted) even though they carry no weight.
   EXPECT_GT(clegg.metrics.resets, 0);
   // ... and with a non-zero weight the runs differ.
-  const RunResult half = loop.Run(CheckGains(ControllerType::kSmcClegg, 0.5), opt);
+  const RunResult half = loop.Run(CheckGains("smc_clegg", 0.5), opt);
   EXPECT_NE(half.metrics.IAE, smc.metrics.IAE);
 }
 
@@ -45,7 +45,7 @@ TEST(ClosedLoop, ArmJointsFollowTheHeldRatesExactly) {
   const ClosedLoop loop(sc);
   RunOptions opt;
   opt.record_log = true;
-  const RunResult r = loop.Run(CheckGains(ControllerType::kSmcClegg), opt);
+  const RunResult r = loop.Run(CheckGains("smc_clegg"), opt);
   ASSERT_EQ(r.status, RunStatus::kOk);
   const RunLog& log = *r.log;
   for (std::size_t k = 0; k + 1 < log.q.size(); ++k) {
@@ -84,7 +84,7 @@ TEST(ClosedLoop, DisturbanceActsOnItsHalfOpenWindow) {
   const ClosedLoop loop(sc);
   RunOptions opt;
   opt.record_log = true;
-  const RunResult r = loop.Run(CheckGains(ControllerType::kSmc), opt);
+  const RunResult r = loop.Run(CheckGains("smc"), opt);
   const RunLog& log = *r.log;
   const Input d = sc.disturbances[0].input;
   for (std::size_t k : {1499u, 1500u, 1549u, 1550u}) {
@@ -122,7 +122,7 @@ TEST(ClosedLoop, KinematicPlatformTakesTheCommandedVelocities) {
   const ClosedLoop loop(sc);
   RunOptions opt;
   opt.record_log = true;
-  const RunResult r = loop.Run(CheckGains(ControllerType::kSmc), opt);
+  const RunResult r = loop.Run(CheckGains("smc"), opt);
   ASSERT_EQ(r.status, RunStatus::kOk);
   for (std::size_t k = 1; k < r.log->q.size(); ++k) {
     ASSERT_EQ(r.log->q[k][kU], r.log->U_applied[k - 1][0]);
@@ -135,10 +135,10 @@ TEST(ClosedLoop, RunsAreIndependentAcrossThreads) {
   sc.simulation.duration = 10;
   sc.noise.position_std = 1e-3;
   const ClosedLoop loop(sc);
-  const RunResult serial = loop.Run(CheckGains(ControllerType::kSmcClegg));
+  const RunResult serial = loop.Run(CheckGains("smc_clegg"));
   std::vector<RunResult> parallel(4);
   std::vector<std::thread> threads;
-  for (int i = 0; i < 4; ++i) threads.emplace_back([&, i] { parallel[i] = loop.Run(CheckGains(ControllerType::kSmcClegg)); });
+  for (int i = 0; i < 4; ++i) threads.emplace_back([&, i] { parallel[i] = loop.Run(CheckGains("smc_clegg")); });
   for (auto& t : threads) t.join();
   for (const auto& p : parallel) {
     EXPECT_EQ(p.metrics.IAE, serial.metrics.IAE);

@@ -93,9 +93,9 @@ TEST_F(RecipeFiles, ResolvedRecipeReadsBackTheSame) {
 TEST_F(RecipeFiles, K_ClIsSearchedOnlyForSmcClegg) {
   const TuningRecipe r;
   ControllerConfig smc;
-  smc.type = ControllerType::kSmc;
+  smc.type = "smc";
   ControllerConfig clegg;
-  clegg.type = ControllerType::kSmcClegg;
+  clegg.type = "smc_clegg";
   EXPECT_EQ(r.SearchSpaceFor(smc).Dimension(), 3);
   EXPECT_EQ(r.SearchSpaceFor(clegg).Dimension(), 4);
 }

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/config/schema.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/sim/scenario.h"
 
@@ -13,7 +14,18 @@ struct StudyConfig {
   std::string path;  // the file it was read from ("" when parsed from text)
   Scenario scenario;  // scenario.name is the study's `name`
   std::vector<ControllerConfig> controllers;
+
+  // The top-level keys: name, the scenario's keys, controllers.
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
+
+// The paper's two controllers (SMC and SMC+Clegg with its gains): a study's
+// `controllers` when it names none.
+std::vector<ControllerConfig> DefaultControllers();
+
+// Every key of a study file, for `cleggtune keys study` and the docs.
+std::vector<KeyDoc> StudyKeys();
 
 // Reads and validates a study. Every key has the default of SPEC §5; unknown
 // keys, wrong types and out-of-range values throw ConfigError naming the

@@ -1,74 +1,152 @@
-// SMC (paper eq. 26) and SMC+Clegg (eqs. 27-28) as one sampled-data law
-// (SPEC §2). The controller is const; everything that changes during a run
-// lives in ControllerState, so one controller serves many concurrent runs.
+// Controllers and their registry. A controller type (SMC, SMC+Clegg, ...) is
+// one header/source pair under control/ that declares, in one
+// ControllerTypeInfo, the keys it accepts (with unit, range and doc), the
+// gains a tuner may search and their default bounds, and how to build its
+// law; listing it in BuiltInControllerTypes() (controller_registry.cc) makes
+// it available to simulate, tune, the reports and `cleggtune keys`.
+//
+// The law is const (Controller); everything that changes during a run lives
+// in ControllerState, so one controller serves many concurrent runs.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
 
 #include <Eigen/Core>
 
+#include "cleggtune/config/schema.h"
 #include "cleggtune/control/pseudoinverse.h"
-#include "cleggtune/control/reset_integral.h"
+#include "cleggtune/control/reset_element.h"
+#include "cleggtune/control/super_twisting.h"
 #include "cleggtune/model/parameters.h"
 
 namespace cleggtune {
 
-enum class ControllerType { kSmc, kSmcClegg };
-const char* ToString(ControllerType type);
-bool ParseControllerType(const std::string& name, ControllerType* type);
-
+// Every key a registered type may use; which of them a type accepts is its
+// ControllerTypeInfo's business (a key of another type is an error in a
+// study file). The defaults are the paper's gains.
 struct ControllerConfig {
   std::string name = "SMC";
-  ControllerType type = ControllerType::kSmc;
-  double lambda1 = 28.0;  // sliding-surface slope (1/s), eq. 13
-  double k_d = 11.5;      // switching gain (m/s), eq. 22
-  double delta = 0.8;     // boundary-layer smoothing (m), eq. 22
-  double k_cl = 0.5;      // reset proportion in [0, 1] (SMC+Clegg only), eq. 27
+  std::string type = "smc";     // a registered type: smc | smc_clegg | ...
+  double lambda1 = 28.0;        // sliding-surface slope (1/s), eq. 13
+  double k_d = 11.5;            // switching gain kD (m/s), eq. 22
+  double delta = 0.8;           // boundary-layer smoothing (m), eq. 22
+  double k_cl = 0.5;            // reset proportion K_Cl in [0, 1], eq. 27
   int reset_filter_window = 5;  // moving-average window W on the error derivative
+  double pole = 0.0;            // reset element pole (1/s): 0 = integrator, > 0 FORE
+  double gamma = 0.0;           // reset value factor in [-1, 1]: 0 full reset, 1 none
+  double k1 = 1.0;              // super-twisting sqrt gain (m^1/2/s)
+  double k2 = 0.5;              // super-twisting integral gain (m/s^2)
   double sigma_min = 1e-3;      // below this singular value of J: damped least squares
   double damping = 1e-2;        // mu of the damped pseudoinverse (m)
 
-  // The reset proportion actually used: 0 for plain SMC.
-  double EffectiveKcl() const { return type == ControllerType::kSmc ? 0.0 : k_cl; }
+  // The reset proportion the law uses: K_Cl for types with a reset element,
+  // 0 for the others.
+  double EffectiveKcl() const;
+  // Whether this config's type accepts `key` ("K_Cl", "pole", ...).
+  bool HasKey(std::string_view key) const;
+  // A numeric key by its config name (lambda1, kD, delta, K_Cl, pole, ...):
+  // the one accessor the tuner and the reports use. Throws
+  // std::invalid_argument for a key the type does not accept.
+  double Get(std::string_view key) const;
+  void Set(std::string_view key, double value);
+
+  // The type's keys against their ranges and rules; a message naming the
+  // controller and each bad key otherwise.
   bool IsValid(std::string* error) const;
+
+  // The key declaration (config/schema.h): name, type, then the keys of the
+  // type in a fixed order.
+  template <typename Archive>
+  void Serialize(Archive* a);
+  std::string* Discriminator() { return &type; }  // read first: it decides the keys
+  // Why `key` is not allowed here, when another type accepts it.
+  std::string ExplainUnknownKey(const std::string& key) const;
 };
 
 struct ControllerState {
-  explicit ControllerState(int window, double sample_time)
-      : reset_integral(window, sample_time) {}
   TaskVector integral_all = TaskVector::Zero();  // I_all_k = Ts sum_{j<k} e_j
-  ResetIntegral reset_integral;                  // I_reset_k, filter, reset rule
+  ResetElementState reset;      // I_reset / FORE state, filter and reset rule
+  SuperTwistingState twisting;  // v of the super-twisting term
   long damped_samples = 0;
 };
 
 struct ControlOutput {
   Input U;    // U_C + U_D (eq. 26 / 28)
   Input U_C;  // J+ (hd_dot + lambda1 e)
-  Input U_D;  // J+ kD s / (||s|| + delta)
+  Input U_D;  // the discontinuous term through J+
   TaskVector s;  // sliding surface (s or s_Cl)
   int resets = 0;  // axis resets fired at this sample
   bool damped = false;
   double sigma_min = 0.0;
 };
 
-class SlidingModeController {
+// A controller law: const after construction.
+class Controller {
  public:
-  // Throws std::invalid_argument when the config is invalid or Ts <= 0.
-  SlidingModeController(const ControllerConfig& config, double sample_time);
-
+  virtual ~Controller() = default;
   const ControllerConfig& config() const { return config_; }
-  ControllerState MakeState() const;
+  double sample_time() const { return sample_time_; }
+  virtual ControllerState MakeState() const = 0;
+  // One sample k: e_k = hd(t_k) - h_ee (measured), hd_dot at t_k and J at
+  // q(t_k). Forms the memory from e_0..e_{k-1}, computes U_k and then
+  // accumulates e_k for the next sample.
+  virtual ControlOutput Step(ControllerState& state, const TaskVector& e, const TaskVector& hd_dot,
+                             const TaskJacobian& J) const = 0;
 
-  // One sample k: e_k = hd(t_k) - h_ee (measured), hd_dot at t_k and J at q(t_k).
-  // Forms the integrals over e_0..e_{k-1}, applies the reset rule, computes U_k
-  // and then accumulates e_k for the next sample.
-  ControlOutput Step(ControllerState& state, const TaskVector& e, const TaskVector& hd_dot,
-                     const TaskJacobian& J) const;
+ protected:
+  Controller(const ControllerConfig& config, double sample_time)
+      : config_(config), sample_time_(sample_time) {}
 
  private:
   ControllerConfig config_;
   double sample_time_;
-  double k_cl_;
 };
+
+// ---- the registry -------------------------------------------------------
+
+// One key of a controller type: its config name, where it lives in
+// ControllerConfig, and its spec.
+struct ControllerKey {
+  const char* name;
+  std::variant<double ControllerConfig::*, int ControllerConfig::*> member;
+  KeySpec spec;
+};
+
+// A gain a tuner may search by default: [min, max] on a log or linear scale;
+// `zero_case`: the value 0 is a search point too (a log scale cannot reach
+// it), e.g. the pole of a reset element, whose 0 is the Clegg integrator.
+struct TunableGain {
+  std::string name;
+  double min = 0.0;
+  double max = 1.0;
+  bool log_scale = true;
+  bool zero_case = false;
+};
+
+struct ControllerTypeInfo {
+  std::string name;  // as written in `type:`
+  std::string doc;   // one line
+  std::vector<ControllerKey> keys;  // besides name and type, in writing order
+  std::vector<TunableGain> tunable;  // the default search space
+  // Builds the law; throws std::invalid_argument for an invalid config.
+  std::function<std::unique_ptr<Controller>(const ControllerConfig&, double sample_time)> make;
+
+  const ControllerKey* FindKey(std::string_view key) const;
+};
+
+// Every registered type, in documentation order.
+const std::vector<ControllerTypeInfo>& ControllerTypes();
+// The type named `name`, or nullptr.
+const ControllerTypeInfo* FindControllerType(std::string_view name);
+std::vector<std::string> ControllerTypeNames();
+
+// The law of `config` (throws std::invalid_argument when the config is
+// invalid, its type unknown, or Ts <= 0).
+std::unique_ptr<Controller> MakeController(const ControllerConfig& config, double sample_time);
 
 }  // namespace cleggtune

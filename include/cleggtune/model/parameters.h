@@ -6,6 +6,9 @@
 
 #include <Eigen/Core>
 
+#include "cleggtune/common/enum_table.h"
+#include "cleggtune/config/schema.h"
+
 namespace cleggtune {
 
 // State q = [x, y, psi, u, omega, theta1, theta2, theta3]  (m, m, rad, m/s, rad/s, rad x3)
@@ -30,9 +33,15 @@ enum class PlatformMode {
   kCompensated,  // inner velocity loop with gain kv in front of eq. 9
 };
 
-const char* ToString(PlatformMode mode);
-// Returns false if `name` is not one of dynamic | kinematic | compensated.
-bool ParsePlatformMode(const std::string& name, PlatformMode* mode);
+template <>
+struct EnumTable<PlatformMode> {
+  static constexpr EnumEntry<PlatformMode> kEntries[] = {
+      {PlatformMode::kDynamic, "dynamic", "u_r = u_c, omega_r = omega_c into eq. 9 (the paper read literally)"},
+      {PlatformMode::kKinematic, "kinematic", "the platform follows u_c, omega_c instantly"},
+      {PlatformMode::kCompensated, "compensated",
+       "an inner velocity loop (gain velocity_loop_gain) with the plant's B in front of eq. 9"},
+  };
+};
 
 struct ManipulatorParameters {
   // Geometry (m): link lengths, base height, point of interest a, arm offset b.
@@ -49,6 +58,10 @@ struct ManipulatorParameters {
 
   // Ceres-style validation: false with a reason when a value cannot be simulated.
   bool IsValid(std::string* error) const;
+
+  // The keys of a study's `plant:` block (config/schema.h).
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 }  // namespace cleggtune

@@ -124,7 +124,7 @@ class ClosedLoopRun {
   State& state() { return q_; }
   ControllerState& controller_state() { return controller_state_; }
   const ControlOutput& last_output() const { return last_output_; }
-  const SlidingModeController& controller() const { return controller_; }
+  const Controller& controller() const { return *controller_; }
 
   // The result so far (final once finished()).
   RunResult Result() const;
@@ -134,7 +134,7 @@ class ClosedLoopRun {
 
   const ClosedLoop& loop_;
   RunOptions options_;
-  SlidingModeController controller_;
+  std::unique_ptr<Controller> controller_;
   ControllerState controller_state_;
   MetricsAccumulator metrics_;
   State q_;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/enum_table.h"
 #include "cleggtune/model/parameters.h"
 
 namespace cleggtune {
@@ -17,8 +18,14 @@ enum class IntegratorMethod {
   kBdf,    // CVODE BDF
   kErk,    // ARKODE ERKStep, Dormand-Prince 5(4)
 };
-const char* ToString(IntegratorMethod method);
-bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method);
+template <>
+struct EnumTable<IntegratorMethod> {
+  static constexpr EnumEntry<IntegratorMethod> kEntries[] = {
+      {IntegratorMethod::kAdams, "adams", "CVODE Adams-Moulton, restarted at every sample"},
+      {IntegratorMethod::kBdf, "bdf", "CVODE BDF, restarted at every sample"},
+      {IntegratorMethod::kErk, "erk", "ARKODE ERKStep, Dormand-Prince 5(4): one-step, fastest here"},
+  };
+};
 
 struct IntegratorOptions {
   IntegratorMethod method = IntegratorMethod::kAdams;
@@ -26,6 +33,9 @@ struct IntegratorOptions {
   double atol = 1e-10;
   long max_steps = 100000;  // per sample interval
   bool IsValid(std::string* error) const;
+  bool operator==(const IntegratorOptions&) const = default;
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 struct SimulationOptions {
@@ -42,6 +52,8 @@ struct SimulationOptions {
   // number of samples, fewer than 1, more than max_samples, or not finite.
   std::string SampleCountError() const;
   bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 // The paper's inclined square (SPEC §3): starts at the initial end-effector
@@ -52,6 +64,8 @@ struct ReferenceOptions {
   double tilt_deg = 20.0;  // deg
   double edge_time = 10.0; // s per edge
   bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 // Added to the applied input U on [start, end).
@@ -59,11 +73,15 @@ struct Disturbance {
   double start = 15.0;
   double end = 15.5;
   Input input = (Input() << 0.3, 0.5, 0.3, -0.3, 0.3).finished();
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 struct NoiseOptions {
   double position_std = 0.0;  // m, Gaussian noise on the measured h_ee
   std::uint64_t seed = 1;
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 struct Scenario {
@@ -80,6 +98,9 @@ struct Scenario {
   std::optional<Input> limits;
 
   bool IsValid(std::string* error) const;
+  // Every key but `name` and `controllers` (StudyConfig adds those).
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
 
 }  // namespace cleggtune

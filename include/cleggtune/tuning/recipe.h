@@ -20,10 +20,13 @@ namespace cleggtune::tuning {
 struct TuningRecipe {
   std::string path;  // the file it was read from ("" when inline in a study)
   std::string name = "iae_tvu";
-  // The searched gains, in the order lambda1, kD, delta, K_Cl; gains not
-  // listed keep the controller's configured value. K_Cl applies to
-  // smc_clegg controllers only (SearchSpaceFor drops it for smc).
+  // The searched gains, in the registry's order; gains not listed keep the
+  // controller's configured value, and each controller searches those of
+  // the list its type has (K_Cl only where it applies). With
+  // gains_from_types (no `gains:` in the recipe, or `gains: null`) each
+  // controller searches its type's own default space instead.
   std::vector<GainRange> gains = DefaultGains();
+  bool gains_from_types = true;
   std::array<std::string, 2> objectives{"IAE", "TVu"};
   std::vector<MetricConstraint> constraints;
   FrontMethod method = FrontMethod::kEpsilonConstraint;
@@ -34,8 +37,8 @@ struct TuningRecipe {
   std::uint64_t seed = 1;
   int threads = 0;  // 0: all cores
 
-  // SPEC §7: lambda1 [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log,
-  // K_Cl [0, 1] linear.
+  // The union of the registered types' default search spaces: lambda1
+  // [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl [0, 1] linear, ...
   static std::vector<GainRange> DefaultGains();
   SearchSpace SearchSpaceFor(const ControllerConfig& controller) const;
   FrontSearchOptions SearchOptions() const;
@@ -43,6 +46,9 @@ struct TuningRecipe {
 
 // The recipe as YAML that LoadTuningRecipe reads back (every default written).
 std::string ToYaml(const TuningRecipe& recipe);
+
+// Every key of a recipe, for `cleggtune keys recipe` and the docs.
+std::vector<KeyDoc> RecipeKeysDoc();
 
 // Throws ConfigError naming file:line and key.
 TuningRecipe LoadTuningRecipe(const std::string& path);

@@ -9,10 +9,30 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/enum_table.h"
+#include "cleggtune/config/schema.h"
+
 namespace cleggtune::tuning {
 
 enum class GainScale { kLog, kLinear };
-const char* ToString(GainScale scale);
+}  // namespace cleggtune::tuning
+
+namespace cleggtune {
+template <>
+struct EnumTable<tuning::GainScale> {
+  static constexpr EnumEntry<tuning::GainScale> kEntries[] = {
+      {tuning::GainScale::kLog, "log", "x = log(g / min) / log(max / min): equal steps are equal ratios"},
+      {tuning::GainScale::kLinear, "linear", "x = (g - min) / (max - min)"},
+  };
+};
+}  // namespace cleggtune
+
+namespace cleggtune::tuning {
+// The enum-table functions, visible next to this namespace's own ToString
+// overloads (which would otherwise hide them).
+using cleggtune::EnumNames;
+using cleggtune::ParseEnum;
+using cleggtune::ToString;
 
 struct GainRange {
   std::string name;  // lambda1 | kD | delta | K_Cl
@@ -24,7 +44,16 @@ struct GainRange {
   // exactly) and clamped to [min, max]; x = 0 and 1 give the bounds exactly.
   double ToValue(double x) const;
   double ToScaled(double value) const;  // gain -> x (clamped to [0, 1])
+
+  // The keys of `gains.<name>:` in a recipe (min, max, scale), with the
+  // gain's domain and the rules that make the range searchable.
+  template <typename Archive>
+  void Serialize(Archive* a);
 };
+
+// The range a gain may take whatever the search box (its key's range in the
+// controller types that have it); Any() for an unknown gain.
+Range GainDomain(const std::string& name);
 
 // Gains searched for one controller, in a fixed order.
 struct SearchSpace {
