@@ -23,6 +23,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
+# ROS 2 bags: MCAP chunk compression (zstd, lz4) and rosbag2's SQLite3
+# storage; used by one file each under src/ident/bag/, private to the library.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 
 # The library: every .cc under src/ except the CLI. Each folder mirrors
 # include/cleggtune/<folder>; a new capability adds files, not CMake edits.
@@ -37,11 +43,13 @@ target_include_directories(cleggtune PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(cleggtune PRIVATE -Wall -Wextra -Wpedantic)
-# Public headers use only Eigen; SUNDIALS, NLopt, Ceres, yaml-cpp stay private.
+# Public headers use only Eigen; SUNDIALS, NLopt, Ceres, yaml-cpp, zstd, lz4,
+# SQLite stay private.
 target_link_libraries(cleggtune
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
-          yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Ceres::ceres)
+          yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Ceres::ceres
+          PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::SQLITE3)
 target_compile_definitions(cleggtune PRIVATE
   CLEGGTUNE_VERSION="${PROJECT_VERSION}")
 

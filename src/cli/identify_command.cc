@@ -4,6 +4,8 @@
 // results/<name>/ (identified.yaml, summary.json, report.md, config.yaml,
 // fit.svg, fit.png). Everything that can be wrong with the input is found
 // before anything is written.
+#include <algorithm>
+#include <chrono>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -24,10 +26,36 @@ struct IdentifyArgs {
 int RunIdentify(const IdentifyArgs& args) {
   using namespace cleggtune;
   const IdentifyStudy study = LoadIdentifyStudy(args.study);
-  const std::vector<PlatformLog> logs = ReadStudyLogs(study);
-  std::size_t samples = 0;
-  for (const auto& log : logs) samples += log.size();
-  std::cerr << "identify " << study.name << ": " << logs.size() << " log(s), " << samples << " samples\n";
+  const auto read_start = std::chrono::steady_clock::now();
+  bool progressed = false;
+  const std::vector<PlatformLog> logs =
+      ReadStudyLogs(study, [&](std::size_t l, const LogReadProgress& p) {
+        if (p.bytes_total < (16u << 20)) return;  // long reads only
+        std::ostringstream line;
+        line << "reading " << study.logs[l].path << ": " << p.bytes_done * 100 / std::max<std::uint64_t>(p.bytes_total, 1)
+             << " % (" << p.rows << (study.logs[l].bag ? " messages)" : " rows)");
+        cli::PrintProgress(line.str());
+        progressed = true;
+      });
+  if (progressed) cli::EndProgress();
+  const double read_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - read_start).count();
+  std::size_t samples = 0, commands = 0;
+  for (const auto& log : logs) {
+    samples += log.size();
+    commands += log.command.size();
+  }
+  std::cerr << "identify " << study.name << ": " << logs.size() << " log(s), " << commands << " commands, "
+            << samples << " measurements, read in " << std::setprecision(4) << read_ms << " ms\n";
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const LogTimeBase& tb = logs[l].time;
+    std::cerr << "  " << study.logs[l].path << ": time unit " << ToString(tb.unit)
+              << (tb.detected ? " (auto: " + tb.reason + ")" : "") << ", median measurement interval "
+              << std::setprecision(4) << tb.median_interval << " s";
+    if (!tb.stamps.empty()) std::cerr << "; " << tb.stamps;
+    std::cerr << "\n";
+    for (const auto& note : logs[l].notes) std::cerr << "  note: " << note << "\n";
+  }
   const IdentificationResult result = RunIdentifyStudy(study, logs, [](const IdentificationProgress& p) {
     std::ostringstream line;
     line << p.stage << ": iteration " << p.iteration << ", cost " << std::setprecision(6) << p.cost;
@@ -40,7 +68,7 @@ int RunIdentify(const IdentifyArgs& args) {
   for (const auto& note : WriteIdentifyResults(dir, study, logs, result)) std::cerr << "note: " << note << "\n";
 
   if (args.json) {
-    std::cout << IdentifySummaryJson(study, result);
+    std::cout << IdentifySummaryJson(study, result, 2, logs);
   } else {
     std::cout << "study " << study.name << " (" << args.study << "): " << result.termination << " after "
               << result.iterations << " iterations, " << std::setprecision(4) << result.wall_ms << " ms\n";
@@ -56,6 +84,15 @@ int RunIdentify(const IdentifyArgs& args) {
     std::cout << "fit on " << (result.fit_on_validation ? "validation" : "estimation") << " data: u "
               << std::setprecision(4) << result.fit_u << " %, omega " << result.fit_omega << " %\n"
               << "wrote " << dir << "/\n";
+  }
+  std::cerr << "residuals: " << result.residual_analysis.verdict << "\n";
+  if (!result.usable) {
+    // A numerical outcome, not bad input: exit 1, and identified.yaml says
+    // `usable: false` so that no study takes it as a plant.
+    std::cerr << "error: the identified model is not usable:";
+    for (const auto& why : result.unusable_reasons) std::cerr << "\n  - " << why;
+    std::cerr << "\n  " << dir << "/identified.yaml is marked `usable: false`\n";
+    return 1;
   }
   return 0;
 }

@@ -239,6 +239,13 @@ class Composer {
                              key + "' block";
     const ConfigNode doc = Compose(Enter(where, path, key, hint), only_key);
     Leave();
+    // `cleggtune identify` marks a model that failed its acceptance rule
+    // with a top-level `usable: false`: never use it silently.
+    if (const ConfigNode usable = doc["usable"]; usable.IsPresent() && usable.IsScalar() &&
+                                                 usable.AsString() == "false") {
+      where.Fail("'" + path + "' is marked `usable: false` (the identification that wrote it failed its "
+                 "acceptance rule; see its report.md); refusing to use its '" + key + "' block");
+    }
     const ConfigNode block = doc[key];
     if (!block.IsPresent())
       where.Fail("included file '" + path + "' has no top-level '" + key + "' block");

@@ -64,6 +64,7 @@ EquationErrorData EquationErrorDataFromLog(const PlatformLog& log, std::size_t c
   const std::vector<double> t(log.t.begin(), log.t.begin() + count);
   const std::vector<double> u(log.u.begin(), log.u.begin() + count);
   const std::vector<double> w(log.omega.begin(), log.omega.begin() + count);
+  std::size_t hint = 0;
   for (std::size_t k = 0; k + 1 < count; ++k) {
     const double tau = 0.5 * (t[k] + t[k + 1]);
     const std::ptrdiff_t first = static_cast<std::ptrdiff_t>(k) + 1 - sg.window / 2;
@@ -73,13 +74,12 @@ EquationErrorData EquationErrorDataFromLog(const PlatformLog& log, std::size_t c
     d.udot.push_back(su.derivative);
     d.omega.push_back(sw.value);
     d.omegadot.push_back(sw.derivative);
-    if (hold == InputHold::kLinear) {
-      d.u_ref.push_back(0.5 * (log.u_ref[k] + log.u_ref[k + 1]));
-      d.omega_ref.push_back(0.5 * (log.omega_ref[k] + log.omega_ref[k + 1]));
-    } else {
-      d.u_ref.push_back(log.u_ref[k]);
-      d.omega_ref.push_back(log.omega_ref[k]);
-    }
+    // The input at the midpoint as the hold reconstructs it from the
+    // commands' own stamps (for a single-rate log: u_ref[k] with the
+    // zero-order hold, the mean of u_ref[k] and u_ref[k+1] with the linear).
+    const std::array<double, 2> input = CommandAt(log.command, tau, hold, &hint);
+    d.u_ref.push_back(input[0]);
+    d.omega_ref.push_back(input[1]);
   }
   return d;
 }

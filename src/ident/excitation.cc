@@ -219,8 +219,10 @@ ExcitationResult GenerateExcitation(const ExcitationConfig& c) {
     log.t[k] = k * c.sample_time;
     if (k > 0 && c.jitter > 0) log.t[k] += (2.0 * jitter_rng.Uniform() - 1.0) * c.jitter;
   }
-  log.u_ref = SampleSignal(c.u_ref, log.t, u_seed);
-  log.omega_ref = SampleSignal(c.omega_ref, log.t, omega_seed);
+  // A single-rate log: each sample's command switches at its stamp.
+  log.command.t = log.t;
+  log.command.u_ref = SampleSignal(c.u_ref, log.t, u_seed);
+  log.command.omega_ref = SampleSignal(c.omega_ref, log.t, omega_seed);
 
   r.u_true.resize(n);
   r.omega_true.resize(n);

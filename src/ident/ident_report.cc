@@ -62,7 +62,47 @@ std::string Relative(const std::string& path, const std::string& directory) {
 }
 
 json ColumnsJson(const LogColumns& c) {
-  return {{"t", c.t}, {"u_ref", c.u_ref}, {"omega_ref", c.omega_ref}, {"u", c.u}, {"omega", c.omega}};
+  json j = {{"t", c.t}, {"u_ref", c.u_ref}, {"omega_ref", c.omega_ref}, {"u", c.u}, {"omega", c.omega}};
+  if (!c.t_command.empty()) j["t_command"] = c.t_command;
+  return j;
+}
+
+json LogSourceJson(const LogSource& s) {
+  json j = {{"path", s.path}};
+  if (s.bag) {
+    const BagLogOptions& b = s.bag_options;
+    j["topics"] = {{"command", b.command_topic}, {"odometry", b.odometry_topic}};
+    json fields = json::object();
+    const char* names[4] = {"u_ref", "omega_ref", "u", "omega"};
+    for (int i = 0; i < 4; ++i) {
+      if (!b.fields[i].empty()) fields[names[i]] = b.fields[i];
+    }
+    j["fields"] = fields;
+    j["stamps"] = ToString(b.stamps);
+  } else {
+    j["columns"] = ColumnsJson(s.columns);
+    j["time_unit"] = ToString(s.time_unit);
+  }
+  if (s.window) j["window"] = {(*s.window)[0], (*s.window)[1]};
+  return j;
+}
+
+json CurveJson(const CorrelationCurve& c) {
+  return {{"name", c.name}, {"lags", c.lags}, {"r", c.r}, {"bound", c.bound}, {"outside", c.outside},
+          {"statistic", c.statistic}, {"limit", c.limit}, {"pass", c.pass}};
+}
+
+json ResidualJson(const ResidualAnalysis& a) {
+  json j = {{"computed", a.computed}, {"samples", a.samples}, {"max_lag", a.max_lag},
+            {"sample_interval", a.sample_interval}, {"confidence", kResidualConfidence},
+            {"white", a.white}, {"independent", a.independent}, {"verdict", a.verdict}};
+  if (a.computed) {
+    j["autocorrelation"] = {CurveJson(a.autocorrelation[0]), CurveJson(a.autocorrelation[1])};
+    j["cross_correlation"] = json::array();
+    for (int y = 0; y < 2; ++y)
+      for (int u = 0; u < 2; ++u) j["cross_correlation"].push_back(CurveJson(a.cross[y][u]));
+  }
+  return j;
 }
 
 json OptionsJson(const IdentifyStudy& study) {
@@ -92,6 +132,8 @@ json OptionsJson(const IdentifyStudy& study) {
   j["max_condition"] = o.max_condition;
   if (study.reference_B) j["reference_B"] = Array(*study.reference_B);
   j["fail_if_unidentifiable"] = study.fail_if_unidentifiable;
+  j["min_fit_percent"] = o.min_fit_percent;
+  j["residual_max_lag"] = o.residual_max_lag;
   return j;
 }
 
@@ -134,7 +176,8 @@ std::string ExciteJson(const ExciteStudy& study, const ExcitationResult& r, cons
 
 // ---- identify --------------------------------------------------------------
 
-std::string IdentifySummaryJson(const IdentifyStudy& study, const IdentificationResult& r, int indent) {
+std::string IdentifySummaryJson(const IdentifyStudy& study, const IdentificationResult& r, int indent,
+                                const std::vector<PlatformLog>& read_logs) {
   json j;
   j["study"] = study.name;
   j["B"] = Array(r.B);
@@ -151,6 +194,10 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
   j["equation_error_B"] = Array(r.equation_error.B);
   j["termination"] = r.termination;
   j["wall_ms"] = r.wall_ms;
+  j["usable"] = r.usable;
+  j["unusable_reasons"] = r.unusable_reasons;
+  j["min_fit_percent"] = study.options.min_fit_percent;
+  j["residual_analysis"] = ResidualJson(r.residual_analysis);
 
   j["parameters"] = json::array();
   for (int i = 0; i < 6; ++i) {
@@ -214,13 +261,25 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
                     {"x0", {f.x0[0], f.x0[1]}},
                     {"fit_percent", {{"u", Number(f.fit_u)}, {"omega", Number(f.fit_omega)}}}});
   }
+  for (std::size_t l = 0; l < logs.size() && l < read_logs.size(); ++l) {
+    const PlatformLog& log = read_logs[l];
+    logs[l]["commands"] = log.command.size();
+    logs[l]["time"] = {{"unit", ToString(log.time.unit)},
+                       {"detected", log.time.detected},
+                       {"reason", log.time.reason},
+                       {"origin_s", log.time.origin_seconds},
+                       {"epoch", log.time.epoch},
+                       {"median_interval_s", log.time.median_interval},
+                       {"stamps", log.time.stamps}};
+    logs[l]["reading_notes"] = log.notes;
+  }
   j["logs"] = logs;
   j["notes"] = r.notes;
   j["cleggtune_version"] = CLEGGTUNE_VERSION;
   json config;
   config["name"] = study.name;
   config["logs"] = json::array();
-  for (const LogSource& s : study.logs) config["logs"].push_back({{"path", s.path}, {"columns", ColumnsJson(s.columns)}});
+  for (const LogSource& s : study.logs) config["logs"].push_back(LogSourceJson(s));
   config["identification"] = OptionsJson(study);
   j["config"] = config;
   return j.dump(indent) + "\n";
@@ -236,6 +295,13 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
     for (std::size_t i = 0; i < r.not_identifiable.size(); ++i) y << (i ? ", " : "") << r.not_identifiable[i];
     y << "; those values are arbitrary.\n";
   }
+  if (!r.usable) {
+    y << "# NOT USABLE: the fit failed the acceptance rule (identification.min_fit_percent,\n"
+      << "# identifiability): ";
+    for (std::size_t i = 0; i < r.unusable_reasons.size(); ++i) y << (i ? "; " : "") << r.unusable_reasons[i];
+    y << ".\n# Studies refuse a plant file marked `usable: false`.\n";
+  }
+  y << "usable: " << (r.usable ? "true" : "false") << "\n";
   y << "plant:\n  B: " << YamlList(r.B) << "\n";
   y << "identification:\n"
     << "  study: " << yaml::QuoteString(study.name) << "\n"
@@ -252,7 +318,7 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
 }
 
 std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResult& r,
-                           const std::string& figure_note) {
+                           const std::string& figure_note, const std::vector<PlatformLog>& read_logs) {
   std::ostringstream m;
   m << "# Platform identification: " << study.name << "\n\n"
     << "Parameters B1..B6 of the platform dynamics (SPEC §1, eq. 9), fitted by output error "
@@ -268,6 +334,30 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
   m << "\nFit on the " << (r.fit_on_validation ? "validation" : "estimation")
     << " data, 100 (1 - ||y - yhat|| / ||y - mean(y)||): **u " << Sig(r.fit_u, 5) << " %, omega "
     << Sig(r.fit_omega, 5) << " %**.\n\n";
+  if (!read_logs.empty()) {
+    m << "Time stamps (all times below are seconds from each log's first command):\n\n";
+    for (std::size_t l = 0; l < read_logs.size(); ++l) {
+      const PlatformLog& log = read_logs[l];
+      m << "- " << (l < study.logs.size() ? study.logs[l].path : log.source) << ": " << log.command.size()
+        << " commands, " << log.size() << " measurements; unit " << ToString(log.time.unit)
+        << (log.time.detected ? " (detected: " + log.time.reason + ")" : "") << "; first command at "
+        << Sig(log.time.origin_seconds, 13) << " s" << (log.time.epoch ? " since the epoch" : "")
+        << "; median measurement interval " << Sig(log.time.median_interval, 4) << " s";
+      if (!log.time.stamps.empty()) m << "; " << log.time.stamps;
+      for (const std::string& n : log.notes) m << "; " << n;
+      m << "\n";
+    }
+    m << "\n";
+  }
+  m << "## Acceptance\n\n";
+  if (r.usable) {
+    m << "**Usable**: the validation fit of both outputs is at least min_fit_percent = "
+      << Sig(study.options.min_fit_percent) << " % and most parameters are identifiable.\n\n";
+  } else {
+    m << "**NOT USABLE** (identified.yaml says `usable: false`, and studies refuse it as a plant):\n\n";
+    for (const std::string& why : r.unusable_reasons) m << "- " << why << "\n";
+    m << "\n";
+  }
   m << "## Estimates\n\n| parameter | equation error (start) | estimate | std | 95 % interval |";
   if (study.reference_B) m << " reference | error % |";
   m << " identifiable |\n|---|---|---|---|---|";
@@ -324,9 +414,34 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
   m << "\n## Fit\n\n";
   if (figure_note.empty()) {
     m << "Measured (grey) and simulated (colour) velocities on the "
-      << (r.fit_on_validation ? "validation" : "estimation") << " data, and the residuals:\n\n![fit](fit.svg)\n";
+      << (r.fit_on_validation ? "validation" : "estimation")
+      << " data, and the residuals, against the time from each log's first command:\n\n![fit](fit.svg)\n";
   } else {
     m << figure_note << "\n";
+  }
+  const ResidualAnalysis& a = r.residual_analysis;
+  m << "\n## Residual analysis\n\n";
+  if (!a.computed) {
+    m << a.verdict << ".\n";
+  } else {
+    m << "Residuals e = measured - simulated on the " << (r.fit_on_validation ? "validation" : "estimation")
+      << " data (" << a.samples << " samples, lags up to " << a.max_lag << " samples = "
+      << Sig(a.max_lag * a.sample_interval, 3) << " s), as MATLAB's `resid` shows them: a right model leaves "
+         "white residuals that are independent of the inputs. Bounds are 99 %.\n\n"
+      << "**Verdict: " << a.verdict << ".**\n\n"
+      << "| correlation | test | value | 99 % limit | lags beyond the bound | result |\n|---|---|---|---|---|---|\n";
+    for (const CorrelationCurve& c : a.autocorrelation) {
+      m << "| autocorrelation of " << c.name << " | Q = N sum r(k)^2, k = 1.." << a.max_lag << " | " << Sig(c.statistic, 4)
+        << " | " << Sig(c.limit, 4) << " (chi^2) | " << c.outside << " | " << (c.pass ? "white" : "**not white**")
+        << " |\n";
+    }
+    for (const auto& row : a.cross) {
+      for (const CorrelationCurve& c : row) {
+        m << "| " << c.name << " | lags beyond +-" << Sig(c.bound, 3) << " | " << c.outside << " | "
+          << Sig(c.limit, 2) << " | " << c.outside << " | " << (c.pass ? "independent" : "**correlated**") << " |\n";
+      }
+    }
+    if (figure_note.empty()) m << "\n![residual correlations](resid.svg)\n";
   }
   return m.str();
 }
@@ -337,10 +452,26 @@ std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& dir
   y << "# Resolved identification study (every default written out); paths relative to this file.\n"
     << "name: " << yaml::QuoteString(study.name) << "\nlogs:\n";
   for (const LogSource& s : study.logs) {
-    y << "  - path: " << yaml::QuoteString(Relative(s.path, directory)) << "\n"
-      << "    columns: {t: " << yaml::QuoteString(s.columns.t) << ", u_ref: " << yaml::QuoteString(s.columns.u_ref)
-      << ", omega_ref: " << yaml::QuoteString(s.columns.omega_ref) << ", u: " << yaml::QuoteString(s.columns.u)
-      << ", omega: " << yaml::QuoteString(s.columns.omega) << "}\n";
+    y << "  - path: " << yaml::QuoteString(Relative(s.path, directory)) << "\n";
+    if (s.bag) {
+      const BagLogOptions& b = s.bag_options;
+      y << "    topics: {command: " << yaml::QuoteString(b.command_topic)
+        << ", odometry: " << yaml::QuoteString(b.odometry_topic) << "}\n";
+      const char* names[4] = {"u_ref", "omega_ref", "u", "omega"};
+      std::string fields;
+      for (int i = 0; i < 4; ++i) {
+        if (!b.fields[i].empty()) fields += (fields.empty() ? "" : ", ") + std::string(names[i]) + ": " + yaml::QuoteString(b.fields[i]);
+      }
+      if (!fields.empty()) y << "    fields: {" << fields << "}\n";
+      y << "    stamps: " << ToString(b.stamps) << "\n";
+    } else {
+      y << "    columns: {t: " << yaml::QuoteString(s.columns.t) << ", u_ref: " << yaml::QuoteString(s.columns.u_ref)
+        << ", omega_ref: " << yaml::QuoteString(s.columns.omega_ref) << ", u: " << yaml::QuoteString(s.columns.u)
+        << ", omega: " << yaml::QuoteString(s.columns.omega)
+        << (s.columns.t_command.empty() ? "" : ", t_command: " + yaml::QuoteString(s.columns.t_command)) << "}\n"
+        << "    time_unit: " << ToString(s.time_unit) << "\n";
+    }
+    if (s.window) y << "    window: [" << FormatNumber((*s.window)[0]) << ", " << FormatNumber((*s.window)[1]) << "]\n";
   }
   y << "identification:\n"
     << "  initial: " << (o.initial_from_equation_error ? "equation_error" : YamlList(o.initial)) << "\n"
@@ -377,6 +508,8 @@ std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& dir
     << "  max_condition: " << FormatNumber(o.max_condition) << "\n";
   if (study.reference_B) y << "  reference_B: " << YamlList(*study.reference_B) << "\n";
   y << "  fail_if_unidentifiable: " << (study.fail_if_unidentifiable ? "true" : "false") << "\n"
+    << "  min_fit_percent: " << FormatNumber(o.min_fit_percent) << "\n"
+    << "  residual_max_lag: " << o.residual_max_lag << "\n"
     << "plots: " << (study.plots ? "true" : "false") << "\n";
   return y.str();
 }
@@ -403,7 +536,7 @@ Figure FitFigure(const std::string& stem, const std::vector<PlatformLog>& logs, 
   std::ostringstream b;
   const std::string part = r.fit_on_validation ? "validation" : "estimation";
   b << "set multiplot layout 2,2 title 'Platform identification: measured vs simulated (" << part << " data)'\n"
-    << "set grid\nset key top right box opaque\nset xlabel 't (s)'\n"
+    << "set grid\nset key top right box opaque\nset xlabel 't (s from the first command)'\n"
     << "set ylabel 'u (m/s)'\n"
     << "plot datadir.'/fit.dat' using 1:2 with lines lw 0.6 lc rgb '#aaaaaa' title 'measured', "
        "'' using 1:3 with lines lw 1.5 lc rgb '#1f77b4' title 'simulated (fit "
@@ -417,6 +550,36 @@ Figure FitFigure(const std::string& stem, const std::vector<PlatformLog>& logs, 
     << "set ylabel 'omega residual (rad/s)'\n"
     << "plot datadir.'/fit.dat' using 1:($5-$4) with lines lw 0.8 lc rgb '#d62728'\n"
     << "unset multiplot\n";
+  f.body = b.str();
+  return f;
+}
+
+Figure ResidualFigure(const std::string& stem, const ResidualAnalysis& a) {
+  Figure f;
+  f.stem = stem;
+  f.width = 1000;
+  f.height = 900;
+  const CorrelationCurve* curves[6] = {&a.autocorrelation[0], &a.autocorrelation[1], &a.cross[0][0],
+                                       &a.cross[1][1], &a.cross[0][1], &a.cross[1][0]};
+  std::ostringstream b;
+  b << "set multiplot layout 3,2 title 'Residual analysis: correlations with 99 % bounds (lag = "
+    << Sig(a.sample_interval * 1000, 3) << " ms per sample)'\n"
+    << "set grid\nunset key\nset xlabel 'lag (samples)'\nset style fill solid 0.6\n";
+  for (int i = 0; i < 6; ++i) {
+    const CorrelationCurve& c = *curves[i];
+    std::ostringstream data;
+    data << std::setprecision(7);
+    for (std::size_t k = 0; k < c.lags.size(); ++k) data << c.lags[k] << ' ' << c.r[k] << '\n';
+    const std::string file = "resid" + std::to_string(i) + ".dat";
+    f.data.push_back({file, data.str()});
+    b << "set ylabel '" << (i < 2 ? "r_{" + c.name + "}" : std::string("r")) << "'\n"
+      << "set title '" << (i < 2 ? "autocorrelation of " : "cross-correlation ") << c.name
+      << (c.pass ? "" : " (fails)") << "' noenhanced\n"
+      << "plot datadir.'/" << file << "' using 1:2 with impulses lw 3 lc rgb '" << (c.pass ? "#1f77b4" : "#d62728")
+      << "', " << c.bound << " with lines dt 2 lc rgb '#555555', " << -c.bound
+      << " with lines dt 2 lc rgb '#555555'\n";
+  }
+  b << "unset multiplot\n";
   f.body = b.str();
   return f;
 }
@@ -437,6 +600,9 @@ std::vector<std::string> WriteIdentifyResults(const std::string& directory, cons
   } else {
     try {
       DrawFigure(FitFigure((fs::path(directory) / "fit").string(), logs, result));
+      if (result.residual_analysis.computed) {
+        DrawFigure(ResidualFigure((fs::path(directory) / "resid").string(), result.residual_analysis));
+      }
     } catch (const std::exception& e) {
       figure_note = "(figure failed: gnuplot reported an error)";
       notes.push_back(std::string("fit figure not written: ") + e.what());
@@ -445,9 +611,9 @@ std::vector<std::string> WriteIdentifyResults(const std::string& directory, cons
   const fs::path dir(directory);
   WriteFileAtomic((dir / "config.yaml").string(), IdentifyStudyYaml(study, directory));
   WriteFileAtomic((dir / "identified.yaml").string(), IdentifiedYaml(study, result));
-  WriteFileAtomic((dir / "report.md").string(), IdentifyReport(study, result, figure_note));
+  WriteFileAtomic((dir / "report.md").string(), IdentifyReport(study, result, figure_note, logs));
   // Last: summary.json is what scripts look for.
-  WriteFileAtomic((dir / "summary.json").string(), IdentifySummaryJson(study, result));
+  WriteFileAtomic((dir / "summary.json").string(), IdentifySummaryJson(study, result, 2, logs));
   return notes;
 }
 

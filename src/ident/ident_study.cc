@@ -22,17 +22,29 @@ yaml::ComposeOptions ExciteComposeOptions() {
   return o;
 }
 
-void ReadColumns(const ConfigNode& node, LogColumns* c) {
+void ReadColumns(const ConfigNode& node, LogColumns* c, bool for_writing = false) {
   if (IsAbsentOrNull(node)) return;
-  node.CheckKeys({"t", "u_ref", "omega_ref", "u", "omega"});
+  node.CheckKeys(for_writing ? std::vector<std::string>{"t", "u_ref", "omega_ref", "u", "omega"}
+                             : std::vector<std::string>{"t", "u_ref", "omega_ref", "u", "omega", "t_command"});
   node.Read("t", &c->t);
   node.Read("u_ref", &c->u_ref);
   node.Read("omega_ref", &c->omega_ref);
   node.Read("u", &c->u);
   node.Read("omega", &c->omega);
-  const std::string* names[5] = {&c->t, &c->u_ref, &c->omega_ref, &c->u, &c->omega};
-  for (int i = 0; i < 5; ++i) {
-    if (names[i]->empty()) node.Fail("column names must not be empty");
+  if (!for_writing) node.Read("t_command", &c->t_command);
+  const char* keys[6] = {"t", "u_ref", "omega_ref", "u", "omega", "t_command"};
+  const std::string* names[6] = {&c->t, &c->u_ref, &c->omega_ref, &c->u, &c->omega, &c->t_command};
+  const int count = c->t_command.empty() ? 5 : 6;
+  for (int i = 0; i < count; ++i) {
+    if (names[i]->empty()) node[keys[i]].Fail("column names must not be empty");
+    // A name the CSV writer cannot write so that the reader reads it back.
+    if (for_writing) {
+      const std::string problem = ColumnNameProblem(*names[i]);
+      if (!problem.empty()) {
+        node[keys[i]].Fail("column name '" + *names[i] + "' " + problem +
+                           "; the log could not be read back as written (use letters, digits, '.', '_', '/')");
+      }
+    }
     for (int j = 0; j < i; ++j) {
       if (*names[i] == *names[j]) node.Fail("two quantities map to the same column '" + *names[i] + "'");
     }
@@ -90,7 +102,7 @@ ExciteStudy ReadExciteStudy(const ConfigNode& root) {
   if (s.name.empty()) root["name"].Fail("must not be empty");
   s.output = "results/" + s.name + "/excitation.csv";
   if (const ConfigNode out = root["output"]; out.IsPresent()) s.output = out.ResolvePath(out.AsString());
-  ReadColumns(root["columns"], &s.columns);
+  ReadColumns(root["columns"], &s.columns, /*for_writing=*/true);
   root.Read("precision", &s.precision, Range::Closed(3, 17));
   ExcitationConfig& c = s.excitation;
   ReadPlantB(root["plant"], &c.B);
@@ -140,7 +152,8 @@ void ReadIdentification(const ConfigNode& node, IdentifyStudy* study) {
   node.CheckKeys({"initial", "loss", "loss_scale", "weights", "validation_fraction", "input_hold",
                   "initial_state", "bounds", "fixed", "derivative", "max_step", "max_iterations",
                   "function_tolerance", "gradient_tolerance", "parameter_tolerance",
-                  "max_condition", "reference_B", "fail_if_unidentifiable"});
+                  "max_condition", "reference_B", "fail_if_unidentifiable", "min_fit_percent",
+                  "residual_max_lag"});
   if (const ConfigNode initial = node["initial"]; initial.IsPresent()) {
     if (initial.IsSequence()) {
       o.initial = initial.AsDoubleArray<6>();
@@ -231,6 +244,8 @@ void ReadIdentification(const ConfigNode& node, IdentifyStudy* study) {
   node.Read("max_condition", &o.max_condition, Range::GreaterThan(1));
   if (const ConfigNode ref = node["reference_B"]; ref.IsPresent()) study->reference_B = ref.AsDoubleArray<6>();
   node.Read("fail_if_unidentifiable", &study->fail_if_unidentifiable);
+  node.Read("min_fit_percent", &o.min_fit_percent, Range::AtMost(100));
+  node.Read("residual_max_lag", &o.residual_max_lag, Range::Closed(1, 1000));
 }
 
 IdentifyStudy ReadIdentifyStudy(const ConfigNode& root) {
@@ -249,12 +264,59 @@ IdentifyStudy ReadIdentifyStudy(const ConfigNode& root) {
     src.key = item.path();
     if (item.IsScalar()) {
       src.path = item.ResolvePath(item.AsString());
+      src.bag = IsBag(src.path);
     } else {
-      item.CheckKeys({"path", "columns"});
+      item.CheckKeys({"path", "columns", "time_unit", "topics", "fields", "stamps", "window"});
       const ConfigNode path = item["path"];
       if (!path.IsPresent()) item.Fail("missing key 'path'");
       src.path = path.ResolvePath(path.AsString());
-      ReadColumns(item["columns"], &src.columns);
+      // What the file is decides which keys apply (a .db3 is never read as CSV).
+      src.bag = IsBag(src.path);
+      if (src.bag) {
+        for (const char* csv_key : {"columns", "time_unit"}) {
+          if (item.Has(csv_key)) {
+            item[csv_key].Fail(std::string("'") + csv_key + "' is for CSV logs; " + src.path +
+                               " is a ROS 2 bag (name its topics: {command: ..., odometry: ...}, and optionally "
+                               "fields and stamps; bag stamps are nanoseconds)");
+          }
+        }
+        BagLogOptions& b = src.bag_options;
+        if (const ConfigNode t = item["topics"]; !IsAbsentOrNull(t)) {
+          t.CheckKeys({"command", "odometry"});
+          t.Read("command", &b.command_topic);
+          t.Read("odometry", &b.odometry_topic);
+          if (b.command_topic == b.odometry_topic) t.Fail("command and odometry must be different topics");
+        }
+        if (const ConfigNode f = item["fields"]; !IsAbsentOrNull(f)) {
+          f.CheckKeys({"u_ref", "omega_ref", "u", "omega"});
+          const char* names[4] = {"u_ref", "omega_ref", "u", "omega"};
+          for (int i = 0; i < 4; ++i) {
+            f.Read(names[i], &b.fields[i]);
+            if (f.Has(names[i]) && b.fields[i].empty()) f[names[i]].Fail("a field path must not be empty");
+          }
+        }
+        if (const ConfigNode st = item["stamps"]; st.IsPresent()) {
+          ParseBagStamps(st.AsChoice({"auto", "header", "receive"}), &b.stamps);
+        }
+      } else {
+        for (const char* bag_key : {"topics", "fields", "stamps"}) {
+          if (item.Has(bag_key)) {
+            item[bag_key].Fail(std::string("'") + bag_key + "' is for ROS 2 bags; " + src.path +
+                               " is read as a CSV log (map its columns with `columns:`)");
+          }
+        }
+        ReadColumns(item["columns"], &src.columns);
+        if (const ConfigNode u = item["time_unit"]; u.IsPresent()) {
+          ParseTimeUnit(u.AsChoice({"auto", "s", "ms", "us", "ns"}), &src.time_unit);
+        }
+      }
+      if (const ConfigNode w = item["window"]; !IsAbsentOrNull(w)) {
+        const std::array<double, 2> window = w.AsDoubleArray<2>();
+        w[0].AsDouble(Range::NonNegative());
+        if (!(window[1] > window[0])) w[1].Fail("the window's end must be greater than its start");
+        src.window = window;
+        src.bag_options.window = window;
+      }
     }
     s.logs.push_back(std::move(src));
   }
@@ -283,9 +345,26 @@ IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& fil
   return ReadIdentifyStudy(yaml::LoadString(text, file_label));
 }
 
-std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study) {
+std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study,
+                                       const std::function<void(std::size_t, const LogReadProgress&)>& progress) {
   std::vector<PlatformLog> logs;
-  for (const LogSource& src : study.logs) logs.push_back(ReadPlatformLog(src.path, src.columns, src.key));
+  for (std::size_t l = 0; l < study.logs.size(); ++l) {
+    const LogSource& src = study.logs[l];
+    LogProgressCallback report;
+    if (progress) report = [&, l](const LogReadProgress& p) { progress(l, p); };
+    if (src.bag) {
+      BagLogOptions options = src.bag_options;
+      options.progress = report;
+      logs.push_back(ReadBagLog(src.path, options, src.key));
+    } else {
+      LogReadOptions options;
+      options.columns = src.columns;
+      options.time_unit = src.time_unit;
+      options.window = src.window;
+      options.progress = report;
+      logs.push_back(ReadPlatformLog(src.path, options, src.key));
+    }
+  }
   return logs;
 }
 

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/ident/platform_simulation.h"
 #include "ident/output_error_fit.h"
 
@@ -92,23 +93,34 @@ void EstimationResiduals(const internal::OutputErrorSetup& setup, const std::arr
 void CheckLog(const PlatformLog& log, std::size_t index) {
   const std::string name = "log " + std::to_string(index) + " (" + log.source + ")";
   const std::size_t n = log.t.size();
-  if (log.u_ref.size() != n || log.omega_ref.size() != n || log.u.size() != n ||
-      log.omega.size() != n) {
-    throw std::invalid_argument(name + ": the columns have different lengths");
+  if (log.u.size() != n || log.omega.size() != n) {
+    throw std::invalid_argument(name + ": the measurement columns have different lengths");
   }
+  const CommandSeries& c = log.command;
+  if (c.u_ref.size() != c.size() || c.omega_ref.size() != c.size()) {
+    throw std::invalid_argument(name + ": the command columns have different lengths");
+  }
+  if (c.size() == 0) throw std::invalid_argument(name + ": has no command");
   if (n < 2) throw std::invalid_argument(name + ": needs at least 2 samples, has " + std::to_string(n));
+  auto where = [&](std::size_t k) {
+    return " at sample " + std::to_string(k) +
+           (log.LineOf(k) ? " (line " + std::to_string(log.LineOf(k)) + ")" : "");
+  };
   for (std::size_t k = 0; k < n; ++k) {
-    const double v[5] = {log.t[k], log.u_ref[k], log.omega_ref[k], log.u[k], log.omega[k]};
-    for (double x : v) {
-      if (!std::isfinite(x)) {
-        throw std::invalid_argument(name + ": sample " + std::to_string(k) +
-                                    (log.LineOf(k) ? " (line " + std::to_string(log.LineOf(k)) + ")" : "") +
-                                    " is not finite");
-      }
+    if (!std::isfinite(log.t[k]) || !std::isfinite(log.u[k]) || !std::isfinite(log.omega[k])) {
+      throw std::invalid_argument(name + ": measurement" + where(k) + " is not finite");
     }
     if (k > 0 && !(log.t[k] > log.t[k - 1])) {
-      throw std::invalid_argument(name + ": time is not strictly increasing at sample " + std::to_string(k) +
-                                  (log.LineOf(k) ? " (line " + std::to_string(log.LineOf(k)) + ")" : ""));
+      throw std::invalid_argument(name + ": time is not strictly increasing" + where(k));
+    }
+  }
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (!std::isfinite(c.t[k]) || !std::isfinite(c.u_ref[k]) || !std::isfinite(c.omega_ref[k])) {
+      throw std::invalid_argument(name + ": command " + std::to_string(k) + " is not finite");
+    }
+    if (k > 0 && !(c.t[k] > c.t[k - 1])) {
+      throw std::invalid_argument(name + ": command time is not strictly increasing at command " +
+                                  std::to_string(k));
     }
   }
 }
@@ -153,6 +165,8 @@ bool IdentificationOptions::IsValid(std::string* error) const {
   if (!(max_step > 0 && std::isfinite(max_step))) why << "max_step = " << max_step << " must be > 0; ";
   if (max_iterations < 1) why << "max_iterations must be >= 1; ";
   if (!(max_condition > 1)) why << "max_condition must be > 1; ";
+  if (!(min_fit_percent <= 100)) why << "min_fit_percent = " << min_fit_percent << " must be <= 100; ";
+  if (residual_max_lag < 1) why << "residual_max_lag must be >= 1; ";
   if (!(function_tolerance >= 0 && gradient_tolerance >= 0 && parameter_tolerance >= 0))
     why << "tolerances must be >= 0; ";
   for (int i = 0; i < 6; ++i) {
@@ -329,6 +343,7 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
       setup.x0 = solution.x0;
     }
     solution = internal::SolveOutputError(setup, /*compute_covariance=*/!adaptive || pass > 1);
+    ThrowIfCancelled();  // the solver aborts on the flag (SOLVER_ABORT)
     passes = pass;
     result.iterations += solution.iterations;
     if (solution.failed) {
@@ -494,6 +509,47 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
   result.fit_u = FitPercent(yu, yu_hat);
   result.fit_omega = FitPercent(yw, yw_hat);
   if (!result.fit_on_validation) result.notes.push_back("validation_fraction is 0: the fit is measured on the estimation data");
+
+  // Residual analysis on the same samples as the fit: e = measured -
+  // simulated, inputs = the held commands at the measurement stamps.
+  {
+    std::vector<ResidualSegment> segments;
+    std::vector<double> steps;
+    for (std::size_t l = 0; l < logs.size(); ++l) {
+      const LogFit& fit = result.logs[l];
+      const std::size_t from = options.validation_fraction > 0 ? fit.estimation_samples : 0;
+      ResidualSegment seg;
+      std::size_t hint = 0;
+      for (std::size_t k = from; k < logs[l].size(); ++k) {
+        seg.e_u.push_back(logs[l].u[k] - fit.u_sim[k]);
+        seg.e_omega.push_back(logs[l].omega[k] - fit.omega_sim[k]);
+        const std::array<double, 2> in = CommandAt(logs[l].command, logs[l].t[k], options.input_hold, &hint);
+        seg.u_ref.push_back(in[0]);
+        seg.omega_ref.push_back(in[1]);
+        if (k > from) steps.push_back(logs[l].t[k] - logs[l].t[k - 1]);
+      }
+      segments.push_back(std::move(seg));
+    }
+    result.residual_analysis = AnalyseResiduals(segments, options.residual_max_lag, Median(steps));
+  }
+
+  // Acceptance: a model that does not reproduce the validation data, or
+  // whose parameters the data do not determine, must not become a plant.
+  const std::string part = result.fit_on_validation ? "validation" : "estimation";
+  for (int y = 0; y < 2; ++y) {
+    const double fit = y == 0 ? result.fit_u : result.fit_omega;
+    const char* name = y == 0 ? "u" : "omega";
+    if (!(fit >= options.min_fit_percent)) {
+      result.unusable_reasons.push_back(std::string("the ") + part + " fit of " + name + " is " +
+                                        (std::isfinite(fit) ? Fmt(fit) + " %" : std::string("undefined (constant data)")) +
+                                        ", below min_fit_percent = " + Fmt(options.min_fit_percent) + " %");
+    }
+  }
+  if (free_b > 0 && 2 * static_cast<int>(result.not_identifiable.size()) > free_b) {
+    result.unusable_reasons.push_back(std::to_string(result.not_identifiable.size()) + " of the " +
+                                      std::to_string(free_b) + " free parameters are not identifiable");
+  }
+  result.usable = result.unusable_reasons.empty();
   result.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }

@@ -23,6 +23,7 @@
 #include <ceres/ceres.h>
 #include <glog/logging.h>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/ident/platform_simulation.h"
 
 namespace cleggtune::internal {
@@ -132,7 +133,8 @@ class ProgressCallback : public ceres::IterationCallback {
   explicit ProgressCallback(const std::function<void(int, double)>& progress) : progress_(progress) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     if (progress_) progress_(summary.iteration, summary.cost);
-    return ceres::SOLVER_CONTINUE;
+    // Ctrl-C: stop the solver at once (the caller throws Cancelled).
+    return CancellationRequested() ? ceres::SOLVER_ABORT : ceres::SOLVER_CONTINUE;
   }
 
  private:

@@ -38,7 +38,7 @@ TEST(SimulatePlatform, MatchesTheClosedFormSolutionOfTheLinearCase) {
   double u = c.u0, w = c.omega0, worst = 0.0;
   for (std::size_t k = 0; k + 1 < log.size(); ++k) {
     const double h = log.t[k + 1] - log.t[k];
-    const double uss = log.u_ref[k] / B[3], wss = log.omega_ref[k] / B[5];
+    const double uss = log.command.u_ref[k] / B[3], wss = log.command.omega_ref[k] / B[5];
     u = uss + (u - uss) * std::exp(-h * B[3] / B[0]);
     w = wss + (w - wss) * std::exp(-h * B[5] / B[1]);
     worst = std::max({worst, std::abs(u - r.u_true[k + 1]), std::abs(w - r.omega_true[k + 1])});
@@ -69,10 +69,7 @@ TEST(SimulatePlatform, IsFourthOrderInTheStepForTheNonlinearModel) {
 TEST(SimulatePlatform, LinearHoldIntegratesARampInput) {
   // u_ref(t) = t on one interval, B3 = B5 = 0: B1 udot + B4 u = t has the
   // exact solution u = t/B4 - B1/B4^2 (1 - exp(-B4 t / B1)) from u(0) = 0.
-  PlatformLog log;
-  log.t = {0.0, 0.5};
-  log.u_ref = {0.0, 0.5};
-  log.omega_ref = {0.0, 0.0};
+  const PlatformLog log = SingleRateLog({0.0, 0.5}, {0.0, 0.5}, {0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0});
   const double B[6] = {0.26, 0.25, 0.0, 1.0, 0.0, 1.0};
   double u_end = 0.0;
   SimulatePlatform<double, double>(B, 0.0, 0.0, log, 2, InputHold::kLinear, 0.001,
@@ -82,10 +79,7 @@ TEST(SimulatePlatform, LinearHoldIntegratesARampInput) {
 }
 
 TEST(SimulatePlatform, StopsWhenTheStateIsNotFinite) {
-  PlatformLog log;
-  log.t = {0, 0.01, 0.02, 0.03};
-  log.u_ref = {0, 0, 0, 0};
-  log.omega_ref = {1, 1, 1, 1};
+  const PlatformLog log = SingleRateLog({0, 0.01, 0.02, 0.03}, {0, 0, 0, 0}, {1, 1, 1, 1}, {0, 0, 0, 0}, {0, 0, 0, 0});
   const double B[6] = {1e-300, 0.25, 1e300, 1.0, 0.0, 1.0};
   int visited = 0;
   const bool finite = SimulatePlatform<double, double>(B, 0.0, 1.0, log, 4, InputHold::kZeroOrderHold, 0.01,

@@ -245,7 +245,7 @@ TEST(OutputError, ExcitationWithoutTurningLeavesTheOmegaParametersUnidentifiable
 
 TEST(OutputError, FewerSamplesThanParametersIsBadInput) {
   PlatformLog log = GenerateExcitation(Experiment(kPaperB)).log;
-  for (auto* v : {&log.t, &log.u_ref, &log.omega_ref, &log.u, &log.omega}) v->resize(10);
+  for (auto* v : {&log.t, &log.command.t, &log.command.u_ref, &log.command.omega_ref, &log.u, &log.omega}) v->resize(10);
   IdentificationOptions o;  // 70 % of 10 samples = 7 < 8 free parameters
   try {
     IdentifyPlatform({log}, o);

@@ -42,8 +42,8 @@ TEST(PlatformLog, ReadsMappedColumnsInAnyOrderWithSpacesQuotesAndComments) {
   const PlatformLog log = ParsePlatformLog(text, "log.csv", c);
   ASSERT_EQ(log.size(), 2u);
   EXPECT_DOUBLE_EQ(log.t[1], 0.013);
-  EXPECT_DOUBLE_EQ(log.u_ref[1], 0.11);
-  EXPECT_DOUBLE_EQ(log.omega_ref[1], -0.2);
+  EXPECT_DOUBLE_EQ(log.command.u_ref[1], 0.11);
+  EXPECT_DOUBLE_EQ(log.command.omega_ref[1], -0.2);
   EXPECT_DOUBLE_EQ(log.u[1], 0.35);
   EXPECT_DOUBLE_EQ(log.omega[0], 0.5);
   EXPECT_EQ(log.LineOf(0), 4);
@@ -102,12 +102,8 @@ TEST(PlatformLog, MissingFileIsAConfigErrorNamingTheKey) {
 }
 
 TEST(PlatformLog, FormatRoundTripsAtFullPrecision) {
-  PlatformLog log;
-  log.t = {0.0, 0.0123456789012, 0.02};
-  log.u_ref = {0.1, -0.2, 1.0 / 3.0};
-  log.omega_ref = {1e-9, 2.0, -3.0};
-  log.u = {0.5, 0.25, 0.125};
-  log.omega = {-0.5, std::acos(-1.0), 1e300};
+  const PlatformLog log = SingleRateLog({0.0, 0.0123456789012, 0.02}, {0.1, -0.2, 1.0 / 3.0}, {1e-9, 2.0, -3.0},
+                                        {0.5, 0.25, 0.125}, {-0.5, std::acos(-1.0), 1e300});
   LogColumns names;
   names.t = "time";
   const std::string text = FormatPlatformLog(log, names, 17, {"hello"});
@@ -116,7 +112,7 @@ TEST(PlatformLog, FormatRoundTripsAtFullPrecision) {
   ASSERT_EQ(back.size(), 3u);
   for (std::size_t k = 0; k < 3; ++k) {
     EXPECT_EQ(back.t[k], log.t[k]);
-    EXPECT_EQ(back.u_ref[k], log.u_ref[k]);
+    EXPECT_EQ(back.command.u_ref[k], log.command.u_ref[k]);
     EXPECT_EQ(back.omega[k], log.omega[k]);
   }
 }

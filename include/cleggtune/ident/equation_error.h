@@ -48,11 +48,12 @@ struct EquationErrorData {
   std::size_t size() const { return u.size(); }
 };
 
-// Builds the regression data from the first `count` samples of a log. For
-// the zero-order hold the equation holds inside each interval with the held
-// input, so the rows are taken at the interval midpoints (state and
-// derivative from the smoothing fit there, input u_ref[k]); for linear
-// interpolation at the midpoints too, with the interpolated input.
+// Builds the regression data from the first `count` measurements of a log.
+// The rows are taken at the midpoints of the measurement intervals (state
+// and derivative from the smoothing fit of the measurements there), with the
+// input the hold gives at that instant from the commands' own stamps: for a
+// single-rate log u_ref[k] (zero-order hold) or the mean of u_ref[k] and
+// u_ref[k+1] (linear).
 EquationErrorData EquationErrorDataFromLog(const PlatformLog& log, std::size_t count,
                                            InputHold hold, const SavitzkyGolayOptions& sg);
 

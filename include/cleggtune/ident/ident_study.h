@@ -11,10 +11,12 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/identification.h"
 #include "cleggtune/ident/platform_log.h"
@@ -47,8 +49,15 @@ std::string ExciteJson(const ExciteStudy& study, const ExcitationResult& result,
 
 struct LogSource {
   std::string path;  // resolved against the study file
-  LogColumns columns;
   std::string key;   // "logs[0]", for messages
+  bool bag = false;  // a ROS 2 bag (MCAP, .db3, bag directory), found by content
+  // CSV logs:
+  LogColumns columns;
+  TimeUnit time_unit = TimeUnit::kAuto;
+  // Bags (topics, fields, stamps):
+  BagLogOptions bag_options;
+  // Both: [t0, t1] in s from the first command.
+  std::optional<std::array<double, 2>> window;
 };
 
 struct IdentifyStudy {
@@ -67,8 +76,11 @@ struct IdentifyStudy {
 IdentifyStudy LoadIdentifyStudy(const std::string& path);
 IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& file_label);
 
-// Reads every log of the study (ConfigError on a bad file, column or cell).
-std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study);
+// Reads every log of the study (ConfigError on a bad file, column, cell,
+// topic or field; Cancelled on Ctrl-C). `progress` gets (log index, bytes
+// done / total) on long reads.
+std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study,
+                                       const std::function<void(std::size_t, const LogReadProgress&)>& progress = {});
 
 // IdentifyPlatform with the study's options; bad input (too few samples,
 // Ceres failure, and unidentifiable parameters with fail_if_unidentifiable)
@@ -80,22 +92,27 @@ IdentificationResult RunIdentifyStudy(const IdentifyStudy& study,
 // summary.json (a superset of SPEC §6's `--json` object: study, B, std, ci95,
 // identifiable, fit_percent, equation_error_B, termination, wall_ms, ...).
 // Unknown values (not identifiable) are null.
+// With the logs as read, each log's entry also tells its time base (unit,
+// how it was decided, origin) and what reading dropped.
 std::string IdentifySummaryJson(const IdentifyStudy& study, const IdentificationResult& result,
-                                int indent = 2);
-// identified.yaml: a top-level `plant:` block with the identified B (which a
-// study includes with `plant: path/to/identified.yaml`), and an
-// `identification:` block with the uncertainty and provenance.
+                                int indent = 2, const std::vector<PlatformLog>& logs = {});
+// identified.yaml: `usable: true|false` (the acceptance rule; studies refuse
+// to include a plant from a file with `usable: false`), a top-level `plant:`
+// block with the identified B (which a study includes with `plant:
+// path/to/identified.yaml`), and an `identification:` block with the
+// uncertainty and provenance.
 std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResult& result);
 // report.md: the tables of estimates, intervals, fit and solver outcome.
 std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResult& result,
-                           const std::string& figure_note);
+                           const std::string& figure_note, const std::vector<PlatformLog>& logs = {});
 // The resolved study (every default written out) as YAML that
 // LoadIdentifyStudy accepts again from `directory` (log paths are written
 // relative to it).
 std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory);
 
 // Writes identified.yaml, summary.json, report.md, config.yaml and (when
-// study.plots and gnuplot is available) fit.svg / fit.png into `directory`,
+// study.plots and gnuplot is available) fit.svg / fit.png and resid.svg /
+// resid.png (the residual correlations) into `directory`,
 // each atomically. Returns notes (e.g. why the figure was skipped).
 std::vector<std::string> WriteIdentifyResults(const std::string& directory,
                                               const IdentifyStudy& study,

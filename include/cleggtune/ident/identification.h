@@ -27,6 +27,7 @@
 
 #include "cleggtune/ident/equation_error.h"
 #include "cleggtune/ident/platform_log.h"
+#include "cleggtune/ident/residual_analysis.h"
 
 namespace cleggtune {
 
@@ -71,6 +72,13 @@ struct IdentificationOptions {
   // singular value below max(sv) / max_condition marks a direction the data
   // do not determine; parameters that take part in it are not identifiable.
   double max_condition = 1e8;
+
+  // Acceptance: a fit below this (validation fit %, each output), or one
+  // where more than half of the free B are not identifiable, is reported
+  // as not usable (the model must not be used as a plant).
+  double min_fit_percent = 50.0;
+  // Lags of the residual analysis (MATLAB resid's default: 25).
+  int residual_max_lag = 25;
 
   bool IsValid(std::string* error) const;
 };
@@ -128,14 +136,23 @@ struct IdentificationResult {
   std::vector<LogFit> logs;
   double wall_ms = 0.0;
   std::vector<std::string> notes;  // warnings for the report and stderr
+
+  // Whiteness of the residuals and their independence of the inputs, on
+  // the data the fit is measured on.
+  ResidualAnalysis residual_analysis;
+  // The acceptance rule (min_fit_percent, identifiability); when false,
+  // `unusable_reasons` gives the figures.
+  bool usable = true;
+  std::vector<std::string> unusable_reasons;
 };
 
 // Fit percentage 100 (1 - ||y - yhat|| / ||y - mean(y)||).
 double FitPercent(const std::vector<double>& y, const std::vector<double>& yhat);
 
 // Runs the whole identification. Throws std::invalid_argument for bad input
-// (options, fewer estimation samples than free parameters, an empty log) and
-// IdentificationError when Ceres fails (its message is kept).
+// (options, fewer estimation samples than free parameters, an empty log),
+// IdentificationError when Ceres fails (its message is kept) and Cancelled
+// when the cancellation flag is raised (polled at every solver iteration).
 IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
                                       const IdentificationOptions& options,
                                       const IdentificationCallback& progress = {});

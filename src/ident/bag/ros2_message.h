@@ -1,0 +1,119 @@
+// Private to the bag reader (and its tests): ROS 2 message definitions
+// (ros2msg text, as rosbag2 stores them with the schema of every topic) and
+// the CDR decoder driven by them.
+//
+// ros2msg: the root type's fields, then each dependency after a line of '='
+// and a line "MSG: pkg/Type". A field is `TYPE NAME [DEFAULT]`, TYPE a
+// primitive (bool byte char int8..uint64 float32 float64 string wstring,
+// string<=N) or a message type (Name = same package, pkg/Name, pkg/msg/Name;
+// Header = std_msgs/Header), optionally followed by [] (sequence), [<=N]
+// (bounded sequence) or [N] (fixed array). `TYPE NAME=VALUE` is a constant
+// (not serialised); '#' starts a comment.
+//
+// CDR (XCDR1, the encoding of ROS 2 over DDS): a 4-byte encapsulation header
+// (00 00 big endian, 00 01 little endian; then 2 option bytes), then the
+// fields in order, each primitive aligned to its size (1, 2, 4, 8) relative
+// to the byte after the header; strings are a uint32 length (including the
+// terminating NUL) and the bytes; sequences a uint32 count and the elements;
+// fixed arrays just the elements; nested types inline.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace cleggtune::bag {
+
+enum class Primitive {
+  kNone,  // a message type
+  kBool, kByte, kChar, kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kInt64, kUint64,
+  kFloat32, kFloat64, kString, kWString,
+};
+const char* PrimitiveName(Primitive p);
+// Serialised size of a fixed-size primitive (0 for strings).
+int PrimitiveSize(Primitive p);
+
+enum class ArrayKind { kScalar, kFixed, kBounded, kSequence };
+
+struct MsgField {
+  std::string name;
+  std::string type_name;               // as written, for messages
+  Primitive primitive = Primitive::kNone;
+  int type = -1;                       // index into MsgSchema::types when not a primitive
+  ArrayKind array = ArrayKind::kScalar;
+  std::uint32_t length = 0;            // fixed length or bound
+};
+
+struct MsgType {
+  std::string name;  // normalised "pkg/Type"
+  std::vector<MsgField> fields;
+};
+
+struct MsgSchema {
+  std::vector<MsgType> types;  // types[0] is the root
+  // Index of a normalised type name, or -1.
+  int Find(const std::string& name) const;
+  // Every numeric leaf path of the root ("header.stamp.sec", "twist.linear.x",
+  // "pose.covariance[0..35]"), for messages that list what a type has.
+  std::vector<std::string> NumericPaths() const;
+  // True when the root has `header` of type std_msgs/Header.
+  bool HasHeader() const;
+};
+
+// "geometry_msgs/msg/Twist" -> "geometry_msgs/Twist".
+std::string NormaliseTypeName(const std::string& name);
+
+// Parses `text` (the definition of `root_type` and its dependencies).
+// Dependencies that are not defined in the text fall back to the built-in
+// definitions (builtin_interfaces/Time and Duration, std_msgs/Header and the
+// geometry_msgs / nav_msgs types of BuiltinDefinition). Throws
+// std::invalid_argument naming the line ("line 3: ...") for a malformed
+// field and for a type that is used but defined nowhere.
+MsgSchema ParseRos2Msg(const std::string& root_type, const std::string& text);
+
+// The ros2msg text of a few standard types, for bags that carry no
+// definitions (rosbag2's sqlite3 storage before Iron): geometry_msgs/msg/
+// Twist, TwistStamped, TwistWithCovariance(Stamped), Vector3, Pose, Point,
+// Quaternion, PoseWithCovariance; nav_msgs/msg/Odometry; std_msgs/msg/Header;
+// builtin_interfaces/msg/Time. "" when unknown.
+std::string BuiltinDefinition(const std::string& type);
+
+// Reads chosen numeric fields of CDR messages of one type. Compiled once
+// from the schema and the field paths ("twist.twist.linear.x", array
+// elements as "covariance[3]"); Extract then walks each message, skipping
+// what is not wanted, and stops after the last wanted field.
+class CdrFieldReader {
+ public:
+  // Throws std::invalid_argument naming the path and the numeric fields the
+  // type has when a path does not lead to a numeric primitive.
+  CdrFieldReader(const MsgSchema& schema, const std::vector<std::string>& paths);
+
+  // values[i] = paths[i] of the message (integers exactly; bool as 0 / 1).
+  // Returns false with *error ("byte 52: ...") when the data are too short,
+  // the encapsulation is not plain CDR, or a length is impossible.
+  bool Extract(const std::uint8_t* data, std::size_t size, double* values, std::string* error) const;
+
+  std::size_t size() const { return slots_; }
+
+  struct Node;  // the compiled tree (cdr.cc)
+
+ private:
+  const MsgSchema* schema_;
+  std::vector<Node> nodes_;  // nodes_[0]: the root type
+  std::size_t slots_ = 0;
+};
+
+struct CdrFieldReader::Node {
+  struct Want {
+    int field = 0;          // index in the type's fields
+    std::int64_t element = -1;  // array element, -1 for a scalar field
+    int child = -1;         // node index for a message-typed field
+    int slot = -1;          // output slot for a primitive leaf
+  };
+  int type = 0;
+  std::vector<Want> wants;  // sorted by field, then element
+  int leaves = 0;           // slots under this node (to stop early)
+};
+
+}  // namespace cleggtune::bag
