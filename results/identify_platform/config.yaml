@@ -3,6 +3,7 @@ name: identify_platform
 logs:
   - path: "../../data/platform.csv"
     columns: {t: time, u_ref: cmd_vel.linear.x, omega_ref: cmd_vel.angular.z, u: odom.twist.linear.x, omega: odom.twist.angular.z}
+    time_unit: auto
 identification:
   initial: equation_error
   loss: huber
@@ -27,4 +28,6 @@ identification:
   max_condition: 1.0e+08
   reference_B: [0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768]
   fail_if_unidentifiable: false
+  min_fit_percent: 50
+  residual_max_lag: 25
 plots: true

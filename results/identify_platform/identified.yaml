@@ -1,6 +1,7 @@
 # Platform parameters B1..B6 (SPEC §1, eq. 9) identified by `cleggtune identify`
-# from study 'identify_platform' on 2026-12-13 (cleggtune 0.1.0).
+# from study 'identify_platform' on 2026-12-16 (cleggtune 0.1.0).
 # Use it in a study with `plant: path/to/identified.yaml` (or {include: ..., key: value}).
+usable: true
 plant:
   B: [0.2603100647459039, 0.2507550010375415, -0.0005110327386593449, 0.9965472456756024, 0.0006719776477073509, 1.0778201434291335]
 identification:

@@ -572,7 +572,7 @@ Figure ResidualFigure(const std::string& stem, const ResidualAnalysis& a) {
     for (std::size_t k = 0; k < c.lags.size(); ++k) data << c.lags[k] << ' ' << c.r[k] << '\n';
     const std::string file = "resid" + std::to_string(i) + ".dat";
     f.data.push_back({file, data.str()});
-    b << "set ylabel '" << (i < 2 ? "r_{" + c.name + "}" : std::string("r")) << "'\n"
+    b << "set ylabel 'r'\n"
       << "set title '" << (i < 2 ? "autocorrelation of " : "cross-correlation ") << c.name
       << (c.pass ? "" : " (fails)") << "' noenhanced\n"
       << "plot datadir.'/" << file << "' using 1:2 with impulses lw 3 lc rgb '" << (c.pass ? "#1f77b4" : "#d62728")
