@@ -28,6 +28,7 @@ namespace {
 
 constexpr std::size_t kReadBlock = 1 << 20;            // bytes per read()
 constexpr std::uint64_t kProgressEvery = 4ull << 20;  // bytes between progress calls
+constexpr std::uint64_t kEstimateAfterRows = 4096;      // rows read before the columns are reserved
 
 std::string_view TrimSpaces(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
@@ -377,6 +378,18 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
       next_progress = reader.bytes_done() + kProgressEvery;
     }
     ++rows;
+    if (rows == kEstimateAfterRows && reader.total() > reader.bytes_done()) {
+      // Reserve for the whole file from the bytes per row so far (+5 %), so
+      // that the columns never reallocate: a 10-million-row log then peaks
+      // at its size in doubles, not at twice that.
+      const double per_row = static_cast<double>(reader.bytes_done()) / static_cast<double>(rows);
+      const std::size_t expected =
+          static_cast<std::size_t>(1.05 * static_cast<double>(reader.total()) / per_row) + kEstimateAfterRows;
+      for (auto* v : {&log.t, &log.u, &log.omega, &log.command.t, &log.command.u_ref, &log.command.omega_ref}) {
+        v->reserve(expected);
+      }
+      log.line.reserve(expected);
+    }
     SplitCells(record, delimiter, &cells, &scratch);
     scratch.clear();
     if (static_cast<int>(cells.size()) < needed) {
@@ -448,15 +461,19 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
     throw ConfigError(source, header_line, key + ".columns",
                       "the log has no measurement (no row with " + columns.u + " and " + columns.omega + ")");
   }
+  // Give back large slack only (shrinking copies the column, which would
+  // double the peak for a column that is already nearly full).
   for (auto* v : {&log.t, &log.u, &log.omega, &log.command.t, &log.command.u_ref, &log.command.omega_ref}) {
-    v->shrink_to_fit();
+    if (v->capacity() > v->size() + v->size() / 4 + 1024) v->shrink_to_fit();
   }
-  log.line.shrink_to_fit();
+  if (log.line.capacity() > log.line.size() + log.line.size() / 4 + 1024) log.line.shrink_to_fit();
   FinishLogTimes(&log, stamps.base(), options.time_unit, options.window, key, header_line);
   return log;
 }
 
-double Median(std::vector<double> v) {
+// The (upper) median, reordering `v` in place (no copy: v may hold the
+// intervals of a 10-million-sample log).
+double MedianInPlace(std::vector<double>& v) {
   if (v.empty()) return 0.0;
   const std::size_t m = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + m, v.end());
@@ -552,7 +569,9 @@ void FinishLogTimes(PlatformLog* log, double raw_base, TimeUnit unit,
   std::vector<double> steps;
   steps.reserve(log->t.size());
   for (std::size_t k = 1; k < log->t.size(); ++k) steps.push_back(log->t[k] - log->t[k - 1]);
-  const double raw_step = Median(steps);
+  const double raw_step = MedianInPlace(steps);
+  const bool have_steps = !steps.empty();
+  steps = {};  // free it before the log is transformed
   const double raw_origin = raw_base + first_command;
   auto is_date = [](double seconds) { return seconds >= 946684800.0 && seconds < 4102444800.0; };  // 2000..2100
   const TimeUnit units[4] = {TimeUnit::kSeconds, TimeUnit::kMilliseconds, TimeUnit::kMicroseconds,
@@ -567,7 +586,7 @@ void FinishLogTimes(PlatformLog* log, double raw_base, TimeUnit unit,
                     ToString(u);
       }
     }
-    if (chosen == TimeUnit::kAuto && steps.empty()) {
+    if (chosen == TimeUnit::kAuto && !have_steps) {
       chosen = TimeUnit::kSeconds;
       tb.reason = "a single measurement: seconds assumed";
     }
@@ -600,7 +619,7 @@ void FinishLogTimes(PlatformLog* log, double raw_base, TimeUnit unit,
   for (double& t : log->command.t) t = (t - first_command) * scale;
   for (double& t : log->t) t = (t - first_command) * scale;
   tb.median_interval = raw_step * scale;
-  if (!steps.empty() && !(tb.median_interval >= kMinMedianInterval && tb.median_interval <= kMaxMedianInterval)) {
+  if (have_steps && !(tb.median_interval >= kMinMedianInterval && tb.median_interval <= kMaxMedianInterval)) {
     throw ConfigError(log->source, header_line, key + ".time_unit",
                       "the median interval between measurements is " + Fmt(tb.median_interval) + " s with time_unit " +
                           ToString(unit) + (tb.detected ? " (detected: " + tb.reason + ")" : "") +
@@ -643,7 +662,7 @@ void FinishLogTimes(PlatformLog* log, double raw_base, TimeUnit unit,
     log->notes.push_back("window [" + Fmt(t0) + ", " + Fmt(t1) + "] s: " + std::to_string(log->t.size()) +
                          " measurements kept, " + std::to_string(dropped) + " dropped");
   }
-  if (log->t.size() < (window || steps.size() > 0 ? 2u : 1u)) {
+  if (log->t.size() < (window || have_steps ? 2u : 1u)) {
     throw ConfigError(log->source, header_line, key + (window ? ".window" : ""),
                       "only " + std::to_string(log->t.size()) +
                           " measurement(s) at or after the first command" + (window ? " inside the window" : "") +

@@ -147,6 +147,28 @@ TEST(BagReader, InfoFromTheSummaryAndFromAScanAgree) {
   EXPECT_EQ(sql.messages, 140u);
 }
 
+TEST(BagReader, BagDirectoryWithMcapStorageAndRefusedCompressionModes) {
+  const fs::path dir = fs::temp_directory_path() / ("cleggtune-bagdir-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy_file(kData + "short_lz4.mcap", dir / "run_0.mcap");
+  const std::string meta = "rosbag2_bagfile_information:\n  version: 8\n  storage_identifier: mcap\n"
+                           "  relative_file_paths:\n    - run_0.mcap\n  compression_format: \"\"\n"
+                           "  compression_mode: \"\"\n";
+  std::ofstream(dir / "metadata.yaml") << meta;
+  const std::vector<BagSeries> a = ReadBagSeries(dir.string(), {{"/odom", {"twist.twist.linear.x"}}});
+  const std::vector<BagSeries> b = ReadBagSeries(kData + "short_lz4.mcap", {{"/odom", {"twist.twist.linear.x"}}});
+  EXPECT_EQ(a[0].values, b[0].values);
+  EXPECT_EQ(a[0].stamp_ns, b[0].stamp_ns);
+  std::string zipped = meta;
+  zipped.replace(zipped.find("compression_mode: \"\""), 20, "compression_mode: FILE");
+  std::ofstream(dir / "metadata.yaml") << zipped;
+  EXPECT_CONTAINS(ErrorOf([&] { ReadBagInfo(dir.string()); }), "compression_mode FILE");
+  fs::remove(dir / "metadata.yaml");
+  EXPECT_CONTAINS(ErrorOf([&] { ReadBagInfo(dir.string()); }), "must hold the bag's metadata.yaml");
+  fs::remove_all(dir);
+}
+
 TEST(BagReader, TruncatedFileIsAnErrorWithTheByteOffset) {
   const json& t = Manifest()["truncated"];
   const std::string e = ErrorOf([] { ReadVelocities("short_truncated.mcap"); });
