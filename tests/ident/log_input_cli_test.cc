@@ -87,6 +87,14 @@ TEST_F(LogInputCli, AFitBelowMinFitPercentExitsOneAndDownstreamStudiesRefuseTheP
   EXPECT_EQ(s.code, 2) << s.err;
   EXPECT_CONTAINS(s.err, "sim.yaml:2: plant: '" + Path("res/identified.yaml") + "' is marked `usable: false`");
   EXPECT_FALSE(fs::exists(dir_ / "simres"));
+  // tune (through the scenario it extends) and reproduce load studies the same way.
+  Write("tune.yaml", "name: t\nscenario: sim.yaml\ntuning: recipe.yaml\ntune: [SMC]\n");
+  const Output t = Run("tune '" + Path("tune.yaml") + "' --out '" + Path("tuneres") + "'");
+  EXPECT_EQ(t.code, 2) << t.err;
+  EXPECT_CONTAINS(t.err, "is marked `usable: false`");
+  const Output r = Run("reproduce '" + Path("sim.yaml") + "' --out '" + Path("repres") + "'");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_CONTAINS(r.err, "is marked `usable: false`");
   // The same plant, usable: accepted.
   Write("s.yaml", "name: ok\nlogs:\n  - path: " + kData + "long_zstd.mcap\nplots: false\n");
   ASSERT_EQ(Run("identify '" + Path("s.yaml") + "' --out '" + Path("res") + "'").code, 0);

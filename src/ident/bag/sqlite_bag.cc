@@ -169,7 +169,10 @@ class SqliteBag {
                          "messages row id " + std::to_string(sqlite3_column_int64(s.get(), 3)));
       if (++rows % 65536 == 0) {
         ThrowIfCancelled();
-        if (visitor.progress) visitor.progress({rows, total, rows});
+        // Bytes in proportion to the rows (SQLite reads pages, not a stream).
+        const std::uint64_t bytes = info->bytes;
+        const double done = total ? static_cast<double>(bytes) * static_cast<double>(rows) / static_cast<double>(total) : 0.0;
+        if (visitor.progress) visitor.progress({static_cast<std::uint64_t>(done), bytes, rows});
       }
     }
   }
