@@ -69,7 +69,7 @@ std::vector<double> PooledCorrelation(const std::vector<const std::vector<double
 
 // Lags beyond the 99 % bound that `lags` independent lags of an unrelated
 // pair exceed with at most 1 % probability (binomial(lags, 0.01) upper 1 %
-// point: 2 for 51 lags).
+// point: 3 for 51 lags).
 int AllowedOutside(int lags);
 
 // The analysis with lags up to `max_lag` (reduced to N / 4 on short data).

@@ -234,7 +234,7 @@ struct Walker {
 
 CdrFieldReader::CdrFieldReader(const MsgSchema& schema, const std::vector<std::string>& paths)
     : schema_(&schema) {
-  nodes_.push_back(Node{0, {}, 0});
+  nodes_.push_back(Node{0, {}});
   for (std::size_t slot = 0; slot < paths.size(); ++slot) {
     const std::string& path = paths[slot];
     const std::vector<PathPart> parts = SplitPath(path);
@@ -281,7 +281,7 @@ CdrFieldReader::CdrFieldReader(const MsgSchema& schema, const std::vector<std::s
         wants.push_back(Node::Want{field, parts[p].element, -1, static_cast<int>(slot)});
       } else {
         if (it == wants.end()) {
-          nodes_.push_back(Node{f.type, {}, 0});
+          nodes_.push_back(Node{f.type, {}});
           // (re-take the reference: push_back may have moved the vector)
           nodes_[node].wants.push_back(Node::Want{field, parts[p].element, static_cast<int>(nodes_.size()) - 1, -1});
           node = static_cast<int>(nodes_.size()) - 1;

@@ -113,7 +113,6 @@ struct CdrFieldReader::Node {
   };
   int type = 0;
   std::vector<Want> wants;  // sorted by field, then element
-  int leaves = 0;           // slots under this node (to stop early)
 };
 
 }  // namespace cleggtune::bag
