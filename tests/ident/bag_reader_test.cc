@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 
 #include "cleggtune/common/config_error.h"
 #include "test_util/cli_runner.h"
@@ -166,6 +167,46 @@ TEST(BagReader, BagDirectoryWithMcapStorageAndRefusedCompressionModes) {
   EXPECT_CONTAINS(ErrorOf([&] { ReadBagInfo(dir.string()); }), "compression_mode FILE");
   fs::remove(dir / "metadata.yaml");
   EXPECT_CONTAINS(ErrorOf([&] { ReadBagInfo(dir.string()); }), "must hold the bag's metadata.yaml");
+  fs::remove_all(dir);
+}
+
+// An odometry publisher that leaves header.stamp at zero: a copy of the
+// SQLite fixture with the stamp bytes (CDR payload bytes 0..7) zeroed.
+TEST(BagReader, HeaderStampsThatDoNotChangeAreRefusedWithAHint) {
+  const fs::path dir = fs::temp_directory_path() / ("cleggtune-zerostamp-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path db_path = dir / "zero.db3";
+  fs::copy_file(kData + "short_sqlite/short_sqlite_0.db3", db_path);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(db_path.c_str(), &db), SQLITE_OK);
+  std::vector<std::pair<std::int64_t, std::string>> rows;
+  sqlite3_stmt* select = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "SELECT id, data FROM messages WHERE topic_id = 2", -1, &select, nullptr), SQLITE_OK);
+  while (sqlite3_step(select) == SQLITE_ROW) {
+    std::string blob(static_cast<const char*>(sqlite3_column_blob(select, 1)), sqlite3_column_bytes(select, 1));
+    std::fill(blob.begin() + 4, blob.begin() + 12, '\0');
+    rows.emplace_back(sqlite3_column_int64(select, 0), blob);
+  }
+  sqlite3_finalize(select);
+  ASSERT_EQ(sqlite3_exec(db, "BEGIN", nullptr, nullptr, nullptr), SQLITE_OK);  // one commit, not 100 fsyncs
+  sqlite3_stmt* update = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "UPDATE messages SET data = ? WHERE id = ?", -1, &update, nullptr), SQLITE_OK);
+  for (const auto& [id, blob] : rows) {
+    sqlite3_bind_blob(update, 1, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+    sqlite3_bind_int64(update, 2, id);
+    ASSERT_EQ(sqlite3_step(update), SQLITE_DONE);
+    sqlite3_reset(update);
+  }
+  sqlite3_finalize(update);
+  ASSERT_EQ(sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_CONTAINS(ErrorOf([&] { ReadBagLog(db_path.string(), {}, "logs[0]"); }),
+                  "logs[0].topics.odometry: topic /odom: only 1 distinct header stamps among 100 messages (does its "
+                  "publisher fill header.stamp?); use `stamps: receive`");
+  BagLogOptions receive;
+  receive.stamps = BagStamps::kReceive;
+  EXPECT_EQ(ReadBagLog(db_path.string(), receive, "logs[0]").size(), 100u);
   fs::remove_all(dir);
 }
 

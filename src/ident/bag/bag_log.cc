@@ -59,6 +59,22 @@ PlatformLog ReadBagLog(const std::string& path, const BagLogOptions& options, co
   const std::vector<BagSeries> series = ReadBagSeries(path, {command, odometry}, key, progress);
   const BagSeries& c = series[0];
   const BagSeries& o = series[1];
+  // A publisher that does not fill header.stamp gives every message the same
+  // stamp (often 0): refuse rather than drop almost everything.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const BagSeries& s = series[i];
+    if (!s.header_stamps || s.stamp_ns.size() < 3) continue;
+    std::vector<std::int64_t> sorted = s.stamp_ns;
+    std::sort(sorted.begin(), sorted.end());
+    const std::size_t distinct =
+        static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+    if (2 * distinct < s.stamp_ns.size()) {
+      throw ConfigError(path, 0, key + (i == 0 ? ".topics.command" : ".topics.odometry"),
+                        "topic " + s.topic + ": only " + std::to_string(distinct) + " distinct header stamps among " +
+                            std::to_string(s.stamp_ns.size()) +
+                            " messages (does its publisher fill header.stamp?); use `stamps: receive`");
+    }
+  }
 
   PlatformLog log;
   log.source = path;
