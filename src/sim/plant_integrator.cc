@@ -1,8 +1,10 @@
 // SUNDIALS wrapper: CVODE (Adams with a fixed-point corrector, or BDF with
-// Newton + dense direct solver) and ARKODE ERKStep (Dormand-Prince 5(4)).
-// Every SUNDIALS return flag is checked and reported with the call's name.
+// Newton + a direct solver) and ARKODE ERKStep (Dormand-Prince 5(4)), for one
+// platform or for S platforms in lockstep. Every SUNDIALS return flag is
+// checked and reported with the call's name.
 #include "sim/plant_integrator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -13,9 +15,12 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
+#include <sundials/sundials_math.h>
 #include <sundials/sundials_types.h>
 #include <sundials/sundials_version.h>
+#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -58,12 +63,13 @@ int PlatformRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
 
 #if SUNDIALS_VERSION_MAJOR < 7
 // SUNDIALS 6 prints errors to stderr by default; the library never prints,
-// so capture the message for the run's status instead.
+// so capture the message (user_data: the std::string to write) for the run's
+// status instead.
 void CaptureError(int /*code*/, const char* module, const char* function, char* msg,
                   void* user_data) {
-  auto* data = static_cast<RhsData*>(user_data);
-  data->error = std::string(module ? module : "") + "::" + (function ? function : "") + ": " +
-                (msg ? msg : "");
+  auto* error = static_cast<std::string*>(user_data);
+  *error = std::string(module ? module : "") + "::" + (function ? function : "") + ": " +
+           (msg ? msg : "");
 }
 #endif
 
@@ -103,12 +109,194 @@ struct ErkDeleter {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
 
-}  // namespace
+// ---- the batch's error norm ---------------------------------------------------
+// For a vector of S members of 5 values each: max_m sqrt(sum_{i<5} (x w)^2 / 5),
+// the largest of the members' own weighted RMS norms (the serial vector's
+// N_VWrmsNorm applied to each member; for S = 1 it is that norm bit for bit).
+// sqrt and /5 are monotone and correctly rounded, so the maximum is taken
+// over the sums and one square root suffices. A NaN anywhere is returned as
+// NaN, as the serial norm would, so that the step fails instead of passing.
+constexpr int kMember = PlantIntegrator::kSize;
 
-struct PlantIntegrator::Impl {
+sunrealtype MaxMemberSum(sunindextype n, const double* x, const double* w, const double* mask) {
+  double worst = 0.0;
+  bool nan = false;
+  for (sunindextype m = 0; m < n; m += kMember) {
+    double sum = 0.0;
+    for (int i = 0; i < kMember; ++i) {
+      if (mask && !(mask[m + i] > 0.0)) continue;
+      const double p = x[m + i] * w[m + i];
+      sum += p * p;
+    }
+    nan = nan || std::isnan(sum);
+    worst = std::max(worst, sum);
+  }
+  return nan ? std::nan("") : worst;
+}
+
+sunrealtype MemberMaxWrmsNorm(N_Vector x, N_Vector w) {
+  const double sum = MaxMemberSum(N_VGetLength_Serial(x), N_VGetArrayPointer_Serial(x),
+                                  N_VGetArrayPointer_Serial(w), nullptr);
+  return SUNRsqrt(sum / static_cast<sunrealtype>(kMember));
+}
+
+sunrealtype MemberMaxWrmsNormMask(N_Vector x, N_Vector w, N_Vector id) {
+  const double sum = MaxMemberSum(N_VGetLength_Serial(x), N_VGetArrayPointer_Serial(x),
+                                  N_VGetArrayPointer_Serial(w), N_VGetArrayPointer_Serial(id));
+  return SUNRsqrt(sum / static_cast<sunrealtype>(kMember));
+}
+
+int MemberMaxWrmsNormVectorArray(int nvec, N_Vector* X, N_Vector* W, sunrealtype* nrm) {
+  for (int i = 0; i < nvec; ++i) nrm[i] = MemberMaxWrmsNorm(X[i], W[i]);
+  return 0;
+}
+
+int MemberMaxWrmsNormMaskVectorArray(int nvec, N_Vector* X, N_Vector* W, N_Vector id,
+                                     sunrealtype* nrm) {
+  for (int i = 0; i < nvec; ++i) nrm[i] = MemberMaxWrmsNormMask(X[i], W[i], id);
+  return 0;
+}
+
+// The element-wise operations ARKODE and CVODE call several times per step
+// (copies, the error weights 1 / (rtol |y| + atol)). The serial versions are
+// compiled for any target and cost ~8 instructions per element; these are
+// the same arithmetic (so the same bits), in loops the compiler vectorises,
+// including the serial N_VScale's and N_VLinearSum's special cases.
+void BatchScale(sunrealtype c, N_Vector x, N_Vector z) {
+  const sunindextype n = N_VGetLength_Serial(z);
+  const double* xd = N_VGetArrayPointer_Serial(x);
+  double* zd = N_VGetArrayPointer_Serial(z);
+  if (c == 1.0) {
+    if (xd != zd) std::copy(xd, xd + n, zd);
+    return;
+  }
+  // c = -1 negates: -x and -1 * x are the same number.
+  for (sunindextype j = 0; j < n; ++j) zd[j] = c * xd[j];
+}
+
+void BatchAbs(N_Vector x, N_Vector z) {
+  const sunindextype n = N_VGetLength_Serial(z);
+  const double* xd = N_VGetArrayPointer_Serial(x);
+  double* zd = N_VGetArrayPointer_Serial(z);
+  for (sunindextype j = 0; j < n; ++j) zd[j] = std::abs(xd[j]);
+}
+
+void BatchInv(N_Vector x, N_Vector z) {
+  const sunindextype n = N_VGetLength_Serial(z);
+  const double* xd = N_VGetArrayPointer_Serial(x);
+  double* zd = N_VGetArrayPointer_Serial(z);
+  for (sunindextype j = 0; j < n; ++j) zd[j] = 1.0 / xd[j];
+}
+
+void BatchAddConst(N_Vector x, sunrealtype b, N_Vector z) {
+  const sunindextype n = N_VGetLength_Serial(z);
+  const double* xd = N_VGetArrayPointer_Serial(x);
+  double* zd = N_VGetArrayPointer_Serial(z);
+  for (sunindextype j = 0; j < n; ++j) zd[j] = xd[j] + b;
+}
+
+// z = a x + b y with the serial version's cases: a = b gives a (x + y) and
+// a = -b gives a (x - y), which round differently from a x + b y; a or b = 1
+// and -1 are exact either way.
+void BatchLinearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
+  const sunindextype n = N_VGetLength_Serial(z);
+  const double* xd = N_VGetArrayPointer_Serial(x);
+  const double* yd = N_VGetArrayPointer_Serial(y);
+  double* zd = N_VGetArrayPointer_Serial(z);
+  const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
+  if (!unit && a == b) {
+    for (sunindextype j = 0; j < n; ++j) zd[j] = a * (xd[j] + yd[j]);
+  } else if (!unit && a == -b) {
+    for (sunindextype j = 0; j < n; ++j) zd[j] = a * (xd[j] - yd[j]);
+  } else {
+    for (sunindextype j = 0; j < n; ++j) zd[j] = a * xd[j] + b * yd[j];
+  }
+}
+
+void BatchConst(sunrealtype c, N_Vector z) {
+  double* zd = N_VGetArrayPointer_Serial(z);
+  std::fill(zd, zd + N_VGetLength_Serial(z), c);
+}
+
+// CVODE's Nordsieck-array updates: Z_i = a_i x + Y_i and Z_i = c_i X_i.
+int BatchScaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
+  const sunindextype n = N_VGetLength_Serial(x);
+  const double* xd = N_VGetArrayPointer_Serial(x);
+  for (int i = 0; i < nvec; ++i) {
+    const double ai = a[i];
+    const double* yd = N_VGetArrayPointer_Serial(Y[i]);
+    double* zd = N_VGetArrayPointer_Serial(Z[i]);
+    for (sunindextype j = 0; j < n; ++j) zd[j] = ai * xd[j] + yd[j];
+  }
+  return 0;
+}
+
+int BatchScaleVectorArray(int nvec, sunrealtype* c, N_Vector* X, N_Vector* Z) {
+  for (int i = 0; i < nvec; ++i) BatchScale(c[i], X[i], Z[i]);
+  return 0;
+}
+
+// z = sum_i c_i X_i, the stage and solution sums of the Runge-Kutta and
+// multistep methods. SUNDIALS' serial version makes one pass over z per
+// vector (a load and a store of z each time, c_i reloaded per element since
+// z may alias it); with 5 S values this was half of the batch's instructions.
+// Here one pass computes every element with the vectors in registers. The sum
+// runs in the serial version's order (((c0 x0 + c1 x1) + c2 x2) + ...), so the
+// result is the same bit for bit; one and two vectors go to N_VScale /
+// N_VLinearSum, whose special cases round differently.
+template <int kVectors>
+void LinearCombinationFixed(sunindextype n, const sunrealtype* c, const double* const* x,
+                            double* z) {
+  sunrealtype cc[kVectors];
+  const double* xx[kVectors];
+  for (int i = 0; i < kVectors; ++i) {
+    cc[i] = c[i];
+    xx[i] = x[i];
+  }
+  for (sunindextype j = 0; j < n; ++j) {
+    double acc = cc[0] * xx[0][j];
+    for (int i = 1; i < kVectors; ++i) acc += cc[i] * xx[i][j];
+    z[j] = acc;  // every x_i[j] is read before z[j] is written: z may be any X_i
+  }
+}
+
+int BatchLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
+  if (nvec == 1) {
+    BatchScale(c[0], X[0], z);
+    return 0;
+  }
+  if (nvec == 2) {
+    BatchLinearSum(c[0], X[0], c[1], X[1], z);
+    return 0;
+  }
+  constexpr int kMax = 10;
+  if (nvec < 1 || nvec > kMax) return N_VLinearCombination_Serial(nvec, c, X, z);
+  const double* x[kMax];
+  for (int i = 0; i < nvec; ++i) x[i] = N_VGetArrayPointer_Serial(X[i]);
+  const sunindextype n = N_VGetLength_Serial(z);
+  double* zd = N_VGetArrayPointer_Serial(z);
+  switch (nvec) {
+    case 3: LinearCombinationFixed<3>(n, c, x, zd); break;
+    case 4: LinearCombinationFixed<4>(n, c, x, zd); break;
+    case 5: LinearCombinationFixed<5>(n, c, x, zd); break;
+    case 6: LinearCombinationFixed<6>(n, c, x, zd); break;
+    case 7: LinearCombinationFixed<7>(n, c, x, zd); break;
+    case 8: LinearCombinationFixed<8>(n, c, x, zd); break;
+    case 9: LinearCombinationFixed<9>(n, c, x, zd); break;
+    default: LinearCombinationFixed<10>(n, c, x, zd); break;
+  }
+  return 0;
+}
+
+// ---- what the single and the batched integrator share ----------------------
+// The SUNDIALS objects over one N_Vector that wraps the caller's array, the
+// first-step guess carried from interval to interval, and the run's counters.
+struct Solver {
   IntegratorOptions options;
-  RhsData data;
-  double z[kSize] = {0, 0, 0, 0, 0};
+  std::string* error = nullptr;  // where the callbacks put their messages
+  // Optional: the right-hand side's own message, kept apart from `error`
+  // (which SUNDIALS' error handler overwrites) and appended to a failure.
+  std::string* rhs_error = nullptr;
   double last_step = 0.0;  // last accepted step: the next interval's first guess
   IntegratorStats total;   // over the whole run
   // Declaration order is destruction order reversed: the context outlives
@@ -122,14 +310,13 @@ struct PlantIntegrator::Impl {
   std::unique_ptr<void, ErkDeleter> erk;
 };
 
-PlantIntegrator::PlantIntegrator(const MobileManipulator& model, const IntegratorOptions& options,
-                                 double t0, const double* z0)
-    : impl_(std::make_unique<Impl>()) {
-  Impl& m = *impl_;
+// `bandwidth` < 0: one plant (dense BDF Jacobian, SUNDIALS' own norm);
+// otherwise members of 5 values with the member-max norm above and a banded
+// BDF Jacobian of that half-bandwidth (the members do not couple).
+void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data, sunindextype n,
+           CVRhsFn rhs, void* user_data, std::string* error, sunindextype bandwidth) {
   m.options = options;
-  m.data.model = &model;
-  std::memcpy(m.z, z0, sizeof(m.z));
-
+  m.error = error;
   SUNContext ctx = nullptr;
 #if SUNDIALS_VERSION_MAJOR >= 7
   Check(SUNContext_Create(SUN_COMM_NULL, &ctx), "SUNContext_Create");
@@ -137,54 +324,75 @@ PlantIntegrator::PlantIntegrator(const MobileManipulator& model, const Integrato
   Check(SUNContext_Create(nullptr, &ctx), "SUNContext_Create");
 #endif
   m.ctx.reset(ctx);
-  // The N_Vector wraps impl's own array: no copies in or out per sample.
-  m.y.reset(CheckPtr(N_VMake_Serial(kSize, m.z, ctx), "N_VMake_Serial"));
+  // The N_Vector wraps the caller's own array: no copies in or out per sample.
+  m.y.reset(CheckPtr(N_VMake_Serial(n, data, ctx), "N_VMake_Serial"));
   // Fused vector operations: one N_VLinearCombination instead of a chain of
   // N_VLinearSum calls per stage. With 5-element vectors the per-call overhead
   // is what costs, so this is measurable (README, benchmark).
   Check(N_VEnableFusedOps_Serial(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
+  if (bandwidth >= 0) {
+    // Every vector the integrator clones from y copies these operations.
+    N_Vector_Ops ops = m.y->ops;
+    ops->nvwrmsnorm = MemberMaxWrmsNorm;
+    ops->nvwrmsnormmask = MemberMaxWrmsNormMask;
+    ops->nvwrmsnormvectorarray = MemberMaxWrmsNormVectorArray;
+    ops->nvwrmsnormmaskvectorarray = MemberMaxWrmsNormMaskVectorArray;
+    ops->nvlinearcombination = BatchLinearCombination;
+    ops->nvscale = BatchScale;
+    ops->nvabs = BatchAbs;
+    ops->nvinv = BatchInv;
+    ops->nvaddconst = BatchAddConst;
+    ops->nvlinearsum = BatchLinearSum;
+    ops->nvconst = BatchConst;
+    ops->nvscaleaddmulti = BatchScaleAddMulti;
+    ops->nvscalevectorarray = BatchScaleVectorArray;
+  }
 
   if (options.method == IntegratorMethod::kErk) {
-    m.erk.reset(CheckPtr(ERKStepCreate(PlatformRhs, t0, m.y.get(), ctx), "ERKStepCreate"));
+    m.erk.reset(CheckPtr(ERKStepCreate(rhs, t0, m.y.get(), ctx), "ERKStepCreate"));
     void* mem = m.erk.get();
     Check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
     Check(ERKStepSStolerances(mem, options.rtol, options.atol), "ERKStepSStolerances");
-    Check(ERKStepSetUserData(mem, &m.data), "ERKStepSetUserData");
+    Check(ERKStepSetUserData(mem, user_data), "ERKStepSetUserData");
     Check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps");
 #if SUNDIALS_VERSION_MAJOR < 7
-    Check(ERKStepSetErrHandlerFn(mem, CaptureError, &m.data), "ERKStepSetErrHandlerFn");
+    Check(ERKStepSetErrHandlerFn(mem, CaptureError, error), "ERKStepSetErrHandlerFn");
 #endif
   } else {
     const int lmm = options.method == IntegratorMethod::kAdams ? CV_ADAMS : CV_BDF;
     m.cvode.reset(CheckPtr(CVodeCreate(lmm, ctx), "CVodeCreate"));
     void* mem = m.cvode.get();
 #if SUNDIALS_VERSION_MAJOR < 7
-    Check(CVodeSetErrHandlerFn(mem, CaptureError, &m.data), "CVodeSetErrHandlerFn");
+    Check(CVodeSetErrHandlerFn(mem, CaptureError, error), "CVodeSetErrHandlerFn");
 #endif
-    Check(CVodeInit(mem, PlatformRhs, t0, m.y.get()), "CVodeInit");
+    Check(CVodeInit(mem, rhs, t0, m.y.get()), "CVodeInit");
     Check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
-    Check(CVodeSetUserData(mem, &m.data), "CVodeSetUserData");
+    Check(CVodeSetUserData(mem, user_data), "CVodeSetUserData");
     Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
     if (options.method == IntegratorMethod::kAdams) {
       // Non-stiff plant (time constants ~0.25 s against 10 ms samples): a
       // fixed-point corrector needs no Jacobian or linear solve.
       m.NLS.reset(CheckPtr(SUNNonlinSol_FixedPoint(m.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
       Check(CVodeSetNonlinearSolver(mem, m.NLS.get()), "CVodeSetNonlinearSolver");
-    } else {
-      m.A.reset(CheckPtr(SUNDenseMatrix(kSize, kSize, ctx), "SUNDenseMatrix"));
+    } else if (bandwidth < 0) {
+      m.A.reset(CheckPtr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix"));
       m.LS.reset(CheckPtr(SUNLinSol_Dense(m.y.get(), m.A.get(), ctx), "SUNLinSol_Dense"));
+      Check(CVodeSetLinearSolver(mem, m.LS.get(), m.A.get()), "CVodeSetLinearSolver");
+    } else {
+      // Block-diagonal Jacobian (5 x 5 per member) inside a band of
+      // half-bandwidth 4: the difference-quotient Jacobian costs 9 right-hand
+      // sides and the LU O(S), where a dense one would cost 5 S and O(S^3).
+      m.A.reset(CheckPtr(SUNBandMatrix(n, bandwidth, bandwidth, ctx), "SUNBandMatrix"));
+      m.LS.reset(CheckPtr(SUNLinSol_Band(m.y.get(), m.A.get(), ctx), "SUNLinSol_Band"));
       Check(CVodeSetLinearSolver(mem, m.LS.get(), m.A.get()), "CVodeSetLinearSolver");
     }
   }
 }
 
-PlantIntegrator::~PlantIntegrator() = default;
-
-bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, std::string* error) {
-  Impl& m = *impl_;
-  m.data.U = U;
-  m.data.error.clear();
-  std::memcpy(m.z, z, sizeof(m.z));
+// Integrates m.y (in place) from t0 to t1 as a fresh initial-value problem.
+bool Advance(Solver& m, double t0, double t1, std::string* error) {
+  m.error->clear();
+  if (m.rhs_error) m.rhs_error->clear();
   sunrealtype t_reached = t0;
   int flag = 0;
   const char* call = "";
@@ -224,12 +432,12 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
     if (error) {
       std::ostringstream os;
       os << call << " failed with flag " << flag << " at t = " << t_reached;
-      if (!m.data.error.empty()) os << ": " << m.data.error;
+      if (!m.error->empty()) os << ": " << *m.error;
+      if (m.rhs_error && !m.rhs_error->empty()) os << " (" << *m.rhs_error << ")";
       *error = os.str();
     }
     return false;
   }
-  std::memcpy(z, m.z, sizeof(m.z));
   long v = 0;
   if (m.erk) {
     // A reset keeps ERKStep's counters: they are totals already.
@@ -247,6 +455,195 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
   return true;
 }
 
-IntegratorStats PlantIntegrator::stats() const { return impl_->total; }
+}  // namespace
+
+// ---- one plant ---------------------------------------------------------------
+
+struct PlantIntegrator::Impl {
+  RhsData data;
+  double z[kSize] = {0, 0, 0, 0, 0};
+  Solver solver;
+};
+
+PlantIntegrator::PlantIntegrator(const MobileManipulator& model, const IntegratorOptions& options,
+                                 double t0, const double* z0)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.data.model = &model;
+  std::memcpy(m.z, z0, sizeof(m.z));
+  SetUp(m.solver, options, t0, m.z, kSize, PlatformRhs, &m.data, &m.data.error, -1);
+}
+
+PlantIntegrator::~PlantIntegrator() = default;
+
+bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, std::string* error) {
+  Impl& m = *impl_;
+  m.data.U = U;
+  std::memcpy(m.z, z, sizeof(m.z));
+  if (!cleggtune::Advance(m.solver, t0, t1, error)) return false;
+  std::memcpy(z, m.z, sizeof(m.z));
+  return true;
+}
+
+IntegratorStats PlantIntegrator::stats() const { return impl_->solver.total; }
+
+// ---- S plants in lockstep ------------------------------------------------------
+namespace {
+
+struct BatchRhsData {
+  int size = 0;
+  PlatformMode mode = PlatformMode::kDynamic;
+  double a = 0.0;   // m, point of interest ahead of the axle (shared geometry)
+  double kv = 0.0;  // 1/s, `compensated` inner-loop gain
+  std::vector<double> B;               // 6 per member
+  std::vector<double> U;               // [u_c, omega_c] per member (the held input)
+  std::vector<unsigned char> active;   // 0: zero derivative
+  std::string error;      // SUNDIALS' messages
+  std::string rhs_error;  // the right-hand side's, e.g. which member is not finite
+};
+
+// d/dt [x, y, psi, u, omega] of every member, the arithmetic of
+// MobileManipulator::PlatformDerivative in the same order (eqs. 4-6 and 9,
+// SPEC's velocity references), so that a member computes what its standalone
+// run computes. Returns the first active member with a non-finite state, or -1.
+template <PlatformMode kMode>
+int BatchDerivative(const BatchRhsData& d, const double* z, double* dz) {
+  int bad = -1;
+  const double a = d.a;
+  for (int m = 0; m < d.size; ++m) {
+    const double* zm = z + kMember * m;
+    double* dm = dz + kMember * m;
+    if (!d.active[static_cast<std::size_t>(m)]) {
+      for (int i = 0; i < kMember; ++i) dm[i] = 0.0;
+      continue;
+    }
+    if (!(std::isfinite(zm[0]) && std::isfinite(zm[1]) && std::isfinite(zm[2]) &&
+          std::isfinite(zm[3]) && std::isfinite(zm[4]))) {
+      if (bad < 0) bad = m;
+      for (int i = 0; i < kMember; ++i) dm[i] = 0.0;
+      continue;
+    }
+    const double* Um = d.U.data() + 2 * m;
+    const double u = kMode == PlatformMode::kKinematic ? Um[0] : zm[3];
+    const double w = kMode == PlatformMode::kKinematic ? Um[1] : zm[4];
+    const double c = std::cos(zm[2]);
+    const double s = std::sin(zm[2]);
+    dm[0] = u * c - a * w * s;
+    dm[1] = u * s + a * w * c;
+    dm[2] = w;
+    if constexpr (kMode == PlatformMode::kKinematic) {
+      dm[3] = 0.0;
+      dm[4] = 0.0;
+    } else {
+      const double* B = d.B.data() + 6 * m;
+      const double zu = zm[3], zw = zm[4];
+      double u_r = Um[0], w_r = Um[1];
+      if constexpr (kMode == PlatformMode::kCompensated) {
+        const double kv = d.kv;
+        u_r = B[0] * kv * (Um[0] - zu) - B[2] * zw * zw + B[3] * zu;
+        w_r = B[1] * kv * (Um[1] - zw) + B[4] * zu * zw + B[5] * zw;
+      }
+      dm[3] = (B[2] * zw * zw - B[3] * zu + u_r) / B[0];
+      dm[4] = (-B[4] * zu * zw - B[5] * zw + w_r) / B[1];
+    }
+  }
+  return bad;
+}
+
+int BatchRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* data = static_cast<BatchRhsData*>(user_data);
+  try {
+    const double* z = N_VGetArrayPointer_Serial(y);
+    double* dz = N_VGetArrayPointer_Serial(ydot);
+    int bad = -1;
+    switch (data->mode) {
+      case PlatformMode::kDynamic: bad = BatchDerivative<PlatformMode::kDynamic>(*data, z, dz); break;
+      case PlatformMode::kKinematic: bad = BatchDerivative<PlatformMode::kKinematic>(*data, z, dz); break;
+      case PlatformMode::kCompensated: bad = BatchDerivative<PlatformMode::kCompensated>(*data, z, dz); break;
+    }
+    if (bad >= 0) {
+      data->rhs_error = "non-finite plant state of member " + std::to_string(bad);
+      return -1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    data->rhs_error = e.what();
+    return -1;
+  } catch (...) {
+    data->rhs_error = "unknown exception in the right-hand side";
+    return -1;
+  }
+}
+
+}  // namespace
+
+struct BatchedPlantIntegrator::Impl {
+  BatchRhsData data;
+  std::vector<double> z;  // 5 S, member after member; the N_Vector's array
+  Solver solver;
+};
+
+BatchedPlantIntegrator::BatchedPlantIntegrator(const ManipulatorParameters& shared,
+                                               const std::vector<std::array<double, 6>>& B,
+                                               const IntegratorOptions& options, double t0,
+                                               const double* z0)
+    : impl_(std::make_unique<Impl>()) {
+  if (B.empty()) throw std::invalid_argument("a batch needs at least one member");
+  Impl& m = *impl_;
+  const std::size_t S = B.size();
+  m.data.size = static_cast<int>(S);
+  m.data.mode = shared.platform;
+  m.data.a = shared.a;
+  m.data.kv = shared.velocity_loop_gain;
+  m.data.B.resize(6 * S);
+  for (std::size_t i = 0; i < S; ++i) {
+    ManipulatorParameters p = shared;
+    p.B = B[i];
+    std::string why;
+    if (!p.IsValid(&why)) {
+      throw std::invalid_argument("batch member " + std::to_string(i) + ": invalid plant: " + why);
+    }
+    std::copy(B[i].begin(), B[i].end(), m.data.B.begin() + static_cast<std::ptrdiff_t>(6 * i));
+  }
+  m.data.U.assign(2 * S, 0.0);
+  m.data.active.assign(S, 1);
+  m.z.assign(z0, z0 + kMemberSize * S);
+  SetUp(m.solver, options, t0, m.z.data(), static_cast<sunindextype>(m.z.size()), BatchRhs,
+        &m.data, &m.data.error, kMemberSize - 1);
+  m.solver.rhs_error = &m.data.rhs_error;
+}
+
+BatchedPlantIntegrator::~BatchedPlantIntegrator() = default;
+
+int BatchedPlantIntegrator::size() const { return impl_->data.size; }
+double* BatchedPlantIntegrator::state() { return impl_->z.data(); }
+const double* BatchedPlantIntegrator::state() const { return impl_->z.data(); }
+
+void BatchedPlantIntegrator::SetInput(int member, const Input& U) {
+  double* Um = impl_->data.U.data() + 2 * member;
+  Um[0] = U[0];
+  Um[1] = U[1];
+}
+
+void BatchedPlantIntegrator::SetActive(int member, bool active) {
+  Impl& m = *impl_;
+  m.data.active[static_cast<std::size_t>(member)] = active ? 1 : 0;
+  if (!active) {
+    double* zm = m.z.data() + kMemberSize * member;
+    bool finite = true;
+    for (int i = 0; i < kMemberSize; ++i) finite = finite && std::isfinite(zm[i]);
+    if (!finite) std::fill(zm, zm + kMemberSize, 0.0);
+  }
+}
+
+bool BatchedPlantIntegrator::active(int member) const {
+  return impl_->data.active[static_cast<std::size_t>(member)] != 0;
+}
+
+bool BatchedPlantIntegrator::Advance(double t0, double t1, std::string* error) {
+  return cleggtune::Advance(impl_->solver, t0, t1, error);
+}
+
+IntegratorStats BatchedPlantIntegrator::stats() const { return impl_->solver.total; }
 
 }  // namespace cleggtune

@@ -1,10 +1,13 @@
 // Private: integrates the platform states [x, y, psi, u, omega] over one
-// sample interval with a held input. The only place SUNDIALS is called
-// (src/sim/plant_integrator.cc); no SUNDIALS type leaks out of it.
+// sample interval with a held input, for one plant (PlantIntegrator) or for S
+// plant variants in lockstep (BatchedPlantIntegrator). The only place SUNDIALS
+// is called (src/sim/plant_integrator.cc); no SUNDIALS type leaks out of it.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cleggtune/model/mobile_manipulator.h"
 #include "cleggtune/sim/closed_loop.h"
@@ -28,6 +31,60 @@ class PlantIntegrator {
   // method. Returns false with a message (naming the SUNDIALS call and its
   // flag) on failure; z is then unspecified.
   bool Advance(double t0, double t1, const Input& U, double* z, std::string* error);
+
+  IntegratorStats stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// S platforms that share the geometry, the platform mode and kv of `shared`
+// but each have their own B (eq. 9), integrated as ONE SUNDIALS system of 5 S
+// states: member m's [x, y, psi, u, omega] are state()[5 m .. 5 m + 4] (the
+// standalone layout, member after member, so the BDF Jacobian is banded with
+// bandwidth 4 whatever S is). Same method, rtol, atol and max_steps as the
+// single-plant integrator.
+//
+// The error norm is the largest of the members' own weighted RMS norms
+// (max_m sqrt(sum_{i<5} (v_{5m+i} w_{5m+i})^2 / 5)), not the RMS over all 5 S
+// values: a step is accepted only when every member's local error passes the
+// test its standalone run would apply, so batching never loosens a member's
+// accuracy (the plain RMS over S members would let one member's error be up
+// to sqrt(S) times its tolerance).
+//
+// An inactive member has a zero derivative, hence a zero error estimate: it
+// neither moves nor constrains the step of the others.
+class BatchedPlantIntegrator {
+ public:
+  static constexpr int kMemberSize = PlantIntegrator::kSize;
+
+  // `B` has one entry per member (S = B.size() >= 1); z0 holds 5 S values.
+  // Throws std::runtime_error naming the SUNDIALS call if set-up fails, and
+  // std::invalid_argument if a member's parameters are invalid.
+  BatchedPlantIntegrator(const ManipulatorParameters& shared,
+                         const std::vector<std::array<double, 6>>& B,
+                         const IntegratorOptions& options, double t0, const double* z0);
+  ~BatchedPlantIntegrator();
+  BatchedPlantIntegrator(const BatchedPlantIntegrator&) = delete;
+  BatchedPlantIntegrator& operator=(const BatchedPlantIntegrator&) = delete;
+
+  int size() const;
+  // The 5 S platform states, member after member; read and written in place.
+  double* state();
+  const double* state() const;
+  // The held input of member m for the next Advance (only U[0], U[1] enter the
+  // platform's derivative).
+  void SetInput(int member, const Input& U);
+  // An inactive member's derivative is zero. A non-finite state of a member
+  // made inactive is replaced by zeros so that the error weights stay finite.
+  void SetActive(int member, bool active);
+  bool active(int member) const;
+
+  // Integrates every member from t0 to t1 under its held input, as one
+  // fresh initial-value problem (see PlantIntegrator::Advance). Returns false
+  // with a message on failure; state() is then unspecified.
+  bool Advance(double t0, double t1, std::string* error);
 
   IntegratorStats stats() const;
 
