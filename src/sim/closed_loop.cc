@@ -23,7 +23,14 @@ Scenario Validated(const Scenario& scenario) {
 
 }  // namespace
 
-const char* ToString(RunStatus status) { return status == RunStatus::kOk ? "ok" : "diverged"; }
+const char* ToString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kCancelled: return "cancelled";
+  }
+  return "unknown";
+}
 
 ClosedLoop::ClosedLoop(const Scenario& scenario)
     : scenario_(Validated(scenario)),

@@ -22,7 +22,9 @@
 
 namespace cleggtune {
 
-enum class RunStatus { kOk, kDiverged };
+// kCancelled: the run stopped at a sample because the process-wide
+// cancellation flag was set (common/cancellation.h); its metrics are partial.
+enum class RunStatus { kOk, kDiverged, kCancelled };
 const char* ToString(RunStatus status);
 
 // One row per controller sample k (only when RunOptions::record_log).

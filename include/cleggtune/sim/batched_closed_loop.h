@@ -1,0 +1,68 @@
+// Batched lockstep evaluation: one controller config on S plant variants that
+// differ only in the platform parameters B (eq. 9), as a robust tuner needs.
+//
+// All members share every sample instant t_k = k Ts and every controller
+// step: the controllers (one const SlidingModeController, one ControllerState
+// per member) are stepped in one loop over the members, and the S platforms
+// (5 states each) are integrated between samples as ONE SUNDIALS system of
+// 5 S states with the scenario's method, rtol, atol and max_steps. The arm
+// joints are integrated exactly, as in the single run. Reference,
+// disturbances, limits, the platform mode and the measurement noise (each
+// member sees the seeded sequence its standalone run would see) are the
+// scenario's.
+//
+// Each member's RunResult is what ClosedLoop::Run on the scenario with that
+// member's B returns, up to the integrator tolerance (the step sizes are the
+// batch's, not the member's own): same status, stop time and sample count,
+// metrics within the tolerance. A member that diverges (||e|| >
+// divergence_error, a non-finite state or control, or an integrator failure
+// that a retry of that member alone reproduces) is frozen: its derivative is
+// zero from then on, so it neither moves nor shrinks the steps of the others.
+//
+// BatchedClosedLoop is const after construction and holds no per-run state:
+// many candidates may be evaluated from several threads at once.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "cleggtune/sim/closed_loop.h"
+
+namespace cleggtune {
+
+using PlatformB = std::array<double, 6>;  // B1..B6 of eq. 9, SI units
+
+struct BatchRunResult {
+  // One per member, in the order of the B list. `integrator` holds the
+  // batch's counters up to the sample where the member stopped and
+  // `wall_ms` the batch's elapsed time at that point.
+  std::vector<RunResult> members;
+  IntegratorStats integrator;  // the batch's counters over the whole run
+  long retries = 0;            // intervals re-integrated member by member after a failure
+  double wall_ms = 0.0;
+};
+
+class BatchedClosedLoop {
+ public:
+  // Throws std::invalid_argument when the scenario is invalid, the list is
+  // empty, or a member's B is invalid (B1 <= 0, B2 <= 0, non-finite).
+  BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members);
+
+  const Scenario& scenario() const { return loop_.scenario(); }
+  int size() const { return static_cast<int>(members_.size()); }
+  const std::vector<PlatformB>& members() const { return members_; }
+  // The scenario of member m alone: the scenario with plant.B = members()[m].
+  Scenario MemberScenario(int member) const;
+
+  // One lockstep run of all members. Never throws for numerical outcomes;
+  // throws std::invalid_argument only for an invalid controller config. The
+  // cancellation flag (common/cancellation.h) is polled once per sample: the
+  // members still running then stop with RunStatus::kCancelled.
+  BatchRunResult Run(const ControllerConfig& controller) const;
+
+ private:
+  ClosedLoop loop_;  // the nominal loop: scenario, geometry, reference
+  std::vector<PlatformB> members_;
+};
+
+}  // namespace cleggtune

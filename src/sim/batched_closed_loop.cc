@@ -1,0 +1,269 @@
+#include "cleggtune/sim/batched_closed_loop.h"
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "cleggtune/common/cancellation.h"
+#include "sim/plant_integrator.h"
+
+namespace cleggtune {
+namespace {
+
+constexpr int kMember = BatchedPlantIntegrator::kMemberSize;
+
+double NowMs() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+std::vector<PlatformB> Validated(const Scenario& scenario, std::vector<PlatformB> members) {
+  if (members.empty()) throw std::invalid_argument("a batched run needs at least one plant sample");
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    ManipulatorParameters p = scenario.plant;
+    p.B = members[i];
+    std::string why;
+    if (!p.IsValid(&why)) {
+      throw std::invalid_argument("plant sample " + std::to_string(i) + ": " + why);
+    }
+  }
+  return members;
+}
+
+// Per-member run state: what ClosedLoopRun holds for one run, minus the
+// integrator (shared by the batch) and the noise generator (one sequence,
+// the same for every member).
+struct Member {
+  Member(const SlidingModeController& controller, double sample_time, const State& q0)
+      : controller_state(controller.MakeState()), metrics(sample_time), q(q0) {}
+  ControllerState controller_state;
+  MetricsAccumulator metrics;
+  State q;
+  Input U_applied = Input::Zero();
+  long k = 0;  // samples taken
+  bool running = true;
+  RunResult result;
+};
+
+}  // namespace
+
+BatchedClosedLoop::BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members)
+    : loop_(scenario), members_(Validated(loop_.scenario(), std::move(members))) {}
+
+Scenario BatchedClosedLoop::MemberScenario(int member) const {
+  Scenario s = scenario();
+  s.plant.B = members_.at(static_cast<std::size_t>(member));
+  return s;
+}
+
+BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
+  const double wall_start = NowMs();
+  const Scenario& sc = scenario();
+  const double Ts = sc.simulation.sample_time;
+  const long n = sc.simulation.NumSamples();
+  const SlidingModeController controller(config, Ts);  // throws for an invalid config
+  const int S = size();
+  const auto Su = static_cast<std::size_t>(S);
+
+  std::vector<Member> members;
+  members.reserve(Su);
+  for (int m = 0; m < S; ++m) {
+    members.emplace_back(controller, Ts, sc.initial_state);
+    members.back().result.controller = config.name;
+  }
+  BatchRunResult out;
+  int running = S;
+  std::unique_ptr<BatchedPlantIntegrator> integrator;
+
+  // Ends member m's run (status, reason, the batch's counters and time so
+  // far) and freezes its platform in the batch.
+  auto stop = [&](int m, RunStatus status, std::string why) {
+    Member& mb = members[static_cast<std::size_t>(m)];
+    mb.running = false;
+    mb.result.status = status;
+    mb.result.message = std::move(why);
+    if (integrator) {
+      integrator->SetActive(m, false);
+      mb.result.integrator = integrator->stats();
+    }
+    mb.result.wall_ms = NowMs() - wall_start;
+    --running;
+  };
+
+  {
+    std::vector<double> z0(kMember * Su);
+    for (std::size_t m = 0; m < Su; ++m) {
+      for (int i = 0; i < kMember; ++i) z0[kMember * m + i] = sc.initial_state[i];
+    }
+    try {
+      integrator = std::make_unique<BatchedPlantIntegrator>(sc.plant, members_,
+                                                            sc.simulation.integrator, 0.0, z0.data());
+    } catch (const std::exception& e) {
+      for (int m = 0; m < S; ++m) stop(m, RunStatus::kDiverged, std::string("integrator set-up: ") + e.what());
+    }
+  }
+
+  std::mt19937_64 rng(sc.noise.seed);  // the standalone runs' noise sequence
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double noise_std = sc.noise.position_std;
+  std::vector<const Disturbance*> disturbances;
+  disturbances.reserve(sc.disturbances.size());
+  std::vector<double> z_start(kMember * Su);  // states at t_k, for retries
+
+  for (long k = 0; running > 0; ++k) {
+    // t_k = k Ts, never accumulated (as in the single run).
+    const double t = static_cast<double>(k) * Ts;
+    if (CancellationRequested()) {
+      for (int m = 0; m < S; ++m) {
+        if (members[static_cast<std::size_t>(m)].running) {
+          stop(m, RunStatus::kCancelled, "cancelled at t = " + std::to_string(t) + " s");
+        }
+      }
+      break;
+    }
+    const ReferenceSample ref = loop_.reference().At(t);
+    // Noise on the measured position: every member's standalone run draws
+    // the same three normals at sample k, so they are drawn once here.
+    TaskVector noise = TaskVector::Zero();
+    if (noise_std > 0) {
+      for (int i = 0; i < kTaskSize; ++i) noise[i] = noise_std * normal(rng);
+    }
+    // Disturbances act on the applied input on [start, end) (see ClosedLoopRun).
+    disturbances.clear();
+    const double tol = 1e-9 * Ts;
+    for (const Disturbance& d : sc.disturbances) {
+      if (t >= d.start - tol && t < d.end - tol) disturbances.push_back(&d);
+    }
+
+    double* z = integrator->state();
+    for (int m = 0; m < S; ++m) {
+      Member& mb = members[static_cast<std::size_t>(m)];
+      if (!mb.running) continue;
+      try {
+        for (int i = 0; i < kMember; ++i) mb.q[i] = z[kMember * m + i];
+        if (!mb.q.allFinite()) {
+          stop(m, RunStatus::kDiverged, "non-finite plant state");
+          continue;
+        }
+        TaskVector h;
+        TaskJacobian J;
+        EndEffectorKinematics<double>(sc.plant, mb.q, &h, &J);
+        const TaskVector e = ref.position - h;
+        TaskVector e_measured = e;
+        if (noise_std > 0) {
+          for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= noise[i];
+        }
+        const ControlOutput output = controller.Step(mb.controller_state, e_measured, ref.velocity, J);
+        Input U = output.U;
+        if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
+        mb.metrics.Add(e, U, output.U_D, output.resets);
+        Input U_applied = U;
+        for (const Disturbance* d : disturbances) U_applied += d->input;
+        ++mb.k;
+
+        const double err = e.norm();
+        if (!(err <= sc.simulation.divergence_error)) {
+          stop(m, RunStatus::kDiverged,
+               "tracking error " + std::to_string(err) + " m exceeds divergence_error at t = " +
+                   std::to_string(t) + " s");
+          continue;
+        }
+        if (!U.allFinite()) {
+          stop(m, RunStatus::kDiverged, "non-finite control output at t = " + std::to_string(t) + " s");
+          continue;
+        }
+        if (mb.k >= n) {
+          stop(m, RunStatus::kOk, "");
+          continue;
+        }
+        if (sc.plant.platform == PlatformMode::kKinematic) {
+          z[kMember * m + kU] = U_applied[0];
+          z[kMember * m + kOmega] = U_applied[1];
+        }
+        integrator->SetInput(m, U_applied);
+        mb.U_applied = U_applied;
+      } catch (const std::exception& ex) {
+        stop(m, RunStatus::kDiverged, std::string("exception during the run: ") + ex.what());
+      }
+    }
+    if (running == 0) break;
+
+    // Zero-order hold on [t_k, t_{k+1}): all platforms by SUNDIALS at once.
+    const double t_next = static_cast<double>(k + 1) * Ts;
+    std::copy(z, z + kMember * Su, z_start.begin());
+    std::string error;
+    bool ok = false;
+    try {
+      ok = integrator->Advance(t, t_next, &error);
+    } catch (const std::exception& ex) {
+      error = std::string("exception during the run: ") + ex.what();
+    }
+    if (!ok) {
+      if (running == 1) {
+        for (int m = 0; m < S; ++m) {
+          if (members[static_cast<std::size_t>(m)].running) stop(m, RunStatus::kDiverged, error);
+        }
+      } else {
+        // Which member failed the batch? Re-integrate this interval for each
+        // running member alone (the others inactive): a member whose own
+        // integration fails stops as its standalone run would; the others
+        // keep their solo result and the batch goes on. Costs S intervals,
+        // once per failure.
+        ++out.retries;
+        std::vector<double> z_end(z_start);
+        std::vector<std::pair<int, std::string>> failed;
+        std::vector<int> alive;
+        for (int m = 0; m < S; ++m) {
+          if (members[static_cast<std::size_t>(m)].running) alive.push_back(m);
+        }
+        for (int m : alive) {
+          for (int j : alive) integrator->SetActive(j, j == m);
+          std::copy(z_start.begin(), z_start.end(), integrator->state());
+          std::string solo_error;
+          bool solo_ok = false;
+          try {
+            solo_ok = integrator->Advance(t, t_next, &solo_error);
+          } catch (const std::exception& ex) {
+            solo_error = std::string("exception during the run: ") + ex.what();
+          }
+          if (solo_ok) {
+            const double* zs = integrator->state() + kMember * m;
+            std::copy(zs, zs + kMember, z_end.begin() + kMember * m);
+          } else {
+            failed.emplace_back(m, solo_error);
+          }
+        }
+        std::copy(z_end.begin(), z_end.end(), integrator->state());
+        for (int j : alive) integrator->SetActive(j, true);
+        for (auto& [m, why] : failed) stop(m, RunStatus::kDiverged, std::move(why));
+        if (running == 0) break;
+      }
+    }
+    // The arm joints exactly: theta' = dtheta is constant over the interval.
+    const double dt = t_next - t;
+    for (Member& mb : members) {
+      if (!mb.running) continue;
+      for (int i = 0; i < 3; ++i) mb.q[kTheta1 + i] += mb.U_applied[2 + i] * dt;
+    }
+  }
+
+  out.members.reserve(Su);
+  for (Member& mb : members) {
+    RunResult r = std::move(mb.result);
+    r.metrics = mb.metrics.metrics();
+    r.samples = mb.k;
+    r.stop_time = mb.k > 0 ? static_cast<double>(mb.k - 1) * Ts : 0.0;
+    r.damped_samples = mb.controller_state.damped_samples;
+    out.members.push_back(std::move(r));
+  }
+  if (integrator) out.integrator = integrator->stats();
+  out.wall_ms = NowMs() - wall_start;
+  return out;
+}
+
+}  // namespace cleggtune
