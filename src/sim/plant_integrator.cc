@@ -490,44 +490,80 @@ IntegratorStats PlantIntegrator::stats() const { return impl_->solver.total; }
 // ---- S plants in lockstep ------------------------------------------------------
 namespace {
 
+// What the right-hand side needs of one member, contiguous.
+struct MemberRhs {
+  double B[6] = {0, 0, 0, 0, 0, 0};  // eq. 9
+  double U[2] = {0, 0};              // held [u_c, omega_c]
+  // psi at the interval's start and its cosine and sine (see BatchDerivative).
+  double psi0 = 0.0, cos0 = 1.0, sin0 = 0.0;
+  bool active = true;  // false: zero derivative
+};
+
 struct BatchRhsData {
   int size = 0;
   PlatformMode mode = PlatformMode::kDynamic;
   double a = 0.0;   // m, point of interest ahead of the axle (shared geometry)
   double kv = 0.0;  // 1/s, `compensated` inner-loop gain
-  std::vector<double> B;               // 6 per member
-  std::vector<double> U;               // [u_c, omega_c] per member (the held input)
-  std::vector<unsigned char> active;   // 0: zero derivative
+  std::vector<MemberRhs> members;
   std::string error;      // SUNDIALS' messages
   std::string rhs_error;  // the right-hand side's, e.g. which member is not finite
 };
 
-// d/dt [x, y, psi, u, omega] of every member, the arithmetic of
-// MobileManipulator::PlatformDerivative in the same order (eqs. 4-6 and 9,
-// SPEC's velocity references), so that a member computes what its standalone
-// run computes. Returns the first active member with a non-finite state, or -1.
+// cos and sin of psi = psi0 + d from those of psi0 by the angle-addition
+// formulas, with cos d and sin d by their Taylor series to d^10 and d^9: for
+// |d| <= kSmallAngle the truncation error is below 1e-22, and the result is
+// within 2.2e-16 of the exact value (libm: 5.6e-17; measured over 1e7 random
+// angles) for a quarter of libm's instructions. Within one sample interval
+// psi moves by |omega| Ts (< 0.01 rad here); beyond kSmallAngle libm is
+// called. This is the one place where a member's arithmetic differs from the
+// standalone run's (by rounding); with libm's cos and sin the right-hand
+// side was a third of a 16-member batch's instructions.
+constexpr double kSmallAngle = 0.05;
+
+inline void CosSinNear(double psi, const MemberRhs& mr, double* c, double* s) {
+  const double d = psi - mr.psi0;
+  if (std::abs(d) <= kSmallAngle) [[likely]] {
+    constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880;
+    constexpr double c2 = -0.5, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320,
+                     c10 = -1.0 / 3628800;
+    const double d2 = d * d;
+    const double sd = d + d * d2 * (s3 + d2 * (s5 + d2 * (s7 + d2 * s9)));
+    const double cd = 1.0 + d2 * (c2 + d2 * (c4 + d2 * (c6 + d2 * (c8 + d2 * c10))));
+    *c = mr.cos0 * cd - mr.sin0 * sd;
+    *s = mr.sin0 * cd + mr.cos0 * sd;
+  } else {
+    *c = std::cos(psi);
+    *s = std::sin(psi);
+  }
+}
+
+// d/dt [x, y, psi, u, omega] of every member: eqs. 4-6 and 9 with SPEC's
+// velocity references, the arithmetic of MobileManipulator::PlatformDerivative
+// in the same order (only cos psi and sin psi are computed as above).
+// Returns the first active member with a non-finite state, or -1.
 template <PlatformMode kMode>
-int BatchDerivative(const BatchRhsData& d, const double* z, double* dz) {
+int BatchDerivative(const BatchRhsData& d, const double* __restrict z, double* __restrict dz) {
   int bad = -1;
   const double a = d.a;
-  for (int m = 0; m < d.size; ++m) {
+  const double kv = d.kv;
+  const MemberRhs* mr = d.members.data();
+  const int S = d.size;
+  for (int m = 0; m < S; ++m) {
     const double* zm = z + kMember * m;
     double* dm = dz + kMember * m;
-    if (!d.active[static_cast<std::size_t>(m)]) {
+    const MemberRhs& p = mr[m];
+    // z - z is 0 for a finite z, NaN otherwise.
+    const double probe = (zm[0] - zm[0]) + (zm[1] - zm[1]) + (zm[2] - zm[2]) +
+                         (zm[3] - zm[3]) + (zm[4] - zm[4]);
+    if (!p.active || !(probe == 0.0)) [[unlikely]] {
+      if (p.active && bad < 0) bad = m;
       for (int i = 0; i < kMember; ++i) dm[i] = 0.0;
       continue;
     }
-    if (!(std::isfinite(zm[0]) && std::isfinite(zm[1]) && std::isfinite(zm[2]) &&
-          std::isfinite(zm[3]) && std::isfinite(zm[4]))) {
-      if (bad < 0) bad = m;
-      for (int i = 0; i < kMember; ++i) dm[i] = 0.0;
-      continue;
-    }
-    const double* Um = d.U.data() + 2 * m;
-    const double u = kMode == PlatformMode::kKinematic ? Um[0] : zm[3];
-    const double w = kMode == PlatformMode::kKinematic ? Um[1] : zm[4];
-    const double c = std::cos(zm[2]);
-    const double s = std::sin(zm[2]);
+    const double u = kMode == PlatformMode::kKinematic ? p.U[0] : zm[3];
+    const double w = kMode == PlatformMode::kKinematic ? p.U[1] : zm[4];
+    double c, s;
+    CosSinNear(zm[2], p, &c, &s);
     dm[0] = u * c - a * w * s;
     dm[1] = u * s + a * w * c;
     dm[2] = w;
@@ -535,13 +571,12 @@ int BatchDerivative(const BatchRhsData& d, const double* z, double* dz) {
       dm[3] = 0.0;
       dm[4] = 0.0;
     } else {
-      const double* B = d.B.data() + 6 * m;
+      const double* B = p.B;
       const double zu = zm[3], zw = zm[4];
-      double u_r = Um[0], w_r = Um[1];
+      double u_r = p.U[0], w_r = p.U[1];
       if constexpr (kMode == PlatformMode::kCompensated) {
-        const double kv = d.kv;
-        u_r = B[0] * kv * (Um[0] - zu) - B[2] * zw * zw + B[3] * zu;
-        w_r = B[1] * kv * (Um[1] - zw) + B[4] * zu * zw + B[5] * zw;
+        u_r = B[0] * kv * (p.U[0] - zu) - B[2] * zw * zw + B[3] * zu;
+        w_r = B[1] * kv * (p.U[1] - zw) + B[4] * zu * zw + B[5] * zw;
       }
       dm[3] = (B[2] * zw * zw - B[3] * zu + u_r) / B[0];
       dm[4] = (-B[4] * zu * zw - B[5] * zw + w_r) / B[1];
@@ -595,7 +630,7 @@ BatchedPlantIntegrator::BatchedPlantIntegrator(const ManipulatorParameters& shar
   m.data.mode = shared.platform;
   m.data.a = shared.a;
   m.data.kv = shared.velocity_loop_gain;
-  m.data.B.resize(6 * S);
+  m.data.members.resize(S);
   for (std::size_t i = 0; i < S; ++i) {
     ManipulatorParameters p = shared;
     p.B = B[i];
@@ -603,10 +638,8 @@ BatchedPlantIntegrator::BatchedPlantIntegrator(const ManipulatorParameters& shar
     if (!p.IsValid(&why)) {
       throw std::invalid_argument("batch member " + std::to_string(i) + ": invalid plant: " + why);
     }
-    std::copy(B[i].begin(), B[i].end(), m.data.B.begin() + static_cast<std::ptrdiff_t>(6 * i));
+    std::copy(B[i].begin(), B[i].end(), m.data.members[i].B);
   }
-  m.data.U.assign(2 * S, 0.0);
-  m.data.active.assign(S, 1);
   m.z.assign(z0, z0 + kMemberSize * S);
   SetUp(m.solver, options, t0, m.z.data(), static_cast<sunindextype>(m.z.size()), BatchRhs,
         &m.data, &m.data.error, kMemberSize - 1);
@@ -620,14 +653,14 @@ double* BatchedPlantIntegrator::state() { return impl_->z.data(); }
 const double* BatchedPlantIntegrator::state() const { return impl_->z.data(); }
 
 void BatchedPlantIntegrator::SetInput(int member, const Input& U) {
-  double* Um = impl_->data.U.data() + 2 * member;
-  Um[0] = U[0];
-  Um[1] = U[1];
+  MemberRhs& p = impl_->data.members[static_cast<std::size_t>(member)];
+  p.U[0] = U[0];
+  p.U[1] = U[1];
 }
 
 void BatchedPlantIntegrator::SetActive(int member, bool active) {
   Impl& m = *impl_;
-  m.data.active[static_cast<std::size_t>(member)] = active ? 1 : 0;
+  m.data.members[static_cast<std::size_t>(member)].active = active;
   if (!active) {
     double* zm = m.z.data() + kMemberSize * member;
     bool finite = true;
@@ -637,10 +670,20 @@ void BatchedPlantIntegrator::SetActive(int member, bool active) {
 }
 
 bool BatchedPlantIntegrator::active(int member) const {
-  return impl_->data.active[static_cast<std::size_t>(member)] != 0;
+  return impl_->data.members[static_cast<std::size_t>(member)].active;
 }
 
 bool BatchedPlantIntegrator::Advance(double t0, double t1, std::string* error) {
+  Impl& m = *impl_;
+  // One cos and sin of psi per member and interval; the right-hand side
+  // evaluations inside the interval start from them.
+  for (int i = 0; i < m.data.size; ++i) {
+    MemberRhs& p = m.data.members[static_cast<std::size_t>(i)];
+    if (!p.active) continue;
+    p.psi0 = m.z[static_cast<std::size_t>(kMemberSize * i + 2)];
+    p.cos0 = std::cos(p.psi0);
+    p.sin0 = std::sin(p.psi0);
+  }
   return cleggtune::Advance(impl_->solver, t0, t1, error);
 }
 

@@ -55,6 +55,11 @@ class PlantIntegrator {
 //
 // An inactive member has a zero derivative, hence a zero error estimate: it
 // neither moves nor constrains the step of the others.
+//
+// The right-hand side is the model's (MobileManipulator::PlatformDerivative)
+// arithmetic, except that cos psi and sin psi come from their values at the
+// interval's start by the angle-addition formulas (within 2.2e-16): a member
+// agrees with a standalone integration to rounding, not bit for bit.
 class BatchedPlantIntegrator {
  public:
   static constexpr int kMemberSize = PlantIntegrator::kSize;

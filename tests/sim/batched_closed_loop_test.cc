@@ -87,26 +87,27 @@ void ExpectBitIdentical(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.metrics.TVu_D, b.metrics.TVu_D);
   EXPECT_EQ(a.metrics.max_error, b.metrics.max_error);
   EXPECT_EQ(a.metrics.resets, b.metrics.resets);
-  EXPECT_EQ(a.integrator.steps, b.integrator.steps);
-  EXPECT_EQ(a.integrator.rhs_evals, b.integrator.rhs_evals);
 }
 
 class BatchedByMethod : public ::testing::TestWithParam<IntegratorMethod> {};
 
-// One member is the standalone computation: the batch's right-hand side is
-// the model's arithmetic in the same order, its error norm for one member is
-// SUNDIALS' serial WRMS norm, and its vector operations round as the serial
-// ones do. So S = 1 reproduces ClosedLoop::Run bit for bit, steps included.
-TEST_P(BatchedByMethod, OneMemberReproducesTheStandaloneRunBitForBit) {
-  Scenario sc;  // default tolerances (rtol 1e-8)
-  sc.simulation.integrator.method = GetParam();
+// One member is the standalone computation except for cos psi and sin psi
+// in the right-hand side, which the batch takes from their values at the
+// interval's start by the angle-addition formulas (an ulp or two from libm's):
+// the results agree to round-off (measured 3e-14 for ERK; CVODE's step
+// sequence may shift by a step, 1e-9 at rtol 1e-9), well within the bound.
+TEST_P(BatchedByMethod, OneMemberIsTheStandaloneRunWithinTheTolerance) {
+  const Scenario sc = TightScenario(GetParam());
   const ControllerConfig c = CheckGains(ControllerType::kSmcClegg);
   const RunResult standalone = ClosedLoop(sc).Run(c);
   const BatchRunResult batch = BatchedClosedLoop(sc, {sc.plant.B}).Run(c);
   ASSERT_EQ(batch.members.size(), 1u);
   ASSERT_EQ(standalone.status, RunStatus::kOk);
-  ExpectBitIdentical(batch.members[0], standalone);
-  EXPECT_EQ(batch.integrator.steps, standalone.integrator.steps);
+  ExpectMatchesStandalone(batch.members[0], standalone, "S = 1");
+  EXPECT_EQ(batch.integrator.steps, batch.members[0].integrator.steps);
+  EXPECT_NEAR(static_cast<double>(batch.integrator.steps),
+              static_cast<double>(standalone.integrator.steps),
+              1e-2 * static_cast<double>(standalone.integrator.steps));
   EXPECT_EQ(batch.retries, 0);
 }
 
@@ -216,19 +217,17 @@ TEST(BatchedClosedLoop, CompensatedPlatformMembersMatchTheirStandaloneRuns) {
 }
 
 // On the kinematic platform B does not enter at all: every member computes
-// what the standalone run computes, bit for bit.
-TEST(BatchedClosedLoop, KinematicPlatformMembersAreTheStandaloneRun) {
-  Scenario sc;
+// the same numbers, bit for bit, and they are the standalone run's.
+TEST(BatchedClosedLoop, KinematicPlatformMembersAreAllTheStandaloneRun) {
+  Scenario sc = TightScenario(IntegratorMethod::kErk);
   sc.plant.platform = PlatformMode::kKinematic;
-  sc.simulation.integrator.method = IntegratorMethod::kErk;
   const ControllerConfig c = CheckGains(ControllerType::kSmcClegg);
   const BatchRunResult r = BatchedClosedLoop(sc, SettlingSamples(sc)).Run(c);
   const RunResult standalone = ClosedLoop(sc).Run(c);
   ASSERT_EQ(standalone.status, RunStatus::kOk);
   for (const RunResult& m : r.members) {
-    EXPECT_EQ(m.metrics.IAE, standalone.metrics.IAE);
-    EXPECT_EQ(m.metrics.TVu, standalone.metrics.TVu);
-    EXPECT_EQ(m.metrics.resets, standalone.metrics.resets);
+    ExpectBitIdentical(m, r.members[0]);
+    ExpectMatchesStandalone(m, standalone, "kinematic");
   }
 }
 

@@ -76,9 +76,12 @@ TEST_P(BatchedIntegratorTest, EachMemberFollowsItsOwnClosedForm) {
 
 // The batch's error norm is the largest member norm, not the RMS over all
 // members: one moving platform among resting ones (zero derivative, zero
-// error) is integrated with exactly the steps it takes alone. Under the RMS
-// norm over 16 members its error would count sqrt(16) = 4 times less and
-// the batch would take fewer, larger steps.
+// error) is integrated with exactly the steps it takes in a batch of its own,
+// bit for bit. Under the RMS norm over 16 members its error would count
+// sqrt(16) = 4 times less and the batch would take fewer, larger steps. A
+// batch of one takes the steps of the single-platform integrator to within
+// a step or two (its cos psi, sin psi round differently) and agrees with it
+// within the tolerance.
 TEST_P(BatchedIntegratorTest, OneMovingMemberTakesTheStepsItTakesAlone) {
   ManipulatorParameters p;
   MobileManipulator model(p);
@@ -87,22 +90,32 @@ TEST_P(BatchedIntegratorTest, OneMovingMemberTakesTheStepsItTakesAlone) {
   std::vector<std::array<double, 6>> B(S, p.B);
   std::vector<double> z0(5 * S, 0.0);
   BatchedPlantIntegrator batch(p, B, opt, 0.0, z0.data());
+  BatchedPlantIntegrator alone(p, {p.B}, opt, 0.0, z0.data());
   double z[5] = {0, 0, 0, 0, 0};
   PlantIntegrator single(model, opt, 0.0, z);
+  double worst = 0.0;
   for (int k = 0; k < 100; ++k) {
     // A turning, accelerating platform, its input changing at every sample.
     Input U = Input::Zero();
     U[0] = 0.3 + 0.2 * std::sin(0.1 * k);
     U[1] = 0.5 * std::cos(0.07 * k);
     batch.SetInput(5, U);
+    alone.SetInput(0, U);
     std::string error;
     ASSERT_TRUE(batch.Advance(k * 0.01, (k + 1) * 0.01, &error)) << error;
+    ASSERT_TRUE(alone.Advance(k * 0.01, (k + 1) * 0.01, &error)) << error;
     ASSERT_TRUE(single.Advance(k * 0.01, (k + 1) * 0.01, U, z, &error)) << error;
-    for (int i = 0; i < 5; ++i) ASSERT_EQ(batch.state()[25 + i], z[i]) << "k = " << k;
+    for (int i = 0; i < 5; ++i) {
+      ASSERT_EQ(batch.state()[25 + i], alone.state()[i]) << "k = " << k;
+      worst = std::max(worst, std::abs(alone.state()[i] - z[i]));
+    }
   }
-  EXPECT_EQ(batch.stats().steps, single.stats().steps);
-  EXPECT_EQ(batch.stats().error_test_failures, single.stats().error_test_failures);
-  EXPECT_GT(single.stats().steps, 100);
+  EXPECT_EQ(batch.stats().steps, alone.stats().steps);
+  EXPECT_EQ(batch.stats().error_test_failures, alone.stats().error_test_failures);
+  EXPECT_GT(alone.stats().steps, 100);
+  EXPECT_NEAR(static_cast<double>(alone.stats().steps), static_cast<double>(single.stats().steps), 2.0);
+  // 100 restarts of local error <= rtol |y| + atol, |y| <= 0.5 (x after 1 s).
+  EXPECT_LT(worst, 100 * 10 * (opt.rtol * 0.5 + opt.atol));
 }
 
 TEST_P(BatchedIntegratorTest, ANonFiniteActiveMemberFailsTheIntervalAndAnInactiveOneDoesNot) {
