@@ -13,14 +13,13 @@
 
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_math.h>
 #include <sundials/sundials_types.h>
 #include <sundials/sundials_version.h>
-#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -288,6 +287,220 @@ int BatchLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   return 0;
 }
 
+// ---- the batch's BDF linear algebra ---------------------------------------------
+// The members do not couple, so Newton's matrix I - gamma J is block diagonal
+// with one 5 x 5 block per member. SUNDIALS' dense matrix would cost O(S^3)
+// per factorisation and its band matrix (half-bandwidth 4) ran at 49k
+// instructions per factorisation for S = 16, 12 times the standalone runs'
+// cost; this matrix stores the blocks (column-major, 25 per member) and the
+// solver factors each by partial-pivoting LU (Eigen's PartialPivLU took 1100
+// instructions per 5 x 5 block; the fixed-size loops below a fraction).
+struct BlockMatrixContent {
+  sunindextype members = 0;
+  std::vector<double> data;  // 25 per member
+};
+
+BlockMatrixContent& Blocks(SUNMatrix A) { return *static_cast<BlockMatrixContent*>(A->content); }
+
+SUNMatrix NewBlockMatrix(sunindextype members, SUNContext ctx);
+
+SUNMatrix_ID BlockGetId(SUNMatrix) { return SUNMATRIX_CUSTOM; }
+
+SUNMatrix BlockClone(SUNMatrix A) {
+  try {
+    return NewBlockMatrix(Blocks(A).members, A->sunctx);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+void BlockDestroy(SUNMatrix A) {
+  delete static_cast<BlockMatrixContent*>(A->content);
+  A->content = nullptr;
+  SUNMatFreeEmpty(A);
+}
+
+int BlockZero(SUNMatrix A) {
+  std::fill(Blocks(A).data.begin(), Blocks(A).data.end(), 0.0);
+  return 0;
+}
+
+int BlockCopy(SUNMatrix A, SUNMatrix B) {  // B = A
+  Blocks(B).data = Blocks(A).data;
+  return 0;
+}
+
+int BlockScaleAdd(sunrealtype c, SUNMatrix A, SUNMatrix B) {  // A = c A + B
+  std::vector<double>& a = Blocks(A).data;
+  const std::vector<double>& b = Blocks(B).data;
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = c * a[i] + b[i];
+  return 0;
+}
+
+int BlockScaleAddI(sunrealtype c, SUNMatrix A) {  // A = c A + I
+  BlockMatrixContent& M = Blocks(A);
+  for (double& v : M.data) v *= c;
+  for (sunindextype m = 0; m < M.members; ++m) {
+    for (int i = 0; i < kMember; ++i) M.data[static_cast<std::size_t>(25 * m + 6 * i)] += 1.0;
+  }
+  return 0;
+}
+
+int BlockSpace(SUNMatrix A, long* real_words, long* int_words) {
+  *real_words = static_cast<long>(Blocks(A).data.size());
+  *int_words = 1;
+  return 0;
+}
+
+SUNMatrix NewBlockMatrix(sunindextype members, SUNContext ctx) {
+  SUNMatrix A = SUNMatNewEmpty(ctx);
+  if (!A) return nullptr;
+  A->ops->getid = BlockGetId;
+  A->ops->clone = BlockClone;
+  A->ops->destroy = BlockDestroy;
+  A->ops->zero = BlockZero;
+  A->ops->copy = BlockCopy;
+  A->ops->scaleadd = BlockScaleAdd;
+  A->ops->scaleaddi = BlockScaleAddI;
+  A->ops->space = BlockSpace;
+  auto* content = new (std::nothrow) BlockMatrixContent;
+  if (!content) {
+    SUNMatFreeEmpty(A);
+    return nullptr;
+  }
+  content->members = members;
+  content->data.assign(static_cast<std::size_t>(25 * members), 0.0);
+  A->content = content;
+  return A;
+}
+
+// In-place LU with partial pivoting of one 5 x 5 block (column-major):
+// P A = L U, L unit lower (below the diagonal), U on and above it. Returns
+// false for a zero pivot (singular block).
+bool FactorBlock(double* A, int* pivot) {
+  auto at = [A](int row, int col) -> double& { return A[kMember * col + row]; };
+#pragma GCC unroll 5
+  for (int k = 0; k < kMember; ++k) {
+    int p = k;
+    double best = std::abs(at(k, k));
+#pragma GCC unroll 5
+    for (int i = k + 1; i < kMember; ++i) {
+      const double v = std::abs(at(i, k));
+      if (v > best) {
+        best = v;
+        p = i;
+      }
+    }
+    pivot[k] = p;
+    if (!(best > 0.0)) return false;
+    if (p != k) {
+#pragma GCC unroll 5
+      for (int j = 0; j < kMember; ++j) std::swap(at(k, j), at(p, j));
+    }
+    const double inv = 1.0 / at(k, k);
+#pragma GCC unroll 5
+    for (int i = k + 1; i < kMember; ++i) at(i, k) *= inv;
+#pragma GCC unroll 5
+    for (int j = k + 1; j < kMember; ++j) {
+      const double akj = at(k, j);
+#pragma GCC unroll 5
+      for (int i = k + 1; i < kMember; ++i) at(i, j) -= at(i, k) * akj;
+    }
+  }
+  return true;
+}
+
+// x = A^-1 b for a block factored by FactorBlock (x may be b).
+void SolveBlock(const double* LU, const int* pivot, const double* b, double* x) {
+  auto at = [LU](int row, int col) { return LU[kMember * col + row]; };
+  double y[kMember];
+  for (int i = 0; i < kMember; ++i) y[i] = b[i];
+  for (int k = 0; k < kMember; ++k) std::swap(y[k], y[pivot[k]]);
+  for (int i = 1; i < kMember; ++i) {
+    for (int j = 0; j < i; ++j) y[i] -= at(i, j) * y[j];
+  }
+  for (int i = kMember - 1; i >= 0; --i) {
+    for (int j = i + 1; j < kMember; ++j) y[i] -= at(i, j) * y[j];
+    y[i] /= at(i, i);
+  }
+  for (int i = 0; i < kMember; ++i) x[i] = y[i];
+}
+
+struct BlockSolverContent {
+  std::vector<int> pivots;  // 5 per member
+  sunindextype last_flag = 0;
+};
+
+BlockSolverContent& Solvers(SUNLinearSolver S) {
+  return *static_cast<BlockSolverContent*>(S->content);
+}
+
+SUNLinearSolver_Type BlockSolverType(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+SUNLinearSolver_ID BlockSolverId(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+int BlockSolverInitialize(SUNLinearSolver S) {
+  Solvers(S).last_flag = 0;
+  return 0;
+}
+
+// Factors every block of A = I - gamma J in place (CVODE rebuilds A from its
+// saved J before each set-up). A singular block is a recoverable failure, as
+// SUNDIALS' dense solver reports it: CVODE then retries with a smaller step.
+int BlockSolverSetup(SUNLinearSolver S, SUNMatrix A) {
+  BlockSolverContent& L = Solvers(S);
+  BlockMatrixContent& M = Blocks(A);
+  L.pivots.resize(static_cast<std::size_t>(kMember * M.members));
+  for (sunindextype m = 0; m < M.members; ++m) {
+    if (!FactorBlock(M.data.data() + 25 * m, L.pivots.data() + kMember * m)) {
+      L.last_flag = kMember * m + 1;
+      return SUNLS_LUFACT_FAIL;
+    }
+  }
+  L.last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+
+int BlockSolverSolve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype) {
+  BlockSolverContent& L = Solvers(S);
+  const BlockMatrixContent& M = Blocks(A);
+  const double* bd = N_VGetArrayPointer_Serial(b);
+  double* xd = N_VGetArrayPointer_Serial(x);
+  for (sunindextype m = 0; m < M.members; ++m) {
+    SolveBlock(M.data.data() + 25 * m, L.pivots.data() + kMember * m, bd + kMember * m,
+               xd + kMember * m);
+  }
+  L.last_flag = 0;
+  return SUNLS_SUCCESS;
+}
+
+sunindextype BlockSolverLastFlag(SUNLinearSolver S) { return Solvers(S).last_flag; }
+
+int BlockSolverFree(SUNLinearSolver S) {
+  if (!S) return 0;
+  delete static_cast<BlockSolverContent*>(S->content);
+  S->content = nullptr;
+  SUNLinSolFreeEmpty(S);
+  return 0;
+}
+
+SUNLinearSolver NewBlockSolver(SUNContext ctx) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return nullptr;
+  S->ops->gettype = BlockSolverType;
+  S->ops->getid = BlockSolverId;
+  S->ops->initialize = BlockSolverInitialize;
+  S->ops->setup = BlockSolverSetup;
+  S->ops->solve = BlockSolverSolve;
+  S->ops->lastflag = BlockSolverLastFlag;
+  S->ops->free = BlockSolverFree;
+  auto* content = new (std::nothrow) BlockSolverContent;
+  if (!content) {
+    SUNLinSolFreeEmpty(S);
+    return nullptr;
+  }
+  S->content = content;
+  return S;
+}
+
 // ---- what the single and the batched integrator share ----------------------
 // The SUNDIALS objects over one N_Vector that wraps the caller's array, the
 // first-step guess carried from interval to interval, and the run's counters.
@@ -310,11 +523,13 @@ struct Solver {
   std::unique_ptr<void, ErkDeleter> erk;
 };
 
-// `bandwidth` < 0: one plant (dense BDF Jacobian, SUNDIALS' own norm);
-// otherwise members of 5 values with the member-max norm above and a banded
-// BDF Jacobian of that half-bandwidth (the members do not couple).
+// `block_jacobian` null: one plant (SUNDIALS' own norm and vector
+// operations, a dense difference-quotient BDF Jacobian). Otherwise members of
+// 5 values: the member-max norm and the vector operations above, and for BDF
+// the block-diagonal matrix and solver with this analytic Jacobian.
 void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data, sunindextype n,
-           CVRhsFn rhs, void* user_data, std::string* error, sunindextype bandwidth) {
+           CVRhsFn rhs, void* user_data, std::string* error, CVLsJacFn block_jacobian) {
+  const bool batch = block_jacobian != nullptr;
   m.options = options;
   m.error = error;
   SUNContext ctx = nullptr;
@@ -330,7 +545,7 @@ void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data,
   // N_VLinearSum calls per stage. With 5-element vectors the per-call overhead
   // is what costs, so this is measurable (README, benchmark).
   Check(N_VEnableFusedOps_Serial(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
-  if (bandwidth >= 0) {
+  if (batch) {
     // Every vector the integrator clones from y copies these operations.
     N_Vector_Ops ops = m.y->ops;
     ops->nvwrmsnorm = MemberMaxWrmsNorm;
@@ -374,17 +589,15 @@ void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data,
       // fixed-point corrector needs no Jacobian or linear solve.
       m.NLS.reset(CheckPtr(SUNNonlinSol_FixedPoint(m.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
       Check(CVodeSetNonlinearSolver(mem, m.NLS.get()), "CVodeSetNonlinearSolver");
-    } else if (bandwidth < 0) {
+    } else if (!batch) {
       m.A.reset(CheckPtr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix"));
       m.LS.reset(CheckPtr(SUNLinSol_Dense(m.y.get(), m.A.get(), ctx), "SUNLinSol_Dense"));
       Check(CVodeSetLinearSolver(mem, m.LS.get(), m.A.get()), "CVodeSetLinearSolver");
     } else {
-      // Block-diagonal Jacobian (5 x 5 per member) inside a band of
-      // half-bandwidth 4: the difference-quotient Jacobian costs 9 right-hand
-      // sides and the LU O(S), where a dense one would cost 5 S and O(S^3).
-      m.A.reset(CheckPtr(SUNBandMatrix(n, bandwidth, bandwidth, ctx), "SUNBandMatrix"));
-      m.LS.reset(CheckPtr(SUNLinSol_Band(m.y.get(), m.A.get(), ctx), "SUNLinSol_Band"));
+      m.A.reset(CheckPtr(NewBlockMatrix(n / kMember, ctx), "NewBlockMatrix"));
+      m.LS.reset(CheckPtr(NewBlockSolver(ctx), "NewBlockSolver"));
       Check(CVodeSetLinearSolver(mem, m.LS.get(), m.A.get()), "CVodeSetLinearSolver");
+      Check(CVodeSetJacFn(mem, block_jacobian), "CVodeSetJacFn");
     }
   }
 }
@@ -471,7 +684,7 @@ PlantIntegrator::PlantIntegrator(const MobileManipulator& model, const Integrato
   Impl& m = *impl_;
   m.data.model = &model;
   std::memcpy(m.z, z0, sizeof(m.z));
-  SetUp(m.solver, options, t0, m.z, kSize, PlatformRhs, &m.data, &m.data.error, -1);
+  SetUp(m.solver, options, t0, m.z, kSize, PlatformRhs, &m.data, &m.data.error, nullptr);
 }
 
 PlantIntegrator::~PlantIntegrator() = default;
@@ -486,6 +699,38 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
 }
 
 IntegratorStats PlantIntegrator::stats() const { return impl_->solver.total; }
+
+void PlatformJacobian(PlatformMode mode, double a, double kv, const double* B, const double* z,
+                      double u_c, double omega_c, double* J) {
+  // f = [u c - a w s, u s + a w c, w, f_u, f_w] (eqs. 4-6, 9), c = cos psi,
+  // s = sin psi; on the kinematic platform u, w are the held commands.
+  std::fill(J, J + 25, 0.0);
+  auto at = [J](int row, int col) -> double& { return J[5 * col + row]; };
+  const double c = std::cos(z[2]), s = std::sin(z[2]);
+  const bool kinematic = mode == PlatformMode::kKinematic;
+  const double u = kinematic ? u_c : z[3];
+  const double w = kinematic ? omega_c : z[4];
+  at(0, 2) = -u * s - a * w * c;
+  at(1, 2) = u * c - a * w * s;
+  if (kinematic) return;
+  at(0, 3) = c;
+  at(0, 4) = -a * s;
+  at(1, 3) = s;
+  at(1, 4) = a * c;
+  at(2, 4) = 1.0;
+  if (mode == PlatformMode::kCompensated) {
+    // The inner loop cancels eq. 9 with the plant's own B: u' = kv (u_c - u),
+    // w' = kv (w_c - w).
+    at(3, 3) = -kv;
+    at(4, 4) = -kv;
+  } else {
+    // u' = (B3 w^2 - B4 u + u_r) / B1,  w' = (-B5 u w - B6 w + w_r) / B2.
+    at(3, 3) = -B[3] / B[0];
+    at(3, 4) = 2.0 * B[2] * w / B[0];
+    at(4, 3) = -B[4] * w / B[1];
+    at(4, 4) = (-B[4] * u - B[5]) / B[1];
+  }
+}
 
 // ---- S plants in lockstep ------------------------------------------------------
 namespace {
@@ -610,6 +855,25 @@ int BatchRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
   }
 }
 
+// The BDF Jacobian, one PlatformJacobian block per member (zero for an
+// inactive member, whose derivative is zero).
+int BatchJacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user_data,
+                  N_Vector, N_Vector, N_Vector) {
+  const auto* data = static_cast<const BatchRhsData*>(user_data);
+  const double* z = N_VGetArrayPointer_Serial(y);
+  BlockMatrixContent& M = Blocks(J);
+  for (int m = 0; m < data->size; ++m) {
+    const MemberRhs& p = data->members[static_cast<std::size_t>(m)];
+    double* block = M.data.data() + 25 * m;
+    if (!p.active) {
+      std::fill(block, block + 25, 0.0);
+      continue;
+    }
+    PlatformJacobian(data->mode, data->a, data->kv, p.B, z + kMember * m, p.U[0], p.U[1], block);
+  }
+  return 0;
+}
+
 }  // namespace
 
 struct BatchedPlantIntegrator::Impl {
@@ -642,7 +906,7 @@ BatchedPlantIntegrator::BatchedPlantIntegrator(const ManipulatorParameters& shar
   }
   m.z.assign(z0, z0 + kMemberSize * S);
   SetUp(m.solver, options, t0, m.z.data(), static_cast<sunindextype>(m.z.size()), BatchRhs,
-        &m.data, &m.data.error, kMemberSize - 1);
+        &m.data, &m.data.error, BatchJacobian);
   m.solver.rhs_error = &m.data.rhs_error;
 }
 

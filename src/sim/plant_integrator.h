@@ -42,9 +42,9 @@ class PlantIntegrator {
 // S platforms that share the geometry, the platform mode and kv of `shared`
 // but each have their own B (eq. 9), integrated as ONE SUNDIALS system of 5 S
 // states: member m's [x, y, psi, u, omega] are state()[5 m .. 5 m + 4] (the
-// standalone layout, member after member, so the BDF Jacobian is banded with
-// bandwidth 4 whatever S is). Same method, rtol, atol and max_steps as the
-// single-plant integrator.
+// standalone layout, member after member). Same method, rtol, atol and
+// max_steps as the single-plant integrator; BDF's Newton matrix is block diagonal (one 5 x 5
+// block per member, the analytic PlatformJacobian).
 //
 // The error norm is the largest of the members' own weighted RMS norms
 // (max_m sqrt(sum_{i<5} (v_{5m+i} w_{5m+i})^2 / 5)), not the RMS over all 5 S
@@ -60,6 +60,13 @@ class PlantIntegrator {
 // arithmetic, except that cos psi and sin psi come from their values at the
 // interval's start by the angle-addition formulas (within 2.2e-16): a member
 // agrees with a standalone integration to rounding, not bit for bit.
+// d f / d z (5 x 5, column-major: J[5 col + row]) of one platform's
+// derivative f(z) = d/dt [x, y, psi, u, omega] under the held command
+// [u_c, omega_c], for the given mode, a (m), kv (1/s) and B: the block of
+// the batch's BDF Jacobian.
+void PlatformJacobian(PlatformMode mode, double a, double kv, const double* B, const double* z,
+                      double u_c, double omega_c, double* J);
+
 class BatchedPlantIntegrator {
  public:
   static constexpr int kMemberSize = PlantIntegrator::kSize;

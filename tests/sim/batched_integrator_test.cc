@@ -1,7 +1,9 @@
 // The lockstep integrator of S platforms against closed-form solutions and
 // against the single-platform integrator.
 #include <array>
+#include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -146,6 +148,45 @@ INSTANTIATE_TEST_SUITE_P(Methods, BatchedIntegratorTest,
                          ::testing::Values(IntegratorMethod::kAdams, IntegratorMethod::kBdf,
                                            IntegratorMethod::kErk),
                          [](const auto& info) { return std::string(ToString(info.param)); });
+
+// The BDF Jacobian block against central differences of the model's own
+// platform derivative, for the three platform modes at random states.
+TEST(PlatformJacobian, MatchesCentralDifferencesOfThePlatformDerivative) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (PlatformMode mode :
+       {PlatformMode::kDynamic, PlatformMode::kKinematic, PlatformMode::kCompensated}) {
+    ManipulatorParameters p;
+    p.platform = mode;
+    p.B = {0.3, 0.2, -0.05, 0.9, 0.04, 1.1};
+    const MobileManipulator model(p);
+    for (int trial = 0; trial < 20; ++trial) {
+      double z[5];
+      for (double& v : z) v = 2.0 * uni(rng);
+      Input U = Input::Zero();
+      U[0] = uni(rng);
+      U[1] = uni(rng);
+      double J[25];
+      PlatformJacobian(mode, p.a, p.velocity_loop_gain, p.B.data(), z, U[0], U[1], J);
+      const double h = 1e-6;
+      for (int col = 0; col < 5; ++col) {
+        double zp[5], zm[5];
+        std::copy(z, z + 5, zp);
+        std::copy(z, z + 5, zm);
+        zp[col] += h;
+        zm[col] -= h;
+        const Eigen::Matrix<double, 5, 1> fd =
+            (model.PlatformDerivative(zp, U) - model.PlatformDerivative(zm, U)) / (2 * h);
+        for (int row = 0; row < 5; ++row) {
+          // Central differences: h^2 |f'''| ~ 1e-11 truncation, eps |f| / h
+          // ~ 1e-10 rounding (|f| <= ~100 here: kv = 20, B2 = 0.2).
+          EXPECT_NEAR(J[5 * col + row], fd[row], 1e-7 * (1.0 + std::abs(fd[row])))
+              << ToString(mode) << " d f" << row << " / d z" << col;
+        }
+      }
+    }
+  }
+}
 
 TEST(BatchedIntegrator, InvalidMembersAreRejected) {
   ManipulatorParameters p;
