@@ -1,0 +1,185 @@
+// Batched lockstep runs against standalone runs and against a hand-written
+// fixed-step RK4 yardstick, on the default 40-s scenario (SMC+Clegg, SPEC §4's
+// check gains, which settle).
+//
+// The plant samples are B_i (1 + 0.1 N(0, 1)), seed 1: what a robust tuner
+// with 10 % uncertainty draws. Every benchmark reports `per_member`, the wall
+// time per plant sample (per 40-s run):
+//   BM_Batched/method/S       one BatchedClosedLoop::Run of S members;
+//   BM_Standalone/method/S    the same S members as S ClosedLoop::Run calls;
+//   BM_Rk4Yardstick           the single run's loop with the platform
+//                             integrated by classical RK4, 4 substeps per
+//                             sample (a yardstick only, not shipped).
+// Issue targets: BM_Batched at S = 16 costs at most 4 single runs (its total
+// time <= 4 x BM_Standalone's per_member) and its per_member is at most
+// BM_Rk4Yardstick's.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "cleggtune/sim/batched_closed_loop.h"
+
+namespace cleggtune {
+namespace {
+
+ControllerConfig CheckGainsClegg() {
+  ControllerConfig c;
+  c.name = "SMC+Clegg";
+  c.type = ControllerType::kSmcClegg;
+  c.lambda1 = 10;
+  c.k_d = 1;
+  c.delta = 0.2;
+  c.k_cl = 0.5;
+  return c;
+}
+
+Scenario MakeScenario(IntegratorMethod method, double rtol) {
+  Scenario sc;
+  sc.simulation.integrator.method = method;
+  sc.simulation.integrator.rtol = rtol;
+  sc.simulation.integrator.atol = rtol * 1e-2;
+  return sc;
+}
+
+std::vector<PlatformB> PlantSamples(const Scenario& sc, int S) {
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<PlatformB> out;
+  for (int m = 0; m < S; ++m) {
+    PlatformB B = sc.plant.B;
+    for (double& b : B) b *= 1.0 + 0.1 * normal(rng);
+    out.push_back(B);
+  }
+  return out;
+}
+
+void SetPerMember(benchmark::State& state, int members) {
+  state.counters["per_member"] = benchmark::Counter(
+      members, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+void BM_Batched(benchmark::State& state) {
+  const auto method = static_cast<IntegratorMethod>(state.range(0));
+  const int S = static_cast<int>(state.range(1));
+  const Scenario sc = MakeScenario(method, 1e-6);
+  const BatchedClosedLoop batch(sc, PlantSamples(sc, S));
+  const ControllerConfig c = CheckGainsClegg();
+  BatchRunResult r;
+  for (auto _ : state) {
+    r = batch.Run(c);
+    const double iae = r.members[0].metrics.IAE;
+    benchmark::DoNotOptimize(iae);
+  }
+  int ok = 0;
+  for (const RunResult& m : r.members) ok += m.status == RunStatus::kOk ? 1 : 0;
+  SetPerMember(state, S);
+  state.counters["ok"] = ok;
+  state.counters["steps"] = static_cast<double>(r.integrator.steps);
+  state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
+  state.SetLabel(ToString(method));
+}
+
+void BM_Standalone(benchmark::State& state) {
+  const auto method = static_cast<IntegratorMethod>(state.range(0));
+  const int S = static_cast<int>(state.range(1));
+  const Scenario sc = MakeScenario(method, 1e-6);
+  const BatchedClosedLoop batch(sc, PlantSamples(sc, S));
+  std::vector<ClosedLoop> loops;
+  for (int m = 0; m < S; ++m) loops.emplace_back(batch.MemberScenario(m));
+  const ControllerConfig c = CheckGainsClegg();
+  long steps = 0;
+  for (auto _ : state) {
+    steps = 0;
+    for (const ClosedLoop& loop : loops) {
+      const RunResult r = loop.Run(c);
+      const double iae = r.metrics.IAE;
+      benchmark::DoNotOptimize(iae);
+      steps += r.integrator.steps;
+    }
+  }
+  SetPerMember(state, S);
+  state.counters["steps_per_member"] = static_cast<double>(steps) / S;
+  state.SetLabel(ToString(method));
+}
+
+// The single run's loop (ClosedLoopRun::Step) with SUNDIALS replaced by
+// classical RK4 on the platform states, h = Ts / 4, and the arm exact.
+double Rk4Run(const ClosedLoop& loop, const ControllerConfig& config) {
+  const Scenario& sc = loop.scenario();
+  const double Ts = sc.simulation.sample_time;
+  const long n = sc.simulation.NumSamples();
+  const SlidingModeController controller(config, Ts);
+  ControllerState cs = controller.MakeState();
+  MetricsAccumulator metrics(Ts);
+  State q = sc.initial_state;
+  const MobileManipulator& model = loop.model();
+  constexpr int kSubsteps = 4;
+  const double h = Ts / kSubsteps;
+  using Platform = Eigen::Matrix<double, 5, 1>;
+  for (long k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * Ts;
+    const ReferenceSample ref = loop.reference().At(t);
+    TaskVector hpos;
+    TaskJacobian J;
+    EndEffectorKinematics<double>(sc.plant, q, &hpos, &J);
+    const TaskVector e = ref.position - hpos;
+    const ControlOutput out = controller.Step(cs, e, ref.velocity, J);
+    metrics.Add(e, out.U, out.U_D, out.resets);
+    if (!(e.norm() <= sc.simulation.divergence_error)) break;
+    Input U = out.U;
+    for (const Disturbance& d : sc.disturbances) {
+      if (t >= d.start - 1e-9 * Ts && t < d.end - 1e-9 * Ts) U += d.input;
+    }
+    Platform z = q.head<5>();
+    for (int s = 0; s < kSubsteps; ++s) {
+      const Platform k1 = model.PlatformDerivative(z.data(), U);
+      const Platform z2 = z + 0.5 * h * k1;
+      const Platform k2 = model.PlatformDerivative(z2.data(), U);
+      const Platform z3 = z + 0.5 * h * k2;
+      const Platform k3 = model.PlatformDerivative(z3.data(), U);
+      const Platform z4 = z + h * k3;
+      const Platform k4 = model.PlatformDerivative(z4.data(), U);
+      z += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    q.head<5>() = z;
+    for (int i = 0; i < 3; ++i) q[kTheta1 + i] += U[2 + i] * Ts;
+  }
+  return metrics.metrics().IAE;
+}
+
+void BM_Rk4Yardstick(benchmark::State& state) {
+  const ClosedLoop loop(MakeScenario(IntegratorMethod::kErk, 1e-6));
+  const ControllerConfig c = CheckGainsClegg();
+  double iae = 0;
+  for (auto _ : state) {
+    iae = Rk4Run(loop, c);
+    benchmark::DoNotOptimize(iae);
+  }
+  // Its accuracy against the adaptive run at rtol 1e-10.
+  const ClosedLoop ref(MakeScenario(IntegratorMethod::kErk, 1e-10));
+  const double iae_ref = ref.Run(c).metrics.IAE;
+  state.counters["relerr_IAE"] = std::abs(iae - iae_ref) / iae_ref;
+  SetPerMember(state, 1);
+}
+
+constexpr int kErk = static_cast<int>(IntegratorMethod::kErk);
+constexpr int kAdams = static_cast<int>(IntegratorMethod::kAdams);
+constexpr int kBdf = static_cast<int>(IntegratorMethod::kBdf);
+
+BENCHMARK(BM_Batched)
+    ->ArgsProduct({{kErk}, {1, 4, 16, 64}})
+    ->ArgsProduct({{kAdams, kBdf}, {16}})
+    ->ArgNames({"method", "S"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_Standalone)
+    ->ArgsProduct({{kErk, kAdams, kBdf}, {16}})
+    ->ArgNames({"method", "S"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
+BENCHMARK(BM_Rk4Yardstick)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+}  // namespace
+}  // namespace cleggtune
