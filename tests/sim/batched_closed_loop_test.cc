@@ -1,4 +1,5 @@
 // Batched lockstep runs against standalone ClosedLoop::Run calls.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -45,19 +46,25 @@ std::vector<PlatformB> SettlingSamples(const Scenario& sc) {
 }
 
 // How far a member may be from its standalone run. Both runs keep every
-// interval's local error within rtol |y| + atol (per member: the batch's norm
-// is the largest member norm, so batching never loosens that test), but with
+// step's local error within rtol |y| + atol (per member: the batch's norm is
+// the largest member norm, so batching never loosens that test), but with
 // different step sequences, so they differ by their global errors. The loop
 // forgets an error within ~1 / (lambda1 Ts) = 10 samples, so the state error
-// stays below ~10 rtol |y| with |y| <= ~1 m; the metrics integrate it over
-// 40 s, IAE for instance by 40 s x 3 axes / IAE (0.17 m s) ~ 700 relative.
-// Hence 1e4 rtol, relative, for every metric (measured: ~1e-11 for ERK,
-// ~1e-7 for CVODE). A wrong B, noise sequence or sample instant moves the
-// metrics by 1e-3 or more.
-constexpr double kMetricsRelTol = 1e4 * kRtol;
+// stays below ~10 n rtol |y|, n the steps per sample (ERK 1, CVODE Adams ~11
+// and BDF ~20 at rtol 1e-9: each restart begins at order 1) and |y| <= ~1 m.
+// The metrics integrate it over 40 s, IAE for instance by 40 s x 3 axes /
+// IAE (0.17 m s) ~ 700 relative. Hence 1e4 n rtol, relative, for every
+// metric (measured: 1e-11 for ERK, 1.5e-7 for Adams, 6.4e-6 for BDF, whose
+// standalone runs are themselves 1.6e-6 from a converged run). A wrong B,
+// noise sequence or sample instant moves the metrics by 1e-3 or more.
+double MetricsRelTol(const RunResult& standalone) {
+  const double steps_per_sample =
+      static_cast<double>(standalone.integrator.steps) / static_cast<double>(std::max(1L, standalone.samples));
+  return 1e4 * std::max(1.0, steps_per_sample) * kRtol;
+}
 
-void ExpectNear(double batch, double standalone, const std::string& what) {
-  EXPECT_NEAR(batch, standalone, kMetricsRelTol * std::abs(standalone)) << what;
+void ExpectNear(double batch, double standalone, double rel, const std::string& what) {
+  EXPECT_NEAR(batch, standalone, rel * std::abs(standalone)) << what;
 }
 
 void ExpectMatchesStandalone(const RunResult& batch, const RunResult& standalone,
@@ -67,11 +74,12 @@ void ExpectMatchesStandalone(const RunResult& batch, const RunResult& standalone
   EXPECT_EQ(batch.stop_time, standalone.stop_time) << what;
   EXPECT_EQ(batch.metrics.samples, standalone.metrics.samples) << what;
   EXPECT_EQ(batch.controller, standalone.controller) << what;
-  ExpectNear(batch.metrics.IAE, standalone.metrics.IAE, what + " IAE");
-  ExpectNear(batch.metrics.ISE, standalone.metrics.ISE, what + " ISE");
-  ExpectNear(batch.metrics.TVu, standalone.metrics.TVu, what + " TVu");
-  ExpectNear(batch.metrics.TVu_D, standalone.metrics.TVu_D, what + " TVu_D");
-  ExpectNear(batch.metrics.max_error, standalone.metrics.max_error, what + " max_error");
+  const double rel = MetricsRelTol(standalone);
+  ExpectNear(batch.metrics.IAE, standalone.metrics.IAE, rel, what + " IAE");
+  ExpectNear(batch.metrics.ISE, standalone.metrics.ISE, rel, what + " ISE");
+  ExpectNear(batch.metrics.TVu, standalone.metrics.TVu, rel, what + " TVu");
+  ExpectNear(batch.metrics.TVu_D, standalone.metrics.TVu_D, rel, what + " TVu_D");
+  ExpectNear(batch.metrics.max_error, standalone.metrics.max_error, rel, what + " max_error");
   // The loop settles under the check gains, so no reset decision sits on a
   // round-off knife edge.
   EXPECT_EQ(batch.metrics.resets, standalone.metrics.resets) << what;
@@ -157,8 +165,9 @@ TEST_P(BatchedByMethod, DivergingMembersAreFrozenAndTheOthersUnchanged) {
     EXPECT_EQ(member.status, RunStatus::kDiverged);
     EXPECT_EQ(member.samples, standalone.samples) << member.message;
     EXPECT_EQ(member.stop_time, standalone.stop_time);
-    ExpectNear(member.metrics.IAE, standalone.metrics.IAE, "IAE of diverged member");
-    ExpectNear(member.metrics.TVu, standalone.metrics.TVu, "TVu of diverged member");
+    const double rel = MetricsRelTol(standalone);
+    ExpectNear(member.metrics.IAE, standalone.metrics.IAE, rel, "IAE of diverged member");
+    ExpectNear(member.metrics.TVu, standalone.metrics.TVu, rel, "TVu of diverged member");
     EXPECT_EQ(member.metrics.resets, standalone.metrics.resets);
     const char* reason = m == 1 ? "exceeds divergence_error" : "mxstep";
     EXPECT_NE(standalone.message.find(reason), std::string::npos) << standalone.message;
