@@ -101,10 +101,12 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
       for (int i = 0; i < kMember; ++i) z0[kMember * m + i] = sc.initial_state[i];
     }
     try {
-      integrator = std::make_unique<BatchedPlantIntegrator>(sc.plant, members_,
-                                                            sc.simulation.integrator, 0.0, z0.data());
+      integrator = std::make_unique<BatchedPlantIntegrator>(
+          sc.plant, members_, sc.simulation.integrator, 0.0, z0.data());
     } catch (const std::exception& e) {
-      for (int m = 0; m < S; ++m) stop(m, RunStatus::kDiverged, std::string("integrator set-up: ") + e.what());
+      for (int m = 0; m < S; ++m) {
+        stop(m, RunStatus::kDiverged, std::string("integrator set-up: ") + e.what());
+      }
     }
   }
 
@@ -158,7 +160,8 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
         if (noise_std > 0) {
           for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= noise[i];
         }
-        const ControlOutput output = controller.Step(mb.controller_state, e_measured, ref.velocity, J);
+        const ControlOutput output =
+            controller.Step(mb.controller_state, e_measured, ref.velocity, J);
         Input U = output.U;
         if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
         mb.metrics.Add(e, U, output.U_D, output.resets);
@@ -174,7 +177,8 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
           continue;
         }
         if (!U.allFinite()) {
-          stop(m, RunStatus::kDiverged, "non-finite control output at t = " + std::to_string(t) + " s");
+          stop(m, RunStatus::kDiverged,
+               "non-finite control output at t = " + std::to_string(t) + " s");
           continue;
         }
         if (mb.k >= n) {

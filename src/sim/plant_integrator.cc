@@ -456,7 +456,7 @@ int BlockSolverSetup(SUNLinearSolver S, SUNMatrix A) {
     }
   }
   L.last_flag = 0;
-  return SUNLS_SUCCESS;
+  return 0;  // success (SUNLS_SUCCESS in SUNDIALS 6, SUN_SUCCESS in 7)
 }
 
 int BlockSolverSolve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype) {
@@ -469,7 +469,7 @@ int BlockSolverSolve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sun
                xd + kMember * m);
   }
   L.last_flag = 0;
-  return SUNLS_SUCCESS;
+  return 0;  // success (SUNLS_SUCCESS in SUNDIALS 6, SUN_SUCCESS in 7)
 }
 
 sunindextype BlockSolverLastFlag(SUNLinearSolver S) { return Solvers(S).last_flag; }
@@ -837,9 +837,15 @@ int BatchRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
     double* dz = N_VGetArrayPointer_Serial(ydot);
     int bad = -1;
     switch (data->mode) {
-      case PlatformMode::kDynamic: bad = BatchDerivative<PlatformMode::kDynamic>(*data, z, dz); break;
-      case PlatformMode::kKinematic: bad = BatchDerivative<PlatformMode::kKinematic>(*data, z, dz); break;
-      case PlatformMode::kCompensated: bad = BatchDerivative<PlatformMode::kCompensated>(*data, z, dz); break;
+      case PlatformMode::kDynamic:
+        bad = BatchDerivative<PlatformMode::kDynamic>(*data, z, dz);
+        break;
+      case PlatformMode::kKinematic:
+        bad = BatchDerivative<PlatformMode::kKinematic>(*data, z, dz);
+        break;
+      case PlatformMode::kCompensated:
+        bad = BatchDerivative<PlatformMode::kCompensated>(*data, z, dz);
+        break;
     }
     if (bad >= 0) {
       data->rhs_error = "non-finite plant state of member " + std::to_string(bad);

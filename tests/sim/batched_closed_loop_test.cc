@@ -59,7 +59,8 @@ std::vector<PlatformB> SettlingSamples(const Scenario& sc) {
 // noise sequence or sample instant moves the metrics by 1e-3 or more.
 double MetricsRelTol(const RunResult& standalone) {
   const double steps_per_sample =
-      static_cast<double>(standalone.integrator.steps) / static_cast<double>(std::max(1L, standalone.samples));
+      static_cast<double>(standalone.integrator.steps) /
+      static_cast<double>(std::max(1L, standalone.samples));
   return 1e4 * std::max(1.0, steps_per_sample) * kRtol;
 }
 
@@ -281,11 +282,15 @@ TEST(BatchedClosedLoop, ConcurrentRunsOfOneBatchAgree) {
   const BatchRunResult serial = batch.Run(c);
   std::vector<BatchRunResult> parallel(2);
   std::vector<std::thread> threads;
-  for (int i = 0; i < 2; ++i) threads.emplace_back([&, i] { parallel[static_cast<std::size_t>(i)] = batch.Run(c); });
+  for (std::size_t i = 0; i < parallel.size(); ++i) {
+    threads.emplace_back([&, i] { parallel[i] = batch.Run(c); });
+  }
   for (auto& t : threads) t.join();
   for (const BatchRunResult& p : parallel) {
     ASSERT_EQ(p.members.size(), serial.members.size());
-    for (std::size_t m = 0; m < p.members.size(); ++m) ExpectBitIdentical(p.members[m], serial.members[m]);
+    for (std::size_t m = 0; m < p.members.size(); ++m) {
+      ExpectBitIdentical(p.members[m], serial.members[m]);
+    }
   }
 }
 

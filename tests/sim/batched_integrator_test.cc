@@ -58,8 +58,10 @@ TEST_P(BatchedIntegratorTest, EachMemberFollowsItsOwnClosedForm) {
       const double r = ur[static_cast<std::size_t>(m)];
       const double u = r / B4 * (1 - std::exp(-B4 * t / B1));
       const double x = r / B4 * (t - B1 / B4 * (1 - std::exp(-B4 * t / B1)));
-      worst_u[static_cast<std::size_t>(m)] = std::max(worst_u[static_cast<std::size_t>(m)], std::abs(z[5 * m + 3] - u));
-      worst_x[static_cast<std::size_t>(m)] = std::max(worst_x[static_cast<std::size_t>(m)], std::abs(z[5 * m] - x));
+      double& wu = worst_u[static_cast<std::size_t>(m)];
+      double& wx = worst_x[static_cast<std::size_t>(m)];
+      wu = std::max(wu, std::abs(z[5 * m + 3] - u));
+      wx = std::max(wx, std::abs(z[5 * m] - x));
       ASSERT_EQ(z[5 * m + 1], 0.0);
       ASSERT_EQ(z[5 * m + 2], 0.0);
       ASSERT_EQ(z[5 * m + 4], 0.0);
@@ -115,7 +117,8 @@ TEST_P(BatchedIntegratorTest, OneMovingMemberTakesTheStepsItTakesAlone) {
   EXPECT_EQ(batch.stats().steps, alone.stats().steps);
   EXPECT_EQ(batch.stats().error_test_failures, alone.stats().error_test_failures);
   EXPECT_GT(alone.stats().steps, 100);
-  EXPECT_NEAR(static_cast<double>(alone.stats().steps), static_cast<double>(single.stats().steps), 2.0);
+  EXPECT_NEAR(static_cast<double>(alone.stats().steps),
+              static_cast<double>(single.stats().steps), 2.0);
   // 100 restarts of local error <= rtol |y| + atol, |y| <= 0.5 (x after 1 s).
   EXPECT_LT(worst, 100 * 10 * (opt.rtol * 0.5 + opt.atol));
 }
