@@ -19,6 +19,10 @@
 // that a retry of that member alone reproduces) is frozen: its derivative is
 // zero from then on, so it neither moves nor shrinks the steps of the others.
 //
+// There is no per-sample log (RunOptions::record_log) nor held reference in
+// a batched run: a member's log comes from a standalone run of
+// MemberScenario(m).
+//
 // BatchedClosedLoop is const after construction and holds no per-run state:
 // many candidates may be evaluated from several threads at once.
 #pragma once
