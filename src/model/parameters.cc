@@ -22,7 +22,8 @@ void ManipulatorParameters::Serialize(Archive* ar) {  // (`a` is a key here)
   for (int i = 0; i < 2; ++i) {
     ar->Check({i == 0 ? "B[0]" : "B[1]"}, [this, i]() -> std::string {
       if (B[static_cast<std::size_t>(i)] > 0) return "";
-      return "must be > 0, got " + yaml::FormatNumber(B[static_cast<std::size_t>(i)]);
+      return "must be > 0, got " + yaml::FormatNumber(B[static_cast<std::size_t>(i)]) + " (B" +
+             (i == 0 ? "1" : "2") + " divides eq. 9)";
     });
   }
   ar->Visit("platform", &platform, Key().Doc("how u_c, omega_c reach the platform"));

@@ -15,7 +15,7 @@ const std::vector<std::string> kPlatformNames{"dynamic", "kinematic", "compensat
 std::vector<PlatformMode> ReadPlatforms(const ConfigNode& node) {
   std::vector<PlatformMode> out;
   for (const ConfigNode& item : node.Items()) {
-    PlatformMode mode;
+    PlatformMode mode = PlatformMode::kDynamic;
     ParseEnum(item.AsChoice(kPlatformNames), &mode);
     for (PlatformMode m : out)
       if (m == mode) item.Fail("platform listed twice");
