@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/common/thread_pool.h"
 #include "cleggtune/sim/closed_loop.h"
 
@@ -82,14 +83,6 @@ int NumericalRank(const Eigen::MatrixXd& M, double tolerance) {
     if (svd.singularValues()[i] > tolerance) ++rank;
   }
   return rank;
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(digits);
-  os << v;
-  return os.str();
 }
 
 }  // namespace

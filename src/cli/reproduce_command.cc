@@ -10,12 +10,12 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/common/input_file.h"
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
@@ -36,14 +36,6 @@ struct ReproduceArgs {
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(digits);
-  os << v;
-  return os.str();
 }
 
 int RunReproduce(const ReproduceArgs& args, const std::string& command) {

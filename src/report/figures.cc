@@ -1,8 +1,9 @@
 #include "cleggtune/report/figures.h"
 
 #include <cmath>
-#include <cstdio>
 #include <sstream>
+
+#include "cleggtune/common/number_format.h"
 
 namespace cleggtune {
 namespace {
@@ -13,12 +14,8 @@ const char* PlatformColor(const std::string& platform) {
   return "#1f77b4";
 }
 
-std::string G(double v) {
-  if (!std::isfinite(v)) return "NaN";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.7g", v);
-  return buf;
-}
+// Gnuplot data and script numbers: 7 significant digits; NaN marks a gap.
+std::string G(double v) { return Significant(v, 7, "NaN"); }
 
 // gnuplot string literal (single quotes, '' escapes a quote).
 std::string Q(const std::string& s) {
@@ -331,9 +328,9 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     ReportFigure f;
     f.id = "monte_carlo_" + mc.platform;
     f.section = "monte_carlo";
-    char share[160];
-    std::snprintf(share, sizeof share, "SMC+Clegg better in %.0f %% (IAE) and %.0f %% (TVu) of the runs",
-                  100 * mc.share_clegg_better_IAE, 100 * mc.share_clegg_better_TVu);
+    const std::string share = "SMC+Clegg better in " + Fixed(100 * mc.share_clegg_better_IAE, 0) +
+                              " % (IAE) and " + Fixed(100 * mc.share_clegg_better_TVu, 0) +
+                              " % (TVu) of the runs";
     f.caption = "Monte-Carlo over plant mismatch, platform `" + mc.platform + "`: " +
                 std::to_string(mc.draws.size()) + " draws of B within +-" +
                 G(100 * rep.options.monte_carlo.band) + " % (seed " +
@@ -348,7 +345,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
               G(d.smc_clegg.metrics.TVu) + "\n";
     }
     std::ostringstream g;
-    g << "set multiplot layout 1,2 title " << Q(std::string("Monte-Carlo over B, platform ") + mc.platform + ": " + share)
+    g << "set multiplot layout 1,2 title " << Q("Monte-Carlo over B, platform " + mc.platform + ": " + share)
       << " noenhanced\nset grid\nset key top left noenhanced\nset size ratio -1\n";
     const char* names[] = {"IAE", "TVu"};
     for (int k = 0; k < 2; ++k) {

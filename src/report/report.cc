@@ -7,12 +7,12 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/gnuplot.h"
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/common/thread_pool.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
@@ -48,21 +48,10 @@ class Doc {
   std::vector<Block> blocks_;
 };
 
-std::string F(double v, int precision = 5) {
-  if (!std::isfinite(v)) return "n/a";
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
-
-std::string Pct(double v) {
-  if (!std::isfinite(v)) return "n/a";
-  std::ostringstream os;
-  os.setf(std::ios::fixed);
-  os.precision(2);
-  os << v;
-  return os.str();
-}
+// The report's numbers: 5 significant digits (or as asked), percentages
+// with 2 decimals; a non-finite value reads "n/a".
+std::string F(double v, int digits = 5) { return Significant(v, digits, "n/a"); }
+std::string Pct(double v) { return Fixed(v, 2, "n/a"); }
 
 std::string HtmlEscape(const std::string& s) {
   std::string o;

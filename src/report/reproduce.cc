@@ -5,9 +5,10 @@
 #include <cmath>
 #include <mutex>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/number_format.h"
+#include "cleggtune/common/rng.h"
 #include "cleggtune/common/thread_pool.h"
 
 namespace cleggtune {
@@ -18,13 +19,6 @@ constexpr double kPi = 3.14159265358979323846;
 double NowMs() {
   using namespace std::chrono;
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
-
-std::string Format(double v, int precision = 4) {
-  std::ostringstream os;
-  os.precision(precision);
-  os << v;
-  return os.str();
 }
 
 bool SameIntegrator(const IntegratorOptions& a, const IntegratorOptions& b) {
@@ -45,14 +39,6 @@ double MetricValue(const Metrics& m, const std::string& name) {
   double v = 0.0;
   MetricByName(m, name, &v);
   return v;
-}
-
-// SplitMix64 (Steele, Lea, Flood 2014): decorrelates the per-draw seeds.
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
 }
 
 const char* const kClaimMetrics[] = {"IAE", "ISE", "TVu", "TVu_D"};
@@ -218,11 +204,10 @@ Distribution Summarise(std::vector<double> v) {
 
 std::array<double, 6> DrawB(const std::array<double, 6>& nominal, double band, std::uint64_t seed,
                             int index) {
-  std::mt19937_64 rng(SplitMix64(seed ^ SplitMix64(static_cast<std::uint64_t>(index) + 1)));
+  std::mt19937_64 rng(SplitMix64Hash(seed ^ SplitMix64Hash(static_cast<std::uint64_t>(index) + 1)));
   std::array<double, 6> B;
   for (int i = 0; i < 6; ++i) {
-    // 53 random bits -> [0, 1): the same on every standard library.
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    const double u = UniformFromBits(rng());
     B[static_cast<std::size_t>(i)] = nominal[static_cast<std::size_t>(i)] * (1.0 + band * (2.0 * u - 1.0));
   }
   return B;
@@ -553,10 +538,10 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
         std::string who = !a.evidence.tracks && !b.evidence.tracks ? "neither controller settles"
                           : !a.evidence.tracks                     ? "SMC does not settle"
                                                                    : "SMC+Clegg does not settle";
-        claim.note = who + ": max ||e|| over the last " + Format(options.tail_window, 3) +
-                     " s is " + Format(a.evidence.tail_max_error, 3) + " m (SMC) and " +
-                     Format(b.evidence.tail_max_error, 3) + " m (SMC+Clegg), oscillating at " +
-                     Format(a.evidence.dominant_hz, 3) + " / " + Format(b.evidence.dominant_hz, 3) +
+        claim.note = who + ": max ||e|| over the last " + Significant(options.tail_window, 3) +
+                     " s is " + Significant(a.evidence.tail_max_error, 3) + " m (SMC) and " +
+                     Significant(b.evidence.tail_max_error, 3) + " m (SMC+Clegg), oscillating at " +
+                     Significant(a.evidence.dominant_hz, 3) + " / " + Significant(b.evidence.dominant_hz, 3) +
                      " Hz; the comparison is between loops that do not track";
       }
       rep.claims.push_back(claim);

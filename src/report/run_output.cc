@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/number_format.h"
 #include "common/json_output.h"
 
 namespace cleggtune {
@@ -56,10 +57,9 @@ void FormatRunLogCsv(const RunResult& result, const std::function<void(const std
     return;
   }
   const RunLog& log = *result.log;
-  char buf[64];
   auto put = [&](double v) {
-    std::snprintf(buf, sizeof buf, "%.10g,", v);
-    out += buf;
+    AppendSignificant(out, v, 10);
+    out += ',';
   };
   // In chunks of ~1 MB, so that a long run's log is never held as one string.
   constexpr std::size_t kChunk = 1 << 20;
@@ -75,8 +75,8 @@ void FormatRunLogCsv(const RunResult& result, const std::function<void(const std
     put(log.damped[k]);
     put(log.U[k].norm());
     put(log.U_D[k].norm());
-    std::snprintf(buf, sizeof buf, "%.10g\n", log.e[k].norm());
-    out += buf;
+    AppendSignificant(out, log.e[k].norm(), 10);
+    out += '\n';
     if (out.size() >= kChunk) {
       sink(out);
       out.clear();
@@ -105,13 +105,12 @@ std::string SimulationTable(const std::vector<RunResult>& runs) {
      << std::setw(11) << "max_error" << std::setw(8) << "resets" << "  status\n";
   for (const auto& r : runs) {
     const Metrics& m = r.metrics;
-    os << std::left << std::setw(14) << r.controller << std::right << std::fixed
-       << std::setprecision(5) << std::setw(12) << m.IAE << " " << std::setw(12)
-       << std::setprecision(7) << m.ISE << " " << std::setprecision(4) << std::setw(11) << m.TVu
-       << " " << std::setw(11) << m.TVu_D << std::setprecision(5) << std::setw(11) << m.max_error
-       << std::setw(8) << m.resets << "  " << ToString(r.status);
+    os << std::left << std::setw(14) << r.controller << std::right << std::setw(12) << Fixed(m.IAE, 5)
+       << " " << std::setw(12) << Fixed(m.ISE, 7) << " " << std::setw(11) << Fixed(m.TVu, 4) << " "
+       << std::setw(11) << Fixed(m.TVu_D, 4) << std::setw(11) << Fixed(m.max_error, 5) << std::setw(8)
+       << m.resets << "  " << ToString(r.status);
     if (r.status != RunStatus::kOk)
-      os << " at t = " << std::setprecision(2) << r.stop_time << " s (" << r.message << ")";
+      os << " at t = " << Fixed(r.stop_time, 2) << " s (" << r.message << ")";
     if (r.damped_samples > 0) os << " [" << r.damped_samples << " damped samples]";
     os << "\n";
   }

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sundials/sundials_config.h>
 
+#include "cleggtune/common/number_format.h"
 #include "common/json_output.h"
 
 #ifndef CLEGGTUNE_VERSION
@@ -168,9 +169,7 @@ void Compare(const json& a, const json& b, const std::string& path, const std::s
     const double rtol = resets ? tol.resets_rtol : tol.rtol;
     const double atol = resets ? tol.resets_atol : tol.atol;
     if (!(std::abs(x - y) <= atol + rtol * std::max(std::abs(x), std::abs(y)))) {
-      std::ostringstream os;
-      os << std::setprecision(10) << where() << ": " << x << " vs " << y;
-      out->push_back(os.str());
+      out->push_back(where() + ": " + Significant(x, 10) + " vs " + Significant(y, 10));
     }
     return;
   }
@@ -206,11 +205,6 @@ void Compare(const json& a, const json& b, const std::string& path, const std::s
   if (a != b) out->push_back(where() + ": " + a.dump() + " vs " + b.dump());
 }
 
-std::string Fmt(double v, int precision = 5) {
-  std::ostringstream os;
-  os << std::setprecision(precision) << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -346,23 +340,23 @@ std::string Table1Text(const Reproduction& rep) {
      << std::setw(10) << "paper %" << "  claim\n";
   for (const PaperTable1Row& p : PaperTable1()) {
     os << std::left << std::setw(13) << "(paper)" << std::setw(8) << p.metric << std::right
-       << std::setw(13) << Fmt(p.smc) << std::setw(13) << Fmt(p.smc_clegg) << std::setw(10)
-       << Fmt(p.delta_percent, 4) << std::setw(10) << Fmt(p.delta_percent, 4) << "  holds (paper)\n";
+       << std::setw(13) << Significant(p.smc, 5) << std::setw(13) << Significant(p.smc_clegg, 5) << std::setw(10)
+       << Significant(p.delta_percent, 4) << std::setw(10) << Significant(p.delta_percent, 4) << "  holds (paper)\n";
   }
   for (const Claim& c : rep.claims) {
     os << std::left << std::setw(13) << c.platform << std::setw(8) << c.metric << std::right
-       << std::setw(13) << Fmt(c.smc) << std::setw(13) << Fmt(c.smc_clegg) << std::setw(10)
-       << Fmt(c.delta_percent, 4) << std::setw(10) << Fmt(c.paper_delta_percent, 4) << "  "
+       << std::setw(13) << Significant(c.smc, 5) << std::setw(13) << Significant(c.smc_clegg, 5) << std::setw(10)
+       << Significant(c.delta_percent, 4) << std::setw(10) << Significant(c.paper_delta_percent, 4) << "  "
        << (c.holds ? "holds" : "does not hold") << (c.both_track ? "" : " (loop does not settle)")
        << "\n";
   }
   os << "runs:\n";
   for (const Table1Row& r : rep.table1) {
     os << "  " << std::left << std::setw(12) << r.run.platform << std::setw(11) << r.run.controller
-       << ToString(r.run.status) << ", max ||e|| " << Fmt(r.run.metrics.max_error, 4) << " m, last "
-       << Fmt(rep.options.tail_window, 3) << " s: max " << Fmt(r.evidence.tail_max_error, 3)
-       << " m, rms " << Fmt(r.evidence.tail_rms_error, 3) << " m, strongest "
-       << Fmt(r.evidence.dominant_hz, 3) << " Hz (" << Fmt(r.evidence.dominant_amplitude, 3)
+       << ToString(r.run.status) << ", max ||e|| " << Significant(r.run.metrics.max_error, 4) << " m, last "
+       << Significant(rep.options.tail_window, 3) << " s: max " << Significant(r.evidence.tail_max_error, 3)
+       << " m, rms " << Significant(r.evidence.tail_rms_error, 3) << " m, strongest "
+       << Significant(r.evidence.dominant_hz, 3) << " Hz (" << Significant(r.evidence.dominant_amplitude, 3)
        << " m), resets " << r.run.metrics.resets << (r.evidence.tracks ? "" : "  DOES NOT SETTLE")
        << "\n";
   }

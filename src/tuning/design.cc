@@ -4,6 +4,8 @@
 #include <array>
 #include <utility>
 
+#include "cleggtune/common/rng.h"
+
 namespace cleggtune::tuning {
 namespace {
 
@@ -47,17 +49,6 @@ std::array<std::uint32_t, kBits + 1> DirectionNumbers(int dim) {
 }
 
 }  // namespace
-
-std::uint64_t SplitMix64(std::uint64_t* state) {
-  std::uint64_t z = (*state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-double UniformFromBits(std::uint64_t bits) {
-  return static_cast<double>(bits >> 11) * 0x1.0p-53;
-}
 
 std::vector<std::vector<double>> SobolDesign(int n, int d, std::uint64_t seed) {
   if (d > kSobolMaxDimension) return LatinHypercube(n, d, seed);

@@ -1,6 +1,7 @@
 #include "tuning/evaluations_csv.h"
 
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/number_format.h"
 
 #include <cerrno>
 #include <charconv>
@@ -67,14 +68,6 @@ bool ParseDouble(const std::string& s, double* out) {
 
 }  // namespace
 
-std::string FormatDouble(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
-
 std::string CsvField(const std::string& text) {
   if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
   std::string q = "\"";
@@ -109,11 +102,11 @@ std::string EvaluationRowCsv(const EvaluationRow& row) {
     s += field;
   };
   add(CsvField(row.subproblem));
-  for (double p : row.parameters) add(FormatDouble(p));
+  for (double p : row.parameters) add(ShortestRoundTrip(p));
   add(row.evaluation.completed ? "ok" : "diverged");
   add(row.feasible ? "1" : "0");
-  for (double m : row.evaluation.metrics) add(FormatDouble(m));
-  add(FormatDouble(row.evaluation.progress));
+  for (double m : row.evaluation.metrics) add(ShortestRoundTrip(m));
+  add(ShortestRoundTrip(row.evaluation.progress));
   add(CsvField(row.evaluation.message));
   s += '\n';
   return s;

@@ -3,7 +3,8 @@
 //   controller,subproblem,<parameters...>,status,feasible,<metrics...>,progress,message
 //
 // Numbers are written in the shortest form that reads back to the same bits
-// (std::to_chars), so a resumed study replays exactly what was computed.
+// (common/number_format.h's ShortestRoundTrip), so a resumed study replays
+// exactly what was computed.
 // Rows are appended one whole line at a time while a study runs; a reader
 // skips a torn last line (a crash mid-write) and any malformed row.
 #pragma once
@@ -25,7 +26,6 @@ struct EvaluationRow {
   bool feasible = false;
 };
 
-std::string FormatDouble(double value);  // shortest round-trip form; "nan", "inf"
 std::string CsvField(const std::string& text);  // quoted when it holds , " or a newline
 
 std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,

@@ -18,6 +18,7 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/input_file.h"
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
@@ -32,7 +33,6 @@
 
 namespace cleggtune::tuning {
 namespace fs = std::filesystem;
-using internal::FormatDouble;
 using nlohmann::json;
 
 namespace {
@@ -112,8 +112,8 @@ std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& 
   for (std::size_t k = 0; k < c.front.size(); ++k) {
     const TunedPoint& p = c.front[k];
     out << k + 1;
-    for (double g : p.gains) out << "," << FormatDouble(g);
-    for (const std::string& m : PointMetrics()) out << "," << FormatDouble(MetricValue(metric_names, p.metrics, m));
+    for (double g : p.gains) out << "," << ShortestRoundTrip(g);
+    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
     out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
     out << "," << (c.knee && c.knee->archive_index == p.archive_index ? 1 : 0);
     out << "," << internal::CsvField(c.search.archive[p.archive_index].subproblem) << "\n";
@@ -163,10 +163,10 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     const std::string colour = kColours[i % 6];
     std::ostringstream front, bound, knee, conf;
     for (const TunedPoint& p : c.front) {
-      front << FormatDouble(p.objectives[0]) << " " << FormatDouble(p.objectives[1]) << "\n";
-      if (!p.on_bound.empty()) bound << FormatDouble(p.objectives[0]) << " " << FormatDouble(p.objectives[1]) << "\n";
+      front << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      if (!p.on_bound.empty()) bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
     }
-    if (c.knee) knee << FormatDouble(c.knee->objectives[0]) << " " << FormatDouble(c.knee->objectives[1]) << "\n";
+    if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
     const double c1 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
                                                    c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
                                                    c.configured_run.metrics.max_error,
@@ -178,7 +178,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
                                                    static_cast<double>(c.configured_run.metrics.resets)},
                                   obj[1]);
     const bool conf_plottable = std::isfinite(c1) && std::isfinite(c2) && c1 > 0 && c2 > 0;
-    if (conf_plottable) conf << FormatDouble(c1) << " " << FormatDouble(c2) << "\n";
+    if (conf_plottable) conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
     const std::string tag = std::to_string(i);
     f.data.push_back({"front_" + tag + ".dat", front.str().empty() ? "nan nan\n" : front.str()});
     f.data.push_back({"bound_" + tag + ".dat", bound.str().empty() ? "nan nan\n" : bound.str()});
@@ -189,8 +189,8 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     std::ostringstream conf_title;
     conf_title << name << " configured gains";
     if (c.configured_run.status != RunStatus::kOk) conf_title << " (diverged)";
-    else if (!c.configured_feasible) conf_title << " (infeasible, max error " << std::setprecision(3)
-                                                << c.configured_run.metrics.max_error << " m)";
+    else if (!c.configured_feasible) conf_title << " (infeasible, max error "
+                                                << Significant(c.configured_run.metrics.max_error, 3) << " m)";
     std::string sep = i ? ", " : "";
     // The attained region of a front is a staircase: steps, then the points.
     plots_front << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.2" << lc << " t '" << name
@@ -221,16 +221,8 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
 }
 
 std::string GainsText(const TunedPoint& p) {
-  std::ostringstream s;
-  s << std::setprecision(4) << "lambda1 " << p.gains[0] << ", kD " << p.gains[1] << ", delta " << p.gains[2]
-    << ", K_Cl " << p.gains[3];
-  return s.str();
-}
-
-std::string Fixed(double v, int digits = 4) {
-  std::ostringstream s;
-  s << std::setprecision(digits) << v;
-  return s.str();
+  return "lambda1 " + Significant(p.gains[0], 4) + ", kD " + Significant(p.gains[1], 4) + ", delta " +
+         Significant(p.gains[2], 4) + ", K_Cl " + Significant(p.gains[3], 4);
 }
 
 std::string ReportMarkdown(const TuningStudyResult& r) {
@@ -243,14 +235,14 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   if (recipe.constraints.empty()) md << " none";
   for (const MetricConstraint& c : recipe.constraints) {
     md << " " << c.metric;
-    if (c.min) md << " >= " << Fixed(*c.min);
-    if (c.max) md << " <= " << Fixed(*c.max);
+    if (c.min) md << " >= " << Significant(*c.min, 4);
+    if (c.max) md << " <= " << Significant(*c.max, 4);
     md << ";";
   }
   md << " a run that stops early (diverged) is infeasible.\n\n";
   md << "Method: " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
      << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget "
-     << r.evaluations_budget << " evaluations and " << Fixed(r.seconds_budget) << " s per controller; seed "
+     << r.evaluations_budget << " evaluations and " << Significant(r.seconds_budget, 4) << " s per controller; seed "
      << recipe.seed << "; " << r.threads << " threads. Status: " << ToString(r.status) << ".\n\n";
 
   md << "## Summary\n\n";
@@ -260,15 +252,15 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     long bound = 0;
     for (const TunedPoint& p : c.front) bound += p.on_bound.empty() ? 0 : 1;
     md << "| " << c.configured.name << " | " << c.search.archive.size() << " | " << c.search.not_completed << " | "
-       << c.search.infeasible << " | " << c.front.size() << " | " << bound << " | " << Fixed(c.hypervolume.hypervolume, 6)
-       << " | " << Fixed(c.common_hypervolume, 6) << " | " << ToString(c.search.status) << " |\n";
+       << c.search.infeasible << " | " << c.front.size() << " | " << bound << " | " << Significant(c.hypervolume.hypervolume, 6)
+       << " | " << Significant(c.common_hypervolume, 6) << " | " << ToString(c.search.status) << " |\n";
   }
   md << "\nHypervolume: area dominated in normalised units f~ = (f - ideal) / (nadir - ideal), reference point "
         "(1.1, 1.1). *Own*: ideal and nadir of the controller's own front; *common*: of the union of all fronts "
-        "(ideal (" << FormatDouble(r.common.normalisation.ideal[0]) << ", "
-     << FormatDouble(r.common.normalisation.ideal[1]) << "), nadir (" << FormatDouble(r.common.normalisation.nadir[0])
-     << ", " << FormatDouble(r.common.normalisation.nadir[1]) << "), reference point (" << FormatDouble(r.common.reference[0])
-     << ", " << FormatDouble(r.common.reference[1]) << ") in " << o1 << ", " << o2 << ").\n\n";
+        "(ideal (" << ShortestRoundTrip(r.common.normalisation.ideal[0]) << ", "
+     << ShortestRoundTrip(r.common.normalisation.ideal[1]) << "), nadir (" << ShortestRoundTrip(r.common.normalisation.nadir[0])
+     << ", " << ShortestRoundTrip(r.common.normalisation.nadir[1]) << "), reference point (" << ShortestRoundTrip(r.common.reference[0])
+     << ", " << ShortestRoundTrip(r.common.reference[1]) << ") in " << o1 << ", " << o2 << ").\n\n";
 
   md << "A gain *on a bound* lies within 0.1 % of its scaled search range of a bound (`on_bound` in "
         "summary.json and the front CSVs): there the bound, not the plant, limits the front point.\n\n";
@@ -277,10 +269,10 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   for (const ControllerTuning& c : r.controllers) {
     const Metrics& m = c.configured_run.metrics;
     const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
-    md << "| " << c.configured.name << " | lambda1 " << Fixed(c.configured.lambda1) << ", kD " << Fixed(c.configured.k_d)
-       << ", delta " << Fixed(c.configured.delta) << ", K_Cl " << Fixed(c.configured.EffectiveKcl()) << " | "
-       << ToString(c.configured_run.status) << " | " << Fixed(MetricValue(PointMetrics(), vals, o1)) << " | "
-       << Fixed(MetricValue(PointMetrics(), vals, o2)) << " | " << Fixed(m.max_error) << " | "
+    md << "| " << c.configured.name << " | lambda1 " << Significant(c.configured.lambda1, 4) << ", kD " << Significant(c.configured.k_d, 4)
+       << ", delta " << Significant(c.configured.delta, 4) << ", K_Cl " << Significant(c.configured.EffectiveKcl(), 4) << " | "
+       << ToString(c.configured_run.status) << " | " << Significant(MetricValue(PointMetrics(), vals, o1), 4) << " | "
+       << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m.max_error, 4) << " | "
        << (c.configured_feasible ? "yes" : "**no**") << " |\n";
   }
   md << "\n";
@@ -295,7 +287,7 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     for (std::size_t i = 0; i < r.controllers.size(); ++i) {
       md << "| " << r.controllers[i].configured.name << " |";
       for (std::size_t j = 0; j < r.controllers.size(); ++j)
-        md << " " << (i == j ? std::string("-") : Fixed(100.0 * r.dominated_share[i][j], 3) + " %") << " |";
+        md << " " << (i == j ? std::string("-") : Significant(100.0 * r.dominated_share[i][j], 3) + " %") << " |";
       md << "\n";
     }
     md << "\nShare of each front's points dominated by some point of the other front; hypervolumes on the common "
@@ -305,7 +297,7 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
         if (i == j) continue;
         const double a = r.controllers[i].common_hypervolume, b = r.controllers[j].common_hypervolume;
         if (b > 0) md << "- " << r.controllers[i].configured.name << " / " << r.controllers[j].configured.name
-                      << " hypervolume on the common reference: " << Fixed(a / b, 5) << "\n";
+                      << " hypervolume on the common reference: " << Significant(a / b, 5) << "\n";
       }
     }
     md << "\n";
@@ -345,9 +337,9 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     for (std::size_t k : rows) {
       const TunedPoint& p = c.front[k];
       const bool is_knee = c.knee && p.archive_index == c.knee->archive_index;
-      md << "| " << k + 1 << (is_knee ? " (knee)" : "") << " | " << Fixed(p.gains[0]) << " | " << Fixed(p.gains[1])
-         << " | " << Fixed(p.gains[2]) << " | " << Fixed(p.gains[3]) << " | " << Fixed(p.objectives[0]) << " | "
-         << Fixed(p.objectives[1]) << " | " << Fixed(MetricValue(r.metric_names, p.metrics, "max_error")) << " | "
+      md << "| " << k + 1 << (is_knee ? " (knee)" : "") << " | " << Significant(p.gains[0], 4) << " | " << Significant(p.gains[1], 4)
+         << " | " << Significant(p.gains[2], 4) << " | " << Significant(p.gains[3], 4) << " | " << Significant(p.objectives[0], 4) << " | "
+         << Significant(p.objectives[1], 4) << " | " << Significant(MetricValue(r.metric_names, p.metrics, "max_error"), 4) << " | "
          << JoinStrings(p.on_bound, ", ") << " |\n";
     }
     md << "\n";
@@ -718,21 +710,19 @@ std::string TuningTable(const TuningStudyResult& r) {
     for (const TunedPoint& p : c.front) bound += p.on_bound.empty() ? 0 : 1;
     out << std::left << std::setw(14) << c.configured.name << std::right << std::setw(8) << c.search.archive.size()
         << std::setw(9) << c.search.not_completed << std::setw(11) << c.search.infeasible << std::setw(8)
-        << c.front.size() << std::setw(9) << bound << std::setw(10) << std::fixed << std::setprecision(4)
-        << c.hypervolume.hypervolume << std::setw(11) << c.common_hypervolume << std::setw(10) << std::setprecision(1)
-        << c.wall_ms / 1000.0 << "  " << ToString(c.search.status) << "\n";
-    out.unsetf(std::ios::fixed);
-    out << std::setprecision(6);
+        << c.front.size() << std::setw(9) << bound << std::setw(10) << Fixed(c.hypervolume.hypervolume, 4)
+        << std::setw(11) << Fixed(c.common_hypervolume, 4) << std::setw(10) << Fixed(c.wall_ms / 1000.0, 1) << "  "
+        << ToString(c.search.status) << "\n";
   }
   for (const ControllerTuning& c : r.controllers) {
     if (c.knee) {
-      out << c.configured.name << " knee: " << GainsText(*c.knee) << " -> " << o[0] << " " << Fixed(c.knee->objectives[0])
-          << ", " << o[1] << " " << Fixed(c.knee->objectives[1]) << "\n";
+      out << c.configured.name << " knee: " << GainsText(*c.knee) << " -> " << o[0] << " " << Significant(c.knee->objectives[0], 4)
+          << ", " << o[1] << " " << Significant(c.knee->objectives[1], 4) << "\n";
     }
     out << c.configured.name << " configured gains: " << ToString(c.configured_run.status) << ", " << "max_error "
-        << Fixed(c.configured_run.metrics.max_error) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
+        << Significant(c.configured_run.metrics.max_error, 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
   }
-  out << "common reference point (" << Fixed(r.common.reference[0]) << ", " << Fixed(r.common.reference[1]) << ") in ("
+  out << "common reference point (" << Significant(r.common.reference[0], 4) << ", " << Significant(r.common.reference[1], 4) << ") in ("
       << o[0] << ", " << o[1] << ")\n";
   return out.str();
 }

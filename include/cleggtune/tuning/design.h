@@ -21,10 +21,7 @@ std::vector<std::vector<double>> SobolDesign(int n, int d, std::uint64_t seed);
 // intervals [k/n, (k+1)/n), randomly placed and permuted from `seed`.
 std::vector<std::vector<double>> LatinHypercube(int n, int d, std::uint64_t seed);
 
-// splitmix64: the one source of seeded randomness of the tuning code,
-// identical on every platform (unlike std:: distributions).
-std::uint64_t SplitMix64(std::uint64_t* state);
-// Uniform in [0, 1) with 53 random bits.
-double UniformFromBits(std::uint64_t bits);
+// The designs draw their randomness from common/rng.h (SplitMix64,
+// UniformFromBits).
 
 }  // namespace cleggtune::tuning
