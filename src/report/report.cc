@@ -3,14 +3,13 @@
 #include "cleggtune/common/cancellation.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <ctime>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/document.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/thread_pool.h"
@@ -20,199 +19,12 @@
 namespace cleggtune {
 namespace {
 
-// ---- a small document model rendered to both Markdown and HTML ----------
-
-struct Block {
-  enum Kind { kHeading, kParagraph, kTable, kFigure, kCode, kList } kind = kParagraph;
-  int level = 2;
-  std::string text;                            // heading, paragraph, code
-  std::vector<std::vector<std::string>> rows;  // table: first row is the header
-  std::vector<std::string> items;              // list
-  const ReportFigure* figure = nullptr;
-};
-
-class Doc {
- public:
-  void H(int level, const std::string& t) { Add({Block::kHeading, level, t, {}, {}, nullptr}); }
-  void P(const std::string& t) { Add({Block::kParagraph, 0, t, {}, {}, nullptr}); }
-  void Table(std::vector<std::vector<std::string>> rows) {
-    Add({Block::kTable, 0, "", std::move(rows), {}, nullptr});
-  }
-  void List(std::vector<std::string> items) { Add({Block::kList, 0, "", {}, std::move(items), nullptr}); }
-  void Code(const std::string& t) { Add({Block::kCode, 0, t, {}, {}, nullptr}); }
-  void Figure(const ReportFigure* f) { Add({Block::kFigure, 0, "", {}, {}, f}); }
-  const std::vector<Block>& blocks() const { return blocks_; }
-
- private:
-  void Add(Block b) { blocks_.push_back(std::move(b)); }
-  std::vector<Block> blocks_;
-};
-
-// The report's numbers: 5 significant digits (or as asked), percentages
-// with 2 decimals; a non-finite value reads "n/a".
 std::string F(double v, int digits = 5) { return Significant(v, digits, "n/a"); }
 std::string Pct(double v) { return Fixed(v, 2, "n/a"); }
 
-std::string HtmlEscape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
-
-// Inline markup shared by both renderers: `code`, **bold** and *italic*.
-std::string HtmlInline(const std::string& s) {
-  std::string o;
-  bool code = false, bold = false, italic = false;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '`') {
-      o += code ? "</code>" : "<code>";
-      code = !code;
-    } else if (!code && s.compare(i, 2, "**") == 0) {
-      o += bold ? "</strong>" : "<strong>";
-      bold = !bold;
-      ++i;
-    } else if (!code && s[i] == '*') {
-      o += italic ? "</em>" : "<em>";
-      italic = !italic;
-    } else {
-      o += HtmlEscape(std::string(1, s[i]));
-    }
-  }
-  if (code) o += "</code>";
-  if (italic) o += "</em>";
-  if (bold) o += "</strong>";
-  return o;
-}
-
-std::string MdCell(const std::string& s) {
-  std::string o;
-  for (char c : s) o += c == '|' ? std::string("\\|") : std::string(1, c);
-  return o;
-}
-
-std::string FigureRelPng(const ReportFigure& f) { return "figures/" + f.id + ".png"; }
-std::string FigureRelSvg(const ReportFigure& f) { return "figures/" + f.id + ".svg"; }
-
-std::string RenderMarkdown(const Doc& doc) {
-  std::ostringstream o;
-  for (const Block& b : doc.blocks()) {
-    switch (b.kind) {
-      case Block::kHeading: o << std::string(static_cast<std::size_t>(b.level), '#') << " " << b.text << "\n\n"; break;
-      case Block::kParagraph: o << b.text << "\n\n"; break;
-      case Block::kCode: o << "```yaml\n" << b.text << (b.text.empty() || b.text.back() != '\n' ? "\n" : "") << "```\n\n"; break;
-      case Block::kList:
-        for (const std::string& item : b.items) o << "- " << item << "\n";
-        o << "\n";
-        break;
-      case Block::kTable: {
-        if (b.rows.empty()) break;
-        for (std::size_t r = 0; r < b.rows.size(); ++r) {
-          o << "|";
-          for (const std::string& c : b.rows[r]) o << " " << MdCell(c) << " |";
-          o << "\n";
-          if (r == 0) {
-            o << "|";
-            for (std::size_t c = 0; c < b.rows[0].size(); ++c) o << (c == 0 ? "---|" : "---:|");
-            o << "\n";
-          }
-        }
-        o << "\n";
-        break;
-      }
-      case Block::kFigure:
-        o << "![" << b.figure->id << "](" << FigureRelPng(*b.figure) << ")\n\n*" << b.figure->caption
-          << "* ([SVG](" << FigureRelSvg(*b.figure) << "))\n\n";
-        break;
-    }
-  }
-  return o.str();
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
-
-const char* kCss = R"(
-body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; max-width: 1280px;
-       margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }
-h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ddd; padding-bottom: .2em; margin-top: 2em; }
-table { border-collapse: collapse; margin: 1em 0; font-size: .9em; }
-th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: right; }
-th { background: #f3f3f3; } td:first-child, th:first-child { text-align: left; }
-code { background: #f5f5f5; padding: 0 .2em; border-radius: 3px; }
-pre { background: #f7f7f7; padding: 1em; overflow-x: auto; font-size: .85em; }
-figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
-figcaption { font-size: .9em; color: #444; }
-.warning { background: #fee; border: 1px solid #c00; padding: .5em; }
-)";
-
-// Marks the page with how many figures decoded (data-figures-loaded="n/m"),
-// and says so on the page when some did not.
-const char* kImageCheck = R"(
-window.addEventListener('load', function () {
-  var imgs = document.images, ok = 0;
-  for (var i = 0; i < imgs.length; ++i) if (imgs[i].complete && imgs[i].naturalWidth > 0) ++ok;
-  document.body.setAttribute('data-figures-loaded', ok + '/' + imgs.length);
-  if (ok < imgs.length) {
-    var p = document.createElement('p');
-    p.className = 'warning';
-    p.textContent = (imgs.length - ok) + ' of ' + imgs.length + ' figures failed to load.';
-    document.body.insertBefore(p, document.body.firstChild);
-  }
-});
-)";
-
-std::string RenderHtml(const Doc& doc, const std::string& title, const std::string& dir) {
-  std::ostringstream o;
-  o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << HtmlEscape(title)
-    << "</title>\n<style>" << kCss << "</style>\n<script>" << kImageCheck << "</script>\n</head>\n<body>\n";
-  for (const Block& b : doc.blocks()) {
-    switch (b.kind) {
-      case Block::kHeading: {
-        std::string id;
-        for (char c : b.text) id += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '-';
-        o << "<h" << b.level << " id=\"" << id << "\">" << HtmlInline(b.text) << "</h" << b.level << ">\n";
-        break;
-      }
-      case Block::kParagraph: o << "<p>" << HtmlInline(b.text) << "</p>\n"; break;
-      case Block::kCode: o << "<pre>" << HtmlEscape(b.text) << "</pre>\n"; break;
-      case Block::kList:
-        o << "<ul>\n";
-        for (const std::string& item : b.items) o << "<li>" << HtmlInline(item) << "</li>\n";
-        o << "</ul>\n";
-        break;
-      case Block::kTable:
-        o << "<table>\n";
-        for (std::size_t r = 0; r < b.rows.size(); ++r) {
-          o << "<tr>";
-          for (const std::string& c : b.rows[r]) o << (r == 0 ? "<th>" : "<td>") << HtmlInline(c) << (r == 0 ? "</th>" : "</td>");
-          o << "</tr>\n";
-        }
-        o << "</table>\n";
-        break;
-      case Block::kFigure: {
-        const std::string png = ReadFile(dir + "/" + FigureRelPng(*b.figure));
-        o << "<figure id=\"" << b.figure->id << "\"><img alt=\"" << HtmlEscape(b.figure->id)
-          << "\" src=\"data:image/png;base64," << Base64(png) << "\">\n<figcaption>"
-          << HtmlInline(b.figure->caption) << "</figcaption></figure>\n";
-        break;
-      }
-    }
-  }
-  o << "</body>\n</html>\n";
-  return o.str();
+// The report's figures as document figures: figures/<id>.png, linked SVG.
+DocumentFigure AsDocumentFigure(const ReportFigure& f) {
+  return {f.id, f.caption, "figures/" + f.id + ".png", "figures/" + f.id + ".svg"};
 }
 
 std::string Now() {
@@ -247,7 +59,7 @@ const ReportFigure* Find(const std::vector<ReportFigure>& figs, const std::strin
 }
 
 // The sweep of both controllers as a table: one row per (platform, value).
-void SweepTable(Doc& doc, const Reproduction& rep, const Sweep& sweep,
+void SweepTable(Document& doc, const Reproduction& rep, const Sweep& sweep,
                 const std::function<std::string(double)>& label) {
   const std::size_t np = rep.options.platforms.size();
   const std::size_t nv = np == 0 ? 0 : sweep.points.size() / (np * 2);
@@ -300,15 +112,15 @@ std::string SweepFinding(const Reproduction& rep, const Sweep& sweep, const std:
   return out + " (of " + all + ").";
 }
 
-Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, const ReportOptions& opt) {
-  Doc doc;
+Document BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, const ReportOptions& opt) {
+  Document doc;
   const StudyConfig& st = rep.study;
   const std::size_t np = rep.options.platforms.size();
   const ReproduceOptions& o = rep.options;
   const std::string smc = rep.smc.name, clegg = rep.smc_clegg.name;
 
-  doc.H(1, "Reproduction: SMC vs SMC+Clegg on the mobile manipulator (study `" + st.scenario.name + "`)");
-  doc.P("Generated by `" + (opt.command.empty() ? std::string("cleggtune reproduce") : opt.command) + "` on " +
+  doc.Heading(1, "Reproduction: SMC vs SMC+Clegg on the mobile manipulator (study `" + st.scenario.name + "`)");
+  doc.Paragraph("Generated by `" + (opt.command.empty() ? std::string("cleggtune reproduce") : opt.command) + "` on " +
         Now() + " from `" + (st.path.empty() ? std::string("(text)") : st.path) + "`. Paper: *A New Sliding " +
         "Mode Control Proposal with a Clegg Integrator for a Mobile Manipulator*. Gains: " + smc + " lambda1 = " +
         F(rep.smc.lambda1) + ", kD = " + F(rep.smc.k_d) + ", delta = " + F(rep.smc.delta) + "; " + clegg +
@@ -322,7 +134,7 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
         " threads took " + F(rep.wall_ms / 1000.0, 3) + " s.");
 
   // ---- findings ----
-  doc.H(2, "Findings");
+  doc.Heading(2, "Findings");
   std::vector<std::string> findings;
   for (std::size_t p = 0; p < np; ++p) {
     const Table1Row& a = rep.table1[p * 2];
@@ -394,8 +206,8 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
   doc.List(findings);
 
   // ---- Table 1 ----
-  doc.H(2, "Table 1 side by side");
-  doc.P("SMC and SMC+Clegg with the study's gains on the three `plant.platform` variants (SPEC §1), next to the "
+  doc.Heading(2, "Table 1 side by side");
+  doc.Paragraph("SMC and SMC+Clegg with the study's gains on the three `plant.platform` variants (SPEC §1), next to the "
         "paper's Table 1 (SPEC §4). Δ % = 100 (SMC - SMC+Clegg) / SMC: positive is a reduction by SMC+Clegg.");
   {
     std::vector<std::string> header = {"metric", "paper SMC", "paper SMC+Clegg", "paper Δ %"};
@@ -434,8 +246,8 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
     rows.push_back(status);
     doc.Table(rows);
   }
-  doc.H(3, "The paper's claims per variant");
-  doc.P("Claim: \"SMC+Clegg lowers this metric\" (the paper's Table 1 and text). Holds when both runs finish and "
+  doc.Heading(3, "The paper's claims per variant");
+  doc.Paragraph("Claim: \"SMC+Clegg lowers this metric\" (the paper's Table 1 and text). Holds when both runs finish and "
         "SMC+Clegg's value is lower; the cell gives Δ %. A claim that holds between loops that do not settle is "
         "marked so.");
   {
@@ -458,8 +270,8 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
       if (!rep.claims[p * 4].note.empty()) notes.push_back("`" + rep.claims[p * 4].platform + "`: " + rep.claims[p * 4].note + ".");
     if (!notes.empty()) doc.List(notes);
   }
-  doc.H(3, "Evidence per run");
-  doc.P("Whether a run settles: the error over its last " + F(o.tail_window, 3) + " s (a run tracks when max ||e|| "
+  doc.Heading(3, "Evidence per run");
+  doc.Paragraph("Whether a run settles: the error over its last " + F(o.tail_window, 3) + " s (a run tracks when max ||e|| "
         "there stays below " + F(o.tracking_bound, 3) + " m), and the strongest frequency of e over that window (DFT).");
   {
     std::vector<std::vector<std::string>> rows = {{"platform", "controller", "status", "max ||e|| (m)",
@@ -477,8 +289,8 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
     doc.Table(rows);
   }
   if (rep.integrator_check.ran) {
-    doc.H(3, "Integrator check");
-    doc.P("The same runs with the study file's own integrator, " + IntegratorText(rep.integrator_check.study) +
+    doc.Heading(3, "Integrator check");
+    doc.Paragraph("The same runs with the study file's own integrator, " + IntegratorText(rep.integrator_check.study) +
           ", against " + IntegratorText(rep.integrator_check.used) + " above. Claim verdicts changed: " +
           std::to_string(rep.integrator_check.claims_changed) + ".");
     std::vector<std::vector<std::string>> rows = {
@@ -491,19 +303,19 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
   }
 
   // ---- Figures 3-5 ----
-  doc.H(2, "The paper's figures, redrawn");
-  if (figs.empty()) doc.P("(No figures were drawn for this report.)");
+  doc.Heading(2, "The paper's figures, redrawn");
+  if (figs.empty()) doc.Paragraph("(No figures were drawn for this report.)");
   for (std::size_t p = 0; p < np; ++p) {
     const std::string pl = ToString(o.platforms[p]);
     if (!Find(figs, "fig3_" + pl)) continue;
-    doc.H(3, "Platform `" + pl + "`");
+    doc.Heading(3, "Platform `" + pl + "`");
     for (const char* stem : {"fig3_", "fig4_", "fig5_"})
-      if (const ReportFigure* f = Find(figs, stem + pl)) doc.Figure(f);
+      if (const ReportFigure* f = Find(figs, stem + pl)) doc.Figure(AsDocumentFigure(*f));
   }
 
   // ---- stability ----
-  doc.H(2, "Local stability of the sampled loop");
-  doc.P("The one-step map x_{k+1} = F(x_k) over Ts, x = [x, y, psi, u, omega, theta1..3, I_all (3), I_reset (3)], "
+  doc.Heading(2, "Local stability of the sampled loop");
+  doc.Paragraph("The one-step map x_{k+1} = F(x_k) over Ts, x = [x, y, psi, u, omega, theta1..3, I_all (3), I_reset (3)], "
         "linearised by central differences (step " + F(o.stability.epsilon, 3) + " relative, one Richardson "
         "step) through the real loop step (controller law + " + IntegratorText(o.stability.integrator) +
         " over the interval) at rest at the initial configuration with the reference held still. The law sees "
@@ -555,11 +367,11 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
       }
     doc.Table(rows);
   }
-  if (const ReportFigure* f = Find(figs, "stability_map")) doc.Figure(f);
+  if (const ReportFigure* f = Find(figs, "stability_map")) doc.Figure(AsDocumentFigure(*f));
 
   // ---- K_Cl sweep ----
-  doc.H(2, "K_Cl sweep");
-  doc.P(clegg + " with K_Cl from 0 to 1, every other gain fixed. K_Cl = 0 is SMC exactly (SPEC §2).");
+  doc.Heading(2, "K_Cl sweep");
+  doc.Paragraph(clegg + " with K_Cl from 0 to 1, every other gain fixed. K_Cl = 0 is SMC exactly (SPEC §2).");
   {
     std::vector<std::string> header = {"K_Cl"};
     for (std::size_t p = 0; p < np; ++p)
@@ -583,34 +395,34 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
     }
     doc.Table(rows);
   }
-  if (const ReportFigure* f = Find(figs, "k_cl_sweep")) doc.Figure(f);
+  if (const ReportFigure* f = Find(figs, "k_cl_sweep")) doc.Figure(AsDocumentFigure(*f));
 
   auto plain = [](double v) { return F(v); };
-  doc.H(2, "Sample-time sweep (discretisation)");
-  doc.P("Both controllers with the study's gains at each Ts; the duration and the disturbance window stay in "
+  doc.Heading(2, "Sample-time sweep (discretisation)");
+  doc.Paragraph("Both controllers with the study's gains at each Ts; the duration and the disturbance window stay in "
         "seconds, the filter window stays W samples (so its length in seconds scales with Ts).");
   SweepTable(doc, rep, rep.sample_time, plain);
-  if (const ReportFigure* f = Find(figs, "sample_time_sweep")) doc.Figure(f);
+  if (const ReportFigure* f = Find(figs, "sample_time_sweep")) doc.Figure(AsDocumentFigure(*f));
 
-  doc.H(2, "Measurement noise");
-  doc.P("Gaussian noise of the given standard deviation on each measured end-effector coordinate (seed " +
+  doc.Heading(2, "Measurement noise");
+  doc.Paragraph("Gaussian noise of the given standard deviation on each measured end-effector coordinate (seed " +
         std::to_string(st.scenario.noise.seed) + ", `noise.seed`); IAE is of the true error. Noise makes the "
         "filtered derivative change sign often, so the reset count grows with it (see resets in tables.json).");
   SweepTable(doc, rep, rep.noise, plain);
-  if (const ReportFigure* f = Find(figs, "noise_sweep")) doc.Figure(f);
+  if (const ReportFigure* f = Find(figs, "noise_sweep")) doc.Figure(AsDocumentFigure(*f));
 
-  doc.H(2, "Input saturation");
+  doc.Heading(2, "Input saturation");
   {
     std::string base;
     for (double b : o.saturation_base) base += (base.empty() ? "" : ", ") + F(b);
-    doc.P("|U_i| <= level x base_i with base = [" + base + "] (u in m/s, omega and the joint rates in rad/s); "
+    doc.Paragraph("|U_i| <= level x base_i with base = [" + base + "] (u in m/s, omega and the joint rates in rad/s); "
           "'none' is the unsaturated loop.");
   }
   SweepTable(doc, rep, rep.saturation, [](double v) { return v > 0 ? F(v) : std::string("none"); });
-  if (const ReportFigure* f = Find(figs, "saturation_sweep")) doc.Figure(f);
+  if (const ReportFigure* f = Find(figs, "saturation_sweep")) doc.Figure(AsDocumentFigure(*f));
 
-  doc.H(2, "Monte-Carlo over plant mismatch");
-  doc.P("Each B_i drawn uniformly in B_i (1 +- " + F(o.monte_carlo.band) + "), independently, " +
+  doc.Heading(2, "Monte-Carlo over plant mismatch");
+  doc.Paragraph("Each B_i drawn uniformly in B_i (1 +- " + F(o.monte_carlo.band) + "), independently, " +
         std::to_string(o.monte_carlo.runs) + " draws per variant, seed " + std::to_string(o.monte_carlo.seed) +
         " (draw n has its own generator seeded from (seed, n), so the result does not depend on the thread "
         "count). The controllers do not use B; the plant does.");
@@ -646,14 +458,14 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
     doc.List(items);
   }
   for (const MonteCarloResult& mc : rep.monte_carlo)
-    if (const ReportFigure* f = Find(figs, "monte_carlo_" + mc.platform)) doc.Figure(f);
+    if (const ReportFigure* f = Find(figs, "monte_carlo_" + mc.platform)) doc.Figure(AsDocumentFigure(*f));
 
   // ---- configuration ----
-  doc.H(2, "Configuration, seeds and versions");
-  doc.P("Measurement-noise seed " + std::to_string(st.scenario.noise.seed) + " (`noise.seed`), Monte-Carlo seed " +
+  doc.Heading(2, "Configuration, seeds and versions");
+  doc.Paragraph("Measurement-noise seed " + std::to_string(st.scenario.noise.seed) + " (`noise.seed`), Monte-Carlo seed " +
         std::to_string(o.monte_carlo.seed) + " (`reproduce.monte_carlo.seed`). The resolved configuration "
         "(every default written out; `cleggtune reproduce` reads it back):");
-  doc.Code(ResolvedConfigYaml(rep));
+  doc.Code(ResolvedConfigYaml(rep), "yaml");
   {
     std::vector<std::vector<std::string>> rows = {{"component", "version"}};
     for (const auto& [name, value] : Versions()) rows.push_back({name, value});
@@ -664,30 +476,6 @@ Doc BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs, con
 }
 
 }  // namespace
-
-std::string Base64(const std::string& in) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((in.size() + 2) / 3 * 4);
-  std::size_t i = 0;
-  for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
-                       static_cast<unsigned char>(in[i + 2]);
-    out += t[(v >> 18) & 63];
-    out += t[(v >> 12) & 63];
-    out += t[(v >> 6) & 63];
-    out += t[v & 63];
-  }
-  if (i < in.size()) {
-    unsigned v = static_cast<unsigned char>(in[i]) << 16;
-    if (i + 1 < in.size()) v |= static_cast<unsigned char>(in[i + 1]) << 8;
-    out += t[(v >> 18) & 63];
-    out += t[(v >> 12) & 63];
-    out += i + 1 < in.size() ? t[(v >> 6) & 63] : '=';
-    out += '=';
-  }
-  return out;
-}
 
 std::string ResolvedConfigYaml(const Reproduction& rep) {
   return ToYaml(rep.study) + ToYaml(rep.options);

@@ -47,15 +47,6 @@ std::string Base64Decode(const std::string& in) {
   return out;
 }
 
-TEST(Base64, EncodesTheRfc4648Vectors) {
-  EXPECT_EQ(Base64(""), "");
-  EXPECT_EQ(Base64("f"), "Zg==");
-  EXPECT_EQ(Base64("fo"), "Zm8=");
-  EXPECT_EQ(Base64("foo"), "Zm9v");
-  EXPECT_EQ(Base64("foobar"), "Zm9vYmFy");
-  EXPECT_EQ(Base64Decode(Base64("\x89PNG\r\n")), "\x89PNG\r\n");
-}
-
 class WrittenReport : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

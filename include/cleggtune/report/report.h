@@ -48,6 +48,4 @@ std::string ReportHtml(const Reproduction& rep, const std::vector<ReportFigure>&
 // The resolved study (io/study_config.h's ToYaml) plus the `reproduce:` block.
 std::string ResolvedConfigYaml(const Reproduction& rep);
 
-std::string Base64(const std::string& bytes);
-
 }  // namespace cleggtune

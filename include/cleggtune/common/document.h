@@ -1,0 +1,64 @@
+// A small document model (headings, paragraphs, tables, lists, code,
+// figures with captions) rendered to Markdown and to one self-contained HTML
+// page (CSS inline, each figure's PNG embedded as base64), so that a report
+// is written once and read either in a repository browser or in a web
+// browser with no files beside it.
+//
+// Text may carry inline markup, written as in Markdown: `code`, **bold**,
+// *italic*. The Markdown renderer passes it through; the HTML renderer turns
+// it into <code>, <strong>, <em> and escapes everything else.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace cleggtune {
+
+// A figure drawn elsewhere; the document refers to its files by paths
+// relative to the document's own directory.
+struct DocumentFigure {
+  std::string id;       // anchor and alternative text
+  std::string caption;  // inline markup allowed
+  std::string png;      // e.g. "figures/fig3.png": linked (Markdown) or embedded (HTML)
+  std::string svg;      // optional vector version linked from the Markdown caption ("" = none)
+};
+
+struct DocumentBlock {
+  enum Kind { kHeading, kParagraph, kTable, kFigure, kCode, kList } kind = kParagraph;
+  int level = 0;                               // heading: 1 = title
+  std::string text;                            // heading, paragraph, code
+  std::string language;                        // code: the Markdown fence's info string
+  std::vector<std::vector<std::string>> rows;  // table: the first row is the header
+  std::vector<std::string> items;              // list
+  DocumentFigure figure;
+};
+
+class Document {
+ public:
+  void Heading(int level, const std::string& text);
+  void Paragraph(const std::string& text);
+  // The first row is the header; the first column is aligned left, the
+  // others right (tables of numbers labelled by their first column).
+  void Table(std::vector<std::vector<std::string>> rows);
+  void List(std::vector<std::string> items);
+  void Code(const std::string& text, const std::string& language = "");
+  void Figure(DocumentFigure figure);
+
+  const std::vector<DocumentBlock>& blocks() const { return blocks_; }
+
+ private:
+  std::vector<DocumentBlock> blocks_;
+};
+
+std::string RenderMarkdown(const Document& doc);
+
+// One HTML page titled `title`; each figure's PNG is read from
+// `dir`/figure.png and embedded. Throws std::runtime_error when a PNG cannot
+// be read. The page marks itself with how many images decoded
+// (body[data-figures-loaded="n/m"]) and says so when some did not.
+std::string RenderHtml(const Document& doc, const std::string& title, const std::string& dir);
+
+// RFC 4648 base64 (with '=' padding).
+std::string Base64(const std::string& bytes);
+
+}  // namespace cleggtune
