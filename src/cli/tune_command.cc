@@ -7,6 +7,7 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/tuning/recipe.h"
+#include "cleggtune/report/tuning_report.h"
 #include "cleggtune/tuning/tuning_study.h"
 #include "cli/command.h"
 

@@ -106,7 +106,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
           sc.plant, members_, sc.simulation.integrator, 0.0, z0.data());
     } catch (const std::exception& e) {
       for (int m = 0; m < S; ++m) {
-        stop(m, RunStatus::kDiverged, std::string("integrator set-up: ") + e.what());
+        stop(m, RunStatus::kIntegratorFailure, std::string("integrator set-up: ") + e.what());
       }
     }
   }
@@ -150,7 +150,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
       try {
         for (int i = 0; i < kMember; ++i) mb.q[i] = z[kMember * m + i];
         if (!mb.q.allFinite()) {
-          stop(m, RunStatus::kDiverged, "non-finite plant state");
+          stop(m, RunStatus::kNonFinite, "non-finite plant state");
           continue;
         }
         TaskVector h;
@@ -178,7 +178,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
           continue;
         }
         if (!U.allFinite()) {
-          stop(m, RunStatus::kDiverged,
+          stop(m, RunStatus::kNonFinite,
                "non-finite control output at t = " + std::to_string(t) + " s");
           continue;
         }
@@ -193,7 +193,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
         integrator->SetInput(m, U_applied);
         mb.U_applied = U_applied;
       } catch (const std::exception& ex) {
-        stop(m, RunStatus::kDiverged, std::string("exception during the run: ") + ex.what());
+        stop(m, RunStatus::kIntegratorFailure, std::string("exception during the run: ") + ex.what());
       }
     }
     if (running == 0) break;
@@ -211,7 +211,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
     if (!ok) {
       if (running == 1) {
         for (int m = 0; m < S; ++m) {
-          if (members[static_cast<std::size_t>(m)].running) stop(m, RunStatus::kDiverged, error);
+          if (members[static_cast<std::size_t>(m)].running) stop(m, RunStatus::kIntegratorFailure, error);
         }
       } else {
         // Which member failed the batch? Re-integrate this interval for each
@@ -245,7 +245,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
         }
         std::copy(z_end.begin(), z_end.end(), integrator->state());
         for (int j : alive) integrator->SetActive(j, true);
-        for (auto& [m, why] : failed) stop(m, RunStatus::kDiverged, std::move(why));
+        for (auto& [m, why] : failed) stop(m, RunStatus::kIntegratorFailure, std::move(why));
         if (running == 0) break;
       }
     }

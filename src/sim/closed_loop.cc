@@ -23,14 +23,6 @@ Scenario Validated(const Scenario& scenario) {
 
 }  // namespace
 
-const char* ToString(RunStatus status) {
-  switch (status) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kCancelled: return "cancelled";
-  }
-  return "?";
-}
 
 ClosedLoop::ClosedLoop(const Scenario& scenario)
     : scenario_(Validated(scenario)),
@@ -71,7 +63,7 @@ ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& con
     integrator_ = std::make_unique<PlantIntegrator>(loop_.model(), sc.simulation.integrator, 0.0,
                                                     q_.data());
   } catch (const std::exception& e) {
-    Diverge(std::string("integrator set-up: ") + e.what());
+    Diverge(std::string("integrator set-up: ") + e.what(), RunStatus::kIntegratorFailure);
   }
 }
 
@@ -82,8 +74,8 @@ double ClosedLoopRun::time() const {
   return static_cast<double>(k_) * loop_.scenario().simulation.sample_time;
 }
 
-void ClosedLoopRun::Diverge(const std::string& why) {
-  result_.status = RunStatus::kDiverged;
+void ClosedLoopRun::Diverge(const std::string& why, RunStatus status) {
+  result_.status = status;
   result_.message = why;
   finished_ = true;
 }
@@ -101,7 +93,7 @@ bool ClosedLoopRun::Step() {
   }
   try {
     if (!q_.allFinite()) {
-      Diverge("non-finite plant state");
+      Diverge("non-finite plant state", RunStatus::kNonFinite);
       return false;
     }
     ReferenceSample ref;
@@ -158,7 +150,7 @@ bool ClosedLoopRun::Step() {
       return false;
     }
     if (!U.allFinite()) {
-      Diverge("non-finite control output at t = " + std::to_string(t) + " s");
+      Diverge("non-finite control output at t = " + std::to_string(t) + " s", RunStatus::kNonFinite);
       return false;
     }
     if (k_ >= n_) {
@@ -166,7 +158,7 @@ bool ClosedLoopRun::Step() {
       return false;
     }
     if (!integrator_) {
-      Diverge("no integrator");
+      Diverge("no integrator", RunStatus::kIntegratorFailure);
       return false;
     }
 
@@ -179,14 +171,14 @@ bool ClosedLoopRun::Step() {
     }
     std::string error;
     if (!integrator_->Advance(t, t_next, U_applied, q_.data(), &error)) {
-      Diverge(error);
+      Diverge(error, RunStatus::kIntegratorFailure);
       return false;
     }
     const double dt = t_next - t;
     for (int i = 0; i < 3; ++i) q_[kTheta1 + i] += U_applied[2 + i] * dt;
     return true;
   } catch (const std::exception& ex) {
-    Diverge(std::string("exception during the run: ") + ex.what());
+    Diverge(std::string("exception during the run: ") + ex.what(), RunStatus::kIntegratorFailure);
     return false;
   }
 }

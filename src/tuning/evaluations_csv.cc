@@ -1,6 +1,7 @@
 #include "tuning/evaluations_csv.h"
 
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/common/number_format.h"
 
 #include <cerrno>
@@ -103,7 +104,7 @@ std::string EvaluationRowCsv(const EvaluationRow& row) {
   };
   add(CsvField(row.subproblem));
   for (double p : row.parameters) add(ShortestRoundTrip(p));
-  add(row.evaluation.completed ? "ok" : "diverged");
+  add(!row.evaluation.status.empty() ? row.evaluation.status : row.evaluation.completed ? "ok" : "diverged");
   add(row.feasible ? "1" : "0");
   for (double m : row.evaluation.metrics) add(ShortestRoundTrip(m));
   add(ShortestRoundTrip(row.evaluation.progress));
@@ -167,8 +168,11 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
       row.evaluation.metrics.push_back(v);
     }
     const std::string& status = fields[column["status"]];
-    ok = ok && (status == "ok" || status == "diverged");
+    // Any run ending (RunStatus) but a cancelled one, which is never a result.
+    RunStatus parsed = RunStatus::kOk;
+    ok = ok && ParseEnum(status, &parsed) && parsed != RunStatus::kCancelled;
     row.evaluation.completed = status == "ok";
+    row.evaluation.status = status;
     ok = ok && ParseDouble(fields[column["progress"]], &row.evaluation.progress);
     row.evaluation.message = fields[column["message"]];
     if (column.count("feasible")) row.feasible = fields[column["feasible"]] == "1";

@@ -162,8 +162,10 @@ TEST_P(BatchedByMethod, DivergingMembersAreFrozenAndTheOthersUnchanged) {
   for (int m : {1, 3}) {
     const RunResult standalone = ClosedLoop(mixed.MemberScenario(m)).Run(c);
     const RunResult& member = with.members[static_cast<std::size_t>(m)];
-    ASSERT_EQ(standalone.status, RunStatus::kDiverged);
-    EXPECT_EQ(member.status, RunStatus::kDiverged);
+    // Member 1 leaves the divergence bound; member 3's integrator fails.
+    const RunStatus ending = m == 1 ? RunStatus::kDiverged : RunStatus::kIntegratorFailure;
+    ASSERT_EQ(standalone.status, ending);
+    EXPECT_EQ(member.status, ending);
     EXPECT_EQ(member.samples, standalone.samples) << member.message;
     EXPECT_EQ(member.stop_time, standalone.stop_time);
     const double rel = MetricsRelTol(standalone);

@@ -21,6 +21,7 @@
 #include "test_util/cli_runner.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
+#include "cleggtune/report/tuning_report.h"
 #include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning {
@@ -34,8 +35,10 @@ using testing_util::RunCli;
 using testing_util::ReadText;
 
 
+// A gain of a front point by name (the study's parameter names are
+// lambda1, kD, delta, K_Cl for SMC and SMC+Clegg).
 double ClosedLoopProblemGain(const TunedPoint& p, const std::string& name) {
-  const auto& names = ClosedLoopProblem::GainNames();
+  const std::vector<std::string> names = {"lambda1", "kD", "delta", "K_Cl"};
   return p.gains[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin())];
 }
 

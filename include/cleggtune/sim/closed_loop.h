@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/enum_table.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/model/mobile_manipulator.h"
@@ -24,12 +25,30 @@
 
 namespace cleggtune {
 
+// How a run ended. Everything but kOk stopped early: its metrics cover the
+// samples taken (partial), so such a run is never a feasible tuning point.
 enum class RunStatus {
-  kOk,         // all N samples taken
-  kDiverged,   // stopped early: ||e|| > divergence_error, non-finite values, integrator failure
-  kCancelled,  // stopped early by the cancellation flag (Ctrl-C): not a result
+  kOk,                 // all N samples taken
+  kDiverged,           // ||e|| > simulation.divergence_error
+  kNonFinite,          // a non-finite plant state or control output
+  kIntegratorFailure,  // SUNDIALS failed on an interval (or could not be set up)
+  kCancelled,          // the cancellation flag (Ctrl-C): not a result
+  kConstraint,         // a `max` constraint was already exceeded: cannot be feasible
 };
-const char* ToString(RunStatus status);
+}  // namespace cleggtune
+
+namespace cleggtune {
+template <>
+struct EnumTable<RunStatus> {
+  static constexpr EnumEntry<RunStatus> kEntries[] = {
+      {RunStatus::kOk, "ok", "all N samples taken"},
+      {RunStatus::kDiverged, "diverged", "the tracking error exceeded simulation.divergence_error"},
+      {RunStatus::kNonFinite, "non_finite", "a plant state or control output was not finite"},
+      {RunStatus::kIntegratorFailure, "integrator_failure", "the ODE solver failed on a sample interval"},
+      {RunStatus::kCancelled, "cancelled", "stopped by Ctrl-C (not a result)"},
+      {RunStatus::kConstraint, "constraint", "stopped once a max constraint was exceeded (cannot be feasible)"},
+  };
+};
 
 // One row per controller sample k (only when RunOptions::record_log).
 struct RunLog {
@@ -130,7 +149,7 @@ class ClosedLoopRun {
   RunResult Result() const;
 
  private:
-  void Diverge(const std::string& why);
+  void Diverge(const std::string& why, RunStatus status = RunStatus::kDiverged);
 
   const ClosedLoop& loop_;
   RunOptions options_;

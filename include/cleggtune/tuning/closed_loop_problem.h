@@ -15,18 +15,23 @@ namespace cleggtune::tuning {
 
 class ClosedLoopProblem : public Problem {
  public:
-  // `space` lists the searched gains (names lambda1, kD, delta, K_Cl); the
-  // other gains keep their values in `base`. Throws std::invalid_argument for
-  // an unknown gain name or K_Cl searched on an smc controller.
-  ClosedLoopProblem(const ClosedLoop& loop, ControllerConfig base, SearchSpace space);
+  // `space` lists the searched gains (keys of the controller's type); the
+  // other gains keep their values in `base`. `parameter_names` are the gains
+  // every evaluation records (StudyParameterNames; default: the searched
+  // ones). Throws std::invalid_argument for a searched gain the type does
+  // not have.
+  ClosedLoopProblem(const ClosedLoop& loop, ControllerConfig base, SearchSpace space,
+                    std::vector<std::string> parameter_names = {});
 
   int Dimension() const override { return space_.Dimension(); }
-  // Always the four gains lambda1, kD, delta, K_Cl (K_Cl is the effective
-  // proportion: 0 for smc), searched or fixed.
-  std::vector<std::string> ParameterNames() const override;
+  // The recorded gains, searched or fixed: a gain the controller's type does
+  // not have is NaN, except K_Cl, which is the effective proportion (0 for a
+  // type without a reset element).
+  std::vector<std::string> ParameterNames() const override { return parameter_names_; }
   std::vector<double> Parameters(const std::vector<double>& x) const override;
   // IAE, ISE, TVu, TVu_D, max_error, resets, samples, stop_time.
-  std::vector<std::string> MetricNames() const override;
+  std::vector<std::string> MetricNames() const override { return RunMetricNames(); }
+  static std::vector<std::string> RunMetricNames();
   Evaluation Evaluate(const std::vector<double>& x) const override;
 
   // The controller that x stands for.
@@ -40,14 +45,15 @@ class ClosedLoopProblem : public Problem {
   const SearchSpace& space() const { return space_; }
   const ControllerConfig& base() const { return base_; }
 
+  // A recorded gain of `c` (NaN where the type has no such key; K_Cl its
+  // effective proportion).
   static double GainOf(const ControllerConfig& c, const std::string& name);
-  static void SetGain(ControllerConfig* c, const std::string& name, double value);
-  static const std::vector<std::string>& GainNames();  // lambda1, kD, delta, K_Cl
 
  private:
   const ClosedLoop& loop_;
   ControllerConfig base_;
   SearchSpace space_;
+  std::vector<std::string> parameter_names_;
   long samples_ = 0;  // N of a complete run
 };
 

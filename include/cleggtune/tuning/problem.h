@@ -18,6 +18,10 @@ struct Evaluation {
   // failure). Its metrics are partial (a short run has a small IAE), so it
   // is infeasible whatever they say, and the search sees a penalty.
   bool completed = true;
+  // How the run ended (RunStatus's name: "ok", "diverged", "non_finite",
+  // "integrator_failure", "constraint", ...); "" means "ok" when completed
+  // and "diverged" otherwise (problems that do not distinguish).
+  std::string status;
   // Fraction of the run done, in [0, 1] (1 when completed); the penalty of
   // an incomplete run decreases with it, so a local search is pulled towards
   // gains that survive longer.

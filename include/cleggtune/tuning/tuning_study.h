@@ -1,6 +1,8 @@
-// A tuning study end to end: for each controller named in `tune`, a Pareto
-// front search (front_search.h) of the closed loop, then the comparison of
-// the fronts, and the files of results/<study>/:
+// The tuning workflow: a TuningStudy (recipe.h) -> RunTuning (the front
+// search of each controller named in `tune`, and the comparison of the
+// fronts: pure computation) -> TuningStudyResult -> the files
+// (report/tuning_report.h). RunTuningStudy composes the three with the
+// results directory results/<study>/:
 //
 //   evaluations.csv        every evaluation ever made (appended as they come,
 //                          rewritten in canonical order at the end)
@@ -15,6 +17,8 @@
 
 #include <atomic>
 #include <functional>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,6 +60,8 @@ struct TunedPoint {
 };
 
 struct ControllerTuning {
+  // (gains below are TuningStudyResult::parameter_names; a gain the
+  // controller's type does not have is NaN, K_Cl is 0 without a reset)
   ControllerConfig configured;   // as in the study (e.g. the paper's gains)
   SearchSpace space;
   FrontSearchResult search;
@@ -72,6 +78,7 @@ struct ControllerTuning {
 struct TuningStudyResult {
   TuningStudy study;
   std::string out_dir;
+  std::vector<std::string> parameter_names;  // the gains of every point, evaluations.csv's columns
   std::vector<std::string> metric_names;
   std::vector<ControllerTuning> controllers;
   // Normalisation of the union of all fronts and the common reference point
@@ -91,23 +98,35 @@ struct TuningStudyResult {
   double wall_ms = 0.0;
 };
 
-// Runs the study and writes its files. Throws ConfigError for a --resume
-// whose study.yaml differs from the study's, std::runtime_error for I/O.
+// What RunTuning starts from and reports to: the evaluations known before
+// (per controller, e.g. replayed from evaluations.csv) and a callback for
+// each evaluation computed (called serialised, from worker threads).
+struct TuningSession {
+  std::map<std::string, std::unique_ptr<EvaluationCache>> caches;  // by controller name
+  long preloaded = 0;
+  long resume_rejected = 0;
+  std::function<void(const std::string& controller, const ArchiveEntry& entry)> on_new_evaluation;
+};
+
+// The searches and the comparison of the fronts; no files, no printing.
+// Throws std::invalid_argument / ConfigError for invalid options.
+TuningStudyResult RunTuning(const TuningStudy& study, const TuneOptions& options, const TuningSession& session);
+
+// RunTuning with the results directory: the lock, the --resume and
+// --overwrite rules, evaluations appended as they come, and the final set of
+// files written together. Throws ConfigError for a --resume whose study.yaml
+// differs from the study's (and the other refusals), std::runtime_error for I/O.
 TuningStudyResult RunTuningStudy(const TuningStudy& study, const TuneOptions& options = {});
 
-// SPEC §7's JSON object (with extra keys); the content of summary.json.
-std::string TuningJson(const TuningStudyResult& result, int indent = 2);
-// The summary table printed by `cleggtune tune`.
-std::string TuningTable(const TuningStudyResult& result);
+// The gains every evaluation of a study records (evaluations.csv's and the
+// fronts' columns): those of the registry's default search spaces that a
+// tuned controller's type has, in the registry's order, and K_Cl.
+std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>& controllers);
 
 // The hypervolumes of `fronts` on their common reference point: the
 // normalisation of the union of the fronts, reference (1 + margin, 1 + margin).
 std::vector<double> CommonHypervolumes(const std::vector<std::vector<ObjectivePoint>>& fronts,
                                        HypervolumeReport* common = nullptr);
 
-// Front points (objective columns `objective1`, `objective2`) read back from
-// a front_<controller>.csv. Throws std::runtime_error.
-std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
-                                         const std::string& objective2);
 
 }  // namespace cleggtune::tuning

@@ -1,0 +1,524 @@
+#include "cleggtune/report/tuning_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "cleggtune/common/file_name.h"
+#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/common/number_format.h"
+#include "cleggtune/report/run_output.h"
+#include "cleggtune/tuning/closed_loop_problem.h"
+#include "common/json_output.h"
+#include "config/yaml_reader.h"
+#include "tuning/evaluations_csv.h"
+#include "tuning/nlopt_search.h"
+
+#ifndef CLEGGTUNE_VERSION
+#define CLEGGTUNE_VERSION "unknown"
+#endif
+
+namespace cleggtune::tuning {
+using nlohmann::json;
+
+namespace {
+
+// The six run metrics of SPEC §4 (the problem also reports samples and
+// stop_time, which stay in evaluations.csv).
+const std::vector<std::string>& PointMetrics() {
+  static const std::vector<std::string> names = {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets"};
+  return names;
+}
+
+double MetricValue(const std::vector<std::string>& names, const std::vector<double>& values,
+                   const std::string& name) {
+  for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
+    if (names[i] == name) return values[i];
+  }
+  return std::nan("");
+}
+
+std::string JoinStrings(const std::vector<std::string>& items, const std::string& sep) {
+  std::string s;
+  for (const std::string& i : items) s += (s.empty() ? "" : sep) + i;
+  return s;
+}
+
+// A gain in a CSV cell: empty where the controller's type has no such gain.
+std::string GainCell(double g) { return std::isnan(g) ? std::string() : ShortestRoundTrip(g); }
+
+json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_names,
+               const std::vector<std::string>& metric_names) {
+  json j;
+  // A gain the controller's type does not have is NaN: null in JSON.
+  for (std::size_t i = 0; i < parameter_names.size() && i < p.gains.size(); ++i) j[parameter_names[i]] = p.gains[i];
+  for (const std::string& m : PointMetrics()) {
+    const double v = MetricValue(metric_names, p.metrics, m);
+    if (m == "resets") j[m] = static_cast<long>(v);
+    else j[m] = v;
+  }
+  j["on_bound"] = !p.on_bound.empty();
+  j["bounds"] = p.on_bound;
+  return j;
+}
+
+json NormalisationJson(const HypervolumeReport& h) {
+  return {{"ideal", {h.normalisation.ideal[0], h.normalisation.ideal[1]}},
+          {"nadir", {h.normalisation.nadir[0], h.normalisation.nadir[1]}},
+          {"reference_point_normalised", {h.reference_normalised[0], h.reference_normalised[1]}},
+          {"formula", "f~_i = (f_i - ideal_i) / (nadir_i - ideal_i); hypervolume = area dominated by the front "
+                      "in normalised units, bounded by reference_point_normalised"}};
+}
+
+// ---- files ----
+
+std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
+                     const std::vector<std::string>& metric_names) {
+  std::ostringstream out;
+  out << "rank";
+  for (const std::string& g : parameter_names) out << "," << g;
+  for (const std::string& m : PointMetrics()) out << "," << m;
+  out << ",on_bound,bounds,knee,subproblem\n";
+  for (std::size_t k = 0; k < c.front.size(); ++k) {
+    const TunedPoint& p = c.front[k];
+    out << k + 1;
+    for (double g : p.gains) out << "," << GainCell(g);
+    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
+    out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
+    out << "," << (c.knee && c.knee->archive_index == p.archive_index ? 1 : 0);
+    out << "," << internal::CsvField(c.search.archive[p.archive_index].subproblem) << "\n";
+  }
+  return out.str();
+}
+
+std::string KneeStudyYaml(const TuningStudyResult& r) {
+  StudyConfig s = r.study.study;
+  s.scenario.name = r.study.study.scenario.name + "_knee";
+  s.controllers.clear();
+  std::set<std::string> names;
+  for (const ControllerTuning& c : r.controllers) {
+    s.controllers.push_back(c.configured);
+    names.insert(c.configured.name);
+  }
+  for (const ControllerTuning& c : r.controllers) {
+    if (!c.knee) continue;
+    ControllerConfig k = c.knee->controller;
+    k.name = c.configured.name + " knee";
+    while (names.count(k.name)) k.name += "'";
+    names.insert(k.name);
+    s.controllers.push_back(k);
+  }
+  std::ostringstream out;
+  out << "# The knee gains of each tuned front next to the configured gains, on the\n"
+      << "# study's scenario: cleggtune simulate " << r.out_dir << "/knee.yaml\n";
+  return out.str() + ToYaml(s);
+}
+
+std::string Gnu(const std::string& s) {
+  std::string q;
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q;
+}
+
+Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
+  const std::array<std::string, 2>& obj = r.study.recipe.objectives;
+  static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  Figure f;
+  f.stem = stem;
+  f.width = 1300;
+  f.height = 560;
+  std::ostringstream plots_front, plots_all;
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const ControllerTuning& c = r.controllers[i];
+    const std::string colour = kColours[i % 6];
+    std::ostringstream front, bound, knee, conf;
+    for (const TunedPoint& p : c.front) {
+      front << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      if (!p.on_bound.empty()) bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+    }
+    if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
+    const double c1 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
+                                                   c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
+                                                   c.configured_run.metrics.max_error,
+                                                   static_cast<double>(c.configured_run.metrics.resets)},
+                                  obj[0]);
+    const double c2 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
+                                                   c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
+                                                   c.configured_run.metrics.max_error,
+                                                   static_cast<double>(c.configured_run.metrics.resets)},
+                                  obj[1]);
+    const bool conf_plottable = std::isfinite(c1) && std::isfinite(c2) && c1 > 0 && c2 > 0;
+    if (conf_plottable) conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
+    const std::string tag = std::to_string(i);
+    f.data.push_back({"front_" + tag + ".dat", front.str().empty() ? "nan nan\n" : front.str()});
+    f.data.push_back({"bound_" + tag + ".dat", bound.str().empty() ? "nan nan\n" : bound.str()});
+    f.data.push_back({"knee_" + tag + ".dat", knee.str().empty() ? "nan nan\n" : knee.str()});
+    f.data.push_back({"conf_" + tag + ".dat", conf.str().empty() ? "nan nan\n" : conf.str()});
+    const std::string name = Gnu(c.configured.name);
+    const std::string lc = " lc rgb '" + colour + "'";
+    std::ostringstream conf_title;
+    conf_title << name << " configured gains";
+    if (c.configured_run.status != RunStatus::kOk) conf_title << " (diverged)";
+    else if (!c.configured_feasible) conf_title << " (infeasible, max error "
+                                                << Significant(c.configured_run.metrics.max_error, 3) << " m)";
+    std::string sep = i ? ", " : "";
+    // The attained region of a front is a staircase: steps, then the points.
+    plots_front << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.2" << lc << " t '" << name
+                << " front (" << c.front.size() << " points)' noenhanced"
+                << ", datadir.'/front_" << tag << ".dat' u 1:2 w p pt 7 ps 0.35" << lc << " notitle"
+                << ", datadir.'/bound_" << tag << ".dat' u 1:2 w p pt 6 ps 0.9" << lc << " t '" << name
+                << ": gains on a bound' noenhanced"
+                << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.6" << lc << " t '" << name
+                << " knee' noenhanced";
+    plots_all << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 2" << lc << " t '" << name
+              << " front' noenhanced"
+              << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.2" << lc << " notitle"
+              << ", datadir.'/conf_" << tag << ".dat' u 1:2 w p pt 5 ps 1.6" << lc << " t '" << conf_title.str()
+              << "' noenhanced";
+  }
+  std::ostringstream body;
+  body << "set multiplot layout 1,2 title '" << Gnu(r.study.study.scenario.name) << ": Pareto fronts of "
+       << Gnu(obj[0]) << " and " << Gnu(obj[1]) << " (feasible evaluations)' noenhanced\n"
+       << "set logscale xy\nset grid\nset key bottom left font ',9'\n"
+       << "set xlabel '" << Gnu(obj[0]) << "' noenhanced\nset ylabel '" << Gnu(obj[1]) << "' noenhanced\n"
+       << "set title 'fronts (open circles: a gain on its search bound)'\n"
+       << "plot " << plots_front.str() << "\n"
+       << "set title 'with the configured gains (squares)'\nset key top left\n"
+       << "plot " << plots_all.str() << "\n"
+       << "unset multiplot\n";
+  f.body = body.str();
+  return f;
+}
+
+// "lambda1 23.8, kD 0.1, delta 2, K_Cl 0" (the gains the type has).
+std::string GainsText(const std::vector<double>& gains, const std::vector<std::string>& names) {
+  std::string s;
+  for (std::size_t i = 0; i < names.size() && i < gains.size(); ++i) {
+    if (std::isnan(gains[i])) continue;
+    s += (s.empty() ? "" : ", ") + names[i] + " " + Significant(gains[i], 4);
+  }
+  return s;
+}
+std::string GainsText(const TunedPoint& p, const std::vector<std::string>& names) {
+  return GainsText(p.gains, names);
+}
+// The configured controller's values of the study's gains.
+std::vector<double> ConfiguredGains(const ControllerConfig& c, const std::vector<std::string>& names) {
+  std::vector<double> g;
+  for (const std::string& n : names)
+    g.push_back(c.HasKey(n) ? c.Get(n) : n == "K_Cl" ? c.EffectiveKcl() : std::nan(""));
+  return g;
+}
+
+std::string ReportMarkdown(const TuningStudyResult& r) {
+  const TuningRecipe& recipe = r.study.recipe;
+  const std::string o1 = recipe.objectives[0], o2 = recipe.objectives[1];
+  std::ostringstream md;
+  md << "# Tuning study `" << r.study.study.scenario.name << "`\n\n";
+  md << "Study `" << r.study.path << "`, recipe `" << (recipe.path.empty() ? "(inline)" : recipe.path) << "` ("
+     << recipe.name << "). Objectives (minimised): " << o1 << ", " << o2 << ". Constraints:";
+  if (recipe.constraints.empty()) md << " none";
+  for (const MetricConstraint& c : recipe.constraints) {
+    md << " " << c.metric;
+    if (c.min) md << " >= " << Significant(*c.min, 4);
+    if (c.max) md << " <= " << Significant(*c.max, 4);
+    md << ";";
+  }
+  md << " a run that stops early (diverged) is infeasible.\n\n";
+  md << "Method: " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
+     << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget "
+     << r.evaluations_budget << " evaluations and " << Significant(r.seconds_budget, 4) << " s per controller; seed "
+     << recipe.seed << "; " << r.threads << " threads. Status: " << ToString(r.status) << ".\n\n";
+
+  md << "## Summary\n\n";
+  md << "| controller | evaluations | diverged | infeasible | front points | on a bound | hypervolume (own) | "
+        "hypervolume (common) | status |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const ControllerTuning& c : r.controllers) {
+    long bound = 0;
+    for (const TunedPoint& p : c.front) bound += p.on_bound.empty() ? 0 : 1;
+    md << "| " << c.configured.name << " | " << c.search.archive.size() << " | " << c.search.not_completed << " | "
+       << c.search.infeasible << " | " << c.front.size() << " | " << bound << " | " << Significant(c.hypervolume.hypervolume, 6)
+       << " | " << Significant(c.common_hypervolume, 6) << " | " << ToString(c.search.status) << " |\n";
+  }
+  md << "\nHypervolume: area dominated in normalised units f~ = (f - ideal) / (nadir - ideal), reference point "
+        "(1.1, 1.1). *Own*: ideal and nadir of the controller's own front; *common*: of the union of all fronts "
+        "(ideal (" << ShortestRoundTrip(r.common.normalisation.ideal[0]) << ", "
+     << ShortestRoundTrip(r.common.normalisation.ideal[1]) << "), nadir (" << ShortestRoundTrip(r.common.normalisation.nadir[0])
+     << ", " << ShortestRoundTrip(r.common.normalisation.nadir[1]) << "), reference point (" << ShortestRoundTrip(r.common.reference[0])
+     << ", " << ShortestRoundTrip(r.common.reference[1]) << ") in " << o1 << ", " << o2 << ").\n\n";
+
+  md << "A gain *on a bound* lies within 0.1 % of its scaled search range of a bound (`on_bound` in "
+        "summary.json and the front CSVs): there the bound, not the plant, limits the front point.\n\n";
+  md << "## The configured gains\n\n| controller | gains | status | " << o1 << " | " << o2
+     << " | max_error | feasible |\n|---|---|---|---|---|---|---|\n";
+  for (const ControllerTuning& c : r.controllers) {
+    const Metrics& m = c.configured_run.metrics;
+    const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
+    md << "| " << c.configured.name << " | " << GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names)
+       << " | "
+       << ToString(c.configured_run.status) << " | " << Significant(MetricValue(PointMetrics(), vals, o1), 4) << " | "
+       << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m.max_error, 4) << " | "
+       << (c.configured_feasible ? "yes" : "**no**") << " |\n";
+  }
+  md << "\n";
+
+  if (r.controllers.size() >= 2) {
+    md << "## Comparison of the fronts\n\n| share of the front of |";
+    for (std::size_t j = 0; j < r.controllers.size(); ++j)
+      md << " dominated by " << r.controllers[j].configured.name << "'s front |";
+    md << "\n|---|";
+    for (std::size_t j = 0; j < r.controllers.size(); ++j) md << "---|";
+    md << "\n";
+    for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+      md << "| " << r.controllers[i].configured.name << " |";
+      for (std::size_t j = 0; j < r.controllers.size(); ++j)
+        md << " " << (i == j ? std::string("-") : Significant(100.0 * r.dominated_share[i][j], 3) + " %") << " |";
+      md << "\n";
+    }
+    md << "\nShare of each front's points dominated by some point of the other front; hypervolumes on the common "
+          "reference point in the summary above.\n\n";
+    for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+      for (std::size_t j = 0; j < r.controllers.size(); ++j) {
+        if (i == j) continue;
+        const double a = r.controllers[i].common_hypervolume, b = r.controllers[j].common_hypervolume;
+        if (b > 0) md << "- " << r.controllers[i].configured.name << " / " << r.controllers[j].configured.name
+                      << " hypervolume on the common reference: " << Significant(a / b, 5) << "\n";
+      }
+    }
+    md << "\n";
+  }
+
+  md << "## Knee points\n\nThe knee is the front point farthest below the chord between the front's ends (in the "
+        "front's normalised units). As a study for `cleggtune simulate " << r.out_dir << "/knee.yaml`:\n\n```yaml\ncontrollers:\n";
+  for (const ControllerTuning& c : r.controllers) {
+    if (!c.knee) continue;
+    const ControllerConfig& k = c.knee->controller;
+    md << "  - {name: " << yaml::QuoteString(c.configured.name + " knee") << ", type: " << k.type;
+    for (const std::string& g : r.parameter_names) {
+      if (k.HasKey(g)) md << ", " << g << ": " << yaml::FormatNumber(k.Get(g));
+    }
+    md << "}\n";
+  }
+  md << "```\n\n";
+
+  for (const ControllerTuning& c : r.controllers) {
+    md << "## Front of " << c.configured.name << "\n\n";
+    md << c.front.size() << " points (all in front_" << SafeFileName(c.configured.name)
+       << ".csv); " << c.search.message << (c.search.message.empty() ? "" : "; ") << c.search.queries
+       << " queries, " << c.search.simulations << " simulated in this session, " << c.search.replayed
+       << " replayed. ";
+    md << "Anchors: min " << o1 << " at " << (c.anchors[0] ? GainsText(*c.anchors[0], r.parameter_names) : "-")
+       << "; min " << o2 << " at " << (c.anchors[1] ? GainsText(*c.anchors[1], r.parameter_names) : "-") << ".\n\n";
+    // At most ~25 rows, evenly along the front, with the ends and the knee.
+    std::set<std::size_t> rows;
+    const std::size_t n = c.front.size();
+    const std::size_t shown = std::min<std::size_t>(n, 25);
+    for (std::size_t k = 0; k < shown; ++k) rows.insert(shown > 1 ? k * (n - 1) / (shown - 1) : 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (c.knee && c.front[k].archive_index == c.knee->archive_index) rows.insert(k);
+    }
+    md << "| # |";
+    for (const std::string& g : r.parameter_names) md << " " << g << " |";
+    md << " " << o1 << " | " << o2 << " | max_error | on a bound |\n|---|";
+    for (std::size_t g = 0; g < r.parameter_names.size(); ++g) md << "---|";
+    md << "---|---|---|---|\n";
+    for (std::size_t k : rows) {
+      const TunedPoint& p = c.front[k];
+      const bool is_knee = c.knee && p.archive_index == c.knee->archive_index;
+      md << "| " << k + 1 << (is_knee ? " (knee)" : "") << " |";
+      for (double g : p.gains) md << " " << (std::isnan(g) ? std::string("-") : Significant(g, 4)) << " |";
+      md << " " << Significant(p.objectives[0], 4) << " | "
+         << Significant(p.objectives[1], 4) << " | " << Significant(MetricValue(r.metric_names, p.metrics, "max_error"), 4) << " | "
+         << JoinStrings(p.on_bound, ", ") << " |\n";
+    }
+    md << "\n";
+  }
+  md << "Figure: " << r.figure << ".\n";
+  return md.str();
+}
+
+}  // namespace
+
+std::vector<std::string> TuningResultFiles(const TuningStudy& t) {
+  std::vector<std::string> names = {"evaluations.csv", "study.yaml", "recipe.yaml", "knee.yaml",
+                                    "report.md",       "summary.json", "pareto.svg", "pareto.png"};
+  for (const std::string& name : t.tune) names.push_back("front_" + SafeFileName(name) + ".csv");
+  return names;
+}
+
+void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirectory::Transaction& files) {
+  for (const ControllerTuning& c : res.controllers)
+    files.Write("front_" + SafeFileName(c.configured.name) + ".csv", FrontCsv(c, res.parameter_names, res.metric_names));
+  files.Write("knee.yaml", KneeStudyYaml(res));
+  if (!draw_figure) {
+    res.figure = "not drawn (disabled)";
+  } else if (!GnuplotAvailable()) {
+    res.figure = "not drawn: gnuplot not found on PATH";
+  } else {
+    try {
+      DrawFigure(ParetoFigure(res, files.StagedPath("pareto")));
+      res.figure = "pareto.svg, pareto.png";
+    } catch (const std::exception& e) {
+      res.figure = std::string("not drawn: ") + e.what();
+    }
+  }
+  files.Write("report.md", ReportMarkdown(res));
+}
+
+std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
+                                         const std::string& objective2) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open '" + path + "'");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) throw std::runtime_error("'" + path + "' has no column '" + name + "'");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t c1 = col(objective1), c2 = col(objective2);
+  std::vector<ObjectivePoint> points;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) cells.push_back(cell);
+    if (cells.size() <= std::max(c1, c2)) continue;
+    points.push_back({std::stod(cells[c1]), std::stod(cells[c2])});
+  }
+  return points;
+}
+
+
+std::string TuningJson(const TuningStudyResult& r, int indent) {
+  const TuningRecipe& recipe = r.study.recipe;
+  json j;
+  j["study"] = r.study.study.scenario.name;
+  j["study_file"] = r.study.path;
+  j["recipe"] = {{"name", recipe.name}, {"file", recipe.path}};
+  j["objectives"] = {recipe.objectives[0], recipe.objectives[1]};
+  json constraints = json::array();
+  for (const MetricConstraint& c : recipe.constraints) {
+    json jc = {{"metric", c.metric}};
+    if (c.max) jc["max"] = *c.max;
+    if (c.min) jc["min"] = *c.min;
+    constraints.push_back(jc);
+  }
+  j["constraints"] = constraints;
+  j["controllers"] = json::array();
+  for (const ControllerTuning& c : r.controllers) {
+    json jc;
+    jc["controller"] = c.configured.name;
+    jc["type"] = c.configured.type;
+    jc["hypervolume"] = c.hypervolume.hypervolume;
+    jc["reference_point"] = {c.hypervolume.reference[0], c.hypervolume.reference[1]};
+    jc["normalisation"] = NormalisationJson(c.hypervolume);
+    jc["common_hypervolume"] = c.common_hypervolume;
+    jc["front_points"] = c.front.size();
+    json front = json::array();
+    for (const TunedPoint& p : c.front) front.push_back(PointJson(p, r.parameter_names, r.metric_names));
+    jc["front"] = front;
+    jc["knee"] = c.knee ? PointJson(*c.knee, r.parameter_names, r.metric_names) : json::object();
+    jc["anchors"] = json::object();
+    for (int a = 0; a < 2; ++a)
+      jc["anchors"][recipe.objectives[static_cast<std::size_t>(a)]] =
+          c.anchors[a] ? PointJson(*c.anchors[a], r.parameter_names, r.metric_names) : json::object();
+    jc["evaluations"] = c.search.archive.size();
+    jc["diverged"] = c.search.not_completed;
+    jc["infeasible"] = c.search.infeasible;
+    jc["queries"] = c.search.queries;
+    jc["simulated"] = c.search.simulations;
+    jc["replayed"] = c.search.replayed;
+    long bound = 0;
+    for (const TunedPoint& p : c.front) bound += p.on_bound.empty() ? 0 : 1;
+    jc["front_points_on_bound"] = bound;
+    jc["searched_gains"] = json::array();
+    for (const GainRange& g : c.space.gains)
+      jc["searched_gains"].push_back({{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}});
+    jc["configured"] = json::object();
+    {
+      const std::vector<double> g = ConfiguredGains(c.configured, r.parameter_names);
+      for (std::size_t i = 0; i < g.size(); ++i) jc["configured"][r.parameter_names[i]] = g[i];
+    }
+    jc["configured"]["status"] = ToString(c.configured_run.status);
+    jc["configured"]["message"] = c.configured_run.message;
+    jc["configured"]["feasible"] = c.configured_feasible;
+    jc["configured"].update(MetricsJson(c.configured_run.metrics));
+    jc["status"] = ToString(c.search.status);
+    jc["message"] = c.search.message;
+    jc["wall_ms"] = c.wall_ms;
+    jc["search_wall_ms"] = c.search.wall_ms;
+    jc["rounds"] = c.search.rounds;
+    jc["seed"] = recipe.seed;
+    jc["threads"] = c.search.threads;
+    jc["budget"] = {{"evaluations", r.evaluations_budget}, {"seconds", r.seconds_budget}, {"starts", recipe.starts}};
+    jc["method"] = ToString(recipe.method);
+    jc["points"] = recipe.points;
+    jc["nlopt"] = {{"version", internal::NloptVersion()},
+                   {"algorithms", {"GN_DIRECT_L", "LN_COBYLA"}},
+                   {"results", c.search.nlopt_results}};
+    j["controllers"].push_back(jc);
+  }
+  json common;
+  common["reference_point"] = {r.common.reference[0], r.common.reference[1]};
+  common["normalisation"] = NormalisationJson(r.common);
+  common["hypervolume"] = json::object();
+  common["dominated_share"] = json::object();
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const std::string& name = r.controllers[i].configured.name;
+    common["hypervolume"][name] = r.controllers[i].common_hypervolume;
+    json shares = json::object();
+    for (std::size_t j2 = 0; j2 < r.controllers.size(); ++j2)
+      if (j2 != i) shares[r.controllers[j2].configured.name] = r.dominated_share[i][j2];
+    common["dominated_share"][name] = shares;
+  }
+  j["common"] = common;
+  j["status"] = ToString(r.status);
+  j["preloaded_evaluations"] = r.preloaded;
+  j["resume_rejected"] = r.resume_rejected;
+  j["out_dir"] = r.out_dir;
+  j["figure"] = r.figure;
+  j["threads"] = r.threads;
+  j["versions"] = {{"cleggtune", CLEGGTUNE_VERSION}, {"nlopt", internal::NloptVersion()}};
+  j["wall_ms"] = r.wall_ms;
+  return j.dump(indent);
+}
+
+std::string TuningTable(const TuningStudyResult& r) {
+  const auto& o = r.study.recipe.objectives;
+  std::ostringstream out;
+  out << std::left << std::setw(14) << "controller" << std::right << std::setw(8) << "evals" << std::setw(9)
+      << "diverged" << std::setw(11) << "infeasible" << std::setw(8) << "front" << std::setw(9) << "bound"
+      << std::setw(10) << "HV own" << std::setw(11) << "HV common" << std::setw(10) << "wall s"
+      << "  status\n";
+  for (const ControllerTuning& c : r.controllers) {
+    long bound = 0;
+    for (const TunedPoint& p : c.front) bound += p.on_bound.empty() ? 0 : 1;
+    out << std::left << std::setw(14) << c.configured.name << std::right << std::setw(8) << c.search.archive.size()
+        << std::setw(9) << c.search.not_completed << std::setw(11) << c.search.infeasible << std::setw(8)
+        << c.front.size() << std::setw(9) << bound << std::setw(10) << Fixed(c.hypervolume.hypervolume, 4)
+        << std::setw(11) << Fixed(c.common_hypervolume, 4) << std::setw(10) << Fixed(c.wall_ms / 1000.0, 1) << "  "
+        << ToString(c.search.status) << "\n";
+  }
+  for (const ControllerTuning& c : r.controllers) {
+    if (c.knee) {
+      out << c.configured.name << " knee: " << GainsText(*c.knee, r.parameter_names) << " -> " << o[0] << " " << Significant(c.knee->objectives[0], 4)
+          << ", " << o[1] << " " << Significant(c.knee->objectives[1], 4) << "\n";
+    }
+    out << c.configured.name << " configured gains: " << ToString(c.configured_run.status) << ", " << "max_error "
+        << Significant(c.configured_run.metrics.max_error, 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
+  }
+  out << "common reference point (" << Significant(r.common.reference[0], 4) << ", " << Significant(r.common.reference[1], 4) << ") in ("
+      << o[0] << ", " << o[1] << ")\n";
+  return out.str();
+}
+
+}  // namespace cleggtune::tuning
