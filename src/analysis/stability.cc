@@ -10,7 +10,6 @@
 #include <Eigen/SVD>
 
 #include "cleggtune/common/number_format.h"
-#include "cleggtune/common/thread_pool.h"
 #include "cleggtune/sim/closed_loop.h"
 
 namespace cleggtune {
@@ -280,30 +279,43 @@ bool GridAxis::IsValid(std::string* error) const {
   return false;
 }
 
+double StabilityMap::StableShare() const {
+  std::size_t stable = 0;
+  for (double r : radius.values()) stable += r < 1.0;
+  return radius.empty() ? 0.0 : static_cast<double>(stable) / radius.size();
+}
+
+void AddStabilityMap(const Scenario& scenario, const ControllerConfig& controller, ResetMode mode,
+                     const GridAxis& lambda1, const GridAxis& k_d, const StabilityOptions& options,
+                     StabilityMap* map, TaskList* tasks) {
+  map->mode = mode;
+  map->delta = controller.delta;
+  map->k_cl = controller.EffectiveKcl();
+  map->radius = Grid2D<double>(lambda1.Values(), k_d.Values(), 0.0);
+  map->verdict = Grid2D<StabilityVerdict>(lambda1.Values(), k_d.Values(), StabilityVerdict::kStable);
+  for (std::size_t i = 0; i < map->radius.rows(); ++i)
+    for (std::size_t j = 0; j < map->radius.cols(); ++j) {
+      ControllerConfig c = controller;
+      c.lambda1 = map->radius.row_values()[i];
+      c.k_d = map->radius.col_values()[j];
+      tasks->Add("stability map", [map, i, j, scenario, c, mode, options] {
+        const StabilityResult r = AnalyseLocalStability(scenario, c, mode, options);
+        map->radius.At(i, j) = r.radius_excluding_neutral;
+        map->verdict.At(i, j) = r.verdict;
+      });
+    }
+}
+
 StabilityMap ComputeStabilityMap(const Scenario& scenario, const ControllerConfig& controller,
                                  ResetMode mode, const GridAxis& lambda1, const GridAxis& k_d,
                                  const StabilityOptions& options, int threads,
                                  const std::function<void(std::size_t)>& done) {
   StabilityMap map;
-  map.mode = mode;
-  map.delta = controller.delta;
-  map.k_cl = controller.EffectiveKcl();
-  map.lambda1 = lambda1.Values();
-  map.k_d = k_d.Values();
-  const std::size_t n = map.lambda1.size() * map.k_d.size();
-  map.radius.assign(n, 0.0);
-  map.verdict.assign(n, StabilityVerdict::kStable);
-  ParallelFor(
-      n, threads,
-      [&](std::size_t idx) {
-        ControllerConfig c = controller;
-        c.lambda1 = map.lambda1[idx / map.k_d.size()];
-        c.k_d = map.k_d[idx % map.k_d.size()];
-        const StabilityResult r = AnalyseLocalStability(scenario, c, mode, options);
-        map.radius[idx] = r.radius_excluding_neutral;
-        map.verdict[idx] = r.verdict;
-      },
-      done);
+  TaskList tasks;
+  AddStabilityMap(scenario, controller, mode, lambda1, k_d, options, &map, &tasks);
+  tasks.Run(threads, [&](const std::string&, std::size_t finished, std::size_t) {
+    if (done) done(finished);
+  });
   return map;
 }
 

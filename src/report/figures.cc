@@ -1,5 +1,6 @@
 #include "cleggtune/report/figures.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -66,13 +67,13 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
   const std::string fdir = dir + "/figures/";
   const Scenario& sc = rep.study.scenario;
   const double duration = sc.simulation.duration;
-  const std::size_t np = rep.options.platforms.size();
+  const std::size_t np = rep.platforms.size();
   const std::string smc_name = rep.smc.name, clegg_name = rep.smc_clegg.name;
 
-  for (std::size_t p = 0; p < np; ++p) {
-    const std::string platform = ToString(rep.options.platforms[p]);
-    const RunResult& a = rep.logs[p * 2];
-    const RunResult& b = rep.logs[p * 2 + 1];
+  for (const PlatformReproduction& pl : rep.platforms) {
+    const std::string platform = ToString(pl.platform);
+    const RunResult& a = pl.table1.smc.result;
+    const RunResult& b = pl.table1.smc_clegg.result;
     const std::vector<std::pair<std::string, std::string>> data = {{"smc.dat", LogData(a)},
                                                                    {"clegg.dat", LogData(b)}};
     const std::string smc_t = Q(smc_name), clegg_t = Q(clegg_name);
@@ -165,7 +166,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     ReportFigure f;
     f.id = "stability_map";
     f.section = "stability";
-    f.caption = "Local stability over (lambda1, kD) at delta = " + G(rep.maps_flow.empty() ? 0 : rep.maps_flow[0].map.delta) +
+    f.caption = "Local stability over (lambda1, kD) at delta = " + G(rep.platforms.empty() ? 0 : rep.platforms[0].map_flow.map.delta) +
                 ": colour = largest |z| of the one-step map apart from the neutral eigenvalues at z = 1 " +
                 "(blue decays, red grows), black line |z| = 1, green dot the study's gains. Top: between " +
                 "resets (the SMC law; SMC+Clegg has the same map); bottom: with the Clegg integral reset at " +
@@ -179,12 +180,13 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     std::vector<std::pair<std::string, std::string>> data;
     for (int m = 0; m < 2; ++m) {
       for (std::size_t p = 0; p < np; ++p) {
-        const StabilityMapRow& row = m == 0 ? rep.maps_flow[p] : rep.maps_reset[p];
+        const StabilityMapRow& row = m == 0 ? rep.platforms[p].map_flow : rep.platforms[p].map_reset;
         const StabilityMap& map = row.map;
         std::string grid;
-        for (std::size_t i = 0; i < map.lambda1.size(); ++i) {
-          for (std::size_t j = 0; j < map.k_d.size(); ++j)
-            grid += G(map.lambda1[i]) + " " + G(map.k_d[j]) + " " + G(std::min(map.At(i, j), 1.5)) + "\n";
+        for (std::size_t i = 0; i < map.radius.rows(); ++i) {
+          for (std::size_t j = 0; j < map.radius.cols(); ++j)
+            grid += G(map.lambda1()[i]) + " " + G(map.k_d()[j]) + " " + G(std::min(map.radius.At(i, j), 1.5)) +
+                    "\n";
           grid += "\n";
         }
         const std::string name = "map_" + std::to_string(m) + "_" + std::to_string(p) + ".dat";
@@ -193,8 +195,8 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
         data.emplace_back(point, G(row.paper_lambda1) + " " + G(row.paper_k_d) + " 0\n");
         g << "set title " << Q(row.platform + (m == 0 ? ", between resets" : ", reset every sample"))
           << " noenhanced\n"
-          << "set xrange [" << G(map.lambda1.front()) << ":" << G(map.lambda1.back()) << "]\n"
-          << "set yrange [" << G(map.k_d.front()) << ":" << G(map.k_d.back()) << "]\n"
+          << "set xrange [" << G(map.lambda1().front()) << ":" << G(map.lambda1().back()) << "]\n"
+          << "set yrange [" << G(map.k_d().front()) << ":" << G(map.k_d().back()) << "]\n"
           << "splot " << D(name) << " u 1:2:3 with pm3d nocontour notitle, " << D(name)
           << " u 1:2:3 with lines nosurface lc rgb 'black' lw 2 title '|z| = 1', " << D(point)
           << " u 1:2:3 with points pt 7 ps 1.4 lc rgb '#00b000' nocontour title 'study gains'\n";
@@ -207,16 +209,17 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
 
   // Helper for the sweeps of both controllers: one panel per metric, series
   // per (platform, controller), x = value or its index (categorical).
-  auto sweep_figure = [&](const Sweep& sweep, const std::string& id, const std::string& title,
-                          const std::string& xlabel, bool log_x, bool categorical,
+  auto sweep_figure = [&](ControllerPair<Sweep> PlatformReproduction::*sweep, const std::string& id,
+                          const std::string& title, const std::string& xlabel, bool log_x, bool categorical,
                           const std::vector<std::string>& metrics, const std::string& caption,
                           auto label_of) {
+    const Sweep& first = (rep.platforms.front().*sweep).smc;  // every sweep has these values
     ReportFigure f;
     f.id = id;
-    f.section = sweep.name;
+    f.section = first.name;
     f.caption = caption;
     std::vector<std::pair<std::string, std::string>> data;
-    const std::size_t nv = np == 0 ? 0 : sweep.points.size() / (np * 2);
+    const std::size_t nv = first.points.size();
     std::ostringstream g;
     // Fixed margins with the legend at the right, outside the panels, so the
     // panels keep the same size.
@@ -229,14 +232,16 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     if (categorical) {
       g << "set xrange [-0.3:" << G(static_cast<double>(nv) - 0.7) << "]\nset xtics (";
       for (std::size_t v = 0; v < nv; ++v)
-        g << (v ? ", " : "") << Q(label_of(sweep.points[v].value)) << " " << v;
+        g << (v ? ", " : "") << Q(label_of(first.points[v].value)) << " " << v;
       g << ")\n";
     }
     for (std::size_t p = 0; p < np; ++p)
       for (int c = 0; c < 2; ++c) {
+        const ControllerPair<Sweep>& both = rep.platforms[p].*sweep;
+        const Sweep& series = c == 0 ? both.smc : both.smc_clegg;
         std::string text = "# x IAE ISE TVu TVu_D max_error (NaN: diverged)\n";
         for (std::size_t v = 0; v < nv; ++v) {
-          const SweepPoint& pt = sweep.points[(p * 2 + static_cast<std::size_t>(c)) * nv + v];
+          const SweepPoint& pt = series.points[v];
           const bool ok = pt.run.status == RunStatus::kOk;
           const Metrics& m = pt.run.metrics;
           const double x = categorical ? static_cast<double>(v) : pt.value;
@@ -253,7 +258,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       bool first = true;
       for (std::size_t p = 0; p < np; ++p)
         for (int c = 0; c < 2; ++c) {
-          const std::string platform = ToString(rep.options.platforms[p]);
+          const std::string platform = ToString(rep.platforms[p].platform);
           g << (first ? "" : ", ") << D("s_" + std::to_string(p) + "_" + std::to_string(c) + ".dat")
             << " u 1:" << col << " w lp lw 1.5 pt " << (c == 0 ? 7 : 5) << " dt " << (c == 0 ? 1 : 2)
             << " lc rgb '" << PlatformColor(platform) << "' t "
@@ -274,12 +279,10 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     f.caption = "K_Cl sweep (" + clegg_name + " with every other gain fixed): IAE, TVu and TVu_D relative "
                 "to " + smc_name + " (K_Cl = 0 is SMC exactly); below 1 is better than SMC.";
     std::vector<std::pair<std::string, std::string>> data;
-    const std::size_t nv = np == 0 ? 0 : rep.k_cl.points.size() / np;
     for (std::size_t p = 0; p < np; ++p) {
-      const Metrics& ref = rep.table1[p * 2].run.metrics;
+      const Metrics& ref = rep.platforms[p].table1.smc.run.metrics;
       std::string text = "# K_Cl IAE/IAE_SMC TVu/TVu_SMC TVu_D/TVu_D_SMC\n";
-      for (std::size_t v = 0; v < nv; ++v) {
-        const SweepPoint& pt = rep.k_cl.points[p * nv + v];
+      for (const SweepPoint& pt : rep.platforms[p].k_cl.points) {
         const bool ok = pt.run.status == RunStatus::kOk;
         const Metrics& m = pt.run.metrics;
         text += G(pt.value) + " " + (ok ? G(m.IAE / ref.IAE) : "NaN") + " " +
@@ -295,7 +298,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       g << "set ylabel " << Q(std::string(names[k]) + " / SMC") << " noenhanced\n"
         << (k == 0 ? "set key\n" : "unset key\n") << "plot 1 w l lc rgb 'gray' dt 3 notitle";
       for (std::size_t p = 0; p < np; ++p) {
-        const std::string platform = ToString(rep.options.platforms[p]);
+        const std::string platform = ToString(rep.platforms[p].platform);
         g << ", " << D("k_" + std::to_string(p) + ".dat") << " u 1:" << k + 2 << " w lp lw 1.5 pt 7 lc rgb '"
           << PlatformColor(platform) << "' t " << Q(platform);
       }
@@ -307,19 +310,19 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
   }
 
   auto plain = [](double v) { return G(v); };
-  sweep_figure(rep.sample_time, "sample_time_sweep", "Sample-time sweep (discretisation)", "Ts (s)", true,
+  sweep_figure(&PlatformReproduction::sample_time, "sample_time_sweep", "Sample-time sweep (discretisation)", "Ts (s)", true,
                false, {"IAE", "TVu"},
                "Sample-time sweep: IAE and TVu against Ts for both controllers on each platform "
                "(solid: " + smc_name + ", dashed: " + clegg_name + "; a missing point is a diverged run). "
                "The filter window stays W samples.",
                plain);
-  sweep_figure(rep.noise, "noise_sweep", "Measurement noise on h_ee", "position noise std (m)", false, true,
+  sweep_figure(&PlatformReproduction::noise, "noise_sweep", "Measurement noise on h_ee", "position noise std (m)", false, true,
                {"IAE", "TVu"},
                "Measurement noise: IAE (of the true error) and TVu against the standard deviation of the "
                "Gaussian noise on the measured end-effector position (seed " +
                    std::to_string(rep.study.scenario.noise.seed) + ").",
                plain);
-  sweep_figure(rep.saturation, "saturation_sweep", "Input saturation", "limit level (m/s, rad/s)", false, true,
+  sweep_figure(&PlatformReproduction::saturation, "saturation_sweep", "Input saturation", "limit level (m/s, rad/s)", false, true,
                {"IAE", "TVu"},
                "Input saturation: |U_i| <= level x base_i on every input; 'none' is the unsaturated loop.",
                [](double v) { return v > 0 ? G(v) : std::string("none"); });

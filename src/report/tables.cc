@@ -86,31 +86,42 @@ json StabilityJson(const StabilityRow& row) {
 
 json MapJson(const StabilityMapRow& row, bool compact) {
   const StabilityMap& m = row.map;
-  std::size_t stable = 0;
-  for (double r : m.radius) stable += r < 1.0;
   json j = {{"platform", row.platform},
             {"mode", ToString(m.mode)},
             {"delta", m.delta},
             {"K_Cl", m.k_cl},
             {"paper_point", {{"lambda1", row.paper_lambda1}, {"kD", row.paper_k_d}}},
             {"points", m.radius.size()},
-            {"stable_share", m.radius.empty() ? 0.0 : static_cast<double>(stable) / m.radius.size()}};
+            {"stable_share", m.StableShare()}};
   if (!compact) {
-    j["lambda1"] = m.lambda1;
-    j["kD"] = m.k_d;
-    j["radius_excluding_neutral"] = m.radius;  // row-major [lambda1][kD]
+    j["lambda1"] = m.lambda1();
+    j["kD"] = m.k_d();
+    j["radius_excluding_neutral"] = m.radius.values();  // row-major [lambda1][kD]
   }
   return j;
 }
 
-json SweepJson(const Sweep& s) {
+// One sweep of the study: its points for every variant (and controller),
+// in (platform, controller, value) order.
+json SweepJson(const std::vector<const Sweep*>& sweeps) {
   json points = json::array();
-  for (const SweepPoint& p : s.points) {
-    json j = RecordJson(p.run);
-    j["value"] = p.value;
-    points.push_back(j);
+  for (const Sweep* s : sweeps)
+    for (const SweepPoint& p : s->points) {
+      json j = RecordJson(p.run);
+      j["value"] = p.value;
+      points.push_back(j);
+    }
+  const Sweep& first = *sweeps.front();
+  return {{"name", first.name}, {"parameter", first.parameter}, {"points", points}};
+}
+
+json SweepJson(const Reproduction& rep, ControllerPair<Sweep> PlatformReproduction::*sweep) {
+  std::vector<const Sweep*> sweeps;
+  for (const PlatformReproduction& pl : rep.platforms) {
+    sweeps.push_back(&(pl.*sweep).smc);
+    sweeps.push_back(&(pl.*sweep).smc_clegg);
   }
-  return {{"name", s.name}, {"parameter", s.parameter}, {"points", points}};
+  return SweepJson(sweeps);
 }
 
 json DistributionJson(const Distribution& d) {
@@ -241,59 +252,67 @@ std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) 
   j["paper_table1"] = paper;
 
   json table1 = json::array();
-  for (const Table1Row& row : rep.table1) {
-    json r = RecordJson(row.run);
-    r["tail_start"] = row.evidence.tail_start;
-    r["tail_max_error"] = row.evidence.tail_max_error;
-    r["tail_rms_error"] = row.evidence.tail_rms_error;
-    r["oscillation_hz"] = row.evidence.dominant_hz;
-    r["oscillation_amplitude"] = row.evidence.dominant_amplitude;
-    r["tracks"] = row.evidence.tracks;
-    table1.push_back(r);
-  }
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const Table1Row* row : {&pl.table1.smc, &pl.table1.smc_clegg}) {
+      json r = RecordJson(row->run);
+      r["tail_start"] = row->evidence.tail_start;
+      r["tail_max_error"] = row->evidence.tail_max_error;
+      r["tail_rms_error"] = row->evidence.tail_rms_error;
+      r["oscillation_hz"] = row->evidence.dominant_hz;
+      r["oscillation_amplitude"] = row->evidence.dominant_amplitude;
+      r["tracks"] = row->evidence.tracks;
+      table1.push_back(r);
+    }
   j["table1"] = table1;
 
   json claims = json::array();
-  for (const Claim& c : rep.claims) {
-    claims.push_back({{"platform", c.platform},
-                      {"metric", c.metric},
-                      {"holds", c.holds},
-                      {"SMC", c.smc},
-                      {"SMC+Clegg", c.smc_clegg},
-                      {"delta_percent", c.delta_percent},
-                      {"paper_delta_percent", c.paper_delta_percent},
-                      {"both_track", c.both_track},
-                      {"note", c.note}});
-  }
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const Claim& c : pl.claims) {
+      claims.push_back({{"platform", c.platform},
+                        {"metric", c.metric},
+                        {"holds", c.holds},
+                        {"SMC", c.smc},
+                        {"SMC+Clegg", c.smc_clegg},
+                        {"delta_percent", c.delta_percent},
+                        {"paper_delta_percent", c.paper_delta_percent},
+                        {"both_track", c.both_track},
+                        {"note", c.note}});
+    }
   j["claims"] = claims;
 
   const IntegratorCheck& ic = rep.integrator_check;
   json check = {{"ran", ic.ran}, {"used", IntegratorJson(ic.used)}, {"study", IntegratorJson(ic.study)}};
   if (ic.ran) {
     json rows = json::array();
-    for (const IntegratorCheckRow& r : ic.rows) {
-      json row = {{"platform", r.platform}, {"controller", r.controller}, {"status", ToString(r.status)},
-                  {"max_rel_diff", r.max_rel_diff}};
-      row.update(MetricsJson(r.metrics));
-      rows.push_back(row);
-    }
+    for (const PlatformReproduction& pl : rep.platforms)
+      for (const IntegratorCheckRow* r : {&pl.integrator_check->smc, &pl.integrator_check->smc_clegg}) {
+        json row = {{"platform", r->platform}, {"controller", r->controller}, {"status", ToString(r->status)},
+                    {"max_rel_diff", r->max_rel_diff}};
+        row.update(MetricsJson(r->metrics));
+        rows.push_back(row);
+      }
     check["rows"] = rows;
     check["claims_changed"] = ic.claims_changed;
   }
   j["integrator_check"] = check;
 
   json stab = json::array();
-  for (const StabilityRow& row : rep.stability) stab.push_back(StabilityJson(row));
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const StabilityRow* row : {&pl.stability.smc_flow, &pl.stability.smc_clegg_flow,
+                                    &pl.stability.smc_clegg_reset})
+      stab.push_back(StabilityJson(*row));
   j["stability"] = stab;
   json maps = json::array();
-  for (const auto* list : {&rep.maps_flow, &rep.maps_reset})
-    for (const StabilityMapRow& row : *list) maps.push_back(MapJson(row, compact));
+  for (const PlatformReproduction& pl : rep.platforms) maps.push_back(MapJson(pl.map_flow, compact));
+  for (const PlatformReproduction& pl : rep.platforms) maps.push_back(MapJson(pl.map_reset, compact));
   j["stability_maps"] = maps;
 
-  j["k_cl_sweep"] = SweepJson(rep.k_cl);
-  j["sample_time_sweep"] = SweepJson(rep.sample_time);
-  j["noise_sweep"] = SweepJson(rep.noise);
-  j["saturation_sweep"] = SweepJson(rep.saturation);
+  std::vector<const Sweep*> k_cl;
+  for (const PlatformReproduction& pl : rep.platforms) k_cl.push_back(&pl.k_cl);
+  j["k_cl_sweep"] = SweepJson(k_cl);
+  j["sample_time_sweep"] = SweepJson(rep, &PlatformReproduction::sample_time);
+  j["noise_sweep"] = SweepJson(rep, &PlatformReproduction::noise);
+  j["saturation_sweep"] = SweepJson(rep, &PlatformReproduction::saturation);
   j["saturation_sweep"]["base"] = rep.options.saturation_base;
   j["noise_sweep"]["seed"] = rep.study.scenario.noise.seed;
 
@@ -340,26 +359,27 @@ std::string Table1Text(const Reproduction& rep) {
      << std::setw(10) << "paper %" << "  claim\n";
   for (const PaperTable1Row& p : PaperTable1()) {
     os << std::left << std::setw(13) << "(paper)" << std::setw(8) << p.metric << std::right
-       << std::setw(13) << Significant(p.smc, 5) << std::setw(13) << Significant(p.smc_clegg, 5) << std::setw(10)
-       << Significant(p.delta_percent, 4) << std::setw(10) << Significant(p.delta_percent, 4) << "  holds (paper)\n";
+       << std::setw(13) << Significant(p.smc, 5) << std::setw(13) << Significant(p.smc_clegg, 5)
+       << std::setw(10) << Significant(p.delta_percent, 4) << std::setw(10) << Significant(p.delta_percent, 4)
+       << "  holds (paper)\n";
   }
-  for (const Claim& c : rep.claims) {
-    os << std::left << std::setw(13) << c.platform << std::setw(8) << c.metric << std::right
-       << std::setw(13) << Significant(c.smc, 5) << std::setw(13) << Significant(c.smc_clegg, 5) << std::setw(10)
-       << Significant(c.delta_percent, 4) << std::setw(10) << Significant(c.paper_delta_percent, 4) << "  "
-       << (c.holds ? "holds" : "does not hold") << (c.both_track ? "" : " (loop does not settle)")
-       << "\n";
-  }
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const Claim& c : pl.claims) {
+      os << std::left << std::setw(13) << c.platform << std::setw(8) << c.metric << std::right << std::setw(13)
+         << Significant(c.smc, 5) << std::setw(13) << Significant(c.smc_clegg, 5) << std::setw(10)
+         << Significant(c.delta_percent, 4) << std::setw(10) << Significant(c.paper_delta_percent, 4) << "  "
+         << (c.holds ? "holds" : "does not hold") << (c.both_track ? "" : " (loop does not settle)") << "\n";
+    }
   os << "runs:\n";
-  for (const Table1Row& r : rep.table1) {
-    os << "  " << std::left << std::setw(12) << r.run.platform << std::setw(11) << r.run.controller
-       << ToString(r.run.status) << ", max ||e|| " << Significant(r.run.metrics.max_error, 4) << " m, last "
-       << Significant(rep.options.tail_window, 3) << " s: max " << Significant(r.evidence.tail_max_error, 3)
-       << " m, rms " << Significant(r.evidence.tail_rms_error, 3) << " m, strongest "
-       << Significant(r.evidence.dominant_hz, 3) << " Hz (" << Significant(r.evidence.dominant_amplitude, 3)
-       << " m), resets " << r.run.metrics.resets << (r.evidence.tracks ? "" : "  DOES NOT SETTLE")
-       << "\n";
-  }
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const Table1Row* r : {&pl.table1.smc, &pl.table1.smc_clegg}) {
+      os << "  " << std::left << std::setw(12) << r->run.platform << std::setw(11) << r->run.controller
+         << ToString(r->run.status) << ", max ||e|| " << Significant(r->run.metrics.max_error, 4) << " m, last "
+         << Significant(rep.options.tail_window, 3) << " s: max " << Significant(r->evidence.tail_max_error, 3)
+         << " m, rms " << Significant(r->evidence.tail_rms_error, 3) << " m, strongest "
+         << Significant(r->evidence.dominant_hz, 3) << " Hz (" << Significant(r->evidence.dominant_amplitude, 3)
+         << " m), resets " << r->run.metrics.resets << (r->evidence.tracks ? "" : "  DOES NOT SETTLE") << "\n";
+    }
   return os.str();
 }
 

@@ -183,11 +183,59 @@ TEST(LocalStability, MapMarksTheBoundaryAndIsThreadIndependent) {
   const StabilityMap two =
       ComputeStabilityMap(Kinematic(0.01), Smc(1, 0), ResetMode::kFlow, lambda1, k_d, {}, 2);
   ASSERT_EQ(one.radius.size(), 3u);
-  EXPECT_NEAR(one.At(0, 0), 0.0, 1e-5);  // 1 - 1 (a repeated z = 0: less accurate)
-  EXPECT_NEAR(one.At(1, 0), 1.0, kEigTol);  // 1 - 2 = -1: on the circle
-  EXPECT_NEAR(one.At(2, 0), 2.0, kEigTol);  // 1 - 3 = -2
-  EXPECT_EQ(one.verdict[2], StabilityVerdict::kUnstable);
+  ASSERT_EQ(one.radius.rows(), 3u);
+  ASSERT_EQ(one.radius.cols(), 1u);
+  EXPECT_EQ(one.lambda1(), (std::vector<double>{100.0, 200.0, 300.0}));
+  EXPECT_EQ(one.k_d(), (std::vector<double>{0.0}));
+  EXPECT_NEAR(one.radius.At(0, 0), 0.0, 1e-5);  // 1 - 1 (a repeated z = 0: less accurate)
+  EXPECT_NEAR(one.radius.At(1, 0), 1.0, kEigTol);  // 1 - 2 = -1: on the circle
+  EXPECT_NEAR(one.radius.At(2, 0), 2.0, kEigTol);  // 1 - 3 = -2
+  EXPECT_EQ(one.verdict.At(2, 0), StabilityVerdict::kUnstable);
   EXPECT_EQ(one.radius, two.radius);
+  EXPECT_EQ(one.verdict, two.verdict);
+}
+
+TEST(StabilityMap, StableShareCountsTheCellsStrictlyInsideTheUnitCircle) {
+  StabilityMap map;
+  EXPECT_EQ(map.StableShare(), 0.0);  // an empty grid
+  map.radius = Grid2D<double>({1.0, 2.0}, {0.1, 0.2, 0.3}, 0.0);
+  map.radius.At(0, 0) = 0.5;
+  map.radius.At(0, 1) = 1.0;  // on the circle: not decaying
+  map.radius.At(0, 2) = 1.5;
+  map.radius.At(1, 0) = 0.999;
+  map.radius.At(1, 1) = 2.0;
+  map.radius.At(1, 2) = 1.0000001;
+  EXPECT_DOUBLE_EQ(map.StableShare(), 2.0 / 6.0);
+  EXPECT_EQ(map.lambda1(), (std::vector<double>{1.0, 2.0}));
+  EXPECT_EQ(map.k_d(), (std::vector<double>{0.1, 0.2, 0.3}));
+}
+
+TEST(LocalStability, MapOnASharedTaskListEqualsTheMapComputedAlone) {
+  const GridAxis lambda1{5.0, 50.0, 2, true};
+  const GridAxis k_d{0.5, 2.0, 2, true};
+  const Scenario s = Kinematic(0.01);
+  const ControllerConfig c = Clegg(1, 1, 0.5, 0.5);
+  const StabilityMap alone = ComputeStabilityMap(s, c, ResetMode::kResetEverySample, lambda1, k_d, {}, 2);
+  // The same map added to a list after other work, each cell one job.
+  TaskList tasks;
+  StabilityResult other;
+  tasks.Add("other", [&] { other = AnalyseLocalStability(s, c, ResetMode::kFlow); });
+  StabilityMap shared;
+  AddStabilityMap(s, c, ResetMode::kResetEverySample, lambda1, k_d, {}, &shared, &tasks);
+  EXPECT_EQ(tasks.size(), 5u);
+  EXPECT_EQ(tasks.Count("stability map"), 4u);
+  tasks.Run(2);
+  EXPECT_EQ(shared.radius, alone.radius);
+  EXPECT_EQ(shared.verdict, alone.verdict);
+  EXPECT_EQ(shared.delta, 0.5);
+  EXPECT_EQ(shared.k_cl, 0.5);
+  EXPECT_EQ(shared.mode, ResetMode::kResetEverySample);
+  // Cell (i, j) is the gain pair (lambda1_i, kD_j).
+  ControllerConfig at = c;
+  at.lambda1 = 50.0;
+  at.k_d = 0.5;
+  EXPECT_EQ(shared.radius.At(1, 0),
+            AnalyseLocalStability(s, at, ResetMode::kResetEverySample).radius_excluding_neutral);
 }
 
 TEST(LocalStability, RejectsBadOptions) {

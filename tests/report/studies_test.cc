@@ -12,110 +12,103 @@
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
 #include "report_test_util.h"
+#include "test_util/short_scenario.h"
 
 namespace cleggtune {
 namespace {
 
-Scenario Short(PlatformMode mode, double duration = 4.0) {
-  Scenario s;
-  s.plant.platform = mode;
-  s.simulation.duration = duration;
-  s.simulation.integrator = {IntegratorMethod::kErk, 1e-8, 1e-10, 100000};
-  s.reference.edge_time = 1.0;
-  s.reference.side = 0.2;
-  s.disturbances = {Disturbance{1.5, 1.7, Disturbance{}.input}};
-  return s;
+using testing_util::ExpectSameMetrics;
+using testing_util::ShortController;
+using testing_util::ShortScenario;
+
+// A Table 1 row with the given metrics and evidence, as CompareClaims sees it.
+Table1Row Row(const std::string& controller, double iae, double ise, double tvu, double tvu_d, bool tracks,
+              double tail_max_error = 0.01, double hz = 0.0) {
+  Table1Row r;
+  r.run.platform = "dynamic";
+  r.run.controller = controller;
+  r.run.metrics.IAE = iae;
+  r.run.metrics.ISE = ise;
+  r.run.metrics.TVu = tvu;
+  r.run.metrics.TVu_D = tvu_d;
+  r.evidence.tracks = tracks;
+  r.evidence.tail_max_error = tail_max_error;
+  r.evidence.dominant_hz = hz;
+  return r;
 }
 
-ControllerConfig Controller(ControllerType type) {
-  ControllerConfig c;
-  c.type = type;
-  c.name = type == ControllerType::kSmc ? "SMC" : "SMC+Clegg";
-  c.lambda1 = 10;
-  c.k_d = 1;
-  c.delta = 0.2;
-  c.k_cl = 0.5;
-  return c;
+TEST(Claims, DeltaPercentAndVerdictPerMetric) {
+  const ControllerPair<Table1Row> t{Row("SMC", 0.2, 0.01, 8.0, 2.0, true), Row("SMC+Clegg", 0.15, 0.011, 6.0, 2.0, true)};
+  const Claims c = CompareClaims(t, 10.0);
+  ASSERT_EQ(c.size(), 4u);
+  EXPECT_EQ(c[0].metric, "IAE");
+  EXPECT_EQ(c[1].metric, "ISE");
+  EXPECT_EQ(c[2].metric, "TVu");
+  EXPECT_EQ(c[3].metric, "TVu_D");
+  EXPECT_NEAR(c[0].delta_percent, 25.0, 1e-12);   // 100 (0.2 - 0.15) / 0.2
+  EXPECT_NEAR(c[1].delta_percent, -10.0, 1e-12);  // SMC+Clegg higher
+  EXPECT_NEAR(c[2].delta_percent, 25.0, 1e-12);
+  EXPECT_EQ(c[3].delta_percent, 0.0);
+  EXPECT_TRUE(c[0].holds);
+  EXPECT_FALSE(c[1].holds);
+  EXPECT_TRUE(c[2].holds);
+  EXPECT_FALSE(c[3].holds);  // equal is not lower
+  for (std::size_t m = 0; m < 4; ++m) {
+    EXPECT_EQ(c[m].paper_delta_percent, PaperTable1()[m].delta_percent);
+    EXPECT_EQ(c[m].platform, "dynamic");
+    EXPECT_TRUE(c[m].both_track);
+    EXPECT_EQ(c[m].note, "");
+  }
+  EXPECT_EQ(c[0].smc, 0.2);
+  EXPECT_EQ(c[0].smc_clegg, 0.15);
 }
 
-void ExpectSameMetrics(const Metrics& a, const Metrics& b) {
-  EXPECT_EQ(a.IAE, b.IAE);
-  EXPECT_EQ(a.ISE, b.ISE);
-  EXPECT_EQ(a.TVu, b.TVu);
-  EXPECT_EQ(a.TVu_D, b.TVu_D);
-  EXPECT_EQ(a.max_error, b.max_error);
-}
-
-TEST(KclSweep, KclZeroPointEqualsTheSmcRun) {
-  for (PlatformMode mode : {PlatformMode::kDynamic, PlatformMode::kCompensated}) {
-    const Scenario s = Short(mode);
-    const Sweep sweep = RunKclSweep(s, Controller(ControllerType::kSmcClegg), {0.0, 0.5, 1.0}, 2);
-    ASSERT_EQ(sweep.points.size(), 3u);
-    const RunResult smc = ClosedLoop(s).Run(Controller(ControllerType::kSmc));
-    ASSERT_EQ(sweep.points[0].run.status, RunStatus::kOk);
-    EXPECT_EQ(sweep.points[0].value, 0.0);
-    // K_Cl = 0 weights the reset integral by exactly zero (SPEC §2).
-    ExpectSameMetrics(sweep.points[0].run.metrics, smc.metrics);
-    // ... and K_Cl = 0.5 is a different law.
-    EXPECT_NE(sweep.points[1].run.metrics.IAE, smc.metrics.IAE);
+TEST(Claims, NotesSayWhichLoopDoesNotSettleOrDiverged) {
+  const ControllerPair<Table1Row> loose{Row("SMC", 1.0, 1.0, 1.0, 1.0, false, 0.123456, 1.23456),
+                                        Row("SMC+Clegg", 0.5, 0.5, 0.5, 0.5, true, 0.0098765, 0.0)};
+  const Claims c = CompareClaims(loose, 10.0);
+  EXPECT_TRUE(c[0].holds);
+  EXPECT_FALSE(c[0].both_track);
+  EXPECT_EQ(c[0].note,
+            "SMC does not settle: max ||e|| over the last 10 s is 0.123 m (SMC) and 0.00988 m (SMC+Clegg), "
+            "oscillating at 1.23 / 0 Hz; the comparison is between loops that do not track");
+  ControllerPair<Table1Row> diverged = loose;
+  diverged.smc_clegg.run.status = RunStatus::kDiverged;
+  diverged.smc_clegg.run.message = "||e|| = 2.1 m > 2 m at t = 3.2 s";
+  const Claims d = CompareClaims(diverged, 10.0);
+  for (const Claim& claim : d) {
+    EXPECT_FALSE(claim.holds) << claim.metric;
+    EXPECT_EQ(claim.note, "SMC+Clegg diverged: ||e|| = 2.1 m > 2 m at t = 3.2 s");
   }
 }
 
-TEST(MonteCarlo, ReproducibleForASeedAndIndependentOfThreads) {
-  const Scenario s = Short(PlatformMode::kDynamic, 3.0);
-  MonteCarloOptions o;
-  o.runs = 6;
-  o.band = 0.2;
-  o.seed = 42;
-  const auto smc = Controller(ControllerType::kSmc), clegg = Controller(ControllerType::kSmcClegg);
-  const MonteCarloResult one = RunMonteCarlo(s, smc, clegg, o, 1);
-  const MonteCarloResult three = RunMonteCarlo(s, smc, clegg, o, 3);
-  const MonteCarloResult again = RunMonteCarlo(s, smc, clegg, o, 2);
-  ASSERT_EQ(one.draws.size(), 6u);
-  for (std::size_t i = 0; i < one.draws.size(); ++i) {
-    EXPECT_EQ(one.draws[i].B, three.draws[i].B);
-    EXPECT_EQ(one.draws[i].B, again.draws[i].B);
-    ExpectSameMetrics(one.draws[i].smc.metrics, three.draws[i].smc.metrics);
-    ExpectSameMetrics(one.draws[i].smc_clegg.metrics, three.draws[i].smc_clegg.metrics);
-    ExpectSameMetrics(one.draws[i].smc_clegg.metrics, again.draws[i].smc_clegg.metrics);
-  }
-  EXPECT_EQ(one.share_clegg_better_IAE, three.share_clegg_better_IAE);
-  EXPECT_EQ(one.smc_IAE.median, three.smc_IAE.median);
-  // The draws differ from each other and the plant's B changes the result.
-  EXPECT_NE(one.draws[0].B, one.draws[1].B);
-  EXPECT_NE(one.draws[0].smc.metrics.IAE, one.draws[1].smc.metrics.IAE);
-  // Another seed, other draws.
-  o.seed = 43;
-  EXPECT_NE(RunMonteCarlo(s, smc, clegg, o, 2).draws[0].B, one.draws[0].B);
+TEST(Table1Row, IsTheRunWithItsLogAndEvidence) {
+  const Scenario s = ShortScenario(PlatformMode::kKinematic, 2.0);
+  const ControllerConfig c = ShortController(ControllerType::kSmcClegg);
+  const Table1Row row = RunTable1Row(s, c, 1.0, 0.05);
+  ASSERT_TRUE(row.result.log.has_value());
+  EXPECT_EQ(row.result.log->t.size(), static_cast<std::size_t>(row.result.samples));
+  EXPECT_EQ(row.run.platform, "kinematic");
+  EXPECT_EQ(row.run.controller, "SMC+Clegg");
+  ExpectSameMetrics(row.run.metrics, ClosedLoop(s).Run(c).metrics);
+  EXPECT_EQ(row.run.metrics.resets, row.result.metrics.resets);
+  const RunEvidence ev = ComputeEvidence(row.result, 1.0, 0.05);
+  EXPECT_EQ(row.evidence.tail_max_error, ev.tail_max_error);
+  EXPECT_EQ(row.evidence.dominant_hz, ev.dominant_hz);
+  EXPECT_EQ(row.evidence.tracks, ev.tracks);
+  EXPECT_NEAR(row.evidence.tail_start, row.result.log->t.back() - 1.0, 1e-12);
 }
 
-TEST(MonteCarlo, DrawsStayInTheBandAndDependOnlyOnSeedAndIndex) {
-  const std::array<double, 6> B = Scenario{}.plant.B;
-  std::set<double> seen;
-  for (int n = 0; n < 200; ++n) {
-    const auto d = DrawB(B, 0.2, 7, n);
-    EXPECT_EQ(d, DrawB(B, 0.2, 7, n));
-    for (int i = 0; i < 6; ++i) {
-      const double ratio = d[static_cast<std::size_t>(i)] / B[static_cast<std::size_t>(i)];
-      EXPECT_GE(ratio, 0.8);
-      EXPECT_LT(ratio, 1.2);
-      seen.insert(ratio);
-    }
+// A tables document without what depends on the machine (run_info, wall_ms).
+nlohmann::json WithoutTimes(nlohmann::json j) {
+  if (j.is_object()) {
+    j.erase("run_info");
+    j.erase("wall_ms");
+    for (auto& [key, value] : j.items()) value = WithoutTimes(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = WithoutTimes(value);
   }
-  EXPECT_EQ(seen.size(), 1200u);
-  EXPECT_EQ(DrawB(B, 0.0, 7, 3), B);
-}
-
-TEST(Summarise, QuantilesInterpolateBetweenOrderStatistics) {
-  const Distribution d = Summarise({4, 1, 3, 2, 5});
-  EXPECT_EQ(d.count, 5);
-  EXPECT_DOUBLE_EQ(d.mean, 3.0);
-  EXPECT_DOUBLE_EQ(d.median, 3.0);
-  EXPECT_DOUBLE_EQ(d.min, 1.0);
-  EXPECT_DOUBLE_EQ(d.max, 5.0);
-  EXPECT_DOUBLE_EQ(d.p05, 1.2);
-  EXPECT_DOUBLE_EQ(d.p95, 4.8);
-  EXPECT_DOUBLE_EQ(d.std, std::sqrt(2.5));
+  return j;
 }
 
 TEST(Evidence, FindsTheFrequencyAndAmplitudeOfAnOscillatingError) {
@@ -200,21 +193,44 @@ TEST(Reproduction, ShortStudyGivesTableClaimsAndEverySection) {
     total = t;
   });
   EXPECT_EQ(last_done, total);
-  ASSERT_EQ(rep.table1.size(), 6u);
-  ASSERT_EQ(rep.claims.size(), 12u);
+  ASSERT_EQ(rep.platforms.size(), 3u);  // Table 1: 3 variants x 2 controllers, 12 claims
   EXPECT_FALSE(rep.integrator_check.ran);  // `integrator: study`
-  for (const Table1Row& r : rep.table1) EXPECT_EQ(r.run.status, RunStatus::kOk) << r.run.platform;
-  for (const Claim& c : rep.claims) {
-    EXPECT_EQ(c.holds, c.smc_clegg < c.smc) << c.platform << " " << c.metric;
-    EXPECT_NEAR(c.delta_percent, 100 * (c.smc - c.smc_clegg) / c.smc, 1e-9);
+  for (std::size_t p = 0; p < rep.platforms.size(); ++p) {
+    const PlatformReproduction& pl = rep.platforms[p];
+    EXPECT_EQ(pl.platform, rs.options.platforms[p]);
+    for (const Table1Row* r : {&pl.table1.smc, &pl.table1.smc_clegg}) {
+      EXPECT_EQ(r->run.status, RunStatus::kOk) << r->run.platform;
+      EXPECT_EQ(r->run.platform, ToString(pl.platform));
+      EXPECT_TRUE(r->result.log.has_value());  // for the figures
+    }
+    EXPECT_EQ(pl.table1.smc.run.controller, "SMC");
+    EXPECT_EQ(pl.table1.smc_clegg.run.controller, "SMC+Clegg");
+    EXPECT_FALSE(pl.integrator_check.has_value());
+    for (const Claim& c : pl.claims) {
+      EXPECT_EQ(c.holds, c.smc_clegg < c.smc) << c.platform << " " << c.metric;
+      EXPECT_NEAR(c.delta_percent, 100 * (c.smc - c.smc_clegg) / c.smc, 1e-9);
+    }
+    // Three gain sets, two 4 x 3 maps, the sweeps with every value.
+    EXPECT_EQ(pl.stability.smc_flow.result.mode, ResetMode::kFlow);
+    EXPECT_EQ(pl.stability.smc_clegg_flow.result.mode, ResetMode::kFlow);
+    EXPECT_EQ(pl.stability.smc_clegg_reset.result.mode, ResetMode::kResetEverySample);
+    EXPECT_EQ(pl.stability.smc_flow.controller, "SMC");
+    EXPECT_EQ(pl.stability.smc_clegg_reset.controller, "SMC+Clegg");
+    for (const StabilityMapRow* m : {&pl.map_flow, &pl.map_reset}) {
+      EXPECT_EQ(m->map.radius.size(), 12u);
+      EXPECT_EQ(m->map.radius.rows(), 4u);
+      EXPECT_EQ(m->map.radius.cols(), 3u);
+    }
+    EXPECT_EQ(pl.map_flow.map.mode, ResetMode::kFlow);
+    EXPECT_EQ(pl.map_reset.map.mode, ResetMode::kResetEverySample);
+    EXPECT_EQ(pl.k_cl.points.size(), 3u);
+    for (const ControllerPair<Sweep>* sw : {&pl.sample_time, &pl.noise, &pl.saturation}) {
+      EXPECT_EQ(sw->smc.points.size(), 2u) << sw->smc.name;
+      EXPECT_EQ(sw->smc_clegg.points.size(), 2u) << sw->smc.name;
+      for (const SweepPoint& pt : sw->smc.points) EXPECT_EQ(pt.run.controller, "SMC");
+      for (const SweepPoint& pt : sw->smc_clegg.points) EXPECT_EQ(pt.run.controller, "SMC+Clegg");
+    }
   }
-  EXPECT_EQ(rep.stability.size(), 9u);
-  EXPECT_EQ(rep.maps_flow.size(), 3u);
-  EXPECT_EQ(rep.maps_flow[0].map.radius.size(), 12u);
-  EXPECT_EQ(rep.k_cl.points.size(), 9u);
-  EXPECT_EQ(rep.sample_time.points.size(), 12u);
-  EXPECT_EQ(rep.noise.points.size(), 12u);
-  EXPECT_EQ(rep.saturation.points.size(), 12u);
   ASSERT_EQ(rep.monte_carlo.size(), 1u);
   EXPECT_EQ(rep.monte_carlo[0].draws.size(), 4u);
   // B does not reach the kinematic variant nor the compensated one (whose
@@ -235,10 +251,79 @@ TEST(Reproduction, ShortStudyGivesTableClaimsAndEverySection) {
     EXPECT_TRUE(c.contains("metric"));
   }
   EXPECT_FALSE(j["monte_carlo"][0].contains("draws"));  // compact
-  // The same tables agree with themselves, and a second run agrees with the first.
-  const Reproduction again = RunReproduction(rs.study, rs.options);
+  // The same tables agree with themselves, and a second run on one thread
+  // agrees with the first.
+  ReproduceOptions one_thread = rs.options;
+  one_thread.threads = 1;
+  const Reproduction again = RunReproduction(rs.study, one_thread);
+  EXPECT_EQ(again.threads, 1);
   const auto diffs = CompareTablesJson(ReproductionJson(rep), ReproductionJson(again));
   EXPECT_TRUE(diffs.empty()) << diffs.front();
+  // Not just within tolerance: the same numbers, whatever the thread count.
+  EXPECT_EQ(WithoutTimes(nlohmann::json::parse(ReproductionJson(rep))),
+            WithoutTimes(nlohmann::json::parse(ReproductionJson(again))));
+}
+
+TEST(Reproduction, ItsStudiesAreThePublicAnalysesOnEachVariant) {
+  ReproduceStudy rs = ParseReproduceStudy(testing_util::kShortReproduceStudy, "short.yaml");
+  rs.options.platforms = {PlatformMode::kCompensated};
+  rs.options.monte_carlo.platforms = {PlatformMode::kDynamic};  // not among `platforms`: allowed
+  rs.options.monte_carlo.runs = 2;
+  const Reproduction rep = RunReproduction(rs.study, rs.options);
+  ASSERT_EQ(rep.platforms.size(), 1u);
+  const PlatformReproduction& pl = rep.platforms[0];
+  const ReproduceOptions& o = rs.options;
+  Scenario s = rs.study.scenario;  // `integrator: study`: the study's own
+  s.plant.platform = PlatformMode::kCompensated;
+  const ControllerConfig& smc = rep.smc;
+  const ControllerConfig& clegg = rep.smc_clegg;
+
+  const Table1Row t = RunTable1Row(s, smc, o.tail_window, o.tracking_bound);
+  ExpectSameMetrics(pl.table1.smc.run.metrics, t.run.metrics);
+  EXPECT_EQ(pl.table1.smc.evidence.tail_max_error, t.evidence.tail_max_error);
+  const Claims claims = CompareClaims(pl.table1, o.tail_window);
+  for (std::size_t m = 0; m < claims.size(); ++m) {
+    EXPECT_EQ(pl.claims[m].delta_percent, claims[m].delta_percent);
+    EXPECT_EQ(pl.claims[m].holds, claims[m].holds);
+  }
+  const auto same_sweep = [](const Sweep& a, const Sweep& b) {
+    ASSERT_EQ(a.points.size(), b.points.size()) << a.name;
+    EXPECT_EQ(a.name, b.name);
+    for (std::size_t v = 0; v < a.points.size(); ++v) {
+      EXPECT_EQ(a.points[v].value, b.points[v].value) << a.name;
+      ExpectSameMetrics(a.points[v].run.metrics, b.points[v].run.metrics);
+    }
+  };
+  same_sweep(pl.k_cl, RunKclSweep(s, clegg, o.k_cl, 2));
+  same_sweep(pl.sample_time.smc, RunSampleTimeSweep(s, smc, o.sample_times, 2));
+  same_sweep(pl.noise.smc_clegg, RunNoiseSweep(s, clegg, o.noise_levels, 2));
+  same_sweep(pl.saturation.smc, RunSaturationSweep(s, smc, o.saturation_levels, o.saturation_base, 2));
+
+  // The reset map: SMC+Clegg's law at the SMC controller's delta (no
+  // stability_map.delta in the study).
+  ControllerConfig at_delta = clegg;
+  at_delta.delta = smc.delta;
+  const StabilityMap map =
+      ComputeStabilityMap(s, at_delta, ResetMode::kResetEverySample, o.map_lambda1, o.map_k_d, o.stability, 2);
+  EXPECT_EQ(pl.map_reset.map.radius, map.radius);
+  EXPECT_EQ(pl.map_reset.map.verdict, map.verdict);
+  EXPECT_EQ(pl.map_reset.map.k_cl, clegg.k_cl);
+  EXPECT_EQ(pl.stability.smc_clegg_reset.result.radius_excluding_neutral,
+            AnalyseLocalStability(s, clegg, ResetMode::kResetEverySample, o.stability).radius_excluding_neutral);
+
+  ASSERT_EQ(rep.monte_carlo.size(), 1u);
+  Scenario dynamic = s;
+  dynamic.plant.platform = PlatformMode::kDynamic;
+  const MonteCarloResult mc = RunMonteCarlo(dynamic, smc, clegg, o.monte_carlo, 2);
+  ASSERT_EQ(rep.monte_carlo[0].draws.size(), 2u);
+  for (std::size_t n = 0; n < 2; ++n) {
+    EXPECT_EQ(rep.monte_carlo[0].draws[n].B, mc.draws[n].B);
+    ExpectSameMetrics(rep.monte_carlo[0].draws[n].smc_clegg.metrics, mc.draws[n].smc_clegg.metrics);
+  }
+  EXPECT_EQ(rep.monte_carlo[0].clegg_IAE.mean, mc.clegg_IAE.mean);
+  // compensated is not in the Monte-Carlo: its invariance to B is shown instead.
+  ASSERT_EQ(rep.b_invariance.size(), 1u);
+  EXPECT_EQ(rep.b_invariance[0].platform, "compensated");
 }
 
 }  // namespace

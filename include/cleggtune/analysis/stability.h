@@ -30,6 +30,8 @@
 
 #include <Eigen/Core>
 
+#include "cleggtune/common/grid.h"
+#include "cleggtune/common/task_list.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/sim/scenario.h"
 
@@ -125,19 +127,25 @@ struct StabilityMap {
   ResetMode mode = ResetMode::kFlow;
   double delta = 0.0;
   double k_cl = 0.0;
-  std::vector<double> lambda1;  // grid values
-  std::vector<double> k_d;
-  // Row-major [i_lambda1 * k_d.size() + j_kd].
-  std::vector<double> radius;  // radius_excluding_neutral
-  std::vector<StabilityVerdict> verdict;
-  double At(std::size_t i_lambda1, std::size_t j_kd) const {
-    return radius[i_lambda1 * k_d.size() + j_kd];
-  }
+  // Rows: lambda1 (1/s), columns: kD (m/s).
+  Grid2D<double> radius;  // radius_excluding_neutral
+  Grid2D<StabilityVerdict> verdict;
+
+  const std::vector<double>& lambda1() const { return radius.row_values(); }
+  const std::vector<double>& k_d() const { return radius.col_values(); }
+  // The share of the grid where every non-neutral mode decays (radius < 1);
+  // 0 for an empty grid.
+  double StableShare() const;
 };
 
 // `controller` supplies delta, K_Cl, the filter window and the pseudoinverse
-// settings; its lambda1 and kD are replaced by the grid's. `done` is called
-// with the number of grid points finished.
+// settings; its lambda1 and kD are replaced by the grid's. AddStabilityMap
+// puts one linearisation per grid point on `tasks` (phase "stability map";
+// *map must stay where it is until the list has run); ComputeStabilityMap
+// runs them at once and calls `done` with the number of points finished.
+void AddStabilityMap(const Scenario& scenario, const ControllerConfig& controller, ResetMode mode,
+                     const GridAxis& lambda1, const GridAxis& k_d, const StabilityOptions& options,
+                     StabilityMap* map, TaskList* tasks);
 StabilityMap ComputeStabilityMap(const Scenario& scenario, const ControllerConfig& controller,
                                  ResetMode mode, const GridAxis& lambda1, const GridAxis& k_d,
                                  const StabilityOptions& options, int threads,

@@ -5,37 +5,33 @@
 //    plant.platform variant, next to the paper's numbers (SPEC §4), one
 //    holds / does-not-hold per claim ("SMC+Clegg lowers this metric") and
 //    variant, with the evidence when a loop does not settle;
-//  - local stability of the sampled loop (report/stability.h) per gain set,
-//    and a stability map over (lambda1, kD);
+//  - local stability of the sampled loop (analysis/stability.h) per gain
+//    set, and a stability map over (lambda1, kD);
 //  - the paper's future work measured: K_Cl sweep, sample-time sweep,
-//    measurement-noise levels, input saturation, Monte-Carlo over plant
-//    mismatch (B within a band).
+//    measurement-noise levels, input saturation (analysis/sweeps.h),
+//    Monte-Carlo over plant mismatch, B within a band
+//    (analysis/monte_carlo.h).
 //
-// Library code: no printing, no files (report/report.h writes them).
+// RunReproduction orchestrates those studies (every run of every study on
+// one TaskList) and returns a typed Reproduction: one PlatformReproduction
+// per plant.platform variant. Library code: no printing, no files
+// (report/report.h writes them).
 #pragma once
 
 #include <array>
-#include <cstdint>
-#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/analysis/monte_carlo.h"
+#include "cleggtune/analysis/run_record.h"
 #include "cleggtune/analysis/stability.h"
+#include "cleggtune/analysis/sweeps.h"
+#include "cleggtune/common/task_list.h"
+#include "cleggtune/config/study_config.h"
 #include "cleggtune/sim/closed_loop.h"
 
 namespace cleggtune {
-
-struct MonteCarloOptions {
-  int runs = 100;           // draws of B per platform variant
-  double band = 0.2;        // each B_i drawn uniformly in B_i (1 +- band)
-  std::uint64_t seed = 1;   // draw n uses its own generator seeded from (seed, n)
-  // B enters only the `dynamic` variant: `kinematic` ignores the platform
-  // dynamics and `compensated` cancels them with the plant's own B (SPEC §1).
-  std::vector<PlatformMode> platforms{PlatformMode::kDynamic};
-  bool IsValid(std::string* error) const;
-};
 
 struct ReproduceOptions {
   std::vector<PlatformMode> platforms{PlatformMode::kDynamic, PlatformMode::kKinematic,
@@ -73,18 +69,6 @@ struct ReproduceOptions {
   bool IsValid(std::string* error) const;
 };
 
-// One closed-loop run of a study, as reported.
-struct RunRecord {
-  std::string platform;    // dynamic | kinematic | compensated
-  std::string controller;  // the controller's name
-  RunStatus status = RunStatus::kOk;
-  std::string message;
-  double stop_time = 0.0;
-  Metrics metrics;
-  long damped_samples = 0;
-  double wall_ms = 0.0;
-};
-
 // What a run shows beyond its metrics (from its log).
 struct RunEvidence {
   double tail_start = 0.0;      // s
@@ -95,17 +79,29 @@ struct RunEvidence {
   bool tracks = false;          // status ok and tail_max_error < tracking_bound
 };
 
+// One controller's Table 1 run on one variant.
 struct Table1Row {
   RunRecord run;
   RunEvidence evidence;
+  RunResult result;  // the same run with its log (for the figures)
+};
+
+// The two controllers compared, side by side.
+template <typename T>
+struct ControllerPair {
+  T smc;
+  T smc_clegg;
 };
 
 struct PaperTable1Row {
   std::string metric;  // IAE | ISE | TVu | TVu_D
   double smc, smc_clegg, delta_percent;
 };
-// SPEC §4's copy of the paper's Table 1.
+// The paper's Table 1.
 const std::vector<PaperTable1Row>& PaperTable1();
+
+// The metrics of the claims, in the order of PaperTable1().
+inline constexpr std::array<const char*, 4> kClaimMetrics = {"IAE", "ISE", "TVu", "TVu_D"};
 
 // "SMC+Clegg lowers <metric>" on one platform variant.
 struct Claim {
@@ -119,11 +115,19 @@ struct Claim {
   bool both_track = false;           // both runs settle (RunEvidence::tracks)
   std::string note;                  // why a holding claim means little, etc.
 };
+// One per kClaimMetrics entry.
+using Claims = std::array<Claim, kClaimMetrics.size()>;
 
 struct StabilityRow {
   std::string platform;
   std::string controller;  // gain set (the study's controller name)
   StabilityResult result;
+};
+
+// The local stability of the study's gain sets on one variant: SMC between
+// resets, SMC+Clegg between resets and SMC+Clegg reset at every sample.
+struct GainSetStability {
+  StabilityRow smc_flow, smc_clegg_flow, smc_clegg_reset;
 };
 
 struct StabilityMapRow {
@@ -132,40 +136,7 @@ struct StabilityMapRow {
   double paper_lambda1 = 0.0, paper_k_d = 0.0;  // the point marked
 };
 
-struct SweepPoint {
-  double value = 0.0;  // the swept parameter
-  RunRecord run;
-};
-
-struct Sweep {
-  std::string name;       // k_cl | sample_time | noise | saturation
-  std::string parameter;  // "K_Cl", "Ts (s)", ...
-  std::vector<SweepPoint> points;  // in (platform, controller, value) order
-};
-
-struct MonteCarloDraw {
-  int index = 0;
-  std::array<double, 6> B{};
-  RunRecord smc, smc_clegg;
-};
-
-struct Distribution {
-  double mean = 0, std = 0, min = 0, p05 = 0, median = 0, p95 = 0, max = 0;
-  int count = 0;  // ok runs
-};
-
-struct MonteCarloResult {
-  std::string platform;
-  std::vector<MonteCarloDraw> draws;
-  Distribution smc_IAE, clegg_IAE, smc_TVu, clegg_TVu;
-  int diverged_smc = 0, diverged_clegg = 0;
-  // Shares over the draws where both runs are ok.
-  double share_clegg_better_IAE = 0.0;
-  double share_clegg_better_TVu = 0.0;
-  double share_clegg_better_both = 0.0;
-};
-
-// How much of Table 1 is the integrator: the same runs with the study's own.
+// How much of Table 1 is the integrator: the same run with the study's own.
 struct IntegratorCheckRow {
   std::string platform, controller;
   Metrics metrics;        // with the study's integrator
@@ -176,7 +147,6 @@ struct IntegratorCheckRow {
 struct IntegratorCheck {
   bool ran = false;
   IntegratorOptions used, study;
-  std::vector<IntegratorCheckRow> rows;
   int claims_changed = 0;  // claims whose verdict differs under the study's integrator
 };
 
@@ -187,20 +157,30 @@ struct BInvariance {
   double max_rel_diff = 0.0;
 };
 
+// Everything computed on one plant.platform variant.
+struct PlatformReproduction {
+  PlatformMode platform = PlatformMode::kDynamic;
+  ControllerPair<Table1Row> table1;
+  Claims claims;
+  // The Table 1 runs with the study's own integrator (when IntegratorCheck::ran).
+  std::optional<ControllerPair<IntegratorCheckRow>> integrator_check;
+  GainSetStability stability;
+  // Flow: the SMC law (SMC+Clegg between resets has the same map); reset:
+  // reset every sample at the SMC+Clegg controller's K_Cl.
+  StabilityMapRow map_flow, map_reset;
+  Sweep k_cl;  // SMC+Clegg only (K_Cl = 0 is SMC)
+  ControllerPair<Sweep> sample_time, noise, saturation;
+};
+
 struct Reproduction {
   StudyConfig study;          // as loaded
   ReproduceOptions options;
   ControllerConfig smc, smc_clegg;  // the pair compared (first of each type in the study)
   IntegratorOptions integrator;     // what the runs used
 
-  std::vector<Table1Row> table1;    // (platform, controller) in options order, SMC first
-  std::vector<RunResult> logs;      // the same runs with their logs (for the figures)
-  std::vector<Claim> claims;
-  std::vector<StabilityRow> stability;  // per platform: SMC flow, SMC+Clegg flow, SMC+Clegg reset
-  std::vector<StabilityMapRow> maps_flow, maps_reset;
-  Sweep k_cl, sample_time, noise, saturation;
-  std::vector<MonteCarloResult> monte_carlo;
-  std::vector<BInvariance> b_invariance;
+  std::vector<PlatformReproduction> platforms;  // in options.platforms order
+  std::vector<MonteCarloResult> monte_carlo;    // in options.monte_carlo.platforms order
+  std::vector<BInvariance> b_invariance;        // the variants of `platforms` without a Monte-Carlo
   IntegratorCheck integrator_check;
   double wall_ms = 0.0;
   int threads = 1;
@@ -209,8 +189,7 @@ struct Reproduction {
 
 // Progress of a long reproduction: `done` of `total` units (runs and stability
 // linearisations), `phase` names the current study.
-using ReproduceProgress =
-    std::function<void(const std::string& phase, std::size_t done, std::size_t total)>;
+using ReproduceProgress = TaskList::Progress;
 
 // Picks the first smc and the first smc_clegg controller of the study;
 // throws std::invalid_argument naming what is missing.
@@ -223,20 +202,12 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
                              const ReproduceProgress& progress = {});
 
 // Pieces, for tests and other callers.
-RunRecord ToRecord(const std::string& platform, const RunResult& result);
 RunEvidence ComputeEvidence(const RunResult& result, double tail_window, double tracking_bound);
-Distribution Summarise(std::vector<double> values);
-// The Monte-Carlo on one platform variant (`scenario.plant.platform`).
-MonteCarloResult RunMonteCarlo(const Scenario& scenario, const ControllerConfig& smc,
-                               const ControllerConfig& smc_clegg, const MonteCarloOptions& options,
-                               int threads, const std::function<void(std::size_t)>& done = {});
-// Draw `index` of the Monte-Carlo: B_i (1 + band (2 u_i - 1)), u_i uniform in
-// [0, 1) from std::mt19937_64 seeded by SplitMix64(seed, index) — the same on
-// every platform, independent of threads.
-std::array<double, 6> DrawB(const std::array<double, 6>& nominal, double band, std::uint64_t seed,
-                            int index);
-// The K_Cl sweep on one variant: smc_clegg with each K_Cl of `values`.
-Sweep RunKclSweep(const Scenario& scenario, const ControllerConfig& smc_clegg,
-                  const std::vector<double>& values, int threads);
+// One Table 1 run: `controller` on `scenario` with its log, and its evidence.
+Table1Row RunTable1Row(const Scenario& scenario, const ControllerConfig& controller, double tail_window,
+                       double tracking_bound);
+// The claims of one variant from its two Table 1 runs; `tail_window` (s)
+// is quoted in the note of a claim between loops that do not settle.
+Claims CompareClaims(const ControllerPair<Table1Row>& table1, double tail_window);
 
 }  // namespace cleggtune
