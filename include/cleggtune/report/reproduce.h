@@ -178,7 +178,8 @@ struct Reproduction {
   ControllerConfig smc, smc_clegg;  // the pair compared (first of each type in the study)
   IntegratorOptions integrator;     // what the runs used
 
-  std::vector<PlatformReproduction> platforms;  // in options.platforms order
+  // In options.platforms order; never empty (ReproduceOptions::IsValid).
+  std::vector<PlatformReproduction> platforms;
   std::vector<MonteCarloResult> monte_carlo;    // in options.monte_carlo.platforms order
   std::vector<BInvariance> b_invariance;        // the variants of `platforms` without a Monte-Carlo
   IntegratorCheck integrator_check;
