@@ -28,6 +28,15 @@ bool ParseFrontMethod(const std::string& name, FrontMethod* method) {
   return true;
 }
 
+const char* ToString(SearchKind kind) { return kind == SearchKind::kSurrogate ? "surrogate" : "classic"; }
+
+bool ParseSearchKind(const std::string& name, SearchKind* kind) {
+  if (name == "surrogate") *kind = SearchKind::kSurrogate;
+  else if (name == "classic") *kind = SearchKind::kClassic;
+  else return false;
+  return true;
+}
+
 const char* ToString(SearchStatus status) {
   switch (status) {
     case SearchStatus::kCompleted: return "completed";

@@ -71,6 +71,28 @@ double Objective(unsigned /*n*/, const double* x, double* grad, void* data) noex
   return d->memo_f;
 }
 
+// LD_LBFGS: value and gradient together (no memo: NLopt asks for both at once).
+double GradientObjective(unsigned n, const double* x, double* grad, void* data) noexcept {
+  auto* d = static_cast<CallbackData*>(data);
+  if (d->stopped) return std::numeric_limits<double>::max();
+  double f = 0.0;
+  std::vector<double> g(n, 0.0);
+  bool go = false;
+  try {
+    go = d->problem->gradient_function(x, &f, g.data());
+  } catch (...) {
+    d->error = std::current_exception();
+    go = false;
+  }
+  if (!go) {
+    d->stopped = true;
+    nlopt_force_stop(d->opt);
+    return std::numeric_limits<double>::max();
+  }
+  if (grad) std::copy(g.begin(), g.end(), grad);
+  return f;
+}
+
 void Constraints(unsigned m, double* result, unsigned /*n*/, const double* x, double* grad,
                  void* data) noexcept {
   auto* d = static_cast<CallbackData*>(data);
@@ -83,13 +105,23 @@ void Constraints(unsigned m, double* result, unsigned /*n*/, const double* x, do
 }
 
 nlopt_algorithm ToNlopt(NloptAlgorithm a) {
-  return a == NloptAlgorithm::kCobyla ? NLOPT_LN_COBYLA : NLOPT_GN_DIRECT_L;
+  switch (a) {
+    case NloptAlgorithm::kCobyla: return NLOPT_LN_COBYLA;
+    case NloptAlgorithm::kDirectL: return NLOPT_GN_DIRECT_L;
+    case NloptAlgorithm::kLbfgs: return NLOPT_LD_LBFGS;
+  }
+  return NLOPT_LN_COBYLA;
 }
 
 }  // namespace
 
 const char* AlgorithmName(NloptAlgorithm algorithm) {
-  return algorithm == NloptAlgorithm::kCobyla ? "LN_COBYLA" : "GN_DIRECT_L";
+  switch (algorithm) {
+    case NloptAlgorithm::kCobyla: return "LN_COBYLA";
+    case NloptAlgorithm::kDirectL: return "GN_DIRECT_L";
+    case NloptAlgorithm::kLbfgs: return "LD_LBFGS";
+  }
+  return "?";
 }
 
 std::string NloptVersion() {
@@ -102,8 +134,10 @@ NloptOutcome NloptMinimise(const NloptProblem& problem) {
   const auto n = static_cast<unsigned>(problem.x0.size());
   if (n == 0 || problem.lower.size() != n || problem.upper.size() != n)
     throw std::invalid_argument("NloptMinimise: x0, lower and upper must have the same size > 0");
-  if (problem.algorithm == NloptAlgorithm::kDirectL && problem.constraints != 0)
-    throw std::invalid_argument("NloptMinimise: GN_DIRECT_L takes no constraints");
+  if (problem.algorithm != NloptAlgorithm::kCobyla && problem.constraints != 0)
+    throw std::invalid_argument("NloptMinimise: only LN_COBYLA takes constraints");
+  if ((problem.algorithm == NloptAlgorithm::kLbfgs) != static_cast<bool>(problem.gradient_function))
+    throw std::invalid_argument("NloptMinimise: LD_LBFGS needs gradient_function, the others function");
   if (!(problem.max_evaluations > 0) || !(problem.max_seconds > 0))
     throw std::invalid_argument("NloptMinimise: maxeval and maxtime must be > 0");
 
@@ -117,7 +151,9 @@ NloptOutcome NloptMinimise(const NloptProblem& problem) {
 
   Check(nlopt_set_lower_bounds(opt, problem.lower.data()), "nlopt_set_lower_bounds", opt);
   Check(nlopt_set_upper_bounds(opt, problem.upper.data()), "nlopt_set_upper_bounds", opt);
-  Check(nlopt_set_min_objective(opt, Objective, &data), "nlopt_set_min_objective", opt);
+  Check(nlopt_set_min_objective(opt, problem.algorithm == NloptAlgorithm::kLbfgs ? GradientObjective : Objective,
+                                &data),
+        "nlopt_set_min_objective", opt);
   if (problem.constraints > 0) {
     // Feasibility is re-checked by the caller on the archive; a zero NLopt
     // tolerance keeps COBYLA from settling just outside.
@@ -134,6 +170,10 @@ NloptOutcome NloptMinimise(const NloptProblem& problem) {
     Check(nlopt_set_xtol_abs1(opt, problem.xtol_abs), "nlopt_set_xtol_abs1", opt);
     if (problem.ftol_abs > 0) Check(nlopt_set_ftol_abs(opt, problem.ftol_abs), "nlopt_set_ftol_abs", opt);
     Check(nlopt_set_initial_step1(opt, problem.initial_step), "nlopt_set_initial_step1", opt);
+  }
+  if (problem.algorithm == NloptAlgorithm::kLbfgs) {
+    Check(nlopt_set_xtol_abs1(opt, problem.xtol_abs), "nlopt_set_xtol_abs1", opt);
+    if (problem.ftol_abs > 0) Check(nlopt_set_ftol_abs(opt, problem.ftol_abs), "nlopt_set_ftol_abs", opt);
   }
 
   NloptOutcome out;

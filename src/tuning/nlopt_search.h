@@ -13,12 +13,15 @@ namespace cleggtune::tuning::internal {
 enum class NloptAlgorithm {
   kCobyla,   // LN_COBYLA: derivative-free, nonlinear inequality constraints
   kDirectL,  // GN_DIRECT_L: deterministic global search, bounds only
+  kLbfgs,    // LD_LBFGS: gradient-based, bounds only (the surrogate's likelihood)
 };
 
 // Evaluates x: the objective into *f and the m constraint values (feasible
 // when <= 0) into c[0..m-1]. Returns false to stop the minimisation (budget
 // spent, time up, interrupted); NLopt is then force-stopped.
 using NloptFunction = std::function<bool(const double* x, double* f, double* c)>;
+// LD_LBFGS: the objective into *f and its gradient into grad[0..n-1].
+using NloptGradientFunction = std::function<bool(const double* x, double* f, double* grad)>;
 
 struct NloptProblem {
   NloptAlgorithm algorithm = NloptAlgorithm::kCobyla;
@@ -29,7 +32,8 @@ struct NloptProblem {
   double max_seconds = 60.0;    // NLopt maxtime: always set (> 0)
   double xtol_abs = 1e-4;       // stop when a step changes every x_i by less
   double ftol_abs = 0.0;        // 0: unused
-  NloptFunction function;
+  NloptFunction function;                    // kCobyla, kDirectL
+  NloptGradientFunction gradient_function;   // kLbfgs
 };
 
 struct NloptOutcome {

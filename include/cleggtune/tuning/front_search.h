@@ -60,6 +60,12 @@ enum class FrontMethod { kEpsilonConstraint, kTchebycheff };
 const char* ToString(FrontMethod method);  // "epsilon_constraint", "tchebycheff"
 bool ParseFrontMethod(const std::string& name, FrontMethod* method);
 
+// How the budget is spent (docs/tuning.md): kClassic is the fixed schedule
+// above; kSurrogate learns from the archive (surrogate.h).
+enum class SearchKind { kSurrogate, kClassic };
+const char* ToString(SearchKind kind);  // "surrogate", "classic"
+bool ParseSearchKind(const std::string& name, SearchKind* kind);
+
 // metric <= max and/or metric >= min, checked on every evaluation.
 struct MetricConstraint {
   std::string metric;
@@ -71,6 +77,7 @@ struct FrontSearchOptions {
   std::array<std::string, 2> objectives{"IAE", "TVu"};  // both minimised
   std::vector<MetricConstraint> constraints;
   FrontMethod method = FrontMethod::kEpsilonConstraint;
+  SearchKind search = SearchKind::kClassic;
   int points = 15;              // subproblems of the first sweep (>= 2)
   long max_evaluations = 3000;  // objective queries, cache hits included (> 0)
   double max_seconds = 120.0;   // wall time (> 0)

@@ -1,0 +1,329 @@
+#include "cleggtune/tuning/surrogate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "tuning/nlopt_search.h"
+
+namespace cleggtune::tuning {
+namespace {
+
+constexpr double kSqrt5 = 2.2360679774997896964;
+
+// Target mean and scale (1 for constant or too few targets).
+void Standardise(const Eigen::VectorXd& y, double* mean, double* scale) {
+  const Eigen::Index n = y.size();
+  *mean = n > 0 ? y.mean() : 0.0;
+  double var = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) var += (y[i] - *mean) * (y[i] - *mean);
+  var = n > 1 ? var / static_cast<double>(n - 1) : 0.0;
+  *scale = var > 1e-300 ? std::sqrt(var) : 1.0;
+}
+
+double Clamp(double v, double lo, double hi) { return std::min(std::max(v, lo), hi); }
+
+std::vector<double> LowerBounds(int d) {
+  std::vector<double> lo(static_cast<std::size_t>(d), GpHyperparameters::kMinLogLength);
+  lo.push_back(GpHyperparameters::kMinLogSignal);
+  lo.push_back(GpHyperparameters::kMinLogNoise);
+  return lo;
+}
+
+std::vector<double> UpperBounds(int d) {
+  std::vector<double> hi(static_cast<std::size_t>(d), GpHyperparameters::kMaxLogLength);
+  hi.push_back(GpHyperparameters::kMaxLogSignal);
+  hi.push_back(GpHyperparameters::kMaxLogNoise);
+  return hi;
+}
+
+// K = k(X, X) + sn2 I in standardised units.
+Eigen::MatrixXd Covariance(const Eigen::MatrixXd& x, const GpHyperparameters& h) {
+  const Eigen::Index n = x.rows();
+  const int d = static_cast<int>(x.cols());
+  Eigen::MatrixXd k(n, n);
+  const Eigen::MatrixXd xt = x.transpose();  // columns are points (contiguous)
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j; i < n; ++i) {
+      const double v = GaussianProcess::Kernel(xt.col(i).data(), xt.col(j).data(), d, h);
+      k(i, j) = v;
+      k(j, i) = v;
+    }
+  }
+  k.diagonal().array() += std::exp(h.log_noise_variance);
+  return k;
+}
+
+// Cholesky of K, adding jitter until it succeeds (near-duplicate points).
+bool Factor(Eigen::MatrixXd k, Eigen::LLT<Eigen::MatrixXd>* llt) {
+  double jitter = 0.0;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    if (jitter > 0) k.diagonal().array() += jitter;
+    llt->compute(k);
+    if (llt->info() == Eigen::Success) return true;
+    jitter = jitter == 0.0 ? 1e-10 : jitter * 100.0;
+  }
+  return false;
+}
+
+}  // namespace
+
+GpHyperparameters GpHyperparameters::Default(int d) {
+  GpHyperparameters h;
+  h.log_length.assign(static_cast<std::size_t>(d), std::log(0.3));
+  h.log_signal_variance = 0.0;
+  h.log_noise_variance = std::log(1e-4);
+  return h;
+}
+
+std::vector<double> GpHyperparameters::Vector() const {
+  std::vector<double> theta = log_length;
+  theta.push_back(log_signal_variance);
+  theta.push_back(log_noise_variance);
+  return theta;
+}
+
+GpHyperparameters GpHyperparameters::FromVector(const std::vector<double>& theta) {
+  GpHyperparameters h;
+  h.log_length.assign(theta.begin(), theta.end() - 2);
+  h.log_signal_variance = theta[theta.size() - 2];
+  h.log_noise_variance = theta.back();
+  return h;
+}
+
+double GaussianProcess::Kernel(const double* a, const double* b, int d, const GpHyperparameters& h) {
+  double r2 = 0.0;
+  for (int i = 0; i < d; ++i) {
+    const double t = (a[i] - b[i]) * std::exp(-h.log_length[static_cast<std::size_t>(i)]);
+    r2 += t * t;
+  }
+  const double r = std::sqrt(r2);
+  return std::exp(h.log_signal_variance) * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
+}
+
+double GaussianProcess::LogMarginalLikelihood(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
+                                              const GpHyperparameters& h, std::vector<double>* gradient) {
+  const Eigen::Index n = x.rows();
+  const int d = static_cast<int>(x.cols());
+  Eigen::LLT<Eigen::MatrixXd> llt;
+  if (!Factor(Covariance(x, h), &llt)) {
+    if (gradient) gradient->assign(static_cast<std::size_t>(d) + 2, 0.0);
+    return -std::numeric_limits<double>::infinity();
+  }
+  const Eigen::VectorXd alpha = llt.solve(y);
+  double log_det = 0.0;
+  const Eigen::MatrixXd& l = llt.matrixLLT();
+  for (Eigen::Index i = 0; i < n; ++i) log_det += 2.0 * std::log(l(i, i));
+  const double lml = -0.5 * y.dot(alpha) - 0.5 * log_det - 0.5 * static_cast<double>(n) * std::log(2 * std::numbers::pi);
+  if (!gradient) return lml;
+
+  // W = alpha alpha^T - K^-1; dL/dtheta_j = 1/2 sum_ab W_ab dK_ab/dtheta_j.
+  Eigen::MatrixXd w = -llt.solve(Eigen::MatrixXd::Identity(n, n));
+  w.noalias() += alpha * alpha.transpose();
+  gradient->assign(static_cast<std::size_t>(d) + 2, 0.0);
+  std::vector<double>& g = *gradient;
+  const double sf2 = std::exp(h.log_signal_variance);
+  std::vector<double> inv_l(static_cast<std::size_t>(d));
+  for (int i = 0; i < d; ++i) inv_l[static_cast<std::size_t>(i)] = std::exp(-h.log_length[static_cast<std::size_t>(i)]);
+  std::vector<double> t2(static_cast<std::size_t>(d));
+  for (Eigen::Index b = 0; b < n; ++b) {
+    for (Eigen::Index a = b; a < n; ++a) {
+      const double weight = (a == b ? 1.0 : 2.0) * w(a, b);  // W and dK are symmetric
+      double r2 = 0.0;
+      for (int i = 0; i < d; ++i) {
+        const double t = (x(a, i) - x(b, i)) * inv_l[static_cast<std::size_t>(i)];
+        t2[static_cast<std::size_t>(i)] = t * t;
+        r2 += t * t;
+      }
+      const double r = std::sqrt(r2);
+      const double e = std::exp(-kSqrt5 * r);
+      const double k = sf2 * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * e;
+      // dk/dlog l_i = sf2 (5/3) (1 + sqrt5 r) exp(-sqrt5 r) ((x_i - x'_i) / l_i)^2.
+      const double common = sf2 * 5.0 / 3.0 * (1.0 + kSqrt5 * r) * e;
+      for (int i = 0; i < d; ++i) g[static_cast<std::size_t>(i)] += 0.5 * weight * common * t2[static_cast<std::size_t>(i)];
+      g[static_cast<std::size_t>(d)] += 0.5 * weight * k;  // dK/dlog sf2 = k(X, X)
+    }
+  }
+  g[static_cast<std::size_t>(d) + 1] = 0.5 * std::exp(h.log_noise_variance) * w.trace();  // dK/dlog sn2 = sn2 I
+  return lml;
+}
+
+GaussianProcess::GaussianProcess(Eigen::MatrixXd x, Eigen::VectorXd y, GpHyperparameters h)
+    : x_(std::move(x)), h_(std::move(h)), d_(static_cast<int>(x_.cols())) {
+  Standardise(y, &mean_, &scale_);
+  const Eigen::VectorXd ys = (y.array() - mean_) / scale_;
+  if (x_.rows() == 0) return;
+  if (!Factor(Covariance(x_, h_), &llt_)) {
+    // Never expected with sn2 >= 1e-6 and jitter; fall back to a large noise.
+    h_.log_noise_variance = GpHyperparameters::kMaxLogNoise;
+    Factor(Covariance(x_, h_), &llt_);
+  }
+  alpha_ = llt_.solve(ys);
+  lml_ = -0.5 * ys.dot(alpha_);
+  const Eigen::MatrixXd& l = llt_.matrixLLT();
+  for (Eigen::Index i = 0; i < x_.rows(); ++i) lml_ -= std::log(l(i, i));
+  lml_ -= 0.5 * static_cast<double>(x_.rows()) * std::log(2 * std::numbers::pi);
+}
+
+GaussianProcess GaussianProcess::Fit(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const GpFitOptions& options,
+                                     const GpHyperparameters* warm) {
+  const int d = static_cast<int>(x.cols());
+  const Eigen::Index n = x.rows();
+  GpHyperparameters best = GpHyperparameters::Default(d);
+  if (n < 3) return GaussianProcess(x, y, best);
+  // The likelihood on every k-th row (a deterministic, spread-out subset).
+  const Eigen::Index stride = (n + options.max_fit_points - 1) / options.max_fit_points;
+  const Eigen::Index m = (n + stride - 1) / stride;
+  Eigen::MatrixXd xs(m, d);
+  Eigen::VectorXd ys(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    xs.row(i) = x.row(i * stride);
+    ys[i] = y[i * stride];
+  }
+  double mean = 0.0, scale = 1.0;
+  Standardise(ys, &mean, &scale);
+  ys = (ys.array() - mean) / scale;
+
+  std::vector<GpHyperparameters> starts = {GpHyperparameters::Default(d)};
+  if (warm && static_cast<int>(warm->log_length.size()) == d) starts.push_back(*warm);
+  double best_lml = -std::numeric_limits<double>::infinity();
+  const std::vector<double> lo = LowerBounds(d), hi = UpperBounds(d);
+  for (const GpHyperparameters& start : starts) {
+    internal::NloptProblem p;
+    p.algorithm = internal::NloptAlgorithm::kLbfgs;
+    p.lower = lo;
+    p.upper = hi;
+    p.x0 = start.Vector();
+    for (std::size_t i = 0; i < p.x0.size(); ++i) p.x0[i] = Clamp(p.x0[i], lo[i], hi[i]);
+    p.max_evaluations = options.max_evaluations_per_start;
+    p.max_seconds = 60.0;
+    p.xtol_abs = 1e-4;
+    p.ftol_abs = 1e-6;
+    // Keep the best point seen: LBFGS may end on a roundoff error.
+    std::vector<double> seen_x;
+    double seen = -std::numeric_limits<double>::infinity();
+    p.gradient_function = [&](const double* theta, double* f, double* grad) {
+      std::vector<double> t(theta, theta + p.x0.size());
+      std::vector<double> g;
+      const double lml = LogMarginalLikelihood(xs, ys, GpHyperparameters::FromVector(t), &g);
+      if (!std::isfinite(lml)) {
+        *f = 1e300;
+        std::fill(grad, grad + p.x0.size(), 0.0);
+        return true;
+      }
+      if (lml > seen) {
+        seen = lml;
+        seen_x = t;
+      }
+      *f = -lml;
+      for (std::size_t i = 0; i < g.size(); ++i) grad[i] = -g[i];
+      return true;
+    };
+    internal::NloptMinimise(p);
+    if (!seen_x.empty() && seen > best_lml) {
+      best_lml = seen;
+      best = GpHyperparameters::FromVector(seen_x);
+    }
+  }
+  return GaussianProcess(x, y, best);
+}
+
+void GaussianProcess::Predict(const double* x, double* mean, double* variance, Eigen::VectorXd* v) const {
+  const Eigen::Index n = x_.rows();
+  const double prior = std::exp(h_.log_signal_variance);
+  if (n == 0) {
+    *mean = mean_;
+    *variance = prior * scale_ * scale_;
+    if (v) v->resize(0);
+    return;
+  }
+  Eigen::VectorXd k(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double r2 = 0.0;
+    for (int j = 0; j < d_; ++j) {
+      const double t = (x_(i, j) - x[j]) * std::exp(-h_.log_length[static_cast<std::size_t>(j)]);
+      r2 += t * t;
+    }
+    const double r = std::sqrt(r2);
+    k[i] = prior * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
+  }
+  *mean = mean_ + scale_ * k.dot(alpha_);
+  Eigen::VectorXd w = llt_.matrixL().solve(k);
+  *variance = std::max(0.0, prior - w.squaredNorm()) * scale_ * scale_;
+  if (v) *v = std::move(w);
+}
+
+double GaussianProcess::PosteriorCovariance(const double* a, const Eigen::VectorXd& va, const double* b,
+                                            const Eigen::VectorXd& vb) const {
+  const double prior = Kernel(a, b, d_, h_);
+  const double explained = va.size() > 0 ? va.dot(vb) : 0.0;
+  return (prior - explained) * scale_ * scale_;
+}
+
+// ---- predictive marginals and EHVI ----
+
+double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
+double NormalPdf(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2 * std::numbers::pi); }
+
+double PredictiveMarginal::Cdf(double t) const {
+  const double y = shift + scale * t;
+  if (log_normal) {
+    if (y <= 0) return 0.0;
+    if (sigma <= 0) return std::log(y) > mu ? 1.0 : 0.0;
+    return NormalCdf((std::log(y) - mu) / sigma);
+  }
+  if (sigma <= 0) return y > mu ? 1.0 : 0.0;
+  return NormalCdf((y - mu) / sigma);
+}
+
+double PredictiveMarginal::ExpectedShortfall(double u) const {
+  // G_T(u) = E[(u - T)^+] = E[(v - Y)^+] / scale with v = shift + scale u.
+  const double v = shift + scale * u;
+  double g = 0.0;
+  if (log_normal) {
+    // The put formula: E[(v - Y)^+] = v Phi(d) - exp(mu + sigma^2/2) Phi(d - sigma),
+    // d = (ln v - mu) / sigma.
+    if (v <= 0) return 0.0;
+    if (sigma <= 1e-12) {
+      g = std::max(0.0, v - std::exp(mu));
+    } else {
+      const double d = (std::log(v) - mu) / sigma;
+      g = v * NormalCdf(d) - std::exp(mu + 0.5 * sigma * sigma) * NormalCdf(d - sigma);
+    }
+  } else if (sigma <= 1e-12 * std::max(1.0, std::abs(mu))) {
+    g = std::max(0.0, v - mu);
+  } else {
+    // sigma (z Phi(z) + phi(z)), z = (v - mu) / sigma.
+    const double z = (v - mu) / sigma;
+    g = sigma * (z * NormalCdf(z) + NormalPdf(z));
+  }
+  return std::max(0.0, g) / scale;
+}
+
+double PredictiveMarginal::Median() const {
+  return ((log_normal ? std::exp(mu) : mu) - shift) / scale;
+}
+
+double ExpectedHypervolumeImprovement(const std::vector<ObjectivePoint>& front, const ObjectivePoint& reference,
+                                      const PredictiveMarginal& m1, const PredictiveMarginal& m2) {
+  std::vector<ObjectivePoint> inside;
+  for (const ObjectivePoint& p : front) {
+    if (p[0] < reference[0] && p[1] < reference[1]) inside.push_back(p);
+  }
+  std::vector<ObjectivePoint> sorted;
+  for (std::size_t k : NonDominatedIndices(inside)) sorted.push_back(inside[k]);
+  double ehvi = 0.0;
+  double g1_lo = 0.0;  // G1(lo) of the current strip; G1(-inf) = 0
+  double u = reference[1];
+  for (std::size_t i = 0; i <= sorted.size(); ++i) {
+    const double hi = i < sorted.size() ? sorted[i][0] : reference[0];
+    const double g1_hi = m1.ExpectedShortfall(hi);
+    ehvi += std::max(0.0, g1_hi - g1_lo) * m2.ExpectedShortfall(u);
+    g1_lo = g1_hi;
+    if (i < sorted.size()) u = sorted[i][1];
+  }
+  return ehvi;
+}
+
+}  // namespace cleggtune::tuning
