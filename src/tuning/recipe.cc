@@ -110,7 +110,9 @@ TuningRecipe ReadRecipe(const ConfigNode& root) {
   }
   if (const ConfigNode c = root["constraints"]; c.IsPresent()) r.constraints = ReadConstraints(c);
   if (const ConfigNode front = root["front"]; front.IsPresent() && !front.IsNull()) {
-    front.CheckKeys({"method", "points"});
+    front.CheckKeys({"search", "method", "points"});
+    if (const ConfigNode k = front["search"]; k.IsPresent())
+      ParseSearchKind(k.AsChoice({ToString(SearchKind::kSurrogate), ToString(SearchKind::kClassic)}), &r.search);
     if (const ConfigNode m = front["method"]; m.IsPresent()) ParseFrontMethod(m.AsChoice(MethodNames()), &r.method);
     front.Read("points", &r.points, Range::AtLeast(2));
   }
@@ -172,6 +174,7 @@ FrontSearchOptions TuningRecipe::SearchOptions() const {
   o.objectives = objectives;
   o.constraints = constraints;
   o.method = method;
+  o.search = search;
   o.points = points;
   o.max_evaluations = evaluations;
   o.max_seconds = seconds;
@@ -200,7 +203,8 @@ std::string ToYaml(const TuningRecipe& r) {
       out << "}\n";
     }
   }
-  out << "front: {method: " << ToString(r.method) << ", points: " << r.points << "}\n";
+  out << "front: {search: " << ToString(r.search) << ", method: " << ToString(r.method) << ", points: " << r.points
+      << "}\n";
   out << "budget: {evaluations: " << r.evaluations << ", seconds: " << Num(r.seconds) << ", starts: " << r.starts
       << "}\n";
   out << "seed: " << r.seed << "\n";

@@ -153,6 +153,9 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd x, Eigen::VectorXd y, GpHyperpa
     : x_(std::move(x)), h_(std::move(h)), d_(static_cast<int>(x_.cols())) {
   Standardise(y, &mean_, &scale_);
   const Eigen::VectorXd ys = (y.array() - mean_) / scale_;
+  inverse_length_.resize(d_);
+  for (int j = 0; j < d_; ++j) inverse_length_[j] = std::exp(-h_.log_length[static_cast<std::size_t>(j)]);
+  xt_ = inverse_length_.asDiagonal() * x_.transpose();
   if (x_.rows() == 0) return;
   if (!Factor(Covariance(x_, h_), &llt_)) {
     // Never expected with sn2 >= 1e-6 and jitter; fall back to a large noise.
@@ -238,13 +241,20 @@ void GaussianProcess::Predict(const double* x, double* mean, double* variance, E
     if (v) v->resize(0);
     return;
   }
+  // Scaled query point, then k_i = sf2 (1 + sqrt5 r + 5 r^2 / 3) exp(-sqrt5 r).
+  double xs[16];
+  std::vector<double> xs_heap;
+  double* q = xs;
+  if (d_ > 16) {
+    xs_heap.resize(static_cast<std::size_t>(d_));
+    q = xs_heap.data();
+  }
+  for (int j = 0; j < d_; ++j) q[j] = x[j] * inverse_length_[j];
   Eigen::VectorXd k(n);
   for (Eigen::Index i = 0; i < n; ++i) {
+    const double* xi = xt_.col(i).data();
     double r2 = 0.0;
-    for (int j = 0; j < d_; ++j) {
-      const double t = (x_(i, j) - x[j]) * std::exp(-h_.log_length[static_cast<std::size_t>(j)]);
-      r2 += t * t;
-    }
+    for (int j = 0; j < d_; ++j) r2 += (xi[j] - q[j]) * (xi[j] - q[j]);
     const double r = std::sqrt(r2);
     k[i] = prior * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
   }
@@ -305,23 +315,73 @@ double PredictiveMarginal::Median() const {
   return ((log_normal ? std::exp(mu) : mu) - shift) / scale;
 }
 
-double ExpectedHypervolumeImprovement(const std::vector<ObjectivePoint>& front, const ObjectivePoint& reference,
-                                      const PredictiveMarginal& m1, const PredictiveMarginal& m2) {
+double PredictiveMarginal::Mean() const {
+  return ((log_normal ? std::exp(mu + 0.5 * sigma * sigma) : mu) - shift) / scale;
+}
+
+double PredictiveMarginal::Quantile(double z) const {
+  const double y = mu + z * std::max(sigma, 0.0);
+  return ((log_normal ? std::exp(y) : y) - shift) / scale;
+}
+
+std::vector<ObjectivePoint> EhviFront(const std::vector<ObjectivePoint>& front, const ObjectivePoint& reference) {
   std::vector<ObjectivePoint> inside;
   for (const ObjectivePoint& p : front) {
     if (p[0] < reference[0] && p[1] < reference[1]) inside.push_back(p);
   }
   std::vector<ObjectivePoint> sorted;
   for (std::size_t k : NonDominatedIndices(inside)) sorted.push_back(inside[k]);
+  return sorted;
+}
+
+double ExpectedHypervolumeImprovement(const std::vector<ObjectivePoint>& front, const ObjectivePoint& reference,
+                                      const PredictiveMarginal& m1, const PredictiveMarginal& m2) {
+  return ExpectedHypervolumeImprovementSorted(EhviFront(front, reference), reference, m1, m2);
+}
+
+double ExpectedHypervolumeImprovementSorted(const std::vector<ObjectivePoint>& sorted,
+                                            const ObjectivePoint& reference, const PredictiveMarginal& m1,
+                                            const PredictiveMarginal& m2) {
+  // Strip i = 0..n: [lo_i, hi_i) with hi_i = p_{i+1,1} (r1 for i = n) and
+  // upper bound u_i = p_{i,2} (r2 for i = 0). Only strips with hi_i above
+  // m1's lower tail and u_i above m2's lower tail contribute: hi_i increases
+  // and u_i decreases with i, so they form one range [first, last].
+  const std::size_t n = sorted.size();
+  const double lo1 = m1.Quantile(-PredictiveMarginal::kTail), hi1 = m1.Quantile(PredictiveMarginal::kTail);
+  const double lo2 = m2.Quantile(-PredictiveMarginal::kTail), hi2 = m2.Quantile(PredictiveMarginal::kTail);
+  const double mean1 = m1.Mean(), mean2 = m2.Mean();
+  auto hi = [&](std::size_t i) { return i < n ? sorted[i][0] : reference[0]; };
+  auto u = [&](std::size_t i) { return i == 0 ? reference[1] : sorted[i - 1][1]; };
+  auto g1 = [&](double t) { return t <= lo1 ? 0.0 : t >= hi1 ? t - mean1 : m1.ExpectedShortfall(t); };
+  auto g2 = [&](double t) { return t <= lo2 ? 0.0 : t >= hi2 ? t - mean2 : m2.ExpectedShortfall(t); };
+  // first: the first strip with hi_i > lo1; last: the last with u_i > lo2.
+  std::size_t first = 0, count = n + 1;
+  while (count > 0) {
+    const std::size_t step = count / 2;
+    if (hi(first + step) <= lo1) {
+      first += step + 1;
+      count -= step + 1;
+    } else {
+      count = step;
+    }
+  }
+  std::size_t end = 0;  // one past the last strip with u_i > lo2
+  count = n + 1;
+  while (count > 0) {
+    const std::size_t step = count / 2;
+    if (u(end + step) > lo2) {
+      end += step + 1;
+      count -= step + 1;
+    } else {
+      count = step;
+    }
+  }
   double ehvi = 0.0;
-  double g1_lo = 0.0;  // G1(lo) of the current strip; G1(-inf) = 0
-  double u = reference[1];
-  for (std::size_t i = 0; i <= sorted.size(); ++i) {
-    const double hi = i < sorted.size() ? sorted[i][0] : reference[0];
-    const double g1_hi = m1.ExpectedShortfall(hi);
-    ehvi += std::max(0.0, g1_hi - g1_lo) * m2.ExpectedShortfall(u);
+  double g1_lo = first == 0 ? 0.0 : g1(sorted[first - 1][0]);  // G1(lo_first); G1(-inf) = 0
+  for (std::size_t i = first; i < end; ++i) {
+    const double g1_hi = g1(hi(i));
+    ehvi += std::max(0.0, g1_hi - g1_lo) * g2(u(i));
     g1_lo = g1_hi;
-    if (i < sorted.size()) u = sorted[i][1];
   }
   return ehvi;
 }

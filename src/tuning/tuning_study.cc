@@ -249,9 +249,14 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     md << ";";
   }
   md << " a run that stops early (diverged) is infeasible.\n\n";
-  md << "Method: " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
-     << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget "
-     << r.evaluations_budget << " evaluations and " << Fixed(r.seconds_budget) << " s per controller; seed "
+  if (recipe.search == SearchKind::kSurrogate)
+    md << "Method: surrogate search (Gaussian-process models of the objectives and constraints, batches chosen by "
+          "expected hypervolume improvement; docs/tuning.md), NLopt "
+       << internal::NloptVersion() << " LD_LBFGS + LN_COBYLA; budget ";
+  else
+    md << "Method: classic " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
+       << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget ";
+  md << r.evaluations_budget << " evaluations and " << Fixed(r.seconds_budget) << " s per controller; seed "
      << recipe.seed << "; " << r.threads << " threads. Status: " << ToString(r.status) << ".\n\n";
 
   md << "## Summary\n\n";
@@ -630,7 +635,9 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     jc["seed"] = recipe.seed;
     jc["threads"] = c.search.threads;
     jc["budget"] = {{"evaluations", r.evaluations_budget}, {"seconds", r.seconds_budget}, {"starts", recipe.starts}};
+    jc["search"] = ToString(recipe.search);
     jc["method"] = ToString(recipe.method);
+    jc["surrogate_ms"] = c.search.surrogate_ms;
     jc["points"] = recipe.points;
     jc["nlopt"] = {{"version", internal::NloptVersion()},
                    {"algorithms", {"GN_DIRECT_L", "LN_COBYLA"}},

@@ -8,10 +8,21 @@
 //
 //   cmake --build build --target dense_front_bench
 //   build/tests/bench/dense_front_bench studies/bench_clegg20.yaml \
-//       tests/bench/fronts/bench_clegg20.csv [E = 40000] [S = 32768] [threads = 2]
+//       tests/bench/fronts/bench_clegg20.csv [E = 30000] [S = 32768] [threads = 2]
+//
+// The non-dominated union (some 10^4 points) is thinned before it is
+// written: the point of least exclusive hypervolume contribution (on the
+// union's normalisation, reference point 1.1, 1.1) is dropped, repeatedly,
+// while the dropped contributions add up to at most 2e-5 of the union's
+// hypervolume; the two extremes are kept. So the committed front is small
+// and its hypervolume is the union's to 2e-5.
+//   build/tests/bench/dense_front_bench --thin IN.csv OUT.csv   (thinning only)
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,12 +33,85 @@
 using namespace cleggtune;
 using namespace cleggtune::tuning;
 
+namespace {
+
+// Thins a front (rows sorted by objective 1, metrics[0..1] the objectives).
+std::vector<bench::FrontRow> Thin(std::vector<bench::FrontRow> front, double tolerance = 2e-5) {
+  std::vector<ObjectivePoint> points;
+  for (const bench::FrontRow& r : front) points.push_back({r.metrics[0], r.metrics[1]});
+  const Normalisation n = NormalisationOf(points);
+  for (ObjectivePoint& p : points) p = n.Apply(p);
+  const double r = 1.0 + kReferenceMargin;
+  const double total = Hypervolume2D(points, {r, r});
+  // A doubly linked list of the kept points and a set ordered by contribution.
+  const std::size_t m = points.size();
+  std::vector<std::size_t> prev(m), next(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    prev[i] = i - 1;  // wraps for i = 0: never used (the ends are kept)
+    next[i] = i + 1;
+  }
+  auto contribution = [&](std::size_t i) {
+    // Sorted by f1 ascending, f2 descending: the box between the neighbours.
+    return (points[next[i]][0] - points[i][0]) * (points[prev[i]][1] - points[i][1]);
+  };
+  std::set<std::pair<double, std::size_t>> order;
+  for (std::size_t i = 1; i + 1 < m; ++i) order.insert({contribution(i), i});
+  std::vector<bool> kept(m, true);
+  double dropped = 0.0;
+  while (!order.empty()) {
+    const auto [c, i] = *order.begin();
+    if (dropped + c > tolerance * total) break;
+    dropped += c;
+    order.erase(order.begin());
+    kept[i] = false;
+    const std::size_t a = prev[i], b = next[i];
+    if (a > 0) order.erase({contribution(a), a});
+    if (b + 1 < m) order.erase({contribution(b), b});
+    next[a] = b;
+    prev[b] = a;
+    if (a > 0) order.insert({contribution(a), a});
+    if (b + 1 < m) order.insert({contribution(b), b});
+  }
+  std::vector<bench::FrontRow> out;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (kept[i]) out.push_back(std::move(front[i]));
+  }
+  std::fprintf(stderr, "thinned %zu -> %zu points, hypervolume lost %.2e of %.6f\n", m, out.size(), dropped, total);
+  return out;
+}
+
+std::vector<bench::FrontRow> ReadRows(const std::string& path, std::string* header) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  std::getline(in, *header);
+  std::vector<bench::FrontRow> rows;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<double> v;
+    std::stringstream ls(line);
+    for (std::string cell; std::getline(ls, cell, ',');) v.push_back(std::stod(cell));
+    if (v.size() < 6) continue;
+    bench::FrontRow r;
+    r.parameters.assign(v.begin(), v.begin() + 4);
+    r.metrics.assign(v.begin() + 4, v.end());
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc == 4 && std::string(argv[1]) == "--thin") {
+    std::string header;
+    const std::vector<bench::FrontRow> rows = ReadRows(argv[2], &header);
+    bench::WriteReferenceFront(argv[3], header, Thin(rows));
+    return 0;
+  }
   if (argc < 3) {
     std::fprintf(stderr, "usage: %s STUDY.yaml OUT.csv [evaluations] [sobol points] [threads]\n", argv[0]);
     return 2;
   }
-  const long evaluations = argc > 3 ? std::atol(argv[3]) : 40000;
+  const long evaluations = argc > 3 ? std::atol(argv[3]) : 30000;
   const int sobol = argc > 4 ? std::atoi(argv[4]) : 32768;
   const int threads = argc > 5 ? std::atoi(argv[5]) : 2;
   bench::BenchProblem b = bench::LoadBenchProblem(argv[1]);
@@ -83,7 +167,7 @@ int main(int argc, char** argv) {
   for (const bench::FrontRow& r : rows) points.push_back({r.metrics[0], r.metrics[1]});
   std::vector<bench::FrontRow> front;
   for (std::size_t k : NonDominatedIndices(points)) front.push_back(rows[k]);
-  bench::WriteReferenceFront(argv[2], header, front);
   std::fprintf(stderr, "%zu feasible evaluations, %zu on the dense front -> %s\n", rows.size(), front.size(), argv[2]);
+  bench::WriteReferenceFront(argv[2], header, Thin(std::move(front)));
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <numbers>
 #include <thread>
 
 #include "cleggtune/tuning/front_search.h"
@@ -233,6 +234,128 @@ TEST(FrontSearch, TheTimeBudgetStopsTheSearchAndSaysSo) {
   EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
   EXPECT_LT(r.queries, 100000);
   EXPECT_LT(r.wall_ms, 5000.0);
+}
+
+// ---- the surrogate search at small budgets ----
+
+// ZDT3 in d = 3: f2 = g (1 - sqrt(f1 / g) - (f1 / g) sin(10 pi f1)), a front of
+// five disconnected pieces on x2 = x3 = 0.
+FunctionProblem Zdt3() {
+  return FunctionProblem(3, {"f1", "f2"}, [](const std::vector<double>& x) {
+    const double g = 1.0 + 9.0 * (x[1] + x[2]) / 2.0;
+    const double f1 = x[0], r = f1 / g;
+    Evaluation e;
+    e.metrics = {f1, g * (1.0 - std::sqrt(r) - r * std::sin(10.0 * std::numbers::pi * f1))};
+    return e;
+  });
+}
+
+// The true hypervolume of ZDT3 at reference (1.1, 1.1): the non-dominated
+// part of the curve f2 = 1 - sqrt(f1) - f1 sin(10 pi f1), sampled at 2e5 + 1
+// points (a discretisation error below 1e-5).
+double Zdt3Hypervolume() {
+  std::vector<ObjectivePoint> curve;
+  const int n = 200000;
+  for (int i = 0; i <= n; ++i) {
+    const double f1 = static_cast<double>(i) / n;
+    curve.push_back({f1, 1.0 - std::sqrt(f1) - f1 * std::sin(10.0 * std::numbers::pi * f1)});
+  }
+  return Hypervolume2D(curve, {1.1, 1.1});
+}
+
+FrontSearchOptions SurrogateOptions(long evaluations) {
+  FrontSearchOptions o = AnalyticOptions(evaluations, FrontMethod::kEpsilonConstraint);
+  o.search = SearchKind::kSurrogate;
+  return o;
+}
+
+TEST(SurrogateSearch, ConvexFrontAtTwoHundredEvaluations) {
+  std::atomic<long> calls{0};
+  const FrontSearchResult r = SearchFront(Zdt(Shape::kConvex, &calls), SurrogateOptions(200));
+  const double hv = Hypervolume2D(FrontPoints(r), {1.1, 1.1});
+  EXPECT_GE(hv, 0.99 * TrueHypervolume(Shape::kConvex)) << "HV " << hv;
+  EXPECT_LE(hv, TrueHypervolume(Shape::kConvex) + 1e-9);
+  EXPECT_EQ(r.queries, 200);
+  EXPECT_EQ(calls.load(), 200);  // every query a new point: candidates skip the archive
+  EXPECT_EQ(r.status, SearchStatus::kCompleted);
+}
+
+TEST(SurrogateSearch, NonConvexFrontAtTwoHundredEvaluations) {
+  const FrontSearchResult r = SearchFront(Zdt(Shape::kNonConvex), SurrogateOptions(200));
+  const double hv = Hypervolume2D(FrontPoints(r), {1.1, 1.1});
+  EXPECT_GE(hv, 0.99 * TrueHypervolume(Shape::kNonConvex)) << "HV " << hv;
+  EXPECT_LE(hv, TrueHypervolume(Shape::kNonConvex) + 1e-9);
+}
+
+TEST(SurrogateSearch, DisconnectedFrontAtTwoHundredEvaluations) {
+  const double truth = Zdt3Hypervolume();
+  const FrontSearchResult r = SearchFront(Zdt3(), SurrogateOptions(200));
+  const double hv = Hypervolume2D(FrontPoints(r), {1.1, 1.1});
+  EXPECT_GE(hv, 0.99 * truth) << "HV " << hv << " of " << truth;
+  EXPECT_LE(hv, truth + 1e-4);
+  // Every one of the five pieces of the front is reached.
+  const std::vector<std::pair<double, double>> pieces = {{0.0, 0.0831}, {0.1822, 0.2578}, {0.4093, 0.4539},
+                                                         {0.6183, 0.6525}, {0.8233, 0.8518}};
+  for (const auto& [lo, hi] : pieces) {
+    bool reached = false;
+    for (const ObjectivePoint& p : FrontPoints(r)) reached = reached || (p[0] >= lo - 0.01 && p[0] <= hi + 0.01);
+    EXPECT_TRUE(reached) << "piece [" << lo << ", " << hi << "]";
+  }
+}
+
+TEST(SurrogateSearch, SameArchiveOnOneAndTwoThreadsAndAfterAResume) {
+  std::atomic<long> calls{0};
+  const FunctionProblem problem = Zdt(Shape::kNonConvex, &calls);
+  FrontSearchOptions o = SurrogateOptions(120);
+  o.threads = 1;
+  const FrontSearchResult one = SearchFront(problem, o);
+  const long total = calls.exchange(0);
+  o.threads = 2;
+  const FrontSearchResult two = SearchFront(problem, o);
+  ExpectSameArchive(one, two);
+  calls = 0;
+  // Interrupted after 70 new evaluations, resumed from what it computed:
+  // the surrogate is a function of the archive, so the same path.
+  EvaluationCache cache;
+  o.max_new_evaluations = 70;
+  const FrontSearchResult cut = SearchFront(problem, o, &cache);
+  EXPECT_EQ(cut.status, SearchStatus::kInterrupted);
+  EvaluationCache resumed;
+  for (const ArchiveEntry& e : cut.archive) resumed.Preload(EvaluationCache::MakeKey(e.parameters), e.evaluation);
+  o.max_new_evaluations = -1;
+  calls = 0;
+  const FrontSearchResult rest = SearchFront(problem, o, &resumed);
+  ExpectSameArchive(one, rest);
+  EXPECT_EQ(calls.load() + static_cast<long>(cut.archive.size()), total);
+  EXPECT_GT(one.surrogate_ms, 0.0);
+}
+
+TEST(SurrogateSearch, RunsThatStopEarlyAreModelledAndNeverReachTheFront) {
+  // As above: where x1 < 0.5 the run stops early with tiny partial metrics.
+  const FunctionProblem problem(3, {"f1", "f2"}, [](const std::vector<double>& x) {
+    Evaluation e;
+    const double g = 1.0 + 9.0 * (x[1] + x[2]) / 2.0;
+    if (x[0] < 0.5) {
+      e.completed = false;
+      e.progress = x[0];
+      e.metrics = {0.0, 0.0};
+      return e;
+    }
+    e.metrics = {x[0], g * (1.0 - std::sqrt(x[0] / g))};
+    return e;
+  });
+  const FrontSearchResult r = SearchFront(problem, SurrogateOptions(150));
+  ASSERT_FALSE(r.front.empty());
+  for (std::size_t i : r.front) EXPECT_GE(r.archive[i].objectives[0], 0.5);
+  // The front left is f2 = 1 - sqrt(f1) on [0.5, 1]; its hypervolume at
+  // (1.1, 1.1): int_0.5^1 (1.1 - 1 + sqrt f) df + (1.1 - 1) 1.1
+  //           = 0.05 + (2/3)(1 - 0.5^1.5) + 0.11.
+  const double truth = 0.05 + (2.0 / 3.0) * (1.0 - std::pow(0.5, 1.5)) + 0.11;
+  const double hv = Hypervolume2D(FrontPoints(r), {1.1, 1.1});
+  EXPECT_GE(hv, 0.99 * truth) << hv << " of " << truth;
+  EXPECT_LE(hv, truth + 1e-9);
+  // Most of the budget is spent where runs complete: the model learns where they fail.
+  EXPECT_LT(r.not_completed, 150 / 3) << r.not_completed;
 }
 
 TEST(FrontSearch, InvalidOptionsAreRejectedWithTheReason) {

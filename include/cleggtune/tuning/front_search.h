@@ -163,6 +163,7 @@ struct FrontSearchResult {
   int threads = 1;
   std::map<std::string, long> nlopt_results;  // "LN_COBYLA XTOL_REACHED" -> count
   double wall_ms = 0.0;
+  double surrogate_ms = 0.0;  // of wall_ms: fitting and querying the surrogate
 };
 
 struct SearchProgress {

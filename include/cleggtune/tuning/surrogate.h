@@ -88,6 +88,8 @@ class GaussianProcess {
 
  private:
   Eigen::MatrixXd x_;
+  Eigen::MatrixXd xt_;            // x_ transposed and divided by the length scales
+  Eigen::VectorXd inverse_length_;
   Eigen::VectorXd alpha_;  // K^-1 (y - m) / s
   Eigen::LLT<Eigen::MatrixXd> llt_;
   GpHyperparameters h_;
@@ -110,6 +112,11 @@ struct PredictiveMarginal {
   // G(u) = E[max(0, u - T)], the expected improvement below u.
   double ExpectedShortfall(double u) const;
   double Median() const;  // of T
+  double Mean() const;    // of T
+  // Beyond [Quantile(-kTail), Quantile(kTail)] G(u) is 0, or u - Mean(), to
+  // double precision (Phi(-8.5) ~ 1e-17): the EHVI sum skips those strips.
+  static constexpr double kTail = 8.5;
+  double Quantile(double z) const;  // of T, at the standard normal quantile z
 };
 
 // Standard normal distribution.
@@ -126,5 +133,12 @@ double NormalPdf(double z);
 //   EHVI = sum_i (G1(hi_i) - G1(lo_i)) G2(u_i),  G = ExpectedShortfall.
 double ExpectedHypervolumeImprovement(const std::vector<ObjectivePoint>& front, const ObjectivePoint& reference,
                                       const PredictiveMarginal& m1, const PredictiveMarginal& m2);
+
+// The same for a front already filtered: non-dominated, strictly inside
+// `reference`, sorted by f1 ascending (as many candidates share one front).
+std::vector<ObjectivePoint> EhviFront(const std::vector<ObjectivePoint>& front, const ObjectivePoint& reference);
+double ExpectedHypervolumeImprovementSorted(const std::vector<ObjectivePoint>& sorted_front,
+                                            const ObjectivePoint& reference, const PredictiveMarginal& m1,
+                                            const PredictiveMarginal& m2);
 
 }  // namespace cleggtune::tuning
