@@ -69,6 +69,7 @@ void BM_FrontSearchAnalytic(benchmark::State& state) {
   });
   FrontSearchOptions o;
   o.objectives = {"f1", "f2"};
+  o.search = SearchKind::kClassic;  // the surrogate's cost: front_quality_bench
   o.max_evaluations = 3000;
   o.threads = 1;
   for (auto _ : state) benchmark::DoNotOptimize(SearchFront(problem, o));

@@ -39,6 +39,7 @@ double TrueHypervolume(Shape shape) { return shape == Shape::kConvex ? 0.1 + 2.0
 FrontSearchOptions AnalyticOptions(long evaluations, FrontMethod method) {
   FrontSearchOptions o;
   o.objectives = {"f1", "f2"};
+  o.search = SearchKind::kClassic;  // the surrogate search has its own tests below
   o.method = method;
   o.max_evaluations = evaluations;
   o.max_seconds = 600;  // tests use evaluation budgets, never time
@@ -356,6 +357,27 @@ TEST(SurrogateSearch, RunsThatStopEarlyAreModelledAndNeverReachTheFront) {
   EXPECT_LE(hv, truth + 1e-9);
   // Most of the budget is spent where runs complete: the model learns where they fail.
   EXPECT_LT(r.not_completed, 150 / 3) << r.not_completed;
+}
+
+TEST(SurrogateSearch, TheTimeBudgetAndTheStopFlagStopItAndSayWhy) {
+  const FunctionProblem slow(2, {"f1", "f2"}, [](const std::vector<double>& x) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    Evaluation e;
+    e.metrics = {x[0], 1.0 - x[0] + x[1]};
+    return e;
+  });
+  FrontSearchOptions o = SurrogateOptions(100000);
+  o.max_seconds = 0.3;
+  const FrontSearchResult r = SearchFront(slow, o);
+  EXPECT_EQ(r.status, SearchStatus::kTimeLimit);
+  EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
+  EXPECT_GT(r.queries, 0);
+  EXPECT_LT(r.wall_ms, 5000.0);
+  std::atomic<bool> stop{true};
+  o.stop = &stop;
+  const FrontSearchResult stopped = SearchFront(slow, o);
+  EXPECT_EQ(stopped.status, SearchStatus::kInterrupted);
+  EXPECT_TRUE(stopped.archive.empty());
 }
 
 TEST(FrontSearch, InvalidOptionsAreRejectedWithTheReason) {

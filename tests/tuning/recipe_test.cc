@@ -84,6 +84,20 @@ TEST_F(RecipeFiles, TheShippedRecipeHasSpecSevensValues) {
   EXPECT_EQ(r.threads, 0);
 }
 
+TEST_F(RecipeFiles, FrontSearchChoosesTheSurrogateOrTheClassicSearch) {
+  // A recipe without the key (every recipe written before it) gets the default.
+  EXPECT_EQ(ParseTuningRecipe("name: old\nfront: {method: tchebycheff, points: 9}\n", "old.yaml").search,
+            SearchKind::kSurrogate);
+  const TuningRecipe classic = ParseTuningRecipe("front: {search: classic}\n", "c.yaml");
+  EXPECT_EQ(classic.search, SearchKind::kClassic);
+  EXPECT_EQ(classic.SearchOptions().search, SearchKind::kClassic);
+  EXPECT_EQ(ParseTuningRecipe(ToYaml(classic), "resolved").search, SearchKind::kClassic);
+  EXPECT_NE(ToYaml(classic).find("front: {search: classic, method: epsilon_constraint, points: 15}"), std::string::npos)
+      << ToYaml(classic);
+  EXPECT_CONTAINS(RecipeError("front: {search: bayes}\n"),
+                  "bad.yaml:1: front.search: unknown value 'bayes'; expected one of surrogate | classic");
+}
+
 TEST_F(RecipeFiles, ResolvedRecipeReadsBackTheSame) {
   TuningRecipe r = LoadTuningRecipe(std::string(CLEGGTUNE_SOURCE_DIR) + "/tuning/iae_tvu.yaml");
   const TuningRecipe back = ParseTuningRecipe(ToYaml(r), "resolved");

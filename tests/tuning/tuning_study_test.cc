@@ -265,5 +265,46 @@ TEST_F(CiStudy, JsonHasSpecSevensKeys) {
   EXPECT_EQ(summary["controllers"][1]["front"], j["controllers"][1]["front"]);
 }
 
+// The surrogate search on the real closed loop (the CI study's 10-s scenario,
+// SMC+Clegg, 120 evaluations): 1 and 2 threads write byte-identical files,
+// and an interrupted study resumed from its evaluations.csv writes them too.
+TEST_F(CiStudy, TheSurrogateSearchIsIdenticalOnOneAndTwoThreadsAndAfterAResume) {
+  const std::string src = CLEGGTUNE_SOURCE_DIR;
+  const fs::path study = *dir_ / "surrogate.yaml";
+  std::ofstream(study) << "name: surrogate_ci\nscenario: " << src << "/studies/paper.yaml\n"
+                       << "simulation: {duration: 10}\n"
+                       << "disturbances:\n  - {start: 5.0, end: 5.5, input: [0.3, 0.5, 0.3, -0.3, 0.3]}\n"
+                       << "tuning: {include: " << src << "/tuning/ci_small.yaml, front: {search: surrogate}, "
+                       << "budget: {evaluations: 120}}\ntune: [SMC+Clegg]\n";
+  auto run = [&](const std::string& name, int threads, long stop_after, bool resume) {
+    TuneOptions options;
+    options.out_dir = (*dir_ / name).string();
+    options.threads = threads;
+    options.draw_figure = false;
+    options.stop_after = stop_after;
+    options.resume = resume;
+    return RunTuningStudy(LoadTuningStudy(study.string()), options);
+  };
+  const TuningStudyResult one = run("s1", 1, -1, false);
+  EXPECT_EQ(one.controllers[0].search.status, SearchStatus::kCompleted);
+  EXPECT_GT(one.controllers[0].search.surrogate_ms, 0.0);
+  EXPECT_GT(one.controllers[0].front.size(), 10u);
+  run("s2", 2, -1, false);
+  const TuningStudyResult cut = run("s3", 2, 50, false);
+  EXPECT_EQ(cut.status, SearchStatus::kInterrupted);
+  const TuningStudyResult rest = run("s3", 2, -1, true);
+  EXPECT_EQ(rest.controllers[0].search.simulations + rest.controllers[0].search.replayed,
+            static_cast<long>(rest.controllers[0].search.archive.size()));
+  EXPECT_EQ(rest.controllers[0].search.replayed, 50);
+  for (const std::string f : {"front_SMC_Clegg.csv", "evaluations.csv"}) {
+    const std::string a = ReadText(*dir_ / "s1" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_EQ(a, ReadText(*dir_ / "s2" / f)) << f << " differs between 1 and 2 threads";
+    EXPECT_EQ(a, ReadText(*dir_ / "s3" / f)) << f << " differs after --resume";
+  }
+  const json summary = json::parse(ReadText(*dir_ / "s1" / "summary.json"));
+  EXPECT_EQ(summary["controllers"][0]["search"], "surrogate");
+}
+
 }  // namespace
 }  // namespace cleggtune::tuning

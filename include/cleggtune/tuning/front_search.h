@@ -1,6 +1,18 @@
 // Pareto-front search for two objectives of a Problem (problem.h).
 //
-// Method (the numbers are fractions of the evaluation budget E; f~ are the
+// Two searches (FrontSearchOptions::search, docs/tuning.md):
+//  - kSurrogate (the default): a design, then rounds of a batch of
+//    evaluations chosen on Gaussian-process models of the objectives and
+//    constraints (surrogate.h) refitted from the archive each round: the
+//    batch maximises expected hypervolume improvement times the probability
+//    of feasibility (greedily, with a Kriging believer), one slot per round
+//    goes to an extreme of the front, and, when a round can pay for them,
+//    local COBYLA searches of the front's longest gaps start from the
+//    surrogate's solutions, with a budget share that follows the
+//    hypervolume each kind of step gained per evaluation.
+//  - kClassic: the fixed schedule below.
+//
+// Classic method (the numbers are fractions of the evaluation budget E; f~ are the
 // objectives normalised by the current front's ideal and nadir points):
 //  1. design (10 %, at most 512): the initial points (e.g. the configured
 //     gains) and a seeded, digitally shifted Sobol design;
@@ -31,7 +43,9 @@
 // stopped early is infeasible and penalised (f~ = g~ = 10 + 10 (1 - progress)).
 //
 // Determinism: subproblems of a round are independent tasks whose inputs are
-// fixed before the round (starts from the archive, normalisation) and whose
+// fixed before the round (starts from the archive, normalisation; for the
+// surrogate search every model, candidate and share, computed from the
+// archive in its canonical order) and whose
 // budgets are counted in objective queries (a cache hit counts), so the
 // results do not depend on the number of threads or on timing; the tasks'
 // evaluations are merged into the archive in task order. The one allowed
@@ -77,7 +91,7 @@ struct FrontSearchOptions {
   std::array<std::string, 2> objectives{"IAE", "TVu"};  // both minimised
   std::vector<MetricConstraint> constraints;
   FrontMethod method = FrontMethod::kEpsilonConstraint;
-  SearchKind search = SearchKind::kClassic;
+  SearchKind search = SearchKind::kSurrogate;
   int points = 15;              // subproblems of the first sweep (>= 2)
   long max_evaluations = 3000;  // objective queries, cache hits included (> 0)
   double max_seconds = 120.0;   // wall time (> 0)

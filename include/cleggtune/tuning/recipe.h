@@ -27,7 +27,7 @@ struct TuningRecipe {
   std::array<std::string, 2> objectives{"IAE", "TVu"};
   std::vector<MetricConstraint> constraints;
   FrontMethod method = FrontMethod::kEpsilonConstraint;
-  SearchKind search = SearchKind::kClassic;  // front.search
+  SearchKind search = SearchKind::kSurrogate;  // front.search
   int points = 15;
   long evaluations = 3000;  // per controller (objective queries)
   double seconds = 120.0;   // per controller
