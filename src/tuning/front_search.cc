@@ -1206,7 +1206,7 @@ bool Search::SurrogateRound(long batch) {
       std::vector<double> best_x;
       double best = std::numeric_limits<double>::infinity();
       p.function = [&](const double* x, double* f, double* c) {
-        for (std::size_t k = 0; k < n_models; ++k) model(k).gp.Predict(x, &mu[k], &s2[k]);
+        for (std::size_t k = 0; k < n_models; ++k) mu[k] = model(k).gp.PredictMean(x);
         ObjectivePoint t;
         for (int k = 0; k < 2; ++k) {
           const double y = models.objectives[static_cast<std::size_t>(k)].log_scale
@@ -1377,7 +1377,9 @@ void Search::SurrogateSearch() {
   const long e = options_.max_evaluations;
   Design(std::min<long>(remaining_, std::clamp<long>(e / 12, 2L * d_ + 2, 10L * d_)));
   design_size_ = static_cast<long>(archive_.size());
-  const long batch = std::clamp<long>(e / 40, 4, 24);
+  // E/40 per round up to 24 (E = 960); beyond E = 1920, E/80 (fewer,
+  // larger rounds: the model's cost per round grows with the archive).
+  const long batch = std::clamp<long>(std::max(std::min<long>(e / 40, 24), e / 80), 4, 64);
   while (!Stopping() && remaining_ > 0) {
     if (SecondsLeft() <= 0) {
       time_up_ = true;

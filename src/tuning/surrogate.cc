@@ -232,6 +232,26 @@ GaussianProcess GaussianProcess::Fit(const Eigen::MatrixXd& x, const Eigen::Vect
   return GaussianProcess(x, y, best);
 }
 
+void GaussianProcess::CrossCovariance(const double* x, Eigen::VectorXd* k) const {
+  // Scaled query point, then k_i = sf2 (1 + sqrt5 r + 5 r^2 / 3) exp(-sqrt5 r).
+  const double prior = std::exp(h_.log_signal_variance);
+  double xs[16];
+  std::vector<double> xs_heap;
+  double* q = xs;
+  if (d_ > 16) {
+    xs_heap.resize(static_cast<std::size_t>(d_));
+    q = xs_heap.data();
+  }
+  for (int j = 0; j < d_; ++j) q[j] = x[j] * inverse_length_[j];
+  for (Eigen::Index i = 0; i < x_.rows(); ++i) {
+    const double* xi = xt_.col(i).data();
+    double r2 = 0.0;
+    for (int j = 0; j < d_; ++j) r2 += (xi[j] - q[j]) * (xi[j] - q[j]);
+    const double r = std::sqrt(r2);
+    (*k)[i] = prior * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
+  }
+}
+
 void GaussianProcess::Predict(const double* x, double* mean, double* variance, Eigen::VectorXd* v) const {
   const Eigen::Index n = x_.rows();
   const double prior = std::exp(h_.log_signal_variance);
@@ -241,27 +261,19 @@ void GaussianProcess::Predict(const double* x, double* mean, double* variance, E
     if (v) v->resize(0);
     return;
   }
-  // Scaled query point, then k_i = sf2 (1 + sqrt5 r + 5 r^2 / 3) exp(-sqrt5 r).
-  double xs[16];
-  std::vector<double> xs_heap;
-  double* q = xs;
-  if (d_ > 16) {
-    xs_heap.resize(static_cast<std::size_t>(d_));
-    q = xs_heap.data();
-  }
-  for (int j = 0; j < d_; ++j) q[j] = x[j] * inverse_length_[j];
   Eigen::VectorXd k(n);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double* xi = xt_.col(i).data();
-    double r2 = 0.0;
-    for (int j = 0; j < d_; ++j) r2 += (xi[j] - q[j]) * (xi[j] - q[j]);
-    const double r = std::sqrt(r2);
-    k[i] = prior * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
-  }
+  CrossCovariance(x, &k);
   *mean = mean_ + scale_ * k.dot(alpha_);
   Eigen::VectorXd w = llt_.matrixL().solve(k);
   *variance = std::max(0.0, prior - w.squaredNorm()) * scale_ * scale_;
   if (v) *v = std::move(w);
+}
+
+double GaussianProcess::PredictMean(const double* x) const {
+  if (x_.rows() == 0) return mean_;
+  Eigen::VectorXd k(x_.rows());
+  CrossCovariance(x, &k);
+  return mean_ + scale_ * k.dot(alpha_);
 }
 
 double GaussianProcess::PosteriorCovariance(const double* a, const Eigen::VectorXd& va, const double* b,

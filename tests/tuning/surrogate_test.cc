@@ -50,6 +50,7 @@ TEST(GaussianProcess, PosteriorOfTwoPointsMatchesTheTwoByTwoFormulas) {
     gp.Predict(&xs, &m, &v);
     EXPECT_NEAR(m, mean, 1e-12) << "x " << xs;
     EXPECT_NEAR(v, variance, 1e-12) << "x " << xs;
+    EXPECT_EQ(gp.PredictMean(&xs), m);  // the same arithmetic, bit for bit
   }
   // log N(ys; 0, K) = -1/2 ys^T K^-1 ys - 1/2 log det K - log 2 pi.
   const double quad = (a * ys0 * ys0 - 2 * b * ys0 * ys1 + a * ys1 * ys1) / det;

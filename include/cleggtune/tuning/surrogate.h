@@ -75,6 +75,8 @@ class GaussianProcess {
   // Posterior of the latent function (no noise) in target units. `v`, when
   // given, receives L^-1 k(X, x) for PosteriorCovariance.
   void Predict(const double* x, double* mean, double* variance, Eigen::VectorXd* v = nullptr) const;
+  // The posterior mean alone: O(n) instead of the variance's O(n^2).
+  double PredictMean(const double* x) const;
   // Posterior covariance of the latent function at a and b, from their `v`.
   double PosteriorCovariance(const double* a, const Eigen::VectorXd& va, const double* b,
                              const Eigen::VectorXd& vb) const;
@@ -87,6 +89,7 @@ class GaussianProcess {
   static double Kernel(const double* a, const double* b, int d, const GpHyperparameters& h);
 
  private:
+  void CrossCovariance(const double* x, Eigen::VectorXd* k) const;  // k(X, x), standardised
   Eigen::MatrixXd x_;
   Eigen::MatrixXd xt_;            // x_ transposed and divided by the length scales
   Eigen::VectorXd inverse_length_;
