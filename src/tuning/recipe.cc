@@ -62,8 +62,14 @@ struct FrontKeys {
   TuningRecipe* r = nullptr;
   template <typename Archive>
   void Serialize(Archive* a) {
+    std::string search = ToString(r->search);
+    a->Visit("search", &search,
+             Key()
+                 .Choices({ToString(SearchKind::kSurrogate), ToString(SearchKind::kClassic)})
+                 .Doc("surrogate (Gaussian-process models, batches by expected hypervolume improvement) or classic"));
+    ParseSearchKind(search, &r->search);
     std::string method = ToString(r->method);
-    a->Visit("method", &method, Key().Choices(MethodNames()).Doc("how the front's subproblems are posed"));
+    a->Visit("method", &method, Key().Choices(MethodNames()).Doc("how the classic search poses its subproblems"));
     ParseFrontMethod(method, &r->method);
     a->Visit("points", &r->points, Key().In(Range::AtLeast(2)).Doc("subproblems of the first sweep"));
     a->Check({"points"}, [this]() -> std::string {
@@ -230,6 +236,7 @@ FrontSearchOptions TuningRecipe::SearchOptions() const {
   o.objectives = objectives;
   o.constraints = constraints;
   o.method = method;
+  o.search = search;
   o.points = points;
   o.max_evaluations = evaluations;
   o.max_seconds = seconds;

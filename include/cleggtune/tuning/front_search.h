@@ -1,6 +1,18 @@
 // Pareto-front search for two objectives of a Problem (problem.h).
 //
-// Method (the numbers are fractions of the evaluation budget E; f~ are the
+// Two searches (FrontSearchOptions::search, docs/tuning.md):
+//  - kSurrogate (the default): a design, then rounds of a batch of
+//    evaluations chosen on Gaussian-process models of the objectives and
+//    constraints (surrogate.h) refitted from the archive each round: the
+//    batch maximises expected hypervolume improvement times the probability
+//    of feasibility (greedily, with a Kriging believer), one slot per round
+//    goes to an extreme of the front, and, when a round can pay for them,
+//    local COBYLA searches of the front's longest gaps start from the
+//    surrogate's solutions, with a budget share that follows the
+//    hypervolume each kind of step gained per evaluation.
+//  - kClassic: the fixed schedule below.
+//
+// Classic method (the numbers are fractions of the evaluation budget E; f~ are the
 // objectives normalised by the current front's ideal and nadir points):
 //  1. design (10 %, at most 512): the initial points (e.g. the configured
 //     gains) and a seeded, digitally shifted Sobol design;
@@ -31,7 +43,9 @@
 // stopped early is infeasible and penalised (f~ = g~ = 10 + 10 (1 - progress)).
 //
 // Determinism: subproblems of a round are independent tasks whose inputs are
-// fixed before the round (starts from the archive, normalisation) and whose
+// fixed before the round (starts from the archive, normalisation; for the
+// surrogate search every model, candidate and share, computed from the
+// archive in its canonical order) and whose
 // budgets are counted in objective queries (a cache hit counts), so the
 // results do not depend on the number of threads or on timing; the tasks'
 // evaluations are merged into the archive in task order. The one allowed
@@ -60,6 +74,12 @@ enum class FrontMethod { kEpsilonConstraint, kTchebycheff };
 const char* ToString(FrontMethod method);  // "epsilon_constraint", "tchebycheff"
 bool ParseFrontMethod(const std::string& name, FrontMethod* method);
 
+// How the budget is spent (docs/tuning.md): kClassic is the fixed schedule
+// above; kSurrogate learns from the archive (surrogate.h).
+enum class SearchKind { kSurrogate, kClassic };
+const char* ToString(SearchKind kind);  // "surrogate", "classic"
+bool ParseSearchKind(const std::string& name, SearchKind* kind);
+
 // metric <= max and/or metric >= min, checked on every evaluation.
 struct MetricConstraint {
   std::string metric;
@@ -71,6 +91,7 @@ struct FrontSearchOptions {
   std::array<std::string, 2> objectives{"IAE", "TVu"};  // both minimised
   std::vector<MetricConstraint> constraints;
   FrontMethod method = FrontMethod::kEpsilonConstraint;
+  SearchKind search = SearchKind::kSurrogate;
   int points = 15;              // subproblems of the first sweep (>= 2)
   long max_evaluations = 3000;  // objective queries, cache hits included (> 0)
   double max_seconds = 120.0;   // wall time (> 0)
@@ -156,6 +177,7 @@ struct FrontSearchResult {
   int threads = 1;
   std::map<std::string, long> nlopt_results;  // "LN_COBYLA XTOL_REACHED" -> count
   double wall_ms = 0.0;
+  double surrogate_ms = 0.0;  // of wall_ms: fitting and querying the surrogate
 };
 
 struct SearchProgress {
