@@ -68,6 +68,12 @@ struct IsEigenVector<Eigen::Matrix<double, N, 1>> : std::true_type {};
 template <typename T>
 concept Serializable = requires(T t, NameArchive* a) { t.Serialize(a); };
 
+// std::vector of enums with an EnumTable (a list of choices).
+template <typename T>
+struct IsVectorOfEnums : std::false_type {};
+template <typename T, typename A>
+struct IsVectorOfEnums<std::vector<T, A>> : std::bool_constant<HasEnumTable<T>> {};
+
 // std::vector of structs with a Serialize (a list of maps).
 template <typename T>
 struct IsVectorOfStructs : std::false_type {};
@@ -102,6 +108,8 @@ std::string TypeName(const KeySpec& spec) {
     return spec.length ? "list of " + std::to_string(spec.length) + " numbers" : "list of numbers";
   } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
     return "list of strings";
+  } else if constexpr (IsVectorOfEnums<T>::value) {
+    return "list of choices";
   } else if constexpr (IsStdVector<T>::value) {
     return "list of maps";
   } else {
@@ -195,6 +203,9 @@ class ReadArchive {
     if constexpr (IsStdOptional<T>::value) {
       if (node.IsNull()) {
         value->reset();
+      } else if (!spec.null_name.empty() && node.IsScalar()) {
+        node.AsChoice({spec.null_name});  // the word, or an error naming it
+        value->reset();
       } else {
         typename T::value_type v = value->value_or(typename T::value_type{});
         ReadValue(node, &v, spec);
@@ -223,6 +234,15 @@ class ReadArchive {
       *value = node.AsStrings();
       if (!spec.choices.empty()) {
         for (std::size_t i = 0; i < value->size(); ++i) node[i].AsChoice(spec.choices);
+      }
+    } else if constexpr (IsVectorOfEnums<T>::value) {
+      using Item = typename T::value_type;
+      value->clear();
+      if (node.IsNull()) return;
+      for (const yaml::ConfigNode& item : node.Items()) {
+        Item v{};
+        ParseEnum(item.AsChoice(EnumNames<Item>()), &v);
+        value->push_back(v);
       }
     } else if constexpr (IsStdVector<T>::value) {
       using Item = typename T::value_type;
@@ -343,13 +363,22 @@ std::string ScalarText(const T& value) {
   }
 }
 
+// ScalarText, with an unset optional written as its spec's null_name.
+template <typename T>
+std::string ValueText(const T& value, const KeySpec& spec) {
+  if constexpr (IsStdOptional<T>::value) {
+    if (!value && !spec.null_name.empty()) return spec.null_name;
+  }
+  return ScalarText(value);
+}
+
 // A map on one line: {a: 1, b: [2, 3], c: {d: 4}}.
 class FlowArchive {
  public:
   template <typename T>
   void Visit(const char* name, T* value, const KeySpec& spec = {}) {
     if (spec.omit_default && IsDefaultValue(*value)) return;
-    text += (text.empty() ? "" : ", ") + std::string(name) + ": " + ScalarText(*value);
+    text += (text.empty() ? "" : ", ") + std::string(name) + ": " + ValueText(*value, spec);
   }
   void Check(std::initializer_list<const char*>, const std::function<std::string()>&) {}
   std::string text;
@@ -386,7 +415,7 @@ class WriteArchive {
         for (auto& item : *value) out_ << Pad() << "  - " << FlowMapText(item) << "\n";
       }
     } else {
-      Line(name, ScalarText(*value), spec);
+      Line(name, ValueText(*value, spec), spec);
     }
   }
   void Check(std::initializer_list<const char*>, const std::function<std::string()>&) {}
@@ -509,8 +538,17 @@ class DocArchive {
       item.Serialize(&inner);
       rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
     } else {
-      row.default_value = ScalarText(*value);
+      row.default_value = ValueText(*value, spec);
       rows_.push_back(row);
+      // An optional map documents its keys too.
+      if constexpr (IsStdOptional<T>::value) {
+        if constexpr (Serializable<typename T::value_type>) {
+          typename T::value_type inner_value = value->value_or(typename T::value_type{});
+          DocArchive inner(path);
+          inner_value.Serialize(&inner);
+          rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
+        }
+      }
     }
   }
   void Check(std::initializer_list<const char*>, const std::function<std::string()>&) {}

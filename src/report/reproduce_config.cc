@@ -2,112 +2,134 @@
 
 #include <sstream>
 
+#include "config/archives.h"
 #include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {
 
 using yaml::ConfigNode;
-using yaml::Range;
 
-const std::vector<std::string> kPlatformNames{"dynamic", "kinematic", "compensated"};
+std::string NoDuplicatePlatforms(const std::vector<PlatformMode>& platforms) {
+  for (std::size_t i = 0; i < platforms.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (platforms[i] == platforms[j]) return "platform listed twice";
+  return "";
+}
 
-std::vector<PlatformMode> ReadPlatforms(const ConfigNode& node) {
-  std::vector<PlatformMode> out;
-  for (const ConfigNode& item : node.Items()) {
-    PlatformMode mode = PlatformMode::kDynamic;
-    ParseEnum(item.AsChoice(kPlatformNames), &mode);
-    for (PlatformMode m : out)
-      if (m == mode) item.Fail("platform listed twice");
-    out.push_back(mode);
+// stability_map.lambda1 / .kD: {min, max, points, scale}.
+struct AxisKeys {
+  GridAxis* axis = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    std::string scale = axis->log ? "log" : "linear";
+    a->Visit("min", &axis->min, Key().In(axis->log ? Range::Positive() : Range::Any()).Doc("first grid value"));
+    a->Visit("max", &axis->max, Key().In(Range::AtLeast(axis->min, "min")).Doc("last grid value"));
+    a->Visit("points", &axis->points, Key().In(Range::Closed(1, 200)).Doc("grid points"));
+    a->Visit("scale", &scale, Key().Choices({"log", "linear"}).Doc("grid spacing"));
+    axis->log = scale == "log";
+    // A log axis needs min > 0 whichever key came first.
+    a->Check({"min"}, [this]() -> std::string {
+      return axis->log && !(axis->min > 0) ? "a log axis needs min > 0, got " + yaml::FormatNumber(axis->min) : "";
+    });
   }
-  if (out.empty()) node.Fail("expected at least one platform");
-  return out;
-}
+};
 
-IntegratorOptions ReadIntegrator(const ConfigNode& node, IntegratorOptions o) {
-  node.CheckKeys({"method", "rtol", "atol", "max_steps"});
-  if (const ConfigNode method = node["method"]; method.IsPresent()) {
-    ParseEnum(method.AsChoice(EnumNames<IntegratorMethod>()), &o.method);
+struct StabilityKeys {
+  StabilityOptions* o = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("epsilon", &o->epsilon,
+             Key().In(Range::GreaterThan(0)).Doc("central-difference step, relative to max(1, |x_j|)"));
+    a->Visit("neutral_tolerance", &o->neutral_tolerance,
+             Key().In(Range::GreaterThan(0)).Doc("|z - 1| below this: a neutral eigenvalue"));
+    a->Visit("integrator", &o->integrator, Key().Flow().Doc("the interval integration of the linearisation"));
   }
-  node.Read("rtol", &o.rtol, Range::Positive());
-  node.Read("atol", &o.atol, Range::Positive());
-  node.Read("max_steps", &o.max_steps, Range::AtLeast(1));
-  return o;
-}
+};
 
-GridAxis ReadAxis(const ConfigNode& node, GridAxis axis) {
-  node.CheckKeys({"min", "max", "points", "scale"});
-  if (const ConfigNode scale = node["scale"]; scale.IsPresent()) {
-    axis.log = scale.AsChoice({"log", "linear"}) == "log";
+struct StabilityMapKeys {
+  ReproduceOptions* o = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("delta", &o->map_delta,
+             Key().Unit("m").In(Range::Positive()).OmitDefault().Doc("delta of the map (default: the SMC controller's)"));
+    AxisKeys lambda1{&o->map_lambda1}, k_d{&o->map_k_d};
+    a->Visit("lambda1", &lambda1, Key().Flow().Doc("the lambda1 grid (1/s)"));
+    a->Visit("kD", &k_d, Key().Flow().Doc("the kD grid (m/s)"));
   }
-  node.Read("min", &axis.min, axis.log ? Range::Positive() : Range::Any());
-  node.Read("max", &axis.max, Range::AtLeast(axis.min, "min"));
-  node.Read("points", &axis.points, Range::Closed(1, 200));
-  return axis;
-}
+};
 
-std::vector<double> ReadValues(const ConfigNode& node, const Range& range) {
-  std::vector<double> v = node.AsDoubles(ConfigNode::kAnyLength, range);
-  if (v.empty()) node.Fail("expected at least one value");
-  return v;
-}
+struct SaturationKeys {
+  ReproduceOptions* o = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("levels", &o->saturation_levels,
+             Key().In(Range::NonNegative()).Doc("limits = level x base; 0 = no saturation"));
+    a->Check({"levels"}, [this]() -> std::string {
+      return o->saturation_levels.empty() ? "expected at least one value" : "";
+    });
+    a->Visit("base", &o->saturation_base, Key().Unit("m/s, rad/s x4").In(Range::Positive()).Doc("limits at level 1"));
+  }
+};
+
+struct MonteCarloKeys {
+  MonteCarloOptions* o = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("runs", &o->runs, Key().In(Range::Closed(0, 100000)).Doc("draws of B per platform variant"));
+    a->Visit("band", &o->band, Key().In(Range::NonNegative()).Doc("each B_i uniform in B_i (1 +- band)"));
+    a->Check({"band"}, [this]() -> std::string {
+      return o->band < 1 ? "" : "must be < 1 (B1, B2 must stay > 0), got " + yaml::FormatNumber(o->band);
+    });
+    a->Visit("seed", &o->seed, Key().Doc("draw n uses a generator seeded from (seed, n)"));
+    a->Visit("platforms", &o->platforms, Key().Doc("the variants it runs on ([] for none)"));
+    a->Check({"platforms"}, [this] { return NoDuplicatePlatforms(o->platforms); });
+  }
+};
+
+// The `reproduce:` block: ReproduceOptions (report/reproduce.h).
+struct ReproduceKeys {
+  ReproduceOptions* o = nullptr;
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("platforms", &o->platforms, Key().Doc("variants of Table 1 and of every study"));
+    a->Check({"platforms"}, [this]() -> std::string {
+      return o->platforms.empty() ? "expected at least one platform" : NoDuplicatePlatforms(o->platforms);
+    });
+    a->Visit("integrator", &o->integrator,
+             Key().Flow().NullAs("study").Doc("replaces simulation.integrator for every run; `study` keeps the study's"));
+    a->Visit("integrator_check", &o->integrator_check,
+             Key().Doc("Table 1 again with the study's own integrator (when it differs)"));
+    a->Visit("threads", &o->threads, Key().In(Range::Closed(0, 256)).Doc("worker threads; 0 = all cores"));
+    a->Visit("tail_window", &o->tail_window, Key().Unit("s").In(Range::Positive()).Doc("the evidence window at the end of each run"));
+    a->Visit("tracking_bound", &o->tracking_bound,
+             Key().Unit("m").In(Range::Positive()).Doc("a run settles when max ||e|| over the tail window stays below it"));
+    StabilityKeys stability{&o->stability};
+    a->Visit("stability", &stability, Key().Flow().Doc("the linearisation of the one-step map"));
+    StabilityMapKeys map{o};
+    a->Visit("stability_map", &map, Key().Doc("the (lambda1, kD) stability map"));
+    a->Visit("k_cl", &o->k_cl, Key().In(Range::UnitInterval()).Doc("K_Cl values of the sweep (SMC+Clegg only)"));
+    a->Check({"k_cl"}, [this]() -> std::string { return o->k_cl.empty() ? "expected at least one value" : ""; });
+    a->Visit("sample_times", &o->sample_times, Key().Unit("s").In(Range::Positive()).Doc("Ts values of the sweep"));
+    a->Check({"sample_times"}, [this]() -> std::string {
+      return o->sample_times.empty() ? "expected at least one value" : "";
+    });
+    a->Visit("noise_levels", &o->noise_levels,
+             Key().Unit("m").In(Range::NonNegative()).Doc("std of the Gaussian noise on the measured h_ee"));
+    a->Check({"noise_levels"}, [this]() -> std::string {
+      return o->noise_levels.empty() ? "expected at least one value" : "";
+    });
+    SaturationKeys saturation{o};
+    a->Visit("saturation", &saturation, Key().Flow().Doc("the saturation sweep"));
+    MonteCarloKeys monte_carlo{&o->monte_carlo};
+    a->Visit("monte_carlo", &monte_carlo, Key().Flow().Doc("the Monte-Carlo over B"));
+  }
+};
 
 void ReadOptions(const ConfigNode& node, ReproduceOptions* o) {
   if (!node.IsPresent() || node.IsNull()) return;
-  node.CheckKeys({"platforms", "integrator", "integrator_check", "threads", "tail_window",
-                  "tracking_bound", "stability", "stability_map", "k_cl", "sample_times",
-                  "noise_levels", "saturation", "monte_carlo"});
-  if (const ConfigNode p = node["platforms"]; p.IsPresent()) o->platforms = ReadPlatforms(p);
-  if (const ConfigNode integ = node["integrator"]; integ.IsPresent()) {
-    if (integ.IsScalar()) {
-      integ.AsChoice({"study"});  // `integrator: study` keeps simulation.integrator
-      o->integrator.reset();
-    } else {
-      o->integrator = ReadIntegrator(integ, o->integrator.value_or(IntegratorOptions{}));
-    }
-  }
-  node.Read("integrator_check", &o->integrator_check);
-  node.Read("threads", &o->threads, Range::Closed(0, 256));
-  node.Read("tail_window", &o->tail_window, Range::Positive());
-  node.Read("tracking_bound", &o->tracking_bound, Range::Positive());
-  if (const ConfigNode s = node["stability"]; s.IsPresent()) {
-    s.CheckKeys({"epsilon", "neutral_tolerance", "integrator"});
-    s.Read("epsilon", &o->stability.epsilon, Range::GreaterThan(0));
-    s.Read("neutral_tolerance", &o->stability.neutral_tolerance, Range::GreaterThan(0));
-    if (const ConfigNode integ = s["integrator"]; integ.IsPresent()) {
-      o->stability.integrator = ReadIntegrator(integ, o->stability.integrator);
-    }
-  }
-  if (const ConfigNode m = node["stability_map"]; m.IsPresent()) {
-    m.CheckKeys({"delta", "lambda1", "kD"});
-    if (const ConfigNode d = m["delta"]; d.IsPresent()) o->map_delta = d.AsDouble(Range::Positive());
-    if (const ConfigNode a = m["lambda1"]; a.IsPresent()) o->map_lambda1 = ReadAxis(a, o->map_lambda1);
-    if (const ConfigNode a = m["kD"]; a.IsPresent()) o->map_k_d = ReadAxis(a, o->map_k_d);
-  }
-  if (const ConfigNode v = node["k_cl"]; v.IsPresent()) o->k_cl = ReadValues(v, Range::UnitInterval());
-  if (const ConfigNode v = node["sample_times"]; v.IsPresent())
-    o->sample_times = ReadValues(v, Range::Positive());
-  if (const ConfigNode v = node["noise_levels"]; v.IsPresent())
-    o->noise_levels = ReadValues(v, Range::NonNegative());
-  if (const ConfigNode s = node["saturation"]; s.IsPresent()) {
-    s.CheckKeys({"levels", "base"});
-    if (const ConfigNode v = s["levels"]; v.IsPresent())
-      o->saturation_levels = ReadValues(v, Range::NonNegative());
-    s.Read("base", &o->saturation_base, Range::Positive());
-  }
-  if (const ConfigNode mc = node["monte_carlo"]; mc.IsPresent()) {
-    mc.CheckKeys({"runs", "band", "seed", "platforms"});
-    mc.Read("runs", &o->monte_carlo.runs, Range::Closed(0, 100000));
-    if (const ConfigNode band = mc["band"]; band.IsPresent()) {
-      o->monte_carlo.band = band.AsDouble(Range::NonNegative());
-      if (!(o->monte_carlo.band < 1)) band.Fail("must be < 1 (B1, B2 must stay > 0), got " + band.Describe());
-    }
-    mc.Read("seed", &o->monte_carlo.seed);
-    if (const ConfigNode p = mc["platforms"]; p.IsPresent()) {
-      o->monte_carlo.platforms = p.Items().empty() ? std::vector<PlatformMode>{} : ReadPlatforms(p);
-    }
-  }
+  ReproduceKeys keys{o};
+  config::ReadArchive::ReadStruct(node, &keys);
   std::string error;
   if (!o->IsValid(&error)) node.Fail(error);
 }
@@ -141,35 +163,6 @@ ReproduceStudy Read(const ConfigNode& root) {
   return out;
 }
 
-std::string Num(double v) { return yaml::FormatNumber(v); }
-
-template <typename C>
-std::string List(const C& values) {
-  std::string s = "[";
-  bool first = true;
-  for (double v : values) {
-    s += (first ? "" : ", ") + Num(v);
-    first = false;
-  }
-  return s + "]";
-}
-
-std::string Platforms(const std::vector<PlatformMode>& p) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < p.size(); ++i) s += (i ? ", " : "") + std::string(ToString(p[i]));
-  return s + "]";
-}
-
-std::string Integrator(const IntegratorOptions& o) {
-  return std::string("{method: ") + ToString(o.method) + ", rtol: " + Num(o.rtol) +
-         ", atol: " + Num(o.atol) + ", max_steps: " + std::to_string(o.max_steps) + "}";
-}
-
-std::string Axis(const GridAxis& a) {
-  return "{min: " + Num(a.min) + ", max: " + Num(a.max) + ", points: " + std::to_string(a.points) +
-         ", scale: " + (a.log ? "log" : "linear") + "}";
-}
-
 }  // namespace
 
 ReproduceStudy LoadReproduceStudy(const std::string& path) { return Read(LoadStudyDocument(path)); }
@@ -180,31 +173,23 @@ ReproduceStudy ParseReproduceStudy(const std::string& yaml_text, const std::stri
   return s;
 }
 
-std::string ToYaml(const ReproduceOptions& o) {
-  std::ostringstream out;
-  out << "reproduce:\n"
-      << "  platforms: " << Platforms(o.platforms) << "\n"
-      << "  integrator: " << (o.integrator ? Integrator(*o.integrator) : std::string("study")) << "\n"
-      << "  integrator_check: " << (o.integrator_check ? "true" : "false") << "\n"
-      << "  threads: " << o.threads << "  # 0 = all cores\n"
-      << "  tail_window: " << Num(o.tail_window) << "  # s\n"
-      << "  tracking_bound: " << Num(o.tracking_bound) << "  # m\n"
-      << "  stability: {epsilon: " << Num(o.stability.epsilon)
-      << ", neutral_tolerance: " << Num(o.stability.neutral_tolerance)
-      << ", integrator: " << Integrator(o.stability.integrator) << "}\n"
-      << "  stability_map:\n";
-  if (o.map_delta) out << "    delta: " << Num(*o.map_delta) << "\n";
-  out << "    lambda1: " << Axis(o.map_lambda1) << "\n"
-      << "    kD: " << Axis(o.map_k_d) << "\n"
-      << "  k_cl: " << List(o.k_cl) << "\n"
-      << "  sample_times: " << List(o.sample_times) << "  # s\n"
-      << "  noise_levels: " << List(o.noise_levels) << "  # m\n"
-      << "  saturation: {levels: " << List(o.saturation_levels) << ", base: " << List(o.saturation_base)
-      << "}\n"
-      << "  monte_carlo: {runs: " << o.monte_carlo.runs << ", band: " << Num(o.monte_carlo.band)
-      << ", seed: " << o.monte_carlo.seed << ", platforms: " << Platforms(o.monte_carlo.platforms)
-      << "}\n";
-  return out.str();
+std::string ToYaml(const ReproduceOptions& options) {
+  ReproduceOptions o = options;
+  ReproduceKeys keys{&o};
+  std::string block = config::WriteYaml(keys);
+  std::string out = "reproduce:\n";
+  for (std::size_t p = 0; p < block.size();) {
+    const std::size_t e = block.find('\n', p);
+    out += "  " + block.substr(p, e - p) + "\n";
+    p = e + 1;
+  }
+  return out;
+}
+
+std::vector<KeyDoc> ReproduceKeysDoc() {
+  ReproduceOptions o;
+  ReproduceKeys keys{&o};
+  return config::DocumentStruct(keys, "reproduce");
 }
 
 }  // namespace cleggtune

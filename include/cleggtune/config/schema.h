@@ -82,6 +82,10 @@ struct KeySpec {
   // Keys a nested map accepts besides its declared ones, consumed before
   // reading (a `plant:` block's `include`).
   std::vector<std::string> also_allowed;
+  // An optional key whose unset state is written as this word rather than
+  // null (`integrator: study`: use the study's own); the word reads back as
+  // unset.
+  std::string null_name;
 
   KeySpec& Unit(std::string u) { unit = std::move(u); return *this; }
   KeySpec& Doc(std::string d) { doc = std::move(d); return *this; }
@@ -92,6 +96,7 @@ struct KeySpec {
   KeySpec& Choices(std::vector<std::string> c) { choices = std::move(c); return *this; }
   KeySpec& OmitDefault() { omit_default = true; return *this; }
   KeySpec& AlsoAllowed(std::vector<std::string> k) { also_allowed = std::move(k); return *this; }
+  KeySpec& NullAs(std::string word) { null_name = std::move(word); return *this; }
 };
 
 // Start of a key's spec: a->Visit("rtol", &rtol, Key().In(Range::Positive()).Doc("..."))

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/report/reproduce.h"
@@ -40,5 +41,8 @@ ReproduceStudy ParseReproduceStudy(const std::string& yaml_text, const std::stri
 // The resolved `reproduce:` block (every default written out) as YAML that
 // the loader reads back.
 std::string ToYaml(const ReproduceOptions& options);
+
+// Every key of the `reproduce:` block, for `cleggtune keys reproduce`.
+std::vector<KeyDoc> ReproduceKeysDoc();
 
 }  // namespace cleggtune
