@@ -135,11 +135,11 @@ struct InitialStateKeys {
   State* q = nullptr;
   template <typename Archive>
   void Serialize(Archive* a) {
-    a->Visit("x", &(*q)[kX], Key().Unit("m"));
-    a->Visit("y", &(*q)[kY], Key().Unit("m"));
-    a->Visit("psi", &(*q)[kPsi], Key().Unit("rad"));
-    a->Visit("u", &(*q)[kU], Key().Unit("m/s"));
-    a->Visit("omega", &(*q)[kOmega], Key().Unit("rad/s"));
+    a->Visit("x", &(*q)[kX], Key().Unit("m").Doc("platform position (the point a ahead of the wheel axis)"));
+    a->Visit("y", &(*q)[kY], Key().Unit("m").Doc("platform position"));
+    a->Visit("psi", &(*q)[kPsi], Key().Unit("rad").Doc("platform heading"));
+    a->Visit("u", &(*q)[kU], Key().Unit("m/s").Doc("linear velocity"));
+    a->Visit("omega", &(*q)[kOmega], Key().Unit("rad/s").Doc("angular velocity"));
     Eigen::Vector3d theta = q->segment<3>(kTheta1);
     a->Visit("theta", &theta, Key().Unit("rad").Doc("arm joints theta1..3"));
     q->segment<3>(kTheta1) = theta;  // a reader's value

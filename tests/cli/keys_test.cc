@@ -1,0 +1,44 @@
+// `cleggtune keys`: the reference of every config key comes from the
+// declarations, docs/keys.md is its Markdown form, and every key is documented.
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cleggtune/config/study_config.h"
+#include "cleggtune/report/reproduce_config.h"
+#include "cleggtune/tuning/recipe.h"
+#include "test_util/cli_runner.h"
+
+namespace {
+namespace fs = std::filesystem;
+using cleggtune::testing_util::ReadText;
+using cleggtune::testing_util::RunCli;
+
+TEST(Keys, DocsKeysMdIsTheGeneratedReference) {
+  const fs::path dir = fs::temp_directory_path();
+  const auto o = RunCli("keys --markdown", dir);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string committed = ReadText(fs::path(CLEGGTUNE_SOURCE_DIR) / "docs/keys.md");
+  EXPECT_EQ(committed, o.out) << "docs/keys.md drifted from the code: regenerate it with "
+                                 "`build/cleggtune keys --markdown > docs/keys.md`";
+}
+
+TEST(Keys, EveryKeyHasADoc) {
+  for (const auto& rows : {cleggtune::StudyKeys(), cleggtune::tuning::RecipeKeysDoc(), cleggtune::ReproduceKeysDoc()}) {
+    for (const cleggtune::KeyDoc& r : rows) EXPECT_FALSE(r.doc.empty()) << r.path;
+  }
+}
+
+TEST(Keys, ASectionAloneAndAnUnknownSectionWithASuggestion) {
+  const fs::path dir = fs::temp_directory_path();
+  auto o = RunCli("keys recipe", dir);
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("budget.evaluations"), std::string::npos);
+  EXPECT_EQ(o.out.find("simulation.sample_time"), std::string::npos);
+  o = RunCli("keys recipie", dir);
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("did you mean 'recipe'?"), std::string::npos) << o.err;
+}
+
+}  // namespace
