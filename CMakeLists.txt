@@ -11,6 +11,12 @@ endif()
 
 option(CLEGGTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CLEGGTUNE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# CI turns this on: the project's code and tests compile warning-free.
+option(CLEGGTUNE_WERROR "Treat compiler warnings as errors (-Werror)" OFF)
+set(CLEGGTUNE_WARNINGS -Wall -Wextra)
+if(CLEGGTUNE_WERROR)
+  list(APPEND CLEGGTUNE_WARNINGS -Werror)
+endif()
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -42,7 +48,7 @@ target_include_directories(cleggtune PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_options(cleggtune PRIVATE -Wall -Wextra -Wpedantic)
+target_compile_options(cleggtune PRIVATE ${CLEGGTUNE_WARNINGS} -Wpedantic)
 # Public headers use only Eigen; SUNDIALS, NLopt, Ceres, yaml-cpp, zstd, lz4,
 # SQLite stay private.
 target_link_libraries(cleggtune
@@ -57,7 +63,7 @@ file(GLOB_RECURSE CLEGGTUNE_CLI_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
 add_executable(cleggtune_cli ${CLEGGTUNE_CLI_SOURCES})
 set_target_properties(cleggtune_cli PROPERTIES OUTPUT_NAME cleggtune)
-target_compile_options(cleggtune_cli PRIVATE -Wall -Wextra)
+target_compile_options(cleggtune_cli PRIVATE ${CLEGGTUNE_WARNINGS})
 target_include_directories(cleggtune_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cleggtune_cli PRIVATE cleggtune CLI11::CLI11
                       nlohmann_json::nlohmann_json yaml-cpp)

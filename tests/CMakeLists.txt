@@ -19,14 +19,34 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
   set(target cleggtune_${folder}_tests)
   add_executable(${target} ${sources})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${target} PRIVATE ${CLEGGTUNE_WARNINGS})
   target_link_libraries(${target} PRIVATE cleggtune GTest::gtest_main yaml-cpp
                         nlohmann_json::nlohmann_json)
   target_compile_definitions(${target} PRIVATE
     CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEGGTUNE_CLI="$<TARGET_FILE:cleggtune_cli>")
   add_dependencies(${target} cleggtune_cli)
-  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(folder STREQUAL "tuning")
+    # The CI tuning study is run once per ctest run, on 1 and 2 threads, by
+    # two fixture tests; the tuning tests replay it from these directories
+    # (a few ms each) instead of re-running it in every test's process.
+    set(fixtures ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+    target_compile_definitions(${target} PRIVATE CLEGGTUNE_FIXTURES_DIR="${fixtures}")
+    foreach(threads 1 2)
+      add_test(NAME Fixture.TuneCiStudyOn${threads}Threads
+               COMMAND $<TARGET_FILE:cleggtune_cli> tune studies/pareto_ci.yaml --threads ${threads}
+                       --overwrite --json --out ${fixtures}/pareto_ci_${threads}
+               WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+      set_tests_properties(Fixture.TuneCiStudyOn${threads}Threads PROPERTIES
+                           FIXTURES_SETUP ci_tuning_study TIMEOUT 600)
+    endforeach()
+    gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED ci_tuning_study)
+  else()
+    gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endforeach()
 
 # A tiny consumer project built against the installed tree (find_package).

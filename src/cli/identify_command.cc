@@ -111,6 +111,6 @@ CLEGGTUNE_REGISTER_COMMAND(identify, [](CLI::App& app) -> cleggtune::cli::Action
       "identify", "Fit the platform parameters B1..B6 to logs (equation error, then output error in Ceres)");
   sub->add_option("study", args->study, "Identification study (YAML)")->required();
   sub->add_option("--out", args->out, "Results directory (default: results/<name>)")->check(cleggtune::cli::NonEmptyPath());
-  sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (SPEC §6)");
+  sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout; see docs/json.md)");
   return [args] { return RunIdentify(*args); };
 });

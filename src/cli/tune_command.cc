@@ -90,7 +90,7 @@ int RunTune(const TuneArgs& args) {
 CLEGGTUNE_REGISTER_COMMAND(tune, [](CLI::App& app) -> cleggtune::cli::Action {
   auto args = std::make_shared<TuneArgs>();
   CLI::App* sub = app.add_subcommand(
-      "tune", "Search the Pareto fronts of a tuning study's controllers (SPEC section 7)");
+      "tune", "Search the Pareto fronts (IAE against TVu by default) of a tuning study's controllers");
   sub->add_option("study", args->study, "Tuning study (YAML)")->required();
   sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   sub->add_flag("--resume", args->resume,

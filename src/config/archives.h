@@ -207,7 +207,10 @@ class ReadArchive {
         node.AsChoice({spec.null_name});  // the word, or an error naming it
         value->reset();
       } else {
-        typename T::value_type v = value->value_or(typename T::value_type{});
+        using Item = typename T::value_type;
+        Item v{};
+        if constexpr (IsEigenVector<Item>::value) v.setZero();  // Eigen leaves {} uninitialised
+        if (value->has_value()) v = **value;
         ReadValue(node, &v, spec);
         *value = std::move(v);
       }
@@ -543,7 +546,8 @@ class DocArchive {
       // An optional map documents its keys too.
       if constexpr (IsStdOptional<T>::value) {
         if constexpr (Serializable<typename T::value_type>) {
-          typename T::value_type inner_value = value->value_or(typename T::value_type{});
+          typename T::value_type inner_value{};
+          if (value->has_value()) inner_value = **value;
           DocArchive inner(path);
           inner_value.Serialize(&inner);
           rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());

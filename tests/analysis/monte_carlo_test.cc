@@ -113,7 +113,8 @@ TEST(MonteCarlo, RejectsInvalidOptions) {
 }
 
 TEST(MonteCarlo, DrawsStayInTheBandAndDependOnlyOnSeedAndIndex) {
-  const std::array<double, 6> B = Scenario{}.plant.B;
+  const Scenario defaults;
+  const std::array<double, 6> B = defaults.plant.B;
   std::set<double> seen;
   for (int n = 0; n < 200; ++n) {
     const auto d = DrawB(B, 0.2, 7, n);

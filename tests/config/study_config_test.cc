@@ -143,7 +143,9 @@ void ExpectSameStudy(const StudyConfig& a, const StudyConfig& b) {
   EXPECT_EQ(x.noise.position_std, y.noise.position_std);
   EXPECT_EQ(x.noise.seed, y.noise.seed);
   ASSERT_EQ(x.limits.has_value(), y.limits.has_value());
-  if (x.limits) EXPECT_EQ(*x.limits, *y.limits);
+  if (x.limits) {
+    EXPECT_EQ(*x.limits, *y.limits);
+  }
   ASSERT_EQ(a.controllers.size(), b.controllers.size());
   for (std::size_t i = 0; i < a.controllers.size(); ++i) {
     const ControllerConfig& c = a.controllers[i];

@@ -157,8 +157,11 @@ TEST(BagReader, BagDirectoryWithMcapStorageAndRefusedCompressionModes) {
                            "  relative_file_paths:\n    - run_0.mcap\n  compression_format: \"\"\n"
                            "  compression_mode: \"\"\n";
   std::ofstream(dir / "metadata.yaml") << meta;
-  const std::vector<BagSeries> a = ReadBagSeries(dir.string(), {{"/odom", {"twist.twist.linear.x"}}});
-  const std::vector<BagSeries> b = ReadBagSeries(kData + "short_lz4.mcap", {{"/odom", {"twist.twist.linear.x"}}});
+  BagSeriesRequest odom;
+  odom.topic = "/odom";
+  odom.fields = {"twist.twist.linear.x"};
+  const std::vector<BagSeries> a = ReadBagSeries(dir.string(), {odom});
+  const std::vector<BagSeries> b = ReadBagSeries(kData + "short_lz4.mcap", {odom});
   EXPECT_EQ(a[0].values, b[0].values);
   EXPECT_EQ(a[0].stamp_ns, b[0].stamp_ns);
   std::string zipped = meta;

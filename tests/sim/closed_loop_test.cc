@@ -109,7 +109,8 @@ TEST(ClosedLoop, DivergedRunReturnsAStatusWithPartialMetrics) {
 }
 
 TEST(ClosedLoop, NonFiniteGainsAreRejectedBeforeTheRun) {
-  const ClosedLoop loop{Scenario{}};
+  const Scenario scenario;
+  const ClosedLoop loop(scenario);
   ControllerConfig c;
   c.delta = 0;
   EXPECT_THROW(loop.Run(c), std::invalid_argument);

@@ -60,12 +60,26 @@ class CiStudy : public ::testing::Test {
     one_.reset();
     delete dir_;
   }
+  // The study's result on `threads` threads. Under ctest the study has been
+  // computed once by the fixture tests (Fixture.TuneCiStudyOn*Threads, run
+  // as `cleggtune tune` on 1 and 2 threads): its results directory is copied
+  // and the same search replays every evaluation from it, which gives the
+  // same result object and files in milliseconds. Run alone (no fixture),
+  // the test computes the study itself.
   static const TuningStudyResult& Run(std::unique_ptr<TuningStudyResult>* slot, int threads, const char* name) {
     if (!*slot) {
       TuneOptions options;
       options.out_dir = (*dir_ / name).string();
       options.threads = threads;
       options.draw_figure = threads == 2;
+#ifdef CLEGGTUNE_FIXTURES_DIR
+      const fs::path fixture = fs::path(CLEGGTUNE_FIXTURES_DIR) / ("pareto_ci_" + std::to_string(threads));
+      if (fs::exists(fixture / "evaluations.csv")) {
+        fs::copy(fixture, options.out_dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+        fs::remove(fs::path(options.out_dir) / ".cleggtune.lock");
+        options.resume = true;
+      }
+#endif
       *slot = std::make_unique<TuningStudyResult>(RunTuningStudy(LoadTuningStudy(kStudy), options));
     }
     return **slot;

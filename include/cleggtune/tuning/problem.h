@@ -57,7 +57,12 @@ class FunctionProblem : public Problem {
   int Dimension() const override { return dimension_; }
   std::vector<std::string> ParameterNames() const override {
     std::vector<std::string> names;
-    for (int i = 0; i < dimension_; ++i) names.push_back("x" + std::to_string(i + 1));
+    for (int i = 0; i < dimension_; ++i) {
+      // Appended, not "x" + ...: GCC 12 warns falsely (-Wrestrict) on operator+.
+      std::string name = "x";
+      name.append(std::to_string(i + 1));
+      names.push_back(std::move(name));
+    }
     return names;
   }
   std::vector<double> Parameters(const std::vector<double>& x) const override { return x; }
