@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "cleggtune/control/smc.h"
+#include "cleggtune/control/super_twisting_smc.h"
 #include "config/archives.h"
 
 namespace cleggtune {
@@ -14,6 +15,7 @@ namespace {
 std::vector<ControllerTypeInfo> BuiltInControllerTypes() {
   std::vector<ControllerTypeInfo> types;
   for (auto& t : SmcTypes()) types.push_back(std::move(t));
+  for (auto& t : SuperTwistingTypes()) types.push_back(std::move(t));
   return types;
 }
 
@@ -93,7 +95,9 @@ std::string ControllerConfig::ExplainUnknownKey(const std::string& key) const {
     if (t.FindKey(key)) types += (types.empty() ? "" : ", ") + t.name;
   }
   if (types.empty()) return "";
-  return key + " applies only to " + types + "; controller '" + name + "' has type " + type;
+  // The reader asks before it has read `name` (only `type` is read first),
+  // so the message names the type, not the controller (file:line does).
+  return key + " applies only to " + types + ", not to type " + type;
 }
 
 bool ControllerConfig::IsValid(std::string* error) const {

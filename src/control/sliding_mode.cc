@@ -115,4 +115,20 @@ ControllerKey DampingKey() {
           Key().Unit("m").In(Range::Positive()).Doc("mu of the damped pseudoinverse J^T (J J^T + mu^2 I)^-1")};
 }
 
+// ---- the shared default search spaces ----------------------------------
+
+// The default search space of the paper's gains (SPEC §7's recipe).
+TunableGain Lambda1Bounds() { return {"lambda1", 1.0, 40.0, true, false}; }
+TunableGain KdBounds() { return {"kD", 0.1, 20.0, true, false}; }
+TunableGain DeltaBounds() { return {"delta", 0.05, 2.0, true, false}; }
+TunableGain KclBounds() { return {"K_Cl", 0.0, 1.0, false, false}; }
+// The reset element's: the pole log-scaled over [0.05, 50] 1/s (time
+// constants 1/pole from 20 s, half the run, down to 20 ms, two samples)
+// plus the pole = 0 case, the Clegg integrator, which a log scale cannot
+// reach (search_space.h: the zero band); the reset value factor linear over
+// [-0.5, 1]: 0 is the full reset, 1 no reset at all (with pole = 0 the
+// surface is then SMC's), negative values reverse part of the state.
+TunableGain PoleBounds() { return {"pole", 0.05, 50.0, true, true}; }
+TunableGain GammaBounds() { return {"gamma", -0.5, 1.0, false, false}; }
+
 }  // namespace cleggtune

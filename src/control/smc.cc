@@ -7,13 +7,16 @@
 namespace cleggtune {
 namespace {
 
-// Both types are the sliding-mode law with the boundary layer; smc_clegg's
-// reset element is the Clegg integrator (pole = 0, gamma = 0).
-std::unique_ptr<Controller> MakeSmc(const ControllerConfig& c, double ts) {
+// The three types are the sliding-mode law with the boundary layer. The
+// reset element of smc and smc_clegg is the Clegg integrator (pole = 0,
+// gamma = 0; for smc its weight K_Cl is 0); smc_reset takes its pole and
+// gamma from the config, so smc_reset with pole = gamma = 0 builds exactly
+// smc_clegg's law and reproduces it bit for bit.
+std::unique_ptr<Controller> MakeBoundaryLayerLaw(const ControllerConfig& c, double ts, double pole, double gamma) {
   SlidingModeLaw law;
   law.lambda1 = c.lambda1;
   law.k_cl = c.EffectiveKcl();
-  law.reset = ResetElementParams{.pole = 0.0, .gamma = 0.0, .window = c.reset_filter_window};
+  law.reset = ResetElementParams{.pole = pole, .gamma = gamma, .window = c.reset_filter_window};
   law.switching = SwitchingTerm::kBoundaryLayer;
   law.k_d = c.k_d;
   law.delta = c.delta;
@@ -22,11 +25,13 @@ std::unique_ptr<Controller> MakeSmc(const ControllerConfig& c, double ts) {
   return std::make_unique<SlidingModeController>(c, law, ts);
 }
 
-// The default search space of the paper's gains.
-TunableGain Lambda1Bounds() { return {"lambda1", 1.0, 40.0, true, false}; }
-TunableGain KdBounds() { return {"kD", 0.1, 20.0, true, false}; }
-TunableGain DeltaBounds() { return {"delta", 0.05, 2.0, true, false}; }
-TunableGain KclBounds() { return {"K_Cl", 0.0, 1.0, false, false}; }
+std::unique_ptr<Controller> MakeSmc(const ControllerConfig& c, double ts) {
+  return MakeBoundaryLayerLaw(c, ts, 0.0, 0.0);
+}
+
+std::unique_ptr<Controller> MakeSmcReset(const ControllerConfig& c, double ts) {
+  return MakeBoundaryLayerLaw(c, ts, c.pole, c.gamma);
+}
 
 }  // namespace
 
@@ -44,7 +49,16 @@ std::vector<ControllerTypeInfo> SmcTypes() {
   clegg.keys = {Lambda1Key(), KdKey(), DeltaKey(), KclKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
   clegg.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds()};
   clegg.make = MakeSmc;
-  return {smc, clegg};
+
+  ControllerTypeInfo reset;
+  reset.name = "smc_reset";
+  reset.doc = "SMC with a reset element: s = e + lambda1 ((1 - K_Cl) I_all + K_Cl R), R = 1/(s + pole) reset to "
+              "gamma R; pole = gamma = 0 is smc_clegg";
+  reset.keys = {Lambda1Key(), KdKey(),   DeltaKey(),   KclKey(),    PoleKey(),
+                GammaKey(),   ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
+  reset.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds(), PoleBounds(), GammaBounds()};
+  reset.make = MakeSmcReset;
+  return {smc, clegg, reset};
 }
 
 }  // namespace cleggtune

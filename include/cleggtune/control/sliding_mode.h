@@ -61,4 +61,14 @@ ControllerKey ResetFilterWindowKey();
 ControllerKey SigmaMinKey();
 ControllerKey DampingKey();
 
+// Their default search bounds (ControllerTypeInfo::tunable), each declared
+// once: lambda1 [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl
+// [0, 1] linear, pole [0.05, 50] log plus pole = 0, gamma [-0.5, 1] linear.
+TunableGain Lambda1Bounds();
+TunableGain KdBounds();
+TunableGain DeltaBounds();
+TunableGain KclBounds();
+TunableGain PoleBounds();
+TunableGain GammaBounds();
+
 }  // namespace cleggtune
