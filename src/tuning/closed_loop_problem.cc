@@ -1,41 +1,68 @@
 #include "cleggtune/tuning/closed_loop_problem.h"
 
 #include <algorithm>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace cleggtune::tuning {
 
 const std::vector<std::string>& ClosedLoopProblem::GainNames() {
-  static const std::vector<std::string> names = {"lambda1", "kD", "delta", "K_Cl"};
+  // The union of the registered types' searchable gains, the paper's four
+  // first (their columns keep their places in evaluations.csv).
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"lambda1", "kD", "delta", "K_Cl"};
+    for (const ControllerTypeInfo& t : ControllerTypes()) {
+      for (const TunableGain& g : t.tunable)
+        if (std::find(n.begin(), n.end(), g.name) == n.end()) n.push_back(g.name);
+    }
+    return n;
+  }();
   return names;
 }
 
+bool ClosedLoopProblem::IsGain(const std::string& name) {
+  const auto& names = GainNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
 double ClosedLoopProblem::GainOf(const ControllerConfig& c, const std::string& name) {
-  if (name == "lambda1") return c.lambda1;
-  if (name == "kD") return c.k_d;
-  if (name == "delta") return c.delta;
-  if (name == "K_Cl") return c.EffectiveKcl();
-  throw std::invalid_argument("unknown gain '" + name + "'");
+  if (!IsGain(name)) throw std::invalid_argument("unknown gain '" + name + "'");
+  // A gain the type does not have takes no part in its law: its effective
+  // value is 0 (K_Cl of smc, the pole and gamma of smc_clegg, kD of sta, ...).
+  return c.HasKey(name) ? c.Get(name) : 0.0;
 }
 
 void ClosedLoopProblem::SetGain(ControllerConfig* c, const std::string& name, double value) {
-  if (name == "lambda1") c->lambda1 = value;
-  else if (name == "kD") c->k_d = value;
-  else if (name == "delta") c->delta = value;
-  else if (name == "K_Cl") c->k_cl = value;
-  else throw std::invalid_argument("unknown gain '" + name + "'");
+  if (!IsGain(name)) throw std::invalid_argument("unknown gain '" + name + "'");
+  c->Set(name, value);  // throws for a gain the type does not have
+}
+
+std::vector<std::string> ClosedLoopProblem::GainsOf(const ControllerConfig& c) {
+  std::vector<std::string> out;
+  for (const std::string& name : GainNames())
+    if (c.HasKey(name)) out.push_back(name);
+  return out;
+}
+
+std::string ClosedLoopProblem::GainsText(const ControllerConfig& c, int digits) {
+  std::string s;
+  for (const std::string& name : GainsOf(c)) {
+    std::ostringstream v;
+    v << std::setprecision(digits) << c.Get(name);
+    s += (s.empty() ? "" : ", ") + name + " " + v.str();
+  }
+  return s;
 }
 
 ClosedLoopProblem::ClosedLoopProblem(const ClosedLoop& loop, ControllerConfig base, SearchSpace space)
     : loop_(loop), base_(std::move(base)), space_(std::move(space)),
       samples_(loop.scenario().simulation.NumSamples()) {
   for (const GainRange& g : space_.gains) {
-    const auto& names = GainNames();
-    if (std::find(names.begin(), names.end(), g.name) == names.end())
-      throw std::invalid_argument("unknown gain '" + g.name + "'");
-    if (g.name == "K_Cl" && base_.type != "smc_clegg")
-      throw std::invalid_argument("K_Cl is searched only for smc_clegg controllers ('" + base_.name + "' is " +
-                                  base_.type + ")");
+    if (!IsGain(g.name)) throw std::invalid_argument("unknown gain '" + g.name + "'");
+    if (!base_.HasKey(g.name))
+      throw std::invalid_argument(g.name + " is not a gain of controller '" + base_.name + "' (type " + base_.type +
+                                  ")");
     if (!(g.min < g.max)) throw std::invalid_argument("gain '" + g.name + "': min must be < max");
   }
 }
@@ -60,8 +87,7 @@ ControllerConfig ClosedLoopProblem::ControllerWithParameters(const std::vector<d
   ControllerConfig c = base_;
   const auto& names = GainNames();
   for (std::size_t i = 0; i < names.size() && i < parameters.size(); ++i) {
-    if (names[i] == "K_Cl" && c.type != "smc_clegg") continue;
-    SetGain(&c, names[i], parameters[i]);
+    if (c.HasKey(names[i])) SetGain(&c, names[i], parameters[i]);
   }
   return c;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -36,7 +37,7 @@ GainRange DefaultGain(const std::string& name) {
 }
 
 GainRange FromTunable(const TunableGain& t) {
-  return GainRange{t.name, t.min, t.max, t.log_scale ? GainScale::kLog : GainScale::kLinear};
+  return GainRange{t.name, t.min, t.max, t.log_scale ? GainScale::kLog : GainScale::kLinear, t.zero_case};
 }
 
 // `gains:` is a map keyed by gain names (those of the registered controller
@@ -53,6 +54,32 @@ std::vector<GainRange> ReadGains(const ConfigNode& node) {
     GainRange range = DefaultGain(name);
     config::ReadArchive::ReadStruct(g, &range);
     out.push_back(range);
+  }
+  return out;
+}
+
+// `gains_by_controller:` a map from controller names to lists of gain names.
+std::vector<TuningRecipe::ControllerGains> ReadGainsByController(const ConfigNode& node) {
+  std::vector<TuningRecipe::ControllerGains> out;
+  if (node.IsNull()) return out;
+  node.ExpectMap();
+  const std::vector<std::string>& names = ClosedLoopProblem::GainNames();
+  for (const auto& [controller, list] : node.Entries()) {
+    TuningRecipe::ControllerGains entry;
+    entry.controller = controller;
+    entry.file = list.file();
+    entry.line = list.line();
+    entry.key = list.path();
+    list.ExpectSequence();
+    if (list.size() == 0) list.Fail("expected at least one gain to search, got an empty list");
+    std::set<std::string> seen;
+    for (const ConfigNode& item : list.Items()) {
+      const std::string g = item.AsChoice(names);
+      if (!seen.insert(g).second) item.Fail(g + " is listed twice");
+    }
+    for (const std::string& g : names)  // fixed order, whatever the file's
+      if (seen.count(g)) entry.gains.push_back(g);
+    out.push_back(std::move(entry));
   }
   return out;
 }
@@ -159,7 +186,8 @@ TuningRecipe ReadRecipe(const ConfigNode& root) {
   if (!root.IsMap()) root.Fail("expected a map of recipe keys (gains, objectives, ...), got " + root.Describe());
   r.path = root.file();
   RecipeKeys keys{&r};
-  config::ReadArchive::ReadStruct(root, &keys, {"gains"});
+  config::ReadArchive::ReadStruct(root, &keys, {"gains", "gains_by_controller"});
+  if (const ConfigNode by = root["gains_by_controller"]; by.IsPresent()) r.gains_by_controller = ReadGainsByController(by);
   if (const ConfigNode gains = root["gains"]; gains.IsPresent()) {
     if (gains.IsNull()) {
       r.gains = TuningRecipe::DefaultGains();
@@ -212,6 +240,23 @@ std::vector<GainRange> TuningRecipe::DefaultGains() {
 
 SearchSpace TuningRecipe::SearchSpaceFor(const ControllerConfig& controller) const {
   SearchSpace space;
+  for (const ControllerGains& entry : gains_by_controller) {
+    if (entry.controller != controller.name) continue;
+    const ControllerTypeInfo* t = FindControllerType(controller.type);
+    for (const std::string& name : entry.gains) {
+      std::optional<GainRange> range;
+      if (!gains_from_types) {
+        for (const GainRange& g : gains)
+          if (g.name == name) range = g;
+      }
+      if (!range && t) {
+        for (const TunableGain& g : t->tunable)
+          if (g.name == name) range = FromTunable(g);
+      }
+      space.gains.push_back(range ? *range : DefaultGain(name));
+    }
+    return space;
+  }
   if (gains_from_types) {
     if (const ControllerTypeInfo* t = FindControllerType(controller.type)) {
       for (const TunableGain& g : t->tunable) space.gains.push_back(FromTunable(g));
@@ -223,6 +268,27 @@ SearchSpace TuningRecipe::SearchSpaceFor(const ControllerConfig& controller) con
     if (controller.HasKey(g.name)) space.gains.push_back(g);
   }
   return space;
+}
+
+void TuningRecipe::ValidateFor(const std::vector<ControllerConfig>& controllers) const {
+  std::vector<std::string> names;
+  for (const ControllerConfig& c : controllers) names.push_back(c.name);
+  for (const ControllerGains& entry : gains_by_controller) {
+    const auto it = std::find_if(controllers.begin(), controllers.end(),
+                                 [&](const ControllerConfig& c) { return c.name == entry.controller; });
+    if (it == controllers.end()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : " | ") + n;
+      throw ConfigError(entry.file, entry.line, entry.key,
+                        "no controller named '" + entry.controller + "' in the study (its controllers: " + list +
+                            ")" + yaml::DidYouMean(entry.controller, names));
+    }
+    for (const std::string& g : entry.gains) {
+      if (!it->HasKey(g))
+        throw ConfigError(entry.file, entry.line, entry.key,
+                          g + " is not a gain of controller '" + it->name + "' (type " + it->type + ")");
+    }
+  }
 }
 
 FrontSearchOptions TuningRecipe::SearchOptions() const {
@@ -251,6 +317,14 @@ std::string ToYaml(const TuningRecipe& recipe) {
     gains = "gains:\n";
     for (GainRange& g : r.gains) gains += "  " + g.name + ": " + config::FlowMapText(g) + "\n";
   }
+  if (!r.gains_by_controller.empty()) {
+    gains += "gains_by_controller:\n";
+    for (const TuningRecipe::ControllerGains& entry : r.gains_by_controller) {
+      gains += "  " + yaml::QuoteString(entry.controller) + ": [";
+      for (std::size_t i = 0; i < entry.gains.size(); ++i) gains += (i ? ", " : "") + entry.gains[i];
+      gains += "]\n";
+    }
+  }
   const std::size_t after_name = out.find('\n') + 1;
   return out.substr(0, after_name) + gains + out.substr(after_name);
 }
@@ -269,6 +343,13 @@ std::vector<KeyDoc> RecipeKeysDoc() {
   std::vector<KeyDoc> gain_rows = config::DocumentStruct(example, "gains.<gain>");
   for (KeyDoc& row : gain_rows) row.default_value = "the gain's default";
   rows.insert(rows.begin() + 2, gain_rows.begin(), gain_rows.end());
+  KeyDoc by;
+  by.path = "gains_by_controller";
+  by.type = "map";
+  by.default_value = "{}";
+  by.doc = "controller name -> list of gain names: that controller searches exactly these gains (bounds from `gains` "
+           "when listed there, else its type's defaults)";
+  rows.insert(rows.begin() + 2 + static_cast<std::ptrdiff_t>(gain_rows.size()), by);
   return rows;
 }
 
@@ -289,6 +370,7 @@ TuningStudy ReadTuningStudy(const ConfigNode& root) {
   t.study = ReadStudyConfig(root, {"tuning", "tune"});
   t.path = root.file();
   t.recipe = ReadStudyRecipe(root["tuning"]);
+  t.recipe.ValidateFor(t.study.controllers);
   std::vector<std::string> names;
   for (const ControllerConfig& c : t.study.controllers) names.push_back(c.name);
   if (const ConfigNode tune = root["tune"]; tune.IsPresent() && !tune.IsNull()) {

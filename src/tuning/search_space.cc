@@ -36,6 +36,8 @@ void GainRange::Serialize(Archive* a) {
   a->Visit("min", &min, Key().In(domain).Doc("lower bound of the search box"));
   a->Visit("max", &max, Key().In(domain).Doc("upper bound of the search box"));
   a->Visit("scale", &scale, Key().Doc("how x in [0, 1] maps onto [min, max]"));
+  a->Visit("zero", &zero,
+           Key().OmitDefault().Doc("search the value 0 too: x in [0, 0.1) stands for 0, [0.1, 1] maps onto [min, max]"));
   a->Check({"min", "max"}, [this]() -> std::string {
     if (min < max) return "";
     return "the lower bound must be < the upper bound, got min " + yaml::FormatNumber(min) + " >= max " +
@@ -44,6 +46,15 @@ void GainRange::Serialize(Archive* a) {
   a->Check({"min"}, [this]() -> std::string {
     if (scale != GainScale::kLog || min > 0) return "";
     return "a log scale needs min > 0, got min " + yaml::FormatNumber(min) + " (use scale: linear)";
+  });
+  a->Check({"zero"}, [this, &domain]() -> std::string {
+    if (!zero) return "";
+    if (!domain.Contains(0.0))
+      return "zero: true searches " + name + " = 0, which is outside its allowed values (" + domain.Describe() + ")";
+    if (!(min > 0))
+      return "zero: true needs min > 0 (0 is searched separately, below the range), got min " +
+             yaml::FormatNumber(min);
+    return "";
   });
   // The search maps x in [0, 1] to min (max/min)^x (log) or min + x (max -
   // min): both must be finite, and the range must survive the 12 digits
@@ -65,6 +76,11 @@ CLEGGTUNE_SERIALIZE(GainRange);
 
 double GainRange::ToValue(double x) const {
   x = std::clamp(x, 0.0, 1.0);
+  if (zero) {
+    if (x < kZeroBand) return 0.0;
+    // [x0, 1] -> [0, 1]; x0 itself gives exactly 0, so min below.
+    x = (x - kZeroBand) / (1.0 - kZeroBand);
+  }
   // The ends map exactly onto the bounds (no exp/log round-off), so a gain on
   // its bound is written as the bound.
   if (x == 0.0) return min;
@@ -75,9 +91,20 @@ double GainRange::ToValue(double x) const {
 }
 
 double GainRange::ToScaled(double value) const {
-  const double x = scale == GainScale::kLog ? std::log(value / min) / std::log(max / min)
-                                            : (value - min) / (max - min);
-  return std::clamp(std::isfinite(x) ? x : 0.0, 0.0, 1.0);
+  if (zero && value == 0.0) return 0.5 * kZeroBand;
+  double x = scale == GainScale::kLog ? std::log(value / min) / std::log(max / min)
+                                      : (value - min) / (max - min);
+  x = std::clamp(std::isfinite(x) ? x : 0.0, 0.0, 1.0);
+  return zero ? kZeroBand + x * (1.0 - kZeroBand) : x;
+}
+
+const char* GainRange::BoundAt(double x, double tolerance) const {
+  // The tolerance is a share of the range's own coordinate span (1 - x0).
+  const double lo = zero ? kZeroBand : 0.0;
+  if (zero && x < kZeroBand) return "";  // the value 0: searched, not a bound
+  if (x <= lo + tolerance * (1.0 - lo)) return "min";
+  if (x >= 1.0 - tolerance * (1.0 - lo)) return "max";
+  return "";
 }
 
 std::vector<double> SearchSpace::ToValues(const std::vector<double>& x) const {
@@ -95,8 +122,8 @@ std::vector<double> SearchSpace::ToScaled(const std::vector<double>& values) con
 std::vector<std::string> SearchSpace::OnBound(const std::vector<double>& x, double tolerance) const {
   std::vector<std::string> out;
   for (std::size_t i = 0; i < gains.size() && i < x.size(); ++i) {
-    if (x[i] <= tolerance) out.push_back(gains[i].name + "=min");
-    else if (x[i] >= 1.0 - tolerance) out.push_back(gains[i].name + "=max");
+    const std::string bound = gains[i].BoundAt(x[i], tolerance);
+    if (!bound.empty()) out.push_back(gains[i].name + "=" + bound);
   }
   return out;
 }

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -330,7 +331,7 @@ TEST_F(FailureBehaviour, ResumeRefusesEvaluationsWithoutStudyAndRejectsImplausib
   std::vector<std::string> lines;
   for (std::size_t p = 0, e; (e = csv.find('\n', p)) != std::string::npos; p = e + 1)
     lines.push_back(csv.substr(p, e - p));
-  // Header: controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,...
+  // Header: controller,subproblem,<the gains>,status,feasible,IAE,...
   std::vector<std::string> cells;
   {
     std::string cell;
@@ -344,7 +345,16 @@ TEST_F(FailureBehaviour, ResumeRefusesEvaluationsWithoutStudyAndRejectsImplausib
     }
     cells.push_back(cell);
   }
-  cells[8] = "-5";
+  std::size_t iae = 0;
+  {
+    std::stringstream header(lines[0]);
+    std::size_t i = 0;
+    for (std::string name; std::getline(header, name, ','); ++i)
+      if (name == "IAE") iae = i;
+  }
+  ASSERT_GT(iae, 0u) << lines[0];
+  ASSERT_GT(cells.size(), iae);
+  cells[iae] = "-5";
   std::string edited;
   for (std::size_t i = 0; i < cells.size(); ++i) edited += (i ? "," : "") + cells[i];
   lines[1] = edited;

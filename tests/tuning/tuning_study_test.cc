@@ -111,20 +111,24 @@ TEST_F(CiStudy, EveryEvaluationIsInEvaluationsCsvWithFeasibilityCheckedByTheTool
   std::ifstream in(*dir_ / "two" / "evaluations.csv");
   std::string line;
   std::getline(in, line);
+  // Every searchable gain of the registered types is a column (the paper's
+  // four first), searched or not: 0 where the type has no such gain.
   EXPECT_EQ(line,
-            "controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,ISE,TVu,TVu_D,max_error,resets,samples,"
-            "stop_time,progress,message");
+            "controller,subproblem,lambda1,kD,delta,K_Cl,pole,gamma,k1,k2,status,feasible,IAE,ISE,TVu,TVu_D,"
+            "max_error,resets,samples,stop_time,progress,message");
   long rows = 0, diverged = 0;
   while (std::getline(in, line)) {
     ++rows;
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_GE(f.size(), 17u) << line;
-    const bool ok = f[6] == "ok";
+    ASSERT_GE(f.size(), 21u) << line;
+    // Neither smc nor smc_clegg has a pole, gamma, k1 or k2.
+    for (int g = 6; g < 10; ++g) EXPECT_EQ(f[g], "0") << line;
+    const bool ok = f[10] == "ok";
     diverged += ok ? 0 : 1;
     // feasible = the run completed and max_error <= 0.2 (the recipe's constraint).
-    EXPECT_EQ(f[7] == "1", ok && std::stod(f[12]) <= 0.2) << line;
+    EXPECT_EQ(f[11] == "1", ok && std::stod(f[16]) <= 0.2) << line;
   }
   long archived = 0, not_completed = 0;
   for (const ControllerTuning& c : Two().controllers) {

@@ -15,14 +15,15 @@ namespace cleggtune::tuning {
 
 class ClosedLoopProblem : public Problem {
  public:
-  // `space` lists the searched gains (names lambda1, kD, delta, K_Cl); the
-  // other gains keep their values in `base`. Throws std::invalid_argument for
-  // an unknown gain name or K_Cl searched on an smc controller.
+  // `space` lists the searched gains (of GainNames()); the other gains keep
+  // their values in `base`. Throws std::invalid_argument for an unknown gain
+  // name or a gain the controller's type does not have (K_Cl on smc, kD on
+  // sta, ...).
   ClosedLoopProblem(const ClosedLoop& loop, ControllerConfig base, SearchSpace space);
 
   int Dimension() const override { return space_.Dimension(); }
-  // Always the four gains lambda1, kD, delta, K_Cl (K_Cl is the effective
-  // proportion: 0 for smc), searched or fixed.
+  // Always every gain of GainNames(), searched or fixed, with the value the
+  // law uses: 0 for a gain the type does not have (K_Cl of smc, kD of sta).
   std::vector<std::string> ParameterNames() const override;
   std::vector<double> Parameters(const std::vector<double>& x) const override;
   // IAE, ISE, TVu, TVu_D, max_error, resets, samples, stop_time.
@@ -40,9 +41,20 @@ class ClosedLoopProblem : public Problem {
   const SearchSpace& space() const { return space_; }
   const ControllerConfig& base() const { return base_; }
 
+  // The effective value (0 for a gain the type does not have).
   static double GainOf(const ControllerConfig& c, const std::string& name);
+  // Throws std::invalid_argument for a gain the type does not have.
   static void SetGain(ControllerConfig* c, const std::string& name, double value);
-  static const std::vector<std::string>& GainNames();  // lambda1, kD, delta, K_Cl
+  // Every searchable gain of the registered types, in a fixed order:
+  // lambda1, kD, delta, K_Cl, then the reset element's and super-twisting's
+  // (pole, gamma, k1, k2). The columns of evaluations.csv and the front CSVs.
+  static const std::vector<std::string>& GainNames();
+  static bool IsGain(const std::string& name);
+  // The gains of GainNames() that c's type has, in that order.
+  static std::vector<std::string> GainsOf(const ControllerConfig& c);
+  // "lambda1 28, kD 11.5, delta 0.8, K_Cl 0.5": the type's gains, `digits`
+  // significant digits.
+  static std::string GainsText(const ControllerConfig& c, int digits = 4);
 
  private:
   const ClosedLoop& loop_;

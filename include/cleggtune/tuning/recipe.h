@@ -27,6 +27,19 @@ struct TuningRecipe {
   // controller searches its type's own default space instead.
   std::vector<GainRange> gains = DefaultGains();
   bool gains_from_types = true;
+  // `gains_by_controller:` controllers (by name) that search exactly these
+  // gains instead, each with its bounds from `gains:` when listed there,
+  // else from the controller type's default space: e.g. SMC+FORE searching
+  // the pole with gamma fixed, beside a partial-reset SMC of the same type
+  // searching gamma with the pole fixed.
+  struct ControllerGains {
+    std::string controller;
+    std::vector<std::string> gains;  // in ClosedLoopProblem::GainNames() order
+    std::string file;                // where the entry was written, for the
+    int line = 0;                    // study's checks (ValidateFor)
+    std::string key;
+  };
+  std::vector<ControllerGains> gains_by_controller;
   std::array<std::string, 2> objectives{"IAE", "TVu"};
   std::vector<MetricConstraint> constraints;
   FrontMethod method = FrontMethod::kEpsilonConstraint;
@@ -41,6 +54,9 @@ struct TuningRecipe {
   // [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl [0, 1] linear, ...
   static std::vector<GainRange> DefaultGains();
   SearchSpace SearchSpaceFor(const ControllerConfig& controller) const;
+  // Throws ConfigError (at the entry's file:line) when gains_by_controller
+  // names a controller `controllers` lacks or a gain its type does not have.
+  void ValidateFor(const std::vector<ControllerConfig>& controllers) const;
   FrontSearchOptions SearchOptions() const;
 };
 
