@@ -118,7 +118,8 @@ json NormalisationJson(const HypervolumeReport& h) {
 
 std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& metric_names) {
   std::ostringstream out;
-  out << "rank,lambda1,kD,delta,K_Cl";
+  out << "rank";
+  for (const std::string& g : ClosedLoopProblem::GainNames()) out << "," << g;
   for (const std::string& m : PointMetrics()) out << "," << m;
   out << ",on_bound,bounds,knee,subproblem\n";
   for (std::size_t k = 0; k < c.front.size(); ++k) {
@@ -232,12 +233,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   return f;
 }
 
-std::string GainsText(const TunedPoint& p) {
-  std::ostringstream s;
-  s << std::setprecision(4) << "lambda1 " << p.gains[0] << ", kD " << p.gains[1] << ", delta " << p.gains[2]
-    << ", K_Cl " << p.gains[3];
-  return s.str();
-}
+std::string GainsText(const TunedPoint& p) { return ClosedLoopProblem::GainsText(p.controller); }
 
 std::string Fixed(double v, int digits = 4) {
   std::ostringstream s;
@@ -289,8 +285,7 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   for (const ControllerTuning& c : r.controllers) {
     const Metrics& m = c.configured_run.metrics;
     const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
-    md << "| " << c.configured.name << " | lambda1 " << Fixed(c.configured.lambda1) << ", kD " << Fixed(c.configured.k_d)
-       << ", delta " << Fixed(c.configured.delta) << ", K_Cl " << Fixed(c.configured.EffectiveKcl()) << " | "
+    md << "| " << c.configured.name << " | " << ClosedLoopProblem::GainsText(c.configured) << " | "
        << ToString(c.configured_run.status) << " | " << Fixed(MetricValue(PointMetrics(), vals, o1)) << " | "
        << Fixed(MetricValue(PointMetrics(), vals, o2)) << " | " << Fixed(m.max_error) << " | "
        << (c.configured_feasible ? "yes" : "**no**") << " |\n";
@@ -328,10 +323,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   for (const ControllerTuning& c : r.controllers) {
     if (!c.knee) continue;
     const ControllerConfig& k = c.knee->controller;
-    md << "  - {name: " << yaml::QuoteString(c.configured.name + " knee") << ", type: " << k.type
-       << ", lambda1: " << yaml::FormatNumber(k.lambda1) << ", kD: " << yaml::FormatNumber(k.k_d)
-       << ", delta: " << yaml::FormatNumber(k.delta);
-    if (k.type == "smc_clegg") md << ", K_Cl: " << yaml::FormatNumber(k.k_cl);
+    md << "  - {name: " << yaml::QuoteString(c.configured.name + " knee") << ", type: " << k.type;
+    for (const std::string& g : ClosedLoopProblem::GainsOf(k)) md << ", " << g << ": " << yaml::FormatNumber(k.Get(g));
     md << "}\n";
   }
   md << "```\n\n";
@@ -352,13 +345,18 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     for (std::size_t k = 0; k < n; ++k) {
       if (c.knee && c.front[k].archive_index == c.knee->archive_index) rows.insert(k);
     }
-    md << "| # | lambda1 | kD | delta | K_Cl | " << o1 << " | " << o2 << " | max_error | on a bound |\n"
-       << "|---|---|---|---|---|---|---|---|---|\n";
+    const std::vector<std::string> gain_columns = ClosedLoopProblem::GainsOf(c.configured);
+    md << "| # |";
+    for (const std::string& g : gain_columns) md << " " << g << " |";
+    md << " " << o1 << " | " << o2 << " | max_error | on a bound |\n|---|";
+    for (std::size_t g = 0; g < gain_columns.size(); ++g) md << "---|";
+    md << "---|---|---|---|\n";
     for (std::size_t k : rows) {
       const TunedPoint& p = c.front[k];
       const bool is_knee = c.knee && p.archive_index == c.knee->archive_index;
-      md << "| " << k + 1 << (is_knee ? " (knee)" : "") << " | " << Fixed(p.gains[0]) << " | " << Fixed(p.gains[1])
-         << " | " << Fixed(p.gains[2]) << " | " << Fixed(p.gains[3]) << " | " << Fixed(p.objectives[0]) << " | "
+      md << "| " << k + 1 << (is_knee ? " (knee)" : "") << " | ";
+      for (const std::string& g : gain_columns) md << Fixed(ClosedLoopProblem::GainOf(p.controller, g)) << " | ";
+      md << Fixed(p.objectives[0]) << " | "
          << Fixed(p.objectives[1]) << " | " << Fixed(MetricValue(r.metric_names, p.metrics, "max_error")) << " | "
          << JoinStrings(p.on_bound, ", ") << " |\n";
     }
@@ -670,13 +668,11 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     jc["searched_gains"] = json::array();
     for (const GainRange& g : c.space.gains)
       jc["searched_gains"].push_back({{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}});
-    jc["configured"] = {{"lambda1", c.configured.lambda1},
-                        {"kD", c.configured.k_d},
-                        {"delta", c.configured.delta},
-                        {"K_Cl", c.configured.EffectiveKcl()},
-                        {"status", ToString(c.configured_run.status)},
+    jc["configured"] = {{"status", ToString(c.configured_run.status)},
                         {"message", c.configured_run.message},
                         {"feasible", c.configured_feasible}};
+    for (const std::string& g : ClosedLoopProblem::GainNames())
+      jc["configured"][g] = ClosedLoopProblem::GainOf(c.configured, g);
     jc["configured"].update(MetricsJson(c.configured_run.metrics));
     jc["status"] = ToString(c.search.status);
     jc["message"] = c.search.message;
