@@ -1,0 +1,75 @@
+// `cleggtune compare`: the fronts of finished tuning studies (results
+// directories written by `cleggtune tune`) compared with front_comparison.h,
+// in the workflow shape of the other commands:
+//
+//   LoadTunedResults(dir)  ->  CompareResults(results, options)  ->  WriteComparison(result, options)
+//
+// Directories whose studies share one scenario (the same plant, simulation,
+// reference, disturbances, noise and limits; only names and controllers may
+// differ) are compared together, as one set of fronts on one normalisation;
+// other directories form groups of their own (e.g. the dynamic and the
+// compensated platform), each with its own section and panel. Files of
+// out_dir: report.md, comparison.json, fronts.svg and fronts.png.
+#pragma once
+
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cleggtune/tuning/front_comparison.h"
+
+namespace cleggtune::tuning {
+
+// One finished results directory.
+struct TunedResults {
+  std::string dir;
+  std::string study;  // the study's name (summary.json "study")
+  std::string status;  // summary.json "status": completed | time_limit | interrupted
+  std::array<std::string, 2> objectives{"IAE", "TVu"};
+  std::string scenario_key;  // study.yaml without name and controllers: the grouping key
+  std::string platform;      // plant.platform of the scenario
+  std::vector<ComparedFront> fronts;
+};
+
+// Reads DIR/summary.json (the controllers, their types, the objectives),
+// DIR/study.yaml (the scenario) and DIR/front_<controller>.csv (points and
+// gains). Throws ConfigError naming the file (and line) for a missing or
+// malformed file.
+TunedResults LoadTunedResults(const std::string& dir);
+
+struct CompareOptions {
+  std::string out_dir;
+  // Pairs "variant:base" by controller name; empty: DefaultPairs of each
+  // group. A pair is judged in every group that has both controllers.
+  std::vector<std::pair<std::string, std::string>> pairs;
+  bool draw_figure = true;
+  FrontComparisonOptions front;
+};
+
+struct ComparisonGroup {
+  std::string title;              // "reset_family (dynamic platform)"
+  std::vector<std::string> dirs;  // the directories merged into it
+  std::vector<std::string> notes;  // e.g. a study that did not complete
+  FrontComparison comparison;
+};
+
+struct ComparisonResult {
+  std::vector<ComparisonGroup> groups;
+  std::string figure;  // "fronts.svg, fronts.png" or why not drawn
+};
+
+// Groups the directories by scenario and compares each group. Throws
+// ConfigError when two directories of one group hold the same controller
+// name, their objectives differ, or a named pair matches no group.
+ComparisonResult CompareResults(const std::vector<TunedResults>& results, const CompareOptions& options);
+
+// The report (Markdown) and the JSON object of a comparison.
+std::string ComparisonReport(const ComparisonResult& result);
+std::string ComparisonJson(const ComparisonResult& result, int indent = 2);
+
+// Writes out_dir/{report.md, comparison.json, fronts.svg, fronts.png} as one
+// set (common/output_directory.h). Sets result.figure.
+void WriteComparison(ComparisonResult& result, const CompareOptions& options);
+
+}  // namespace cleggtune::tuning

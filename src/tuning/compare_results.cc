@@ -1,0 +1,319 @@
+#include "cleggtune/tuning/compare_results.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cleggtune/common/config_error.h"
+#include "cleggtune/common/file_name.h"
+#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/common/input_file.h"
+#include "cleggtune/common/output_directory.h"
+#include "cleggtune/config/study_config.h"
+#include "cleggtune/tuning/closed_loop_problem.h"
+
+namespace cleggtune::tuning {
+namespace {
+
+using nlohmann::json;
+
+// Results files are written by cleggtune; a summary.json is a few MB at most.
+constexpr std::uintmax_t kMaxResultsFileBytes = 256u << 20;
+
+std::string ReadResultsFile(const std::string& path) {
+  return InputFile::Open(path, "results file", kMaxResultsFileBytes).ReadAll();
+}
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  // The front CSVs quote only the `bounds` and `subproblem` text columns.
+  std::vector<std::string> cells;
+  std::string cell;
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) {
+      cells.push_back(cell);
+      cell.clear();
+    } else if (c != '\r') {
+      cell += c;
+    }
+  }
+  cells.push_back(cell);
+  return cells;
+}
+
+bool ParseNumber(const std::string& s, double* out) {
+  if (s == "nan") {
+    *out = std::nan("");
+    return true;
+  }
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+// A front_<controller>.csv: the objective columns and every gain column of
+// ClosedLoopProblem::GainNames() the file has.
+void ReadFrontFile(const std::string& path, const std::array<std::string, 2>& objectives, ComparedFront* front) {
+  const std::string text = ReadResultsFile(path);
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line)) throw ConfigError(path, 1, "", "empty file: expected a front CSV written by tune");
+  const std::vector<std::string> header = SplitCsvLine(line);
+  const auto column = [&](const std::string& name) -> std::ptrdiff_t {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : it - header.begin();
+  };
+  std::array<std::ptrdiff_t, 2> obj{column(objectives[0]), column(objectives[1])};
+  for (int i = 0; i < 2; ++i)
+    if (obj[i] < 0) throw ConfigError(path, 1, "", "has no column '" + objectives[i] + "' (an objective of the study)");
+  std::vector<std::ptrdiff_t> gain_columns;
+  for (const std::string& g : ClosedLoopProblem::GainNames()) {
+    if (const std::ptrdiff_t c = column(g); c >= 0) {
+      front->gain_names.push_back(g);
+      gain_columns.push_back(c);
+    }
+  }
+  int number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = SplitCsvLine(line);
+    if (cells.size() != header.size())
+      throw ConfigError(path, number, "",
+                        "expected " + std::to_string(header.size()) + " columns, got " + std::to_string(cells.size()));
+    ObjectivePoint p;
+    for (int i = 0; i < 2; ++i) {
+      if (!ParseNumber(cells[static_cast<std::size_t>(obj[i])], &p[i]))
+        throw ConfigError(path, number, objectives[i], "expected a number, got '" + cells[static_cast<std::size_t>(obj[i])] + "'");
+    }
+    std::vector<double> gains;
+    for (std::size_t k = 0; k < gain_columns.size(); ++k) {
+      double v = 0;
+      if (!ParseNumber(cells[static_cast<std::size_t>(gain_columns[k])], &v))
+        throw ConfigError(path, number, front->gain_names[k], "expected a number, got '" + cells[static_cast<std::size_t>(gain_columns[k])] + "'");
+      gains.push_back(v);
+    }
+    front->points.push_back(p);
+    front->gains.push_back(std::move(gains));
+  }
+}
+
+std::string Title(const std::vector<const TunedResults*>& members) {
+  std::string names;
+  for (const TunedResults* r : members) names += (names.empty() ? "" : " + ") + r->study;
+  return names + " (" + members.front()->platform + " platform)";
+}
+
+}  // namespace
+
+TunedResults LoadTunedResults(const std::string& dir) {
+  TunedResults r;
+  r.dir = dir;
+  const std::string summary_path = dir + "/summary.json";
+  json j;
+  try {
+    j = json::parse(ReadResultsFile(summary_path));
+  } catch (const json::parse_error& e) {
+    throw ConfigError(summary_path, 0, "", std::string("not a JSON file: ") + e.what());
+  }
+  try {
+    r.study = j.at("study").get<std::string>();
+    r.status = j.value("status", std::string("completed"));
+    const json& objectives = j.at("objectives");
+    if (!objectives.is_array() || objectives.size() != 2)
+      throw ConfigError(summary_path, 0, "objectives", "expected a list of 2 metric names");
+    r.objectives = {objectives[0].get<std::string>(), objectives[1].get<std::string>()};
+    for (const json& c : j.at("controllers")) {
+      ComparedFront f;
+      f.name = c.at("controller").get<std::string>();
+      f.type = c.value("type", std::string(""));
+      r.fronts.push_back(std::move(f));
+    }
+  } catch (const json::exception& e) {
+    throw ConfigError(summary_path, 0, "", std::string("not the summary.json of `cleggtune tune`: ") + e.what());
+  }
+  if (r.fronts.empty()) throw ConfigError(summary_path, 0, "controllers", "lists no tuned controller");
+  StudyConfig study = LoadStudyConfig(dir + "/study.yaml");
+  r.platform = ToString(study.scenario.plant.platform);
+  study.scenario.name.clear();
+  study.controllers.clear();
+  study.path.clear();
+  r.scenario_key = ToYaml(study);
+  for (ComparedFront& f : r.fronts) ReadFrontFile(dir + "/front_" + SafeFileName(f.name) + ".csv", r.objectives, &f);
+  return r;
+}
+
+ComparisonResult CompareResults(const std::vector<TunedResults>& results, const CompareOptions& options) {
+  ComparisonResult out;
+  // Groups in order of first appearance.
+  std::vector<std::vector<const TunedResults*>> groups;
+  for (const TunedResults& r : results) {
+    auto it = std::find_if(groups.begin(), groups.end(),
+                           [&](const auto& g) { return g.front()->scenario_key == r.scenario_key; });
+    if (it == groups.end()) groups.push_back({&r});
+    else it->push_back(&r);
+  }
+  std::set<std::size_t> used_pairs;
+  for (const auto& members : groups) {
+    ComparisonGroup g;
+    g.title = Title(members);
+    std::vector<ComparedFront> fronts;
+    std::map<std::string, std::string> owner;
+    for (const TunedResults* r : members) {
+      g.dirs.push_back(r->dir);
+      if (r->objectives != members.front()->objectives)
+        throw ConfigError(r->dir + "/summary.json", 0, "objectives",
+                          "the objectives (" + r->objectives[0] + ", " + r->objectives[1] + ") differ from those of " +
+                              members.front()->dir + " (" + members.front()->objectives[0] + ", " +
+                              members.front()->objectives[1] + "): fronts of one scenario must share them");
+      if (r->status != "completed")
+        g.notes.push_back("the study in " + r->dir + " did not complete (" + r->status + "): its fronts may be short of "
+                          "what the budget would find");
+      for (const ComparedFront& f : r->fronts) {
+        if (owner.count(f.name))
+          throw ConfigError(r->dir + "/summary.json", 0, "controllers",
+                            "controller '" + f.name + "' is also in " + owner[f.name] +
+                                ", which has the same scenario: rename one of them to compare both");
+        owner[f.name] = r->dir;
+        fronts.push_back(f);
+      }
+    }
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    if (options.pairs.empty()) {
+      pairs = DefaultPairs(fronts);
+    } else {
+      const auto index = [&](const std::string& name) -> std::ptrdiff_t {
+        for (std::size_t i = 0; i < fronts.size(); ++i)
+          if (fronts[i].name == name) return static_cast<std::ptrdiff_t>(i);
+        return -1;
+      };
+      for (std::size_t p = 0; p < options.pairs.size(); ++p) {
+        const std::ptrdiff_t a = index(options.pairs[p].first), b = index(options.pairs[p].second);
+        if (a < 0 || b < 0) continue;
+        pairs.emplace_back(static_cast<std::size_t>(a), static_cast<std::size_t>(b));
+        used_pairs.insert(p);
+      }
+    }
+    g.comparison = CompareFronts(std::move(fronts), pairs, members.front()->objectives, options.front);
+    out.groups.push_back(std::move(g));
+  }
+  for (std::size_t p = 0; p < options.pairs.size(); ++p) {
+    if (!used_pairs.count(p))
+      throw ConfigError("--pair", 0, "",
+                        "'" + options.pairs[p].first + ":" + options.pairs[p].second +
+                            "' names a controller that no compared scenario has (both must be in one scenario)");
+  }
+  return out;
+}
+
+std::string ComparisonReport(const ComparisonResult& r) {
+  std::ostringstream md;
+  md << "# Pareto fronts compared\n\n";
+  md << "Inputs:";
+  for (const ComparisonGroup& g : r.groups)
+    for (const std::string& d : g.dirs) md << " `" << d << "`";
+  md << ". Each group below holds the directories of one scenario; its fronts are compared on one normalisation.\n\n";
+  if (r.figure.find("fronts.png") != std::string::npos)
+    md << "![All fronts, one panel per scenario](fronts.png)\n\n"
+       << "Figure: every front as its attained staircase on log axes (decimated for drawing), dots at each front's "
+          "knee (in log coordinates). Vector version: fronts.svg.\n\n";
+  else
+    md << "Figure: " << r.figure << ".\n\n";
+  for (const ComparisonGroup& g : r.groups) {
+    md << ComparisonMarkdown(g.comparison, g.title);
+    for (const std::string& n : g.notes) md << "Note: " << n << ".\n\n";
+  }
+  return md.str();
+}
+
+std::string ComparisonJson(const ComparisonResult& r, int indent) {
+  json j;
+  j["figure"] = r.figure;
+  j["groups"] = json::array();
+  for (const ComparisonGroup& g : r.groups) {
+    const FrontComparison& c = g.comparison;
+    json jg;
+    jg["title"] = g.title;
+    jg["dirs"] = g.dirs;
+    jg["notes"] = g.notes;
+    jg["objectives"] = {c.objectives[0], c.objectives[1]};
+    jg["common"] = {{"ideal", {c.common.normalisation.ideal[0], c.common.normalisation.ideal[1]}},
+                    {"nadir", {c.common.normalisation.nadir[0], c.common.normalisation.nadir[1]}},
+                    {"reference_point", {c.common.reference[0], c.common.reference[1]}},
+                    {"reference_point_normalised", {c.common.reference_normalised[0], c.common.reference_normalised[1]}}};
+    jg["fronts"] = json::array();
+    for (std::size_t i = 0; i < c.fronts.size(); ++i) {
+      json share = json::object();
+      for (std::size_t k = 0; k < c.fronts.size(); ++k)
+        if (k != i) share[c.fronts[k].name] = c.dominated_share[i][k];
+      jg["fronts"].push_back({{"controller", c.fronts[i].name},
+                              {"type", c.fronts[i].type},
+                              {"points", c.fronts[i].points.size()},
+                              {"common_hypervolume", c.hypervolume[i]},
+                              {"dominated_share", share}});
+    }
+    jg["pairs"] = json::array();
+    for (const PairVerdict& v : c.pairs) {
+      json regions = json::object();
+      for (int k = 0; k < kFrontRegions; ++k) {
+        const RegionGap& rg = v.local.regions[k];
+        regions[RegionName(static_cast<FrontRegion>(k), c.objectives)] = {
+            {"points", rg.points}, {"gap_a", rg.gap_a}, {"gap_b", rg.gap_b}, {"advantage", rg.advantage}};
+      }
+      jg["pairs"].push_back({{"a", c.fronts[v.a].name},
+                             {"b", c.fronts[v.b].name},
+                             {"outcome", v.outcome},
+                             {"hypervolume_a", v.hypervolume_a},
+                             {"hypervolume_b", v.hypervolume_b},
+                             {"hypervolume_change", v.hypervolume_change},
+                             {"share_b_dominated_by_a", v.share_b_dominated_by_a},
+                             {"share_a_dominated_by_b", v.share_a_dominated_by_b},
+                             {"union_points", v.local.union_points},
+                             {"knee", {v.local.knee[0], v.local.knee[1]}},
+                             {"knee_t", v.local.knee_t},
+                             {"regions", regions},
+                             {"verdict", v.text}});
+    }
+    j["groups"].push_back(jg);
+  }
+  j["definitions"] = {
+      {"gap", "gap_F(p) = min over q in F of max(q1/p1, q2/p2), p on the non-dominated union U of the pair"},
+      {"regions", "t = (u1 + 1 - u2)/2, u = log-normalised over U; knee region |t - t_knee| <= w"},
+      {"advantage", "G_B / G_A - 1, G = geometric mean of gap over U's points in the region"}};
+  return j.dump(indent);
+}
+
+void WriteComparison(ComparisonResult& r, const CompareOptions& options) {
+  OutputDirectory out = OutputDirectory::Open(options.out_dir, "compare");
+  out.CheckTargets({"report.md", "comparison.json", "fronts.svg", "fronts.png"});
+  OutputDirectory::Transaction set = out.Begin();
+  if (!options.draw_figure) {
+    r.figure = "not drawn (disabled)";
+  } else if (!GnuplotAvailable()) {
+    r.figure = "not drawn: gnuplot not found on PATH";
+  } else {
+    std::vector<FrontComparison> comparisons;
+    std::vector<std::string> titles;
+    for (const ComparisonGroup& g : r.groups) {
+      comparisons.push_back(g.comparison);
+      titles.push_back(g.title);
+    }
+    try {
+      DrawFigure(ComparisonFigure(comparisons, titles, set.StagedPath("fronts")));
+      r.figure = "fronts.svg, fronts.png";
+    } catch (const std::exception& e) {
+      r.figure = std::string("not drawn: ") + e.what();
+    }
+  }
+  set.Write("report.md", ComparisonReport(r));
+  set.Write("comparison.json", ComparisonJson(r) + "\n");
+  set.Commit();
+}
+
+}  // namespace cleggtune::tuning
