@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <map>
 #include <set>
@@ -17,6 +18,7 @@
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
+#include "cleggtune/tuning/recipe.h"
 
 namespace cleggtune::tuning {
 namespace {
@@ -116,30 +118,53 @@ TunedResults LoadTunedResults(const std::string& dir) {
   TunedResults r;
   r.dir = dir;
   const std::string summary_path = dir + "/summary.json";
-  json j;
-  try {
-    j = json::parse(ReadResultsFile(summary_path));
-  } catch (const json::parse_error& e) {
-    throw ConfigError(summary_path, 0, "", std::string("not a JSON file: ") + e.what());
-  }
-  try {
-    r.study = j.at("study").get<std::string>();
-    r.status = j.value("status", std::string("completed"));
-    const json& objectives = j.at("objectives");
-    if (!objectives.is_array() || objectives.size() != 2)
-      throw ConfigError(summary_path, 0, "objectives", "expected a list of 2 metric names");
-    r.objectives = {objectives[0].get<std::string>(), objectives[1].get<std::string>()};
-    for (const json& c : j.at("controllers")) {
+  if (!std::filesystem::exists(summary_path) && !std::filesystem::exists(dir + "/recipe.yaml"))
+    throw ConfigError(summary_path, 0, "",
+                      "does not exist (nor does recipe.yaml beside it): " + dir +
+                          " is not a results directory of `cleggtune tune`");
+  StudyConfig study = LoadStudyConfig(dir + "/study.yaml");
+  if (std::filesystem::exists(summary_path)) {
+    json j;
+    try {
+      j = json::parse(ReadResultsFile(summary_path));
+    } catch (const json::parse_error& e) {
+      throw ConfigError(summary_path, 0, "", std::string("not a JSON file: ") + e.what());
+    }
+    try {
+      r.study = j.at("study").get<std::string>();
+      r.status = j.value("status", std::string("completed"));
+      const json& objectives = j.at("objectives");
+      if (!objectives.is_array() || objectives.size() != 2)
+        throw ConfigError(summary_path, 0, "objectives", "expected a list of 2 metric names");
+      r.objectives = {objectives[0].get<std::string>(), objectives[1].get<std::string>()};
+      for (const json& c : j.at("controllers")) {
+        ComparedFront f;
+        f.name = c.at("controller").get<std::string>();
+        f.type = c.value("type", std::string(""));
+        r.fronts.push_back(std::move(f));
+      }
+    } catch (const json::exception& e) {
+      throw ConfigError(summary_path, 0, "", std::string("not the summary.json of `cleggtune tune`: ") + e.what());
+    }
+    if (r.fronts.empty()) throw ConfigError(summary_path, 0, "controllers", "lists no tuned controller");
+  } else {
+    // A results directory committed without its (large) summary.json: the
+    // objectives from recipe.yaml, the tuned controllers are those of
+    // study.yaml that have a front file.
+    r.study = study.scenario.name;
+    r.objectives = LoadTuningRecipe(dir + "/recipe.yaml").objectives;
+    for (const ControllerConfig& c : study.controllers) {
+      if (!std::filesystem::exists(dir + "/front_" + SafeFileName(c.name) + ".csv")) continue;
       ComparedFront f;
-      f.name = c.at("controller").get<std::string>();
-      f.type = c.value("type", std::string(""));
+      f.name = c.name;
+      f.type = c.type;
       r.fronts.push_back(std::move(f));
     }
-  } catch (const json::exception& e) {
-    throw ConfigError(summary_path, 0, "", std::string("not the summary.json of `cleggtune tune`: ") + e.what());
+    if (r.fronts.empty())
+      throw ConfigError(summary_path, 0, "",
+                        "does not exist, and no controller of " + dir + "/study.yaml has a front_<controller>.csv: "
+                        "not the results of `cleggtune tune`");
   }
-  if (r.fronts.empty()) throw ConfigError(summary_path, 0, "controllers", "lists no tuned controller");
-  StudyConfig study = LoadStudyConfig(dir + "/study.yaml");
   r.platform = ToString(study.scenario.plant.platform);
   study.scenario.name.clear();
   study.controllers.clear();
@@ -172,7 +197,7 @@ ComparisonResult CompareResults(const std::vector<TunedResults>& results, const 
                           "the objectives (" + r->objectives[0] + ", " + r->objectives[1] + ") differ from those of " +
                               members.front()->dir + " (" + members.front()->objectives[0] + ", " +
                               members.front()->objectives[1] + "): fronts of one scenario must share them");
-      if (r->status != "completed")
+      if (!r->status.empty() && r->status != "completed")
         g.notes.push_back("the study in " + r->dir + " did not complete (" + r->status + "): its fronts may be short of "
                           "what the budget would find");
       for (const ComparedFront& f : r->fronts) {

@@ -170,12 +170,38 @@ TEST_F(FamilyTune, CompareWritesTheVerdictsOfTheDefaultPairs) {
   EXPECT_EQ(p.out.find("FORE vs SMC"), std::string::npos);
 }
 
+TEST_F(FamilyTune, CompareNeedsNoSummaryJson) {
+  // Results committed without their summary.json (it repeats the fronts):
+  // the objectives come from recipe.yaml, the controllers from study.yaml.
+  ASSERT_EQ(tune_->code, 0) << tune_->err;
+  const fs::path lean = *dir_ / "lean";
+  fs::create_directories(lean);
+  for (const char* f : {"study.yaml", "recipe.yaml", "front_SMC.csv", "front_FORE.csv", "front_STA.csv"})
+    fs::copy_file(Tuned() / f, lean / f, fs::copy_options::overwrite_existing);
+  const TunedResults full = LoadTunedResults(Tuned().string());
+  const TunedResults part = LoadTunedResults(lean.string());
+  EXPECT_EQ(part.study, "family_mix");
+  EXPECT_EQ(part.status, "");
+  EXPECT_EQ(part.objectives, full.objectives);
+  EXPECT_EQ(part.scenario_key, full.scenario_key);
+  ASSERT_EQ(part.fronts.size(), full.fronts.size());
+  for (std::size_t i = 0; i < full.fronts.size(); ++i) {
+    EXPECT_EQ(part.fronts[i].name, full.fronts[i].name);
+    EXPECT_EQ(part.fronts[i].type, full.fronts[i].type);
+    EXPECT_EQ(part.fronts[i].points, full.fronts[i].points);
+    EXPECT_EQ(part.fronts[i].gains, full.fronts[i].gains);
+  }
+  // Without a front file a controller is not among the tuned ones.
+  fs::remove(lean / "front_STA.csv");
+  EXPECT_EQ(LoadTunedResults(lean.string()).fronts.size(), 2u);
+}
+
 TEST_F(FamilyTune, CompareRefusesBadInputsWithExitCodeTwo) {
   ASSERT_EQ(tune_->code, 0) << tune_->err;
   const fs::path out = *dir_ / "bad";
   Output o = RunCli("compare '" + (*dir_).string() + "' --out '" + out.string() + "'", *dir_);
   EXPECT_EQ(o.code, 2);
-  EXPECT_CONTAINS(o.err, "summary.json");
+  EXPECT_CONTAINS(o.err, "summary.json: does not exist (nor does recipe.yaml beside it)");
   o = RunCli("compare '" + Tuned().string() + "' '" + Tuned().string() + "' --out '" + out.string() + "'", *dir_);
   EXPECT_EQ(o.code, 2);
   EXPECT_CONTAINS(o.err, "controller 'SMC' is also in");

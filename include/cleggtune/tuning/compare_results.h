@@ -25,17 +25,19 @@ namespace cleggtune::tuning {
 struct TunedResults {
   std::string dir;
   std::string study;  // the study's name (summary.json "study")
-  std::string status;  // summary.json "status": completed | time_limit | interrupted
+  std::string status;  // summary.json "status": completed | time_limit | interrupted ("" without it)
   std::array<std::string, 2> objectives{"IAE", "TVu"};
   std::string scenario_key;  // study.yaml without name and controllers: the grouping key
   std::string platform;      // plant.platform of the scenario
   std::vector<ComparedFront> fronts;
 };
 
-// Reads DIR/summary.json (the controllers, their types, the objectives),
-// DIR/study.yaml (the scenario) and DIR/front_<controller>.csv (points and
-// gains). Throws ConfigError naming the file (and line) for a missing or
-// malformed file.
+// Reads DIR/summary.json (the controllers, their types, the objectives, the
+// status), DIR/study.yaml (the scenario) and DIR/front_<controller>.csv
+// (points and gains). Without a summary.json (results committed without
+// it), the objectives come from DIR/recipe.yaml and the controllers are
+// those of study.yaml that have a front file. Throws ConfigError naming the
+// file (and line) for a missing or malformed file.
 TunedResults LoadTunedResults(const std::string& dir);
 
 struct CompareOptions {
