@@ -50,11 +50,21 @@ ControllerConfig StaResetCheckGains() {
 
 class FamilyCheckValue : public ::testing::TestWithParam<IntegratorMethod> {};
 
-// The default scenario's integrator tolerances (rtol 1e-8, atol 1e-10)
-// converge these metrics to well below 0.5 % with every method.
-TEST_P(FamilyCheckValue, ResetElementMatchesSpecWithinHalfPercent) {
+// SPEC's "integrator converged": rtol 1e-10, atol 1e-12. At the default
+// 1e-8 the metrics already agree within 0.005 % with every method, but BDF's
+// FORE run counts 277 resets (Adams and erk 274): a reset decision taken
+// where the filtered derivative is near 0 follows the integrator's error.
+// At 1e-10 all three count 274 (and 88 for super-twisting).
+Scenario Converged(IntegratorMethod method) {
   Scenario sc;
-  sc.simulation.integrator.method = GetParam();
+  sc.simulation.integrator.method = method;
+  sc.simulation.integrator.rtol = 1e-10;
+  sc.simulation.integrator.atol = 1e-12;
+  return sc;
+}
+
+TEST_P(FamilyCheckValue, ResetElementMatchesSpecWithinHalfPercent) {
+  const Scenario sc = Converged(GetParam());
   const RunResult r = ClosedLoop(sc).Run(ForeCheckGains());
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.samples, 4000);
@@ -66,8 +76,7 @@ TEST_P(FamilyCheckValue, ResetElementMatchesSpecWithinHalfPercent) {
 }
 
 TEST_P(FamilyCheckValue, SuperTwistingOnTheResetSurfaceMatchesSpecWithinHalfPercent) {
-  Scenario sc;
-  sc.simulation.integrator.method = GetParam();
+  const Scenario sc = Converged(GetParam());
   const RunResult r = ClosedLoop(sc).Run(StaResetCheckGains());
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   ExpectWithin(r.metrics.IAE, 0.16219, "IAE");
