@@ -1,0 +1,43 @@
+# The knee gains of each tuned front next to the configured gains, on the
+# study's scenario: cleggtune simulate results/reset_family/knee.yaml
+# Fully resolved study config (every default written out); cleggtune reads it back.
+name: reset_family_knee
+plant:
+  l1: 0.4  # m
+  l2: 0.25  # m
+  l3: 0.25  # m
+  lm: 0.2  # m
+  a: 0.13  # m
+  b: 0.13  # m
+  B: [0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768]  # SI units (m, s, rad)
+  platform: dynamic
+  velocity_loop_gain: 20  # 1/s
+  initial_state: {x: 0, y: 0, psi: 0, u: 0, omega: 0, theta: [0, 0.7853981633974483, -1.5707963267948966]}  # m, rad, m/s, rad/s
+simulation:
+  sample_time: 0.01  # s
+  duration: 40  # s
+  divergence_error: 2  # m
+  max_samples: 100000000
+  integrator: {method: erk, rtol: 1.0e-08, atol: 1.0e-10, max_steps: 100000}
+reference:
+  type: inclined_square
+  side: 1  # m
+  tilt_deg: 20  # deg
+  edge_time: 10  # s
+disturbances:
+  - {start: 15, end: 15.5, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
+noise: {position_std: 0, seed: 1}
+limits: null  # m/s, rad/s x4
+controllers:
+  - {name: SMC, type: smc, lambda1: 28, kD: 11.5, delta: 0.8, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC+Clegg, type: smc_clegg, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC+FORE, type: smc_reset, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, pole: 2, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC+partial, type: smc_reset, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, pole: 0, gamma: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: STA, type: sta, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: STA+reset, type: sta_reset, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, K_Cl: 0.5, pole: 0, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC knee", type: smc, lambda1: 23.7960143512, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 18.3154183014, kD: 0.100444189384, delta: 1.82039029082, K_Cl: 0.969199510161, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 18.1711458892, kD: 0.1, delta: 2, K_Cl: 1, pole: 50, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+partial knee", type: smc_reset, lambda1: 15.2294721389, kD: 0.100431483528, delta: 1.99737740875, K_Cl: 0.966809184519, pole: 0, gamma: 0.567246692446, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA knee", type: sta, lambda1: 3.2963972053, k1: 0.0100006898415, k2: 0, delta: 1.99943949177, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA+reset knee", type: sta_reset, lambda1: 27.6601156872, k1: 4.54929364235, k2: 0, delta: 1.57817973574, K_Cl: 1, pole: 32.3931137295, gamma: -0.0861398423612, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
