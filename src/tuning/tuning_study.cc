@@ -667,7 +667,8 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     jc["front_points_on_bound"] = bound;
     jc["searched_gains"] = json::array();
     for (const GainRange& g : c.space.gains)
-      jc["searched_gains"].push_back({{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}});
+      jc["searched_gains"].push_back(
+          {{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}, {"zero", g.zero}});
     jc["configured"] = {{"status", ToString(c.configured_run.status)},
                         {"message", c.configured_run.message},
                         {"feasible", c.configured_feasible}};

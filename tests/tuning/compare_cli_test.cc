@@ -124,6 +124,14 @@ TEST_F(FamilyTune, OneStudyTunesEveryTypeAndTheFrontsCarryTheirGains) {
       }
     }
   }
+  // The searched gains as summary.json states them: FORE's pole with its zero band.
+  const json& fore = summary["controllers"][1]["searched_gains"];
+  ASSERT_EQ(fore.size(), 3u);
+  EXPECT_EQ(fore[2]["name"], "pole");
+  EXPECT_EQ(fore[2]["zero"], true);
+  EXPECT_EQ(fore[0]["zero"], false);
+  EXPECT_EQ(summary["controllers"][2]["configured"]["k1"], 1.0);
+  EXPECT_EQ(summary["controllers"][2]["configured"]["kD"], 0.0);  // not a gain of sta
   // The report's knee snippet names each type's own keys only.
   const std::string md = ReadText(Tuned() / "report.md");
   EXPECT_CONTAINS(md, "type: sta, lambda1: ");
