@@ -447,7 +447,7 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     jc["front_points_on_bound"] = bound;
     jc["searched_gains"] = json::array();
     for (const GainRange& g : c.space.gains)
-      jc["searched_gains"].push_back({{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}});
+      jc["searched_gains"].push_back({{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}, {"zero", g.zero}});
     jc["configured"] = json::object();
     {
       const std::vector<double> g = ConfiguredGains(c.configured, r.parameter_names);

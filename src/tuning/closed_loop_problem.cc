@@ -4,7 +4,40 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cleggtune/common/number_format.h"
+
 namespace cleggtune::tuning {
+
+const std::vector<std::string>& ClosedLoopProblem::GainNames() {
+  // The union of the registered types' searchable gains, the paper's four first.
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = {"lambda1", "kD", "delta", "K_Cl"};
+    for (const ControllerTypeInfo& t : ControllerTypes()) {
+      for (const TunableGain& g : t.tunable)
+        if (std::find(n.begin(), n.end(), g.name) == n.end()) n.push_back(g.name);
+    }
+    return n;
+  }();
+  return names;
+}
+
+bool ClosedLoopProblem::IsGain(const std::string& name) {
+  const auto& names = GainNames();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+std::vector<std::string> ClosedLoopProblem::GainsOf(const ControllerConfig& c) {
+  std::vector<std::string> out;
+  for (const std::string& name : GainNames())
+    if (c.HasKey(name)) out.push_back(name);
+  return out;
+}
+
+std::string ClosedLoopProblem::GainsText(const ControllerConfig& c, int digits) {
+  std::string s;
+  for (const std::string& name : GainsOf(c)) s += (s.empty() ? "" : ", ") + name + " " + Significant(c.Get(name), digits);
+  return s;
+}
 
 double ClosedLoopProblem::GainOf(const ControllerConfig& c, const std::string& name) {
   if (c.HasKey(name)) return c.Get(name);
