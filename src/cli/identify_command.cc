@@ -9,12 +9,15 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/ident/ident_study.h"
+#include "cleggtune/common/progress.h"
 #include "cli/command.h"
+#include "cli/progress_printer.h"
 
 namespace {
 
@@ -29,13 +32,20 @@ int RunIdentify(const IdentifyArgs& args) {
   const IdentifyStudy study = LoadIdentifyStudy(args.study);
   const auto read_start = std::chrono::steady_clock::now();
   bool progressed = false;
+  cli::ProgressPrinter printer;
+  std::optional<ProgressMeter> bytes;  // MiB of the log being read
+  std::size_t reading = 0;
   const std::vector<PlatformLog> logs =
       ReadStudyLogs(study, [&](std::size_t l, const LogReadProgress& p) {
         if (p.bytes_total < (16u << 20)) return;  // long reads only
+        constexpr double kMiB = 1024.0 * 1024.0;
+        if (!bytes || l != reading) bytes.emplace("MiB", p.bytes_total / kMiB, printer.Now(), 10.0, 1);
+        reading = l;
+        bytes->Update(printer.Now(), p.bytes_done / kMiB);
         std::ostringstream line;
-        line << "reading " << study.logs[l].path << ": " << p.bytes_done * 100 / std::max<std::uint64_t>(p.bytes_total, 1)
-             << " % (" << p.rows << (study.logs[l].bag ? " messages)" : " rows)");
-        cli::PrintProgress(line.str());
+        line << "reading " << study.logs[l].path << ": " << bytes->Line() << " (" << p.rows
+             << (study.logs[l].bag ? " messages)" : " rows)");
+        printer.Print(line.str(), p.bytes_done == p.bytes_total);
         progressed = true;
       });
   if (progressed) cli::EndProgress();
@@ -63,11 +73,26 @@ int RunIdentify(const IdentifyArgs& args) {
   OutputDirectory out = OutputDirectory::Open(dir, "identify");
   out.CheckTargets({"config.yaml", "identified.yaml", "report.md", "summary.json", "fit.svg", "fit.png",
                     "resid.svg", "resid.png"});
-  const IdentificationResult result = RunIdentifyStudy(study, logs, [](const IdentificationProgress& p) {
+  // Ceres stops at convergence, at the latest after max_iterations per
+  // stage: the time left is an upper bound.
+  std::optional<ProgressMeter> iterations;
+  std::string stage;
+  const IdentificationResult result = RunIdentifyStudy(study, logs, [&](const IdentificationProgress& p) {
+    const bool new_stage = !iterations || p.stage != stage;
+    if (new_stage) {
+      printer.Flush();  // the previous stage's last iteration
+      iterations.emplace("iterations", study.options.max_iterations, printer.Now());
+    }
+    stage = p.stage;
+    iterations->Update(printer.Now(), p.iteration);
     std::ostringstream line;
-    line << p.stage << ": iteration " << p.iteration << ", cost " << std::setprecision(6) << p.cost;
-    cli::PrintProgress(line.str());
+    line << p.stage << ": iteration " << p.iteration << " of at most " << study.options.max_iterations << ", cost "
+         << std::setprecision(6) << p.cost;
+    if (const auto rate = iterations->Rate()) line << ", " << FormatRate(*rate, "iterations");
+    if (const auto left = iterations->SecondsLeft()) line << ", at most " << FormatDuration(*left) << " left";
+    printer.Print(line.str(), new_stage);
   });
+  printer.Flush();
   cli::EndProgress();
   for (const auto& note : result.notes) std::cerr << "note: " << note << "\n";
 

@@ -10,7 +10,9 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -20,7 +22,9 @@
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
+#include "cleggtune/common/progress.h"
 #include "cli/command.h"
+#include "cli/progress_printer.h"
 
 namespace {
 
@@ -32,6 +36,7 @@ struct ReproduceArgs {
   int threads = -1;  // -1: the study's reproduce.threads
   bool check = false;
   std::string check_file;
+  std::vector<std::string> controllers;  // --controllers SMC,SMC+Clegg
 };
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
@@ -43,6 +48,11 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
   const auto t0 = std::chrono::steady_clock::now();
   ReproduceStudy rs = LoadReproduceStudy(args.study);
   if (args.threads >= 0) rs.options.threads = args.threads;
+  if (!args.controllers.empty()) {
+    if (const std::string why = ControllerPairError(rs.study, args.controllers); !why.empty())
+      throw std::invalid_argument("--controllers: " + why);
+    rs.options.controllers = args.controllers;
+  }
   const std::string out = args.out.empty() ? "results/" + rs.study.scenario.name : args.out;
   std::string committed;
   if (args.check) {
@@ -57,14 +67,26 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html"});
   }
 
-  // Progress on stderr, at most ~5 lines a second.
-  double last = -1.0;
-  auto progress = [&](const std::string& phase, std::size_t done, std::size_t total) {
-    const double s = Seconds(t0);
-    if (done < total && s - last < 0.2) return;
-    last = s;
-    cli::PrintProgress("reproduce " + rs.study.scenario.name + ": " + std::to_string(done) + "/" +
-                       std::to_string(total) + " (" + phase + ") " + Fixed(s, 1) + " s");
+  // Progress on stderr: runs and linearisations each in their own unit,
+  // each meter paused while the other's phase runs.
+  cli::ProgressPrinter printer;
+  ProgressMeter runs("runs", 0, 0.0), linearisations("linearisations", 0, 0.0);
+  linearisations.Pause(0.0);
+  auto progress = [&](const ReproduceProgressReport& p) {
+    const double t = printer.Now();
+    runs.SetTotal(static_cast<double>(p.runs_total));
+    linearisations.SetTotal(static_cast<double>(p.linearisations_total));
+    if (IsLinearisationPhase(p.phase)) {
+      runs.Pause(t);
+      linearisations.Update(t, static_cast<double>(p.linearisations_done));
+    } else {
+      linearisations.Pause(t);
+      runs.Update(t, static_cast<double>(p.runs_done));
+    }
+    std::string line = "reproduce " + rs.study.scenario.name + " (" + p.phase + "): " + runs.CountAndRate();
+    if (p.linearisations_total > 0) line += "; " + linearisations.CountAndRate();
+    if (const std::string left = TimeLeftText({&runs, &linearisations}); !left.empty()) line += "; " + left;
+    printer.Print(line, p.runs_done == p.runs_total && p.linearisations_done == p.linearisations_total);
   };
   const Reproduction rep = RunReproduction(rs.study, rs.options, progress);
 
@@ -84,9 +106,11 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
   ro.figures = !args.no_figures;
   ro.threads = rs.options.threads;
   ro.command = command;
+  std::optional<ProgressMeter> figures;
   ro.figure_progress = [&](std::size_t done, std::size_t total) {
-    cli::PrintProgress("reproduce " + rs.study.scenario.name + ": figure " + std::to_string(done) + "/" +
-                       std::to_string(total) + " " + Fixed(Seconds(t0), 1) + " s");
+    if (!figures) figures.emplace("figures", static_cast<double>(total), printer.Now());
+    figures->Update(printer.Now(), static_cast<double>(done));
+    printer.Print("reproduce " + rs.study.scenario.name + ": " + figures->Line(), done == total);
   };
   const ReportFiles files = WriteReproduction(rep, *dir, ro);
   cli::PrintProgress("reproduce " + rs.study.scenario.name + ": done in " + Fixed(Seconds(t0), 1) + " s (" +
@@ -128,11 +152,19 @@ CLEGGTUNE_REGISTER_COMMAND(reproduce, [](CLI::App& app) -> cleggtune::cli::Actio
                 "nothing; exit 1 on a difference");
   sub->add_option("--check-file", args->check_file, "Tables to compare with (default OUT/tables.json)")
       ->check(cleggtune::cli::NonEmptyPath());
+  sub->add_option("--controllers", args->controllers,
+                  "The pair compared, by name: SMC_NAME,CLEGG_NAME (an smc and an smc_clegg controller of the "
+                  "study; default: reproduce.controllers, else the first of each type)")
+      ->delimiter(',')
+      ->expected(2)
+      ->type_name("NAME,NAME");
   return [args] {
     std::string command = "cleggtune reproduce " + args->study;
     if (args->json) command += " --json";
     if (!args->out.empty()) command += " --out " + args->out;
     if (args->no_figures) command += " --no-figures";
+    if (!args->controllers.empty())
+      command += " --controllers " + args->controllers[0] + "," + args->controllers[1];
     return RunReproduce(*args, command);
   };
 });

@@ -1,10 +1,12 @@
-// cleggtune simulate STUDY.yaml [--json] [--out DIR]
+// cleggtune simulate STUDY.yaml [--json] [--out DIR [--plot]]
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/report/run_output.h"
@@ -17,6 +19,7 @@ struct SimulateArgs {
   std::string study;
   bool json = false;
   std::string out;
+  bool plot = false;
 };
 
 int RunSimulate(const SimulateArgs& args) {
@@ -25,24 +28,30 @@ int RunSimulate(const SimulateArgs& args) {
   // written, and DIR is locked before the runs (a second writer fails now,
   // not after the work).
   const StudyConfig study = LoadStudyConfig(args.study);
+  if (args.plot && !GnuplotAvailable())
+    throw std::invalid_argument("--plot draws its figures with gnuplot, which is not on PATH (install gnuplot)");
+  SimulationWriteOptions write;
+  write.figures = args.plot;
   std::optional<OutputDirectory> dir;
   if (!args.out.empty()) {
     dir.emplace(OutputDirectory::Open(args.out, "simulate"));
-    std::vector<std::string> names = {"config.yaml", "metrics.json"};
-    for (const ControllerConfig& c : study.controllers) names.push_back(SafeFileName(c.name) + ".csv");
-    dir->CheckTargets(names);
+    dir->CheckTargets(SimulationFileNames(study, write));
   }
   SimulateOptions options;
   options.record_log = dir.has_value();
   const SimulationResult result = RunSimulation(study, options);
-  if (dir) WriteSimulation(result, *dir);
+  if (dir) WriteSimulation(result, *dir, write);
 
+  // A run that ends `ok` but keeps oscillating is not a good result: say so.
+  for (std::size_t i = 0; i < result.runs.size(); ++i) {
+    const std::string warning = SettleWarning(result.runs[i], result.evidence[i], result.settle);
+    if (!warning.empty()) std::cerr << "warning: " << warning << "\n";
+  }
   if (args.json) {
-    std::cout << SimulationJson(study.scenario.name, result.runs);
+    std::cout << SimulationJson(result);
   } else {
-    std::cout << "study " << study.scenario.name << " (" << args.study << ")\n"
-              << SimulationTable(result.runs);
-    if (dir) std::cout << "wrote " << args.out << "/\n";
+    std::cout << "study " << study.scenario.name << " (" << args.study << ")\n" << SimulationTable(result);
+    if (dir) std::cout << "wrote " << args.out << "/" << (args.plot ? " (with figures/)" : "") << "\n";
   }
   return 0;
 }
@@ -54,9 +63,13 @@ CLEGGTUNE_REGISTER_COMMAND(simulate, [](CLI::App& app) -> cleggtune::cli::Action
   CLI::App* sub = app.add_subcommand("simulate", "Run the closed loop of a study for each controller");
   sub->add_option("study", args->study, "Study config (YAML)")->required();
   sub->add_flag("--json", args->json, "Print the metrics as one JSON object on stdout");
-  sub->add_option("--out", args->out,
-                  "Write per-controller CSV logs, metrics.json and the resolved config here (one "
-                  "consistent set, replacing the previous run's)")
-      ->check(cleggtune::cli::NonEmptyPath());
+  CLI::Option* out = sub->add_option("--out", args->out,
+                                     "Write per-controller CSV logs, metrics.json and the resolved config here (one "
+                                     "consistent set, replacing the previous run's)")
+                         ->check(cleggtune::cli::NonEmptyPath());
+  sub->add_flag("--plot", args->plot,
+                "Also draw DIR/figures/{errors,control_norms,resets}.{svg,png}: the time responses of every "
+                "controller (needs --out and gnuplot)")
+      ->needs(out);
   return [args] { return RunSimulate(*args); };
 });

@@ -1,6 +1,8 @@
 // cleggtune tune STUDY.yaml [--json] [--resume] [--out DIR] [--threads N]
 //                           [--evaluations N] [--seconds S] [--stop-after N] [--no-figure]
+#include <algorithm>
 #include <atomic>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -9,7 +11,9 @@
 #include "cleggtune/tuning/recipe.h"
 #include "cleggtune/report/tuning_report.h"
 #include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/common/progress.h"
 #include "cli/command.h"
+#include "cli/progress_printer.h"
 
 namespace {
 
@@ -48,11 +52,42 @@ int RunTune(const TuneArgs& args) {
   // Ctrl-C (main's handler sets the flag) ends the study cleanly: what was
   // evaluated is kept, and --resume continues from it.
   options.stop = &CancellationFlag();
-  options.on_progress = [](const std::string& controller, const SearchProgress& p) {
+  // Progress in evaluations over the whole study (every controller has the
+  // same budget); the time left is also bounded by the per-controller time
+  // budget.
+  const std::size_t controllers = study.tune.empty() ? study.study.controllers.size() : study.tune.size();
+  const double seconds_budget = args.seconds > 0 ? args.seconds : study.recipe.seconds;
+  cli::ProgressPrinter printer;
+  ProgressMeter evaluations("evaluations", 0, 0.0);
+  std::string current;
+  std::size_t index = 0;
+  double offset = 0.0, last_queries = 0.0, controller_start = 0.0;
+  options.on_progress = [&](const std::string& controller, const SearchProgress& p) {
+    const double t = printer.Now();
+    const bool first_of_controller = controller != current;
+    if (first_of_controller) {
+      printer.Flush();  // the previous controller's last state
+      if (!current.empty()) ++index;
+      offset += last_queries;  // the finished controller's evaluations
+      current = controller;
+      controller_start = t;
+    }
+    last_queries = static_cast<double>(p.queries);
+    const std::size_t after = controllers > index + 1 ? controllers - index - 1 : 0;
+    evaluations.SetTotal(offset + static_cast<double>(p.budget) * static_cast<double>(after + 1));
+    evaluations.Update(t, offset + last_queries);
     std::ostringstream line;
-    line << controller << ": " << p.phase << ", " << p.queries << "/" << p.budget << " evaluations ("
-         << p.simulations << " simulated), front " << p.front_size << " points";
-    cli::PrintProgress(line.str());
+    line << controller << " (" << index + 1 << "/" << std::max(controllers, index + 1) << "): " << p.phase << ", "
+         << p.queries << "/" << p.budget << " evaluations (" << p.simulations << " simulated), front "
+         << p.front_size << " points";
+    if (const auto rate = evaluations.Rate()) line << ", " << FormatRate(*rate, "evaluations");
+    std::optional<double> left = evaluations.SecondsLeft();
+    if (left && seconds_budget > 0) {
+      const double cap = std::max(0.0, seconds_budget - (t - controller_start)) + seconds_budget * after;
+      left = std::min(*left, cap);
+    }
+    if (left) line << ", " << FormatDuration(*left) << " left";
+    printer.Print(line.str(), first_of_controller);
   };
 
   TuningStudyResult result;
@@ -62,6 +97,7 @@ int RunTune(const TuneArgs& args) {
     cli::EndProgress();
     throw;
   }
+  printer.Flush();
   cli::EndProgress();
   if (result.resume_rejected > 0)
     std::cerr << "note: " << result.resume_rejected

@@ -8,11 +8,10 @@
 
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/thread_pool.h"
+#include "config/yaml_reader.h"
 
 namespace cleggtune {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 double NowMs() {
   using namespace std::chrono;
@@ -183,6 +182,8 @@ bool ReproduceOptions::IsValid(std::string* error) const {
   return false;
 }
 
+bool IsLinearisationPhase(const std::string& phase) { return phase == "stability" || phase == "stability map"; }
+
 void SelectControllerPair(const StudyConfig& study, ControllerConfig* smc,
                           ControllerConfig* smc_clegg) {
   const ControllerConfig* a = nullptr;
@@ -201,53 +202,43 @@ void SelectControllerPair(const StudyConfig& study, ControllerConfig* smc,
   *smc_clegg = *b;
 }
 
-RunEvidence ComputeEvidence(const RunResult& result, double tail_window, double tracking_bound) {
-  RunEvidence ev;
-  if (!result.log || result.log->t.empty()) return ev;
-  const RunLog& log = *result.log;
-  const std::size_t n_all = log.t.size();
-  const double t_end = log.t.back();
-  ev.tail_start = std::max(0.0, t_end - tail_window);
-  std::size_t first = 0;
-  while (first < n_all && log.t[first] < ev.tail_start - 1e-12) ++first;
-  const std::size_t n = n_all - first;
-  double sum_sq = 0.0;
-  for (std::size_t k = first; k < n_all; ++k) {
-    const double err = log.e[k].norm();
-    ev.tail_max_error = std::max(ev.tail_max_error, err);
-    sum_sq += err * err;
-  }
-  ev.tail_rms_error = n ? std::sqrt(sum_sq / static_cast<double>(n)) : 0.0;
-
-  // Strongest oscillation of e over the tail: a direct DFT of each axis
-  // (mean removed) at the bins m / (n Ts), m = 1 .. n/2.
-  if (n >= 8) {
-    const double Ts = n_all > 1 ? log.t[1] - log.t[0] : 1.0;
-    double best = 0.0, best_hz = 0.0;
-    for (int axis = 0; axis < kTaskSize; ++axis) {
-      double mean = 0.0;
-      for (std::size_t k = first; k < n_all; ++k) mean += log.e[k][axis];
-      mean /= static_cast<double>(n);
-      for (std::size_t m = 1; m <= n / 2; ++m) {
-        double re = 0.0, im = 0.0;
-        const double w = 2.0 * kPi * static_cast<double>(m) / static_cast<double>(n);
-        for (std::size_t k = 0; k < n; ++k) {
-          const double v = log.e[first + k][axis] - mean;
-          re += v * std::cos(w * static_cast<double>(k));
-          im -= v * std::sin(w * static_cast<double>(k));
-        }
-        const double amplitude = 2.0 * std::sqrt(re * re + im * im) / static_cast<double>(n);
-        if (amplitude > best) {
-          best = amplitude;
-          best_hz = static_cast<double>(m) / (static_cast<double>(n) * Ts);
-        }
-      }
+std::string ControllerPairError(const StudyConfig& study, const std::vector<std::string>& names) {
+  if (names.empty()) return "";
+  if (names.size() != 2)
+    return "expected two controller names [smc, smc_clegg], got " + std::to_string(names.size());
+  std::vector<std::string> known;
+  for (const ControllerConfig& c : study.controllers) known.push_back(c.name);
+  const char* types[2] = {"smc", "smc_clegg"};
+  for (int i = 0; i < 2; ++i) {
+    const auto it = std::find_if(study.controllers.begin(), study.controllers.end(),
+                                 [&](const ControllerConfig& c) { return c.name == names[i]; });
+    if (it == study.controllers.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      return "no controller named '" + names[i] + "' in the study" + yaml::DidYouMean(names[i], known) +
+             "; it has: " + list;
     }
-    ev.dominant_amplitude = best;
-    ev.dominant_hz = best > 0 ? best_hz : 0.0;
+    if (it->type != types[i])
+      return std::string(i == 0 ? "the first" : "the second") + " controller of the pair must be of type " +
+             types[i] + "; '" + names[i] + "' is " + it->type;
   }
-  ev.tracks = result.status == RunStatus::kOk && ev.tail_max_error < tracking_bound;
-  return ev;
+  return "";
+}
+
+void SelectControllerPair(const StudyConfig& study, const std::vector<std::string>& names, ControllerConfig* smc,
+                          ControllerConfig* smc_clegg, std::string* reason) {
+  if (names.empty()) {
+    SelectControllerPair(study, smc, smc_clegg);
+    if (reason) *reason = "the first smc and the first smc_clegg controller of the study";
+    return;
+  }
+  if (const std::string why = ControllerPairError(study, names); !why.empty())
+    throw std::invalid_argument("reproduce controllers: " + why);
+  for (const ControllerConfig& c : study.controllers) {
+    if (c.name == names[0]) *smc = c;
+    if (c.name == names[1]) *smc_clegg = c;
+  }
+  if (reason) *reason = "chosen by reproduce.controllers (or --controllers)";
 }
 
 Table1Row RunTable1Row(const Scenario& scenario, const ControllerConfig& controller, double tail_window,
@@ -301,7 +292,7 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
   Reproduction rep;
   rep.study = study;
   rep.options = options;
-  SelectControllerPair(study, &rep.smc, &rep.smc_clegg);
+  SelectControllerPair(study, options.controllers, &rep.smc, &rep.smc_clegg, &rep.pair_reason);
   rep.integrator = options.integrator ? *options.integrator : study.scenario.simulation.integrator;
   rep.threads = ResolveThreadCount(options.threads);
   const Pair pair{rep.smc, rep.smc_clegg};
@@ -362,8 +353,25 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
                    &rep.b_invariance[i], &tasks);
   }
 
-  rep.runs = static_cast<long>(tasks.size() - tasks.Count("stability") - tasks.Count("stability map"));
-  tasks.Run(rep.threads, progress);
+  // Linearisations among the first i jobs, for progress in separate units.
+  std::vector<std::size_t> linearisations_before(tasks.size() + 1, 0);
+  for (std::size_t i = 0; i < tasks.size(); ++i)
+    linearisations_before[i + 1] = linearisations_before[i] + (IsLinearisationPhase(tasks.PhaseOf(i)) ? 1 : 0);
+  const std::size_t linearisations = linearisations_before.back();
+  rep.runs = static_cast<long>(tasks.size() - linearisations);
+  TaskList::Progress job_progress;
+  if (progress) {
+    job_progress = [&](const std::string& phase, std::size_t done, std::size_t total) {
+      ReproduceProgressReport report;
+      report.phase = phase;
+      report.linearisations_done = linearisations_before[done];
+      report.runs_done = done - report.linearisations_done;
+      report.linearisations_total = linearisations;
+      report.runs_total = total - linearisations;
+      progress(report);
+    };
+  }
+  tasks.Run(rep.threads, job_progress);
 
   for (PlatformReproduction& pl : rep.platforms) {
     pl.claims = CompareClaims(pl.table1, options.tail_window);

@@ -101,6 +101,14 @@ struct ReproduceKeys {
     a->Visit("integrator_check", &o->integrator_check,
              Key().Doc("Table 1 again with the study's own integrator (when it differs)"));
     a->Visit("threads", &o->threads, Key().In(Range::Closed(0, 256)).Doc("worker threads; 0 = all cores"));
+    a->Visit("controllers", &o->controllers,
+             Key().OmitDefault().Doc("the pair compared, by name: [smc, smc_clegg]; absent or [] = the first "
+                                     "controller of each type"));
+    a->Check({"controllers"}, [this]() -> std::string {
+      return o->controllers.empty() || o->controllers.size() == 2
+                 ? ""
+                 : "expected two controller names [smc, smc_clegg], got " + std::to_string(o->controllers.size());
+    });
     a->Visit("tail_window", &o->tail_window, Key().Unit("s").In(Range::Positive()).Doc("the evidence window at the end of each run"));
     a->Visit("tracking_bound", &o->tracking_bound,
              Key().Unit("m").In(Range::Positive()).Doc("a run settles when max ||e|| over the tail window stays below it"));
@@ -150,6 +158,8 @@ ReproduceStudy Read(const ConfigNode& root) {
     }
   }
   // The pair compared must exist before anything runs.
+  if (const std::string why = ControllerPairError(out.study, out.options.controllers); !why.empty())
+    root["reproduce"]["controllers"].Fail(why);
   int smc = 0, clegg = 0;
   for (const ControllerConfig& c : out.study.controllers) {
     smc += c.type == "smc";

@@ -10,7 +10,9 @@
 #include <stdexcept>
 
 #include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/report/simulation_figures.h"
 #include "common/json_output.h"
 
 namespace cleggtune {
@@ -98,6 +100,55 @@ std::string SimulationJson(const std::string& study, const std::vector<RunResult
   return j.dump(indent) + "\n";
 }
 
+std::string SettleWarning(const RunResult& run, const RunEvidence& ev, const SettleCriterion& criterion) {
+  if (!ev.available || ev.tracks) return "";
+  if (run.status != RunStatus::kOk)
+    return run.controller + " does not settle: the run ended " + ToString(run.status) + " at t = " +
+           Fixed(run.stop_time, 2) + " s" + (run.message.empty() ? "" : " (" + run.message + ")");
+  std::string w = run.controller + " does not settle: max ||e|| over the last " +
+                  Significant(criterion.tail_window, 3) + " s is " + Significant(ev.tail_max_error, 3) +
+                  " m (bound " + Significant(criterion.tracking_bound, 3) + " m)";
+  if (ev.dominant_hz > 0)
+    w += ", strongest oscillation " + Significant(ev.dominant_amplitude, 3) + " m at " +
+         Significant(ev.dominant_hz, 3) + " Hz";
+  return w;
+}
+
+std::string SimulationJson(const SimulationResult& result, int indent) {
+  nlohmann::json j = {{"study", result.study.scenario.name}, {"runs", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < result.runs.size(); ++i) {
+    nlohmann::json r = RunResultJson(result.runs[i]);
+    if (i < result.evidence.size() && result.evidence[i].available) {
+      const RunEvidence& ev = result.evidence[i];
+      r["settles"] = ev.tracks;
+      r["tail_max_error"] = ev.tail_max_error;
+      if (!ev.tracks) r["warning"] = SettleWarning(result.runs[i], ev, result.settle);
+    }
+    j["runs"].push_back(std::move(r));
+  }
+  j["settle"] = {{"tail_window", result.settle.tail_window}, {"tracking_bound", result.settle.tracking_bound}};
+  return j.dump(indent) + "\n";
+}
+
+std::string SimulationTable(const SimulationResult& result) {
+  std::vector<RunResult> runs = result.runs;
+  std::string table = SimulationTable(runs);
+  // Mark the runs that ended ok without settling, in the status column.
+  std::istringstream in(table);
+  std::string line, out;
+  std::getline(in, line);
+  out += line + "\n";
+  for (std::size_t i = 0; std::getline(in, line); ++i) {
+    if (i < result.evidence.size() && result.evidence[i].available && !result.evidence[i].tracks &&
+        runs[i].status == RunStatus::kOk) {
+      const std::size_t at = line.rfind("  ok");
+      if (at != std::string::npos) line.insert(at + 4, ", does not settle");
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
 std::string SimulationTable(const std::vector<RunResult>& runs) {
   std::ostringstream os;
   os << std::left << std::setw(14) << "controller" << std::right << std::setw(12) << "IAE"
@@ -122,7 +173,19 @@ std::string SimulationTable(const std::vector<RunResult>& runs) {
 
 namespace cleggtune {
 
-void WriteSimulation(const SimulationResult& result, OutputDirectory& dir) {
+std::vector<std::string> SimulationFileNames(const StudyConfig& study, const SimulationWriteOptions& options) {
+  std::vector<std::string> names = {"config.yaml", "metrics.json"};
+  for (const ControllerConfig& c : study.controllers) names.push_back(SafeFileName(c.name) + ".csv");
+  if (options.figures) {
+    for (const std::string& f : SimulationFigureNames()) {
+      names.push_back("figures/" + f + ".svg");
+      names.push_back("figures/" + f + ".png");
+    }
+  }
+  return names;
+}
+
+void WriteSimulation(const SimulationResult& result, OutputDirectory& dir, const SimulationWriteOptions& options) {
   OutputDirectory::Transaction run = dir.Begin();
   for (const RunResult& r : result.runs) {
     if (!r.log) continue;
@@ -139,8 +202,16 @@ void WriteSimulation(const SimulationResult& result, OutputDirectory& dir) {
     ok = (std::fclose(file) == 0) && ok;
     if (!ok) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
   }
+  if (options.figures) {
+    // Drawn into the staging area: they appear with the logs at Commit.
+    run.StagedPath("figures/");
+    for (const Figure& f : SimulationFigures(result, run.StagedPath("figures"))) {
+      DrawFigure(f);
+      ThrowIfCancelled();
+    }
+  }
   run.Write("config.yaml", ToYaml(result.study));
-  run.Write("metrics.json", SimulationJson(result.study.scenario.name, result.runs));
+  run.Write("metrics.json", SimulationJson(result));
   ThrowIfCancelled();
   run.Commit();
 }

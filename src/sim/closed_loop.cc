@@ -1,5 +1,6 @@
 #include "cleggtune/sim/closed_loop.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -58,6 +59,17 @@ ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& con
     log.e.reserve(n); log.s.reserve(n); log.dbar.reserve(n); log.U.reserve(n);
     log.U_D.reserve(n); log.U_applied.reserve(n); log.q.reserve(n); log.resets.reserve(n);
     log.damped.reserve(n);
+  }
+  if (options_.tail_seconds > 0) {
+    result_.tail.emplace();
+    const double Ts = sc.simulation.sample_time;
+    // The last sample is t_{N-1}; the tolerance keeps a sample that falls on
+    // the window's start (as ComputeEvidence does).
+    tail_start_ = static_cast<double>(n_ - 1) * Ts - options_.tail_seconds - 1e-9 * Ts;
+    const auto keep = static_cast<std::size_t>(std::min<double>(static_cast<double>(n_),
+                                                                options_.tail_seconds / Ts + 2.0));
+    result_.tail->t.reserve(keep);
+    result_.tail->e.reserve(keep);
   }
   try {
     integrator_ = std::make_unique<PlantIntegrator>(loop_.model(), sc.simulation.integrator, 0.0,
@@ -140,6 +152,10 @@ bool ClosedLoopRun::Step() {
       log.q.push_back(q_);
       log.resets.push_back(last_output_.resets);
       log.damped.push_back(last_output_.damped ? 1 : 0);
+    }
+    if (result_.tail && t >= tail_start_) {
+      result_.tail->t.push_back(t);
+      result_.tail->e.push_back(e);
     }
     ++k_;
 

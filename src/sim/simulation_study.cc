@@ -53,8 +53,10 @@ SimulationResult RunSimulation(const StudyConfig& study, const SimulateOptions& 
   const ClosedLoop loop(study.scenario);
   RunOptions run_options;
   run_options.record_log = options.record_log;
+  if (!options.record_log) run_options.tail_seconds = options.settle.tail_window;
   SimulationResult result;
   result.study = study;
+  result.settle = options.settle;
   result.runs.resize(study.controllers.size());
   // The loop is const and each run owns its state.
   ParallelFor(study.controllers.size(), options.threads,
@@ -62,6 +64,7 @@ SimulationResult RunSimulation(const StudyConfig& study, const SimulateOptions& 
   for (const RunResult& r : result.runs) {
     if (r.status == RunStatus::kCancelled) throw Cancelled();
   }
+  for (const RunResult& r : result.runs) result.evidence.push_back(ComputeEvidence(r, options.settle));
   return result;
 }
 

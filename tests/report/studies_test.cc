@@ -186,13 +186,24 @@ TEST(ReproduceConfig, ReadsTheBlockAndRejectsUnknownKeysWithFileAndLine) {
 
 TEST(Reproduction, ShortStudyGivesTableClaimsAndEverySection) {
   const ReproduceStudy rs = ParseReproduceStudy(testing_util::kShortReproduceStudy, "short.yaml");
-  std::size_t last_done = 0, total = 0;
-  const Reproduction rep = RunReproduction(rs.study, rs.options, [&](const std::string&, std::size_t d, std::size_t t) {
-    EXPECT_GT(d, last_done);
-    last_done = d;
-    total = t;
+  // Progress in two units, each counting up to its own total.
+  ReproduceProgressReport last;
+  std::size_t reports = 0;
+  const Reproduction rep = RunReproduction(rs.study, rs.options, [&](const ReproduceProgressReport& p) {
+    EXPECT_GT(p.runs_done + p.linearisations_done, last.runs_done + last.linearisations_done);
+    EXPECT_GE(p.runs_done, last.runs_done);
+    EXPECT_GE(p.linearisations_done, last.linearisations_done);
+    EXPECT_EQ(p.linearisations_done > last.linearisations_done, IsLinearisationPhase(p.phase)) << p.phase;
+    last = p;
+    ++reports;
   });
-  EXPECT_EQ(last_done, total);
+  EXPECT_EQ(last.runs_done, last.runs_total);
+  EXPECT_EQ(last.linearisations_done, last.linearisations_total);
+  EXPECT_EQ(static_cast<long>(last.runs_total), rep.runs);
+  EXPECT_EQ(reports, last.runs_total + last.linearisations_total);  // one report per job
+  // Three gain sets per variant and two maps of its grid: the linearisations.
+  const std::size_t grid = static_cast<std::size_t>(rs.options.map_lambda1.points * rs.options.map_k_d.points);
+  EXPECT_EQ(last.linearisations_total, rs.options.platforms.size() * (3 + 2 * grid));
   ASSERT_EQ(rep.platforms.size(), 3u);  // Table 1: 3 variants x 2 controllers, 12 claims
   EXPECT_FALSE(rep.integrator_check.ran);  // `integrator: study`
   for (std::size_t p = 0; p < rep.platforms.size(); ++p) {

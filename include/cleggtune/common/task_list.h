@@ -31,6 +31,8 @@ class TaskList {
   std::size_t size() const { return jobs_.size(); }
   // Jobs added so far whose phase is `phase`.
   std::size_t Count(const std::string& phase) const;
+  // The phase of job i (in list order), i < size().
+  const std::string& PhaseOf(std::size_t i) const { return jobs_[i].phase; }
 
   // Runs every job on `threads` threads (common/thread_pool.h's ParallelFor:
   // <= 0 means all cores), then every step in the order added, and empties

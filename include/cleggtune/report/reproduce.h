@@ -19,6 +19,8 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,6 +32,7 @@
 #include "cleggtune/common/task_list.h"
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/sim/settling.h"
 
 namespace cleggtune {
 
@@ -46,11 +49,14 @@ struct ReproduceOptions {
   // numbers depend on it (skipped when both integrators are the same).
   bool integrator_check = true;
   int threads = 0;  // 0: all cores
+  // The pair compared, by controller name: [an smc, an smc_clegg]; empty:
+  // the first controller of each type in the study.
+  std::vector<std::string> controllers;
 
   // Evidence of settling: a run "tracks" when max ||e|| over its last
   // `tail_window` seconds stays below `tracking_bound`.
-  double tail_window = 10.0;     // s
-  double tracking_bound = 0.05;  // m
+  double tail_window = SettleCriterion{}.tail_window;        // s
+  double tracking_bound = SettleCriterion{}.tracking_bound;  // m
 
   StabilityOptions stability;
   GridAxis map_lambda1{1.0, 100.0, 25, true};
@@ -67,16 +73,6 @@ struct ReproduceOptions {
   MonteCarloOptions monte_carlo;
 
   bool IsValid(std::string* error) const;
-};
-
-// What a run shows beyond its metrics (from its log).
-struct RunEvidence {
-  double tail_start = 0.0;      // s
-  double tail_max_error = 0.0;  // m, max ||e|| over [tail_start, end)
-  double tail_rms_error = 0.0;  // m
-  double dominant_hz = 0.0;     // strongest frequency of e over the tail (0: none)
-  double dominant_amplitude = 0.0;  // m, its amplitude on the strongest axis
-  bool tracks = false;          // status ok and tail_max_error < tracking_bound
 };
 
 // One controller's Table 1 run on one variant.
@@ -175,7 +171,8 @@ struct PlatformReproduction {
 struct Reproduction {
   StudyConfig study;          // as loaded
   ReproduceOptions options;
-  ControllerConfig smc, smc_clegg;  // the pair compared (first of each type in the study)
+  ControllerConfig smc, smc_clegg;  // the pair compared
+  std::string pair_reason;          // why that pair: "reproduce.controllers" or "the first ... of each type"
   IntegratorOptions integrator;     // what the runs used
 
   // In options.platforms order; never empty (ReproduceOptions::IsValid).
@@ -188,13 +185,33 @@ struct Reproduction {
   long runs = 0;  // closed-loop runs made
 };
 
-// Progress of a long reproduction: `done` of `total` units (runs and stability
-// linearisations), `phase` names the current study.
-using ReproduceProgress = TaskList::Progress;
+// Progress of a long reproduction in two units that are never added up:
+// closed-loop runs (Table 1, the sweeps, the Monte-Carlo, ...) and
+// linearisations of the one-step map (the stability studies, a few ms
+// each against tens of ms per run). Jobs start in list order, so the counts
+// are those of the first finished jobs in that order (off by at most the
+// jobs running at once); the totals are exact, and the last report has
+// done == total for both.
+struct ReproduceProgressReport {
+  std::string phase;  // the study running now: "table 1", "stability map", ...
+  std::size_t runs_done = 0, runs_total = 0;
+  std::size_t linearisations_done = 0, linearisations_total = 0;
+};
+using ReproduceProgress = std::function<void(const ReproduceProgressReport&)>;
+// Whether the jobs of a TaskList phase are linearisations (else runs).
+bool IsLinearisationPhase(const std::string& phase);
 
 // Picks the first smc and the first smc_clegg controller of the study;
 // throws std::invalid_argument naming what is missing.
 void SelectControllerPair(const StudyConfig& study, ControllerConfig* smc, ControllerConfig* smc_clegg);
+// The pair named by `names` ([smc, smc_clegg]; empty: as above). Throws
+// std::invalid_argument when a name is not a controller of the study (with a
+// "did you mean"), when the types are not smc and smc_clegg, or when `names`
+// does not hold two names. `reason` (may be null) says how the pair was chosen.
+void SelectControllerPair(const StudyConfig& study, const std::vector<std::string>& names, ControllerConfig* smc,
+                          ControllerConfig* smc_clegg, std::string* reason);
+// Why a ReproduceOptions::controllers list is not usable for `study` ("" when it is).
+std::string ControllerPairError(const StudyConfig& study, const std::vector<std::string>& names);
 
 // Runs everything. Throws std::invalid_argument for invalid options or a
 // study without an smc + smc_clegg pair; numerical outcomes (diverged runs)
@@ -202,8 +219,7 @@ void SelectControllerPair(const StudyConfig& study, ControllerConfig* smc, Contr
 Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& options,
                              const ReproduceProgress& progress = {});
 
-// Pieces, for tests and other callers.
-RunEvidence ComputeEvidence(const RunResult& result, double tail_window, double tracking_bound);
+// Pieces, for tests and other callers (ComputeEvidence: sim/settling.h).
 // One Table 1 run: `controller` on `scenario` with its log, and its evidence.
 Table1Row RunTable1Row(const Scenario& scenario, const ControllerConfig& controller, double tail_window,
                        double tracking_bound);

@@ -67,6 +67,13 @@ struct RunLog {
   std::vector<unsigned char> damped;  // 1 when the damped pseudoinverse was used
 };
 
+// The true error over the end of a run, without the full log: what
+// sim/settling.h examines (RunOptions::tail_seconds).
+struct RunTail {
+  std::vector<double> t;       // s
+  std::vector<TaskVector> e;   // m, hd - h
+};
+
 struct IntegratorStats {
   long steps = 0;
   long rhs_evals = 0;
@@ -84,10 +91,15 @@ struct RunResult {
   IntegratorStats integrator;
   double wall_ms = 0.0;
   std::optional<RunLog> log;
+  std::optional<RunTail> tail;  // with RunOptions::tail_seconds > 0
 };
 
 struct RunOptions {
   bool record_log = false;
+  // Keep t and e of the samples in the last tail_seconds of the scheduled
+  // run (t >= (N - 1) Ts - tail_seconds) in RunResult::tail: the evidence of
+  // settling at a cost of tail_seconds / Ts samples, not N.
+  double tail_seconds = 0.0;
   // Hold the reference still at its start point (hd_dot = 0): the set-up of
   // the local stability analysis around the initial configuration.
   bool hold_reference = false;
@@ -163,6 +175,7 @@ class ClosedLoopRun {
   std::normal_distribution<double> normal_{0.0, 1.0};
   long k_ = 0;
   long n_ = 0;
+  double tail_start_ = 0.0;  // s, first sample time kept in result_.tail
   bool finished_ = false;
   RunResult result_;
   double wall_start_ = 0.0;

@@ -8,17 +8,23 @@
 
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/sim/settling.h"
 
 namespace cleggtune {
 
 struct SimulateOptions {
   bool record_log = false;  // per-sample logs (for CSV files and figures)
   int threads = 0;          // 0: all cores; runs are independent
+  // Whether each run settles (sim/settling.h), from its log or, without
+  // one, from the tail of tail_window seconds that every run keeps.
+  SettleCriterion settle;
 };
 
 struct SimulationResult {
   StudyConfig study;
   std::vector<RunResult> runs;  // one per controller, in study order
+  SettleCriterion settle;
+  std::vector<RunEvidence> evidence;  // one per run
 };
 
 // Memory the per-sample logs of a study's runs take (bytes): N samples x

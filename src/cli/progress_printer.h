@@ -1,0 +1,54 @@
+// Progress lines of the long commands on stderr, with the rate and time left
+// of common/progress.h. On a terminal a line overwrites the previous one (at
+// most ~5 a second); otherwise (a log file, CI) each is a plain line, at most
+// one a second, so that a long run does not flood the log.
+#pragma once
+
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+
+#include "cli/command.h"
+
+namespace cleggtune::cli {
+
+class ProgressPrinter {
+ public:
+  ProgressPrinter()
+      : start_(std::chrono::steady_clock::now()), interval_(isatty(STDERR_FILENO) ? 0.2 : 1.0) {}
+
+  // Seconds since construction: the clock of the ProgressMeters.
+  double Now() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  // Draws `line` unless one was drawn less than the interval ago; `force`
+  // (the last line of a phase) always draws.
+  void Print(const std::string& line, bool force = false) {
+    const double t = Now();
+    if (!force && last_ >= 0 && t - last_ < interval_) {
+      pending_ = line;
+      return;
+    }
+    last_ = t;
+    pending_.clear();
+    PrintProgress(line);
+  }
+  // Draws the last line that the interval held back, if any: the final
+  // state of a phase is always shown.
+  void Flush() {
+    if (pending_.empty()) return;
+    last_ = Now();
+    PrintProgress(pending_);
+    pending_.clear();
+  }
+
+ private:
+  std::string pending_;
+  std::chrono::steady_clock::time_point start_;
+  double interval_;
+  double last_ = -1.0;
+};
+
+}  // namespace cleggtune::cli

@@ -1,0 +1,190 @@
+#include "cleggtune/report/simulation_figures.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "cleggtune/common/number_format.h"
+
+namespace cleggtune {
+namespace {
+
+// Colour-blind-safe (Okabe-Ito), cycled for many controllers.
+const char* const kColours[] = {"#0072B2", "#000000", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9"};
+
+std::string G(double v) { return Significant(v, 7, "NaN"); }
+
+std::string Q(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string D(const std::string& name) { return "datadir.'/" + name + "'"; }
+
+// "t value" rows of one quantity, thinned.
+std::string Series(const std::vector<double>& t, const std::vector<double>& v) {
+  std::string out;
+  for (std::size_t k : EnvelopeIndices(v, kFigureBuckets)) out += G(t[k]) + " " + G(v[k]) + "\n";
+  return out;
+}
+
+std::string Shading(const Scenario& s) {
+  std::ostringstream os;
+  int n = 1;
+  for (const Disturbance& d : s.disturbances) {
+    os << "set object " << n++ << " rect from first " << G(d.start) << ", graph 0 to first " << G(d.end)
+       << ", graph 1 behind fc rgb '#f6c4c4' fs solid 1.0 noborder\n";
+  }
+  return os.str();
+}
+
+// Fixed margins keep the panels of a multiplot aligned and leave the key
+// its own column on the right, clear of the curves.
+const char* kFrame =
+    "set lmargin at screen 0.11\nset rmargin at screen 0.78\nset grid\n"
+    "set key outside right top vertical noenhanced font ',9'\n";
+
+struct Curve {
+  std::string name;    // controller
+  std::string colour;
+  const RunResult* run;
+};
+
+}  // namespace
+
+const std::vector<std::string>& SimulationFigureNames() {
+  static const std::vector<std::string> names = {"errors", "control_norms", "resets"};
+  return names;
+}
+
+std::vector<std::size_t> EnvelopeIndices(const std::vector<double>& values, std::size_t buckets) {
+  const std::size_t n = values.size();
+  std::vector<std::size_t> keep;
+  if (n == 0) return keep;
+  if (buckets == 0 || n <= 2 * buckets) {
+    keep.resize(n);
+    for (std::size_t k = 0; k < n; ++k) keep[k] = k;
+    return keep;
+  }
+  keep.push_back(0);
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t lo = b * n / buckets, hi = (b + 1) * n / buckets;  // [lo, hi)
+    std::size_t imin = lo, imax = lo;
+    for (std::size_t k = lo; k < hi; ++k) {
+      if (values[k] < values[imin]) imin = k;
+      if (values[k] > values[imax]) imax = k;
+    }
+    for (std::size_t k : {std::min(imin, imax), std::max(imin, imax)})
+      if (k != keep.back()) keep.push_back(k);
+  }
+  if (keep.back() != n - 1) keep.push_back(n - 1);
+  return keep;
+}
+
+std::vector<Figure> SimulationFigures(const SimulationResult& result, const std::string& dir) {
+  const Scenario& sc = result.study.scenario;
+  const std::string prefix = dir.empty() ? "" : dir + "/";
+  std::vector<Curve> curves;
+  for (std::size_t i = 0; i < result.runs.size(); ++i) {
+    const RunResult& r = result.runs[i];
+    if (!r.log || r.log->t.empty()) continue;
+    curves.push_back({r.controller, kColours[curves.size() % (sizeof kColours / sizeof kColours[0])], &r});
+  }
+  std::vector<Figure> figs;
+  if (curves.empty()) return figs;
+  const std::string xrange = "set xrange [0:" + G(sc.simulation.duration) + "]\n";
+  const std::string study = sc.name;
+
+  // Per controller and quantity: a file of "t value" rows.
+  auto file = [](std::size_t c, const std::string& what) {
+    // Appended piece by piece: g++ 12 warns (-Wrestrict, falsely) on "c" + to_string(c).
+    std::string name = std::to_string(c);
+    name.insert(name.begin(), 'c');
+    name += "_";
+    name += what;
+    return name + ".dat";
+  };
+  // The first panel's key also names the shading (gnuplot >= 5.2.6 keyentry).
+  const std::string shading_key =
+      sc.disturbances.empty() ? "" : ", keyentry w boxes fc rgb '#f6c4c4' fs solid 1.0 noborder t 'disturbance'";
+  auto plot = [&](const std::string& what, bool first_panel, const char* style = "l") {
+    std::string cmd = "plot ";
+    for (std::size_t c = 0; c < curves.size(); ++c)
+      cmd += (c ? ", " : "") + D(file(c, what)) + " u 1:2 w " + style + " lw 1.2 lc rgb '" + curves[c].colour +
+             "' t " + Q(curves[c].name);
+    return cmd + (first_panel ? shading_key : "") + "\n";
+  };
+
+  {  // errors
+    Figure f;
+    f.stem = prefix + "errors";
+    f.width = 900;
+    f.height = 750;
+    const char* axes[] = {"x", "y", "z"};
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      const RunLog& log = *curves[c].run->log;
+      for (int i = 0; i < 3; ++i) {
+        std::vector<double> v(log.t.size());
+        for (std::size_t k = 0; k < v.size(); ++k) v[k] = log.e[k][i];
+        f.data.emplace_back(file(c, std::string("e") + axes[i]), Series(log.t, v));
+      }
+    }
+    std::ostringstream g;
+    g << "set multiplot layout 3,1 title " << Q("Tracking error per axis, study " + study) << " noenhanced\n"
+      << kFrame << Shading(sc) << xrange;
+    for (int i = 0; i < 3; ++i) {
+      g << "set ylabel 'e_" << axes[i] << " (m)'\n" << (i == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n")
+        << (i == 0 ? "" : "unset key\n") << plot(std::string("e") + axes[i], i == 0);
+    }
+    g << "unset multiplot\n";
+    f.body = g.str();
+    figs.push_back(std::move(f));
+  }
+  {  // ||U||, ||U_D||
+    Figure f;
+    f.stem = prefix + "control_norms";
+    f.width = 900;
+    f.height = 600;
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      const RunLog& log = *curves[c].run->log;
+      std::vector<double> u(log.t.size()), ud(log.t.size());
+      for (std::size_t k = 0; k < u.size(); ++k) {
+        u[k] = log.U[k].norm();
+        ud[k] = log.U_D[k].norm();
+      }
+      f.data.emplace_back(file(c, "U"), Series(log.t, u));
+      f.data.emplace_back(file(c, "UD"), Series(log.t, ud));
+    }
+    std::ostringstream g;
+    g << "set multiplot layout 2,1 title " << Q("Norm of the control vectors, study " + study) << " noenhanced\n"
+      << kFrame << Shading(sc) << xrange
+      << "set ylabel '||U|| (m/s, rad/s)'\nunset xlabel\n" << plot("U", true)
+      << "unset key\nset ylabel '||U_D|| (m/s, rad/s)'\nset xlabel 't (s)'\n" << plot("UD", false)
+      << "unset multiplot\n";
+    f.body = g.str();
+    figs.push_back(std::move(f));
+  }
+  {  // cumulative resets
+    Figure f;
+    f.stem = prefix + "resets";
+    f.width = 900;
+    f.height = 420;
+    double most = 0.0;
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      const RunLog& log = *curves[c].run->log;
+      std::vector<double> n(log.t.size());
+      double total = 0.0;
+      for (std::size_t k = 0; k < n.size(); ++k) n[k] = total += log.resets[k];
+      most = std::max(most, total);
+      f.data.emplace_back(file(c, "resets"), Series(log.t, n));
+    }
+    // A study without reset controllers still gets a readable (flat) axis.
+    f.body = "set title " + Q("Axis resets of the reset integrators, study " + study) + " noenhanced\n" + kFrame +
+             Shading(sc) + xrange + "set yrange [0:" + (most > 0 ? std::string("*") : std::string("1")) +
+             "]\nset ylabel 'resets (cumulative count)'\nset xlabel 't (s)'\n" + plot("resets", true, "steps");
+    figs.push_back(std::move(f));
+  }
+  return figs;
+}
+
+}  // namespace cleggtune

@@ -1,0 +1,89 @@
+// The thinning of long logs for figures, and the figures' contents.
+#include "cleggtune/report/simulation_figures.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "test_util/short_scenario.h"
+
+namespace cleggtune {
+namespace {
+
+TEST(EnvelopeIndices, KeepsTheExtremesOfEachStretchInTimeOrder) {
+  // Two stretches of five: [0, 5, 1, 2, 3] and [9, 0, -4, 2, 1].
+  const std::vector<double> v = {0, 5, 1, 2, 3, 9, 0, -4, 2, 1};
+  EXPECT_EQ(EnvelopeIndices(v, 2), (std::vector<std::size_t>{0, 1, 5, 7, 9}));
+  // Short series are kept whole.
+  EXPECT_EQ(EnvelopeIndices(v, 5).size(), v.size());
+  EXPECT_TRUE(EnvelopeIndices({}, 3).empty());
+}
+
+TEST(EnvelopeIndices, ALongSeriesIsBoundedAndKeepsItsPeak) {
+  // 100 000 samples of a slow sine with one spike: at most 2 x 2000 + 2
+  // points, and the spike (one sample) is among them.
+  std::vector<double> v(100000);
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = std::sin(1e-4 * static_cast<double>(k));
+  v[54321] = 7.0;
+  const std::vector<std::size_t> keep = EnvelopeIndices(v, kFigureBuckets);
+  EXPECT_LE(keep.size(), 2 * kFigureBuckets + 2);
+  EXPECT_GE(keep.size(), kFigureBuckets);
+  EXPECT_EQ(keep.front(), 0u);
+  EXPECT_EQ(keep.back(), v.size() - 1);
+  for (std::size_t i = 1; i < keep.size(); ++i) ASSERT_LT(keep[i - 1], keep[i]);
+  EXPECT_NE(std::find(keep.begin(), keep.end(), 54321u), keep.end());
+  double lo = 1e9, hi = -1e9;
+  for (std::size_t k : keep) {
+    lo = std::min(lo, v[k]);
+    hi = std::max(hi, v[k]);
+  }
+  EXPECT_EQ(hi, 7.0);
+  EXPECT_EQ(lo, *std::min_element(v.begin(), v.end()));
+}
+
+TEST(SimulationFigures, OneCurvePerLoggedRunWithUnitsOnEveryAxis) {
+  SimulationResult result;
+  result.study.scenario = testing_util::ShortScenario(PlatformMode::kKinematic, 1.0);
+  result.study.scenario.name = "fig";
+  const ClosedLoop loop(result.study.scenario);
+  RunOptions logged;
+  logged.record_log = true;
+  result.runs.push_back(loop.Run(testing_util::ShortController("smc"), logged));
+  result.runs.push_back(loop.Run(testing_util::ShortController("smc_clegg"), logged));
+  result.runs.push_back(loop.Run(testing_util::ShortController("smc")));  // no log: left out
+  const std::vector<Figure> figs = SimulationFigures(result, "/tmp/x");
+  ASSERT_EQ(figs.size(), SimulationFigureNames().size());
+  for (std::size_t i = 0; i < figs.size(); ++i) {
+    EXPECT_EQ(figs[i].stem, "/tmp/x/" + SimulationFigureNames()[i]);
+    EXPECT_NE(figs[i].body.find("set xlabel 't (s)'"), std::string::npos) << figs[i].stem;
+    EXPECT_NE(figs[i].body.find("'SMC+Clegg'"), std::string::npos) << figs[i].stem;
+    EXPECT_NE(figs[i].body.find("'disturbance'"), std::string::npos) << figs[i].stem;
+  }
+  // errors: 3 axes x 2 logged runs; norms: 2 x 2; resets: 1 x 2.
+  EXPECT_EQ(figs[0].data.size(), 6u);
+  EXPECT_EQ(figs[1].data.size(), 4u);
+  EXPECT_EQ(figs[2].data.size(), 2u);
+  for (const char* label : {"e_x (m)", "e_y (m)", "e_z (m)"})
+    EXPECT_NE(figs[0].body.find(label), std::string::npos) << label;
+  EXPECT_NE(figs[1].body.find("||U|| (m/s, rad/s)"), std::string::npos);
+  EXPECT_NE(figs[1].body.find("||U_D|| (m/s, rad/s)"), std::string::npos);
+  // The last row of SMC+Clegg's reset file is its total count of resets.
+  const std::string& resets = figs[2].data[1].second;
+  const std::size_t last = resets.rfind('\n', resets.size() - 2);
+  const double total = std::stod(resets.substr(resets.find(' ', last + 1) + 1));
+  EXPECT_EQ(total, static_cast<double>(result.runs[1].metrics.resets));
+  EXPECT_GT(total, 0.0);
+  // 100 samples: every one is drawn.
+  std::size_t rows = 0;
+  for (char ch : figs[0].data[0].second) rows += ch == '\n';
+  EXPECT_EQ(rows, 100u);
+  // Nothing logged: no figures.
+  SimulationResult none;
+  none.study = result.study;
+  none.runs.push_back(result.runs[2]);
+  EXPECT_TRUE(SimulationFigures(none, "").empty());
+}
+
+}  // namespace
+}  // namespace cleggtune
