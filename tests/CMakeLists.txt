@@ -24,7 +24,7 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
   target_compile_definitions(${target} PRIVATE
     CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEGGTUNE_CLI="$<TARGET_FILE:cleggtune_cli>")
-  add_dependencies(${target} cleggtune_cli)
+  add_dependencies(${target} cleggtune_cli cleggtune_bash_completion)
   gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include <signal.h>
 #include <unistd.h>
@@ -14,7 +15,9 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/versions.h"
 #include "cli/command.h"
+#include "cli/suggest.h"
 
 namespace cleggtune::cli {
 namespace {
@@ -36,6 +39,15 @@ void InstallStopHandlers() {
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+}
+
+// "cleggtune 0.1.0" and, on the next line, what it was built with.
+std::string VersionText() {
+  const auto versions = cleggtune::ComponentVersions();
+  std::string text = versions.front().first + " " + versions.front().second + "\nbuilt with";
+  for (std::size_t i = 1; i < versions.size(); ++i)
+    text += (i > 1 ? ", " : " ") + versions[i].first + " " + versions[i].second;
+  return text + ", CLI11 " CLI11_VERSION;
 }
 
 int CancelledExitCode() { return 128 + (g_signal != 0 ? static_cast<int>(g_signal) : SIGINT); }
@@ -65,7 +77,7 @@ int main(int argc, char** argv) {
   using namespace cleggtune::cli;
   CLI::App app{"cleggtune: sliding-mode control with a Clegg integrator for mobile manipulators"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("cleggtune ") + CLEGGTUNE_VERSION);
+  app.set_version_flag("--version", VersionText());
 
   auto& registry = CommandRegistry();
   std::sort(registry.begin(), registry.end(),
@@ -81,6 +93,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A misspelt command or option: say what it most likely was.
+    if (dynamic_cast<const CLI::ExtrasError*>(&e) || dynamic_cast<const CLI::RequiredError*>(&e)) {
+      if (const std::string message = UnknownWordMessage(app, argc, argv); !message.empty()) {
+        std::cerr << "error: " << message << "\n";
+        return 2;
+      }
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }

@@ -10,6 +10,14 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BINARY_DIR} --prefix ${pref
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
+# The generated bash completion is installed where bash-completion looks.
+if(NOT EXISTS ${prefix}/share/bash-completion/completions/cleggtune)
+  message(FATAL_ERROR "cmake --install did not install share/bash-completion/completions/cleggtune")
+endif()
+file(READ ${prefix}/share/bash-completion/completions/cleggtune completion)
+if(NOT completion MATCHES "complete -F _cleggtune cleggtune")
+  message(FATAL_ERROR "the installed completion script is not the generated one")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/consumer
                         -B ${consumer_build} -DCMAKE_PREFIX_PATH=${prefix}
                         -DCMAKE_BUILD_TYPE=Release
