@@ -9,6 +9,7 @@ gains:                                       # searched gains; others keep the c
   K_Cl:    {min: 0, max: 1, scale: linear}   # reset proportion, only for smc_clegg controllers
 objectives: [IAE, TVu]                       # any two run metrics, both minimised
 constraints: [{metric: max_error, max: 0.2}] # checked by cleggtune on every run; diverged runs are infeasible
+                                             # (also the default of a recipe without `constraints:`; [] for none)
 front: {search: surrogate, method: epsilon_constraint, points: 15}   # search: surrogate (docs/tuning.md) | classic;
                                                                       # method, points: classic only (or tchebycheff)
 budget: {evaluations: 3000, seconds: 120, starts: 4}   # per controller; the time budget is a backstop

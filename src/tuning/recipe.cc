@@ -144,7 +144,7 @@ struct RecipeKeys {
     if (objectives.size() == 2) r->objectives = {objectives[0], objectives[1]};
     std::vector<ConstraintKeys> constraints;
     for (const MetricConstraint& c : r->constraints) constraints.push_back({c});
-    a->Visit("constraints", &constraints, Key().Doc("{metric, max} and/or {metric, min}, checked on every run"));
+    a->Visit("constraints", &constraints, Key().Doc("{metric, max} and/or {metric, min}, checked on every run; default max_error <= 0.2 m, [] for none"));
     r->constraints.clear();
     for (const ConstraintKeys& c : constraints) r->constraints.push_back(c.c);
     FrontKeys front{r};

@@ -28,7 +28,11 @@ struct TuningRecipe {
   std::vector<GainRange> gains = DefaultGains();
   bool gains_from_types = true;
   std::array<std::string, 2> objectives{"IAE", "TVu"};
-  std::vector<MetricConstraint> constraints;
+  // Default: max ||e|| <= 0.2 m on every run, the bound of tuning/iae_tvu.yaml
+  // (a fifth of the 1-m square's side): without it a gain set whose arm swings
+  // a metre off the path can sit on the front for its low TVu. `constraints: []`
+  // removes it.
+  std::vector<MetricConstraint> constraints{MetricConstraint{"max_error", 0.2, std::nullopt}};
   FrontMethod method = FrontMethod::kEpsilonConstraint;
   SearchKind search = SearchKind::kSurrogate;  // front.search
   int points = 15;
