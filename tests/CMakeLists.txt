@@ -25,7 +25,7 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
   target_compile_definitions(${target} PRIVATE
     CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEGGTUNE_CLI="$<TARGET_FILE:cleggtune_cli>")
-  add_dependencies(${target} cleggtune_cli)
+  add_dependencies(${target} cleggtune_cli cleggtune_bash_completion)
   if(folder STREQUAL "tuning")
     # The CI tuning study is run once per ctest run, on 1 and 2 threads, by
     # two fixture tests; the tuning tests replay it from these directories
