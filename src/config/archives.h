@@ -74,6 +74,12 @@ struct IsVectorOfStructs : std::false_type {};
 template <typename T, typename A>
 struct IsVectorOfStructs<std::vector<T, A>> : std::bool_constant<Serializable<T>> {};
 
+// std::optional of a struct with a Serialize (an optional block).
+template <typename T>
+struct IsOptionalStruct : std::false_type {};
+template <typename T>
+struct IsOptionalStruct<std::optional<T>> : std::bool_constant<Serializable<T>> {};
+
 template <typename T>
 constexpr std::size_t FixedLength() {
   if constexpr (IsStdArrayOfDouble<T>::value) return std::tuple_size<T>::value;
@@ -369,7 +375,11 @@ class WriteArchive {
   template <typename T>
   void Visit(const char* name, T* value, const KeySpec& spec = {}) {
     if (spec.omit_default && IsDefaultValue(*value)) return;
-    if constexpr (Serializable<T>) {
+    if constexpr (IsOptionalStruct<T>::value) {
+      // An optional block: null when unset, else written as the block itself.
+      if (!value->has_value()) Line(name, "null", spec);
+      else Visit(name, &**value, spec);
+    } else if constexpr (Serializable<T>) {
       if (spec.flow) {
         Line(name, FlowMapText(*value), spec);
       } else {
@@ -496,7 +506,15 @@ class DocArchive {
     row.unit = spec.unit;
     row.doc = spec.doc;
     row.allowed = Allowed<T>(spec);
-    if constexpr (Serializable<T>) {
+    if constexpr (IsOptionalStruct<T>::value) {
+      // An optional block (null by default): its keys with the block's defaults.
+      row.default_value = ScalarText(*value);
+      rows_.push_back(row);
+      typename T::value_type block = value->value_or(typename T::value_type{});
+      DocArchive inner(path);
+      block.Serialize(&inner);
+      rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
+    } else if constexpr (Serializable<T>) {
       rows_.push_back(row);
       DocArchive inner(path);
       value->Serialize(&inner);

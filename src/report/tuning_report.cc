@@ -216,6 +216,176 @@ std::vector<double> ConfiguredGains(const ControllerConfig& c, const std::vector
   return g;
 }
 
+// ---- robust studies ----
+
+// "max over 16 plant samples", "cvar (alpha 0.25: the worst 4 of 16) over ..."
+std::string StatisticText(const TuningStudyResult& r) {
+  const RobustOptions& o = *r.study.recipe.robust;
+  const int S = o.samples;
+  std::string s = ToString(o.statistic);
+  if (o.statistic == RobustStatistic::kCvar)
+    s += " (alpha " + Significant(o.alpha, 4) + ": the mean of the worst " + std::to_string(CvarCount(S, o.alpha)) +
+         " of " + std::to_string(S) + ")";
+  return s + " over " + std::to_string(S) + " plant samples";
+}
+
+std::string NominalFrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
+                            const std::vector<std::string>& metric_names) {
+  std::ostringstream out;
+  out << "rank";
+  for (const std::string& g : parameter_names) out << "," << g;
+  for (const std::string& m : PointMetrics()) out << "," << m;
+  out << ",sampled_status,sampled_feasible";
+  for (const std::string& m : PointMetrics()) out << ",sampled_" << m;
+  out << ",on_bound,bounds,knee\n";
+  const RobustComparison& rc = *c.robust;
+  for (std::size_t k = 0; k < rc.nominal_front.size(); ++k) {
+    const TunedPoint& p = rc.nominal_front[k];
+    const SampledPoint& q = rc.nominal_sampled[k];
+    out << k + 1;
+    for (double g : p.gains) out << "," << GainCell(g);
+    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
+    out << "," << (q.evaluation.status.empty() ? "ok" : q.evaluation.status) << "," << (q.feasible ? 1 : 0);
+    for (const std::string& m : PointMetrics())
+      out << "," << ShortestRoundTrip(MetricValue(metric_names, q.evaluation.metrics, m));
+    out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
+    out << "," << (rc.nominal_knee && *rc.nominal_knee == k ? 1 : 0) << "\n";
+  }
+  return out.str();
+}
+
+std::string NominalEvaluationsCsv(const TuningStudyResult& r) {
+  std::string csv = internal::EvaluationsHeader(r.parameter_names, r.metric_names,
+                                                MaxBoundLabels(r.study.recipe.constraints));
+  for (const ControllerTuning& c : r.controllers) {
+    if (!c.robust) continue;
+    for (const ArchiveEntry& e : c.robust->nominal_search.archive) csv += internal::EvaluationRowCsv(c.configured.name, e);
+  }
+  return csv;
+}
+
+json SampledJson(const SampledPoint& p, const std::vector<std::string>& metric_names) {
+  json j;
+  j["status"] = p.evaluation.status.empty() ? "ok" : p.evaluation.status;
+  j["feasible"] = p.feasible;
+  for (const std::string& m : PointMetrics()) j[m] = MetricValue(metric_names, p.evaluation.metrics, m);
+  return j;
+}
+
+Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
+  const std::array<std::string, 2>& obj = r.study.recipe.objectives;
+  static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  Figure f;
+  f.stem = stem;
+  f.width = 900;
+  f.height = 640;
+  std::ostringstream plots;
+  std::size_t i = 0;
+  for (const ControllerTuning& c : r.controllers) {
+    if (!c.robust) continue;
+    const std::string colour = kColours[i % 6];
+    const std::string tag = std::to_string(i++);
+    std::ostringstream robust, sampled, nominal;
+    for (const TunedPoint& p : c.front)
+      robust << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+    for (std::size_t k = 0; k < c.robust->nominal_front.size(); ++k) {
+      const TunedPoint& p = c.robust->nominal_front[k];
+      nominal << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      const SampledPoint& q = c.robust->nominal_sampled[k];
+      if (!q.feasible) continue;
+      sampled << ShortestRoundTrip(MetricValue(r.metric_names, q.evaluation.metrics, obj[0])) << " "
+              << ShortestRoundTrip(MetricValue(r.metric_names, q.evaluation.metrics, obj[1])) << "\n";
+    }
+    const auto data = [](const std::ostringstream& o) { return o.str().empty() ? std::string("nan nan\n") : o.str(); };
+    f.data.push_back({"robust_" + tag + ".dat", data(robust)});
+    f.data.push_back({"sampled_" + tag + ".dat", data(sampled)});
+    f.data.push_back({"nominal_" + tag + ".dat", data(nominal)});
+    const std::string name = Gnu(c.configured.name);
+    const std::string lc = " lc rgb '" + colour + "'";
+    plots << (plots.str().empty() ? "" : ", ") << "datadir.'/robust_" << tag << ".dat' u 1:2 w steps lw 2" << lc
+          << " t '" << name << ": robust front' noenhanced"
+          << ", datadir.'/sampled_" << tag << ".dat' u 1:2 w p pt 6 ps 1.0" << lc << " t '" << name
+          << ": nominal front under the samples (feasible points)' noenhanced"
+          << ", datadir.'/nominal_" << tag << ".dat' u 1:2 w steps dt 2 lw 1" << lc << " t '" << name
+          << ": nominal front on the nominal plant' noenhanced";
+  }
+  const std::string unit0 = obj[0] == "IAE" ? " (m s)" : obj[0] == "ISE" ? " (m^2 s)" : "";
+  const std::string unit1 = obj[1] == "IAE" ? " (m s)" : obj[1] == "ISE" ? " (m^2 s)" : "";
+  std::ostringstream body;
+  body << "set title '" << Gnu(r.study.study.scenario.name) << ": " << Gnu(StatisticText(r)) << "' noenhanced\n"
+       << "set logscale xy\nset grid\nset key top right font ',9'\n"
+       << "set xlabel '" << Gnu(obj[0]) << unit0 << "' noenhanced\nset ylabel '" << Gnu(obj[1]) << unit1
+       << "' noenhanced\n"
+       << "plot " << plots.str() << "\n";
+  f.body = body.str();
+  return f;
+}
+
+std::string RobustMarkdown(const TuningStudyResult& r) {
+  if (!r.study.recipe.robust || !r.plant_samples) return "";
+  const RobustOptions& o = *r.study.recipe.robust;
+  const PlantSamples& ps = *r.plant_samples;
+  const std::string o1 = r.study.recipe.objectives[0], o2 = r.study.recipe.objectives[1];
+  std::ostringstream md;
+  md << "## Robust objectives\n\n"
+     << "Every metric of a candidate (objectives and constraints) is the " << StatisticText(r)
+     << "; a plant sample that stops early makes the candidate infeasible. The samples of B (plant_samples.csv) are "
+        "drawn once from seed "
+     << o.seed << " (every candidate sees the same plants) from a normal distribution around B = [";
+  for (int i = 0; i < 6; ++i) md << (i ? ", " : "") << Significant(ps.mean[static_cast<std::size_t>(i)], 5);
+  md << "] with standard deviations [";
+  for (int i = 0; i < 6; ++i) md << (i ? ", " : "") << Significant(ps.std[static_cast<std::size_t>(i)], 3);
+  md << "] (" << o.plant_uncertainty.source << ", scale " << Significant(o.plant_uncertainty.scale, 4)
+     << "). Draws with B1 <= 0 or B2 <= 0 are drawn again: " << ps.redrawn << " were.\n\n";
+  for (const std::string& n : o.plant_uncertainty.notes) md << "Note: " << n << ".\n\n";
+  md << "### The configured gains under the samples\n\n| controller | status | " << o1 << " | " << o2
+     << " | max_error | feasible |\n|---|---|---|---|---|---|\n";
+  for (const ControllerTuning& c : r.controllers) {
+    if (!c.configured_sampled) continue;
+    const SampledPoint& q = *c.configured_sampled;
+    md << "| " << c.configured.name << " | " << (q.evaluation.status.empty() ? "ok" : q.evaluation.status) << " | "
+       << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o1), 4) << " | "
+       << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o2), 4) << " | "
+       << Significant(MetricValue(r.metric_names, q.evaluation.metrics, "max_error"), 4) << " | "
+       << (q.feasible ? "yes" : "**no**") << " |\n";
+  }
+  md << "\n";
+  for (const ControllerTuning& c : r.controllers) {
+    if (!c.robust) continue;
+    const RobustComparison& rc = *c.robust;
+    md << "### " << c.configured.name << ": the robust front beside the nominal front under the same samples\n\n"
+       << "The nominal front was searched on the scenario's B with the same recipe (" << rc.nominal_search.queries
+       << " queries); each of its " << rc.nominal_front.size() << " points was then run on the " << o.samples
+       << " plant samples: **" << rc.nominal_sampled_infeasible << " of them are infeasible there**. Hypervolume in "
+       << ToString(o.statistic) << " units on the normalisation of both (reference (1.1, 1.1)): robust front "
+       << Significant(rc.robust_hypervolume, 5) << ", nominal front under the samples "
+       << Significant(rc.nominal_sampled_hypervolume, 5) << " (figure: robust.svg).\n\n";
+    md << "| # | " << o1 << " nominal | " << o2 << " nominal | " << o1 << " " << ToString(o.statistic) << " | " << o2
+       << " " << ToString(o.statistic) << " | max_error " << ToString(o.statistic)
+       << " | feasible under the samples |\n|---|---|---|---|---|---|---|\n";
+    const std::size_t n = rc.nominal_front.size();
+    const std::size_t shown = std::min<std::size_t>(n, 15);
+    std::set<std::size_t> rows;
+    for (std::size_t k = 0; k < shown; ++k) rows.insert(shown > 1 ? k * (n - 1) / (shown - 1) : 0);
+    if (rc.nominal_knee) rows.insert(*rc.nominal_knee);
+    for (std::size_t k : rows) {
+      const TunedPoint& p = rc.nominal_front[k];
+      const SampledPoint& q = rc.nominal_sampled[k];
+      md << "| " << k + 1 << (rc.nominal_knee && *rc.nominal_knee == k ? " (knee)" : "") << " | "
+         << Significant(p.objectives[0], 4) << " | " << Significant(p.objectives[1], 4) << " | "
+         << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o1), 4) << " | "
+         << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o2), 4) << " | "
+         << Significant(MetricValue(r.metric_names, q.evaluation.metrics, "max_error"), 4) << " | "
+         << (q.feasible ? "yes" : "**no** (" + (q.evaluation.status.empty() ? std::string("ok") : q.evaluation.status) +
+                                      ")")
+         << " |\n";
+    }
+    md << "\nAll points in front_" << SafeFileName(c.configured.name) << "_nominal.csv; the nominal search's "
+       << "evaluations in evaluations_nominal.csv.\n\n";
+  }
+  return md.str();
+}
+
 std::string ReportMarkdown(const TuningStudyResult& r) {
   const TuningRecipe& recipe = r.study.recipe;
   const std::string o1 = recipe.objectives[0], o2 = recipe.objectives[1];
@@ -230,7 +400,11 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     if (c.max) md << " <= " << Significant(*c.max, 4);
     md << ";";
   }
-  md << " a run that stops early (diverged) is infeasible.\n\n";
+  md << " a run that stops early (diverged) is infeasible.";
+  if (recipe.early_stop && !recipe.constraints.empty())
+    md << " A run stops as soon as it exceeds a `max` constraint (early_stop; the fronts do not depend on it).";
+  if (recipe.robust) md << " Every metric is the " << StatisticText(r) << " (see *Robust objectives*).";
+  md << "\n\n";
   if (recipe.search == SearchKind::kSurrogate)
     md << "Method: surrogate search (Gaussian-process models of the objectives and constraints, batches chosen by "
           "expected hypervolume improvement; docs/tuning.md), NLopt "
@@ -299,6 +473,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     md << "\n";
   }
 
+  md << RobustMarkdown(r);
+
   md << "## Knee points\n\nThe knee is the front point farthest below the chord between the front's ends (in the "
         "front's normalised units). As a study for `cleggtune simulate " << r.out_dir << "/knee.yaml`:\n\n```yaml\ncontrollers:\n";
   for (const ControllerTuning& c : r.controllers) {
@@ -354,6 +530,10 @@ std::vector<std::string> TuningResultFiles(const TuningStudy& t) {
   std::vector<std::string> names = {"evaluations.csv", "study.yaml", "recipe.yaml", "knee.yaml",
                                     "report.md",       "summary.json", "pareto.svg", "pareto.png"};
   for (const std::string& name : t.tune) names.push_back("front_" + SafeFileName(name) + ".csv");
+  if (t.recipe.robust) {
+    for (const char* n : {"plant_samples.csv", "evaluations_nominal.csv", "robust.svg", "robust.png"}) names.push_back(n);
+    for (const std::string& name : t.tune) names.push_back("front_" + SafeFileName(name) + "_nominal.csv");
+  }
   return names;
 }
 
@@ -361,6 +541,14 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
   for (const ControllerTuning& c : res.controllers)
     files.Write("front_" + SafeFileName(c.configured.name) + ".csv", FrontCsv(c, res.parameter_names, res.metric_names));
   files.Write("knee.yaml", KneeStudyYaml(res));
+  bool any_nominal = false;
+  for (const ControllerTuning& c : res.controllers) {
+    if (!c.robust) continue;
+    any_nominal = true;
+    files.Write("front_" + SafeFileName(c.configured.name) + "_nominal.csv",
+                NominalFrontCsv(c, res.parameter_names, res.metric_names));
+  }
+  if (any_nominal) files.Write("evaluations_nominal.csv", NominalEvaluationsCsv(res));
   if (!draw_figure) {
     res.figure = "not drawn (disabled)";
   } else if (!GnuplotAvailable()) {
@@ -369,6 +557,10 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
     try {
       DrawFigure(ParetoFigure(res, files.StagedPath("pareto")));
       res.figure = "pareto.svg, pareto.png";
+      if (any_nominal) {
+        DrawFigure(RobustFigure(res, files.StagedPath("robust")));
+        res.figure += ", robust.svg, robust.png";
+      }
     } catch (const std::exception& e) {
       res.figure = std::string("not drawn: ") + e.what();
     }
@@ -418,6 +610,21 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     constraints.push_back(jc);
   }
   j["constraints"] = constraints;
+  j["early_stop"] = recipe.early_stop;
+  if (recipe.robust && r.plant_samples) {
+    const RobustOptions& o = *recipe.robust;
+    j["robust"] = {{"samples", o.samples},
+                   {"statistic", ToString(o.statistic)},
+                   {"alpha", o.alpha},
+                   {"seed", o.seed},
+                   {"source", o.plant_uncertainty.source},
+                   {"scale", o.plant_uncertainty.scale},
+                   {"mean", r.plant_samples->mean},
+                   {"std", r.plant_samples->std},
+                   {"redrawn", r.plant_samples->redrawn},
+                   {"notes", o.plant_uncertainty.notes},
+                   {"plant_samples", "plant_samples.csv"}};
+  }
   j["controllers"] = json::array();
   for (const ControllerTuning& c : r.controllers) {
     json jc;
@@ -438,6 +645,41 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
           c.anchors[a] ? PointJson(*c.anchors[a], r.parameter_names, r.metric_names) : json::object();
     jc["evaluations"] = c.search.archive.size();
     jc["diverged"] = c.search.not_completed;
+    jc["exceeded"] = c.search.exceeded;
+    jc["stopped_early"] = c.search.stopped_early;
+    {
+      // Samples simulated in this session's evaluations (the early stop's saving shows here).
+      double simulated = 0.0;
+      for (const ArchiveEntry& e : c.search.archive)
+        if (!e.replayed) simulated += MetricValue(r.metric_names, e.evaluation.metrics, "samples");
+      jc["simulated_samples"] = simulated;
+    }
+    if (recipe.robust) {
+      jc["robust"] = {{"samples", recipe.robust->samples},
+                      {"statistic", ToString(recipe.robust->statistic)},
+                      {"alpha", recipe.robust->alpha}};
+      if (c.configured_sampled) jc["configured_sampled"] = SampledJson(*c.configured_sampled, r.metric_names);
+      if (c.robust) {
+        const RobustComparison& rc = *c.robust;
+        json nominal;
+        nominal["queries"] = rc.nominal_search.queries;
+        nominal["robust_hypervolume"] = rc.robust_hypervolume;
+        nominal["sampled_hypervolume"] = rc.nominal_sampled_hypervolume;
+        nominal["sampled_infeasible"] = rc.nominal_sampled_infeasible;
+        nominal["front"] = json::array();
+        for (std::size_t k = 0; k < rc.nominal_front.size(); ++k) {
+          json p = PointJson(rc.nominal_front[k], r.parameter_names, r.metric_names);
+          p["sampled"] = SampledJson(rc.nominal_sampled[k], r.metric_names);
+          nominal["front"].push_back(p);
+        }
+        nominal["knee"] = json::object();
+        if (rc.nominal_knee) {
+          nominal["knee"] = PointJson(rc.nominal_front[*rc.nominal_knee], r.parameter_names, r.metric_names);
+          nominal["knee"]["sampled"] = SampledJson(rc.nominal_sampled[*rc.nominal_knee], r.metric_names);
+        }
+        jc["nominal"] = nominal;
+      }
+    }
     jc["infeasible"] = c.search.infeasible;
     jc["queries"] = c.search.queries;
     jc["simulated"] = c.search.simulations;

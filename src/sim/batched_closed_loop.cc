@@ -61,7 +61,7 @@ Scenario BatchedClosedLoop::MemberScenario(int member) const {
   return s;
 }
 
-BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
+BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const BatchRunOptions& options) const {
   const double wall_start = NowMs();
   const Scenario& sc = scenario();
   const double Ts = sc.simulation.sample_time;
@@ -79,6 +79,8 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
   }
   BatchRunResult out;
   int running = S;
+  int stopped_early = 0;  // members whose status is not kOk
+  std::vector<Metrics> running_metrics(Su);  // for options.stop_after_sample
   std::unique_ptr<BatchedPlantIntegrator> integrator;
 
   // Ends member m's run (status, reason, the batch's counters and time so
@@ -94,6 +96,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
     }
     mb.result.wall_ms = NowMs() - wall_start;
     --running;
+    if (status != RunStatus::kOk) ++stopped_early;
   };
 
   {
@@ -121,7 +124,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
   for (long k = 0; running > 0; ++k) {
     // t_k = k Ts, never accumulated (as in the single run).
     const double t = static_cast<double>(k) * Ts;
-    if (CancellationRequested()) {
+    if (options.cancel && options.cancel->load(std::memory_order_relaxed)) {
       for (int m = 0; m < S; ++m) {
         if (members[static_cast<std::size_t>(m)].running) {
           stop(m, RunStatus::kCancelled, "cancelled at t = " + std::to_string(t) + " s");
@@ -166,6 +169,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
         Input U = output.U;
         if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
         mb.metrics.Add(e, U, output.U_D, output.resets);
+        if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
         Input U_applied = U;
         for (const Disturbance* d : disturbances) U_applied += d->input;
         ++mb.k;
@@ -194,6 +198,15 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config) const {
         mb.U_applied = U_applied;
       } catch (const std::exception& ex) {
         stop(m, RunStatus::kIntegratorFailure, std::string("exception during the run: ") + ex.what());
+      }
+    }
+    if (options.stop_after_sample) {
+      std::string why = options.stop_after_sample(running_metrics, stopped_early);
+      if (!why.empty()) {
+        why += " at t = " + std::to_string(t) + " s";
+        for (int m = 0; m < S; ++m) {
+          if (members[static_cast<std::size_t>(m)].running) stop(m, RunStatus::kConstraint, why);
+        }
       }
     }
     if (running == 0) break;

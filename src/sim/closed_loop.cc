@@ -143,6 +143,13 @@ bool ClosedLoopRun::Step() {
     }
     ++k_;
 
+    if (options_.stop_after_sample) {
+      std::string why = options_.stop_after_sample(metrics_.metrics());
+      if (!why.empty()) {
+        Diverge(why + " at t = " + std::to_string(t) + " s", RunStatus::kConstraint);
+        return false;
+      }
+    }
     const double err = e.norm();
     if (!(err <= sc.simulation.divergence_error)) {
       Diverge("tracking error " + std::to_string(err) + " m exceeds divergence_error at t = " +

@@ -59,11 +59,36 @@ std::vector<std::string> ClosedLoopProblem::RunMetricNames() {
   return {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets", "samples", "stop_time"};
 }
 
+double ClosedLoopProblem::RunMetric(const Metrics& m, int index, double sample_time) {
+  switch (index) {
+    case 0: return m.IAE;
+    case 1: return m.ISE;
+    case 2: return m.TVu;
+    case 3: return m.TVu_D;
+    case 4: return m.max_error;
+    case 5: return static_cast<double>(m.resets);
+    case 6: return static_cast<double>(m.samples);
+    case 7: return m.samples > 0 ? static_cast<double>(m.samples - 1) * sample_time : 0.0;
+    default: return std::nan("");
+  }
+}
+
 Evaluation ClosedLoopProblem::Evaluate(const std::vector<double>& x) const {
+  return EvaluateWithin(x, EvaluationLimits{});
+}
+
+Evaluation ClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const {
   // The search stops between evaluations on Ctrl-C; a run cut off halfway
   // must never be archived as a result, so this run does not poll the flag.
   RunOptions options;
   options.cancel = nullptr;
+  const double Ts = loop_.scenario().simulation.sample_time;
+  ExceedanceWatch watch(limits, samples_, RunMetricNames());
+  if (!limits.max_bounds.empty()) {
+    options.stop_after_sample = [&](const Metrics& m) {
+      return watch.Observe(m.samples, [&](int i) { return RunMetric(m, i, Ts); });
+    };
+  }
   const RunResult r = loop_.Run(Controller(x), options);
   Evaluation e;
   e.completed = r.status == RunStatus::kOk;
@@ -74,6 +99,7 @@ Evaluation ClosedLoopProblem::Evaluate(const std::vector<double>& x) const {
   const Metrics& m = r.metrics;
   e.metrics = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets),
                static_cast<double>(r.samples), r.stop_time};
+  if (!limits.max_bounds.empty()) e.exceeded = watch.exceeded();
   return e;
 }
 

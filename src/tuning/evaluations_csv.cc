@@ -4,6 +4,7 @@
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/common/number_format.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -15,6 +16,8 @@
 
 namespace cleggtune::tuning::internal {
 namespace {
+
+constexpr const char* kExceededPrefix = "exceeded:";
 
 // Splits one CSV record (RFC 4180 quoting); false when a quote is unbalanced.
 bool SplitCsv(const std::string& line, std::vector<std::string>* fields) {
@@ -81,7 +84,8 @@ std::string CsvField(const std::string& text) {
 }
 
 std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,
-                              const std::vector<std::string>& metric_names) {
+                              const std::vector<std::string>& metric_names,
+                              const std::vector<std::string>& bound_labels) {
   std::string h = "controller,subproblem";
   for (const std::string& p : parameter_names) {
     h += ',';
@@ -92,7 +96,14 @@ std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,
     h += ',';
     h += m;
   }
-  h += ",progress,message\n";
+  h += ",progress";
+  for (const std::string& b : bound_labels) {
+    std::string label = kExceededPrefix;
+    label += b;
+    h += ',';
+    h += CsvField(label);
+  }
+  h += ",message\n";
   return h;
 }
 
@@ -108,6 +119,7 @@ std::string EvaluationRowCsv(const EvaluationRow& row) {
   add(row.feasible ? "1" : "0");
   for (double m : row.evaluation.metrics) add(ShortestRoundTrip(m));
   add(ShortestRoundTrip(row.evaluation.progress));
+  for (double p : row.evaluation.exceeded) add(std::isnan(p) ? std::string() : ShortestRoundTrip(p));
   add(CsvField(row.evaluation.message));
   s += '\n';
   return s;
@@ -125,7 +137,8 @@ std::string EvaluationRowCsv(const std::string& controller, const ArchiveEntry& 
 
 std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
                                               const std::vector<std::string>& parameter_names,
-                                              const std::vector<std::string>& metric_names) {
+                                              const std::vector<std::string>& metric_names,
+                                              const std::vector<std::string>& bound_labels) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -176,12 +189,28 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
     ok = ok && ParseDouble(fields[column["progress"]], &row.evaluation.progress);
     row.evaluation.message = fields[column["message"]];
     if (column.count("feasible")) row.feasible = fields[column["feasible"]] == "1";
+    // The exceeded columns of the bounds asked for, if the file has them all.
+    row.evaluation.exceeded.assign(bound_labels.size(), std::numeric_limits<double>::quiet_NaN());
+    for (const std::string& b : bound_labels) row.exceeded_known = row.exceeded_known && column.count(kExceededPrefix + b);
+    for (const auto& [name, index] : column) {
+      if (name.rfind(kExceededPrefix, 0) != 0) continue;
+      const auto it = std::find(bound_labels.begin(), bound_labels.end(), name.substr(std::strlen(kExceededPrefix)));
+      const std::string& cell = fields[index];
+      if (it != bound_labels.end() && row.exceeded_known) {
+        double v = std::numeric_limits<double>::quiet_NaN();
+        if (!cell.empty()) ok = ok && ParseDouble(cell, &v);
+        row.evaluation.exceeded[static_cast<std::size_t>(it - bound_labels.begin())] = v;
+      } else if (!cell.empty()) {
+        row.other_exceedance = true;
+      }
+    }
     if (ok) rows.push_back(std::move(row));
   }
   return rows;
 }
 
-bool PlausibleRow(const EvaluationRow& row, const std::vector<std::string>& metric_names, long samples) {
+bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_names, long samples,
+                  const RecordedBounds& bounds, bool whole_resets) {
   if (row.evaluation.metrics.size() != metric_names.size()) return false;
   for (std::size_t i = 0; i < metric_names.size(); ++i) {
     const double v = row.evaluation.metrics[i];
@@ -191,7 +220,7 @@ bool PlausibleRow(const EvaluationRow& row, const std::vector<std::string>& metr
          name == "resets" || name == "stop_time") &&
         v < 0)
       return false;
-    if (name == "resets" && v != std::floor(v)) return false;
+    if (name == "resets" && whole_resets && v != std::floor(v)) return false;
     if (name == "samples") {
       if (v != std::floor(v) || v < 0) return false;
       if (row.evaluation.completed && v != static_cast<double>(samples)) return false;
@@ -200,6 +229,27 @@ bool PlausibleRow(const EvaluationRow& row, const std::vector<std::string>& metr
   }
   const double p = row.evaluation.progress;
   if (!(p >= 0 && p <= 1)) return false;
+  if (row.evaluation.exceeded.size() != bounds.bounds.size()) return false;
+  for (double x : row.evaluation.exceeded) {
+    if (!std::isnan(x) && !(x > 0 && x <= 1)) return false;
+  }
+  if (row.evaluation.status == "constraint") {
+    // Stopped at an exceeded bound: which one must be on record.
+    bool any = false;
+    for (double x : row.evaluation.exceeded) any = any || !std::isnan(x);
+    if (!any) return false;
+  }
+  if (!row.exceeded_known) {
+    // Recorded against other bounds: only a run that went to the end with
+    // none of them exceeded has a full record, and then the new bounds were
+    // exceeded iff the final metrics exceed them.
+    if (!row.evaluation.completed || row.other_exceedance) return false;
+    for (const MaxBound& b : bounds.bounds) {
+      const auto m = static_cast<std::size_t>(b.metric);
+      if (m >= row.evaluation.metrics.size() || !(row.evaluation.metrics[m] <= b.max)) return false;
+    }
+    row.exceeded_known = true;
+  }
   for (double x : row.parameters)
     if (!std::isfinite(x)) return false;
   return true;

@@ -1,6 +1,11 @@
 // Private: evaluations.csv, the persistent archive of a tuning study.
 //
-//   controller,subproblem,<parameters...>,status,feasible,<metrics...>,progress,message
+//   controller,subproblem,<parameters...>,status,feasible,<metrics...>,progress,
+//   exceeded:<bound>...,message
+//
+// with one exceeded:<bound> column per `max` constraint ("exceeded:max_error<=0.2"):
+// Evaluation::exceeded, the progress at which the run first exceeded that
+// bound (empty: not exceeded).
 //
 // Numbers are written in the shortest form that reads back to the same bits
 // (common/number_format.h's ShortestRoundTrip), so a resumed study replays
@@ -24,12 +29,25 @@ struct EvaluationRow {
   std::vector<double> parameters;
   Evaluation evaluation;
   bool feasible = false;
+  // Whether the file had an exceeded column for every bound asked for; if
+  // not, `evaluation.exceeded` is all NaN and `other_exceedance` says
+  // whether an exceeded column of other bounds holds a value.
+  bool exceeded_known = true;
+  bool other_exceedance = false;
+};
+
+// The `max` bounds a study's evaluations are recorded against: their labels
+// (MaxBoundLabels) and, for the resume checks, metric index and value.
+struct RecordedBounds {
+  std::vector<std::string> labels;
+  std::vector<MaxBound> bounds;
 };
 
 std::string CsvField(const std::string& text);  // quoted when it holds , " or a newline
 
 std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,
-                              const std::vector<std::string>& metric_names);
+                              const std::vector<std::string>& metric_names,
+                              const std::vector<std::string>& bound_labels = {});
 std::string EvaluationRowCsv(const std::string& controller, const ArchiveEntry& entry);
 std::string EvaluationRowCsv(const EvaluationRow& row);
 
@@ -38,13 +56,21 @@ std::string EvaluationRowCsv(const EvaluationRow& row);
 // when the header lacks a needed column.
 std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
                                               const std::vector<std::string>& parameter_names,
-                                              const std::vector<std::string>& metric_names);
+                                              const std::vector<std::string>& metric_names,
+                                              const std::vector<std::string>& bound_labels = {});
 
 // Whether a row read back for --resume can be trusted: a completed run took
 // exactly `samples` samples, its metrics are finite, and IAE, ISE, TVu,
-// TVu_D, max_error and resets are >= 0 (resets a whole number); a run that
+// TVu_D, max_error and resets are >= 0 (resets a whole number unless
+// !whole_resets: a robust mean or cvar); a run that
 // stopped early took fewer. `metric_names` gives the row's metric order.
-bool PlausibleRow(const EvaluationRow& row, const std::vector<std::string>& metric_names, long samples);
+// Rows recorded against other `max` bounds than `bounds` (an earlier recipe
+// or version) are kept only where the record is provably the same: a
+// completed run that exceeded none of the old bounds and whose final
+// metrics satisfy the new ones (they only grow, so it never exceeded them);
+// its exceeded entries are then set to NaN.
+bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_names, long samples,
+                  const RecordedBounds& bounds = {}, bool whole_resets = true);
 
 // Data rows (lines after the header) of an evaluations.csv.
 long CountDataRows(const std::string& path);

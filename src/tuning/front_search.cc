@@ -12,6 +12,7 @@
 #include <thread>
 #include <utility>
 
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/common/rng.h"
 #include "cleggtune/common/thread_pool.h"
 #include "cleggtune/tuning/design.h"
@@ -77,6 +78,35 @@ bool FrontSearchOptions::IsValid(const Problem& problem, std::string* error) con
                   std::to_string(problem.Dimension()));
   }
   return true;
+}
+
+EvaluationLimits LimitsOf(const FrontSearchOptions& options, const Problem& problem) {
+  const std::vector<std::string> names = problem.MetricNames();
+  EvaluationLimits limits;
+  limits.early_stop = options.early_stop;
+  for (const MetricConstraint& c : options.constraints) {
+    if (!c.max) continue;
+    const auto it = std::find(names.begin(), names.end(), c.metric);
+    if (it == names.end()) continue;  // IsValid names it
+    limits.max_bounds.push_back({static_cast<int>(it - names.begin()), *c.max});
+  }
+  return limits;
+}
+
+std::vector<std::string> MaxBoundLabels(const std::vector<MetricConstraint>& constraints) {
+  std::vector<std::string> labels;
+  for (const MetricConstraint& c : constraints) {
+    if (c.max) labels.push_back(c.metric + "<=" + ShortestRoundTrip(*c.max));
+  }
+  return labels;
+}
+
+double FailureProgress(const Evaluation& e) {
+  double p = e.completed ? std::numeric_limits<double>::infinity() : e.progress;
+  for (double x : e.exceeded) {
+    if (!std::isnan(x)) p = std::min(p, x);
+  }
+  return p;
 }
 
 // ---- EvaluationCache ----
@@ -190,7 +220,8 @@ constexpr double kMinLocalShare = 0.2;
 constexpr double kMaxLocalShare = 0.8;
 
 double Penalty(const Evaluation& e) {
-  return kPenalty + kPenalty * (1.0 - std::clamp(e.progress, 0.0, 1.0));
+  const double p = FailureProgress(e);
+  return kPenalty + kPenalty * (1.0 - std::clamp(std::isfinite(p) ? p : 1.0, 0.0, 1.0));
 }
 
 double Chebyshev(const std::vector<double>& a, const std::vector<double>& b) {
@@ -254,6 +285,7 @@ class Search {
       if (c.max) bounds_.push_back({index(c.metric), *c.max, 1.0, *c.max != 0 ? std::abs(*c.max) : 1.0});
       if (c.min) bounds_.push_back({index(c.metric), *c.min, -1.0, *c.min != 0 ? std::abs(*c.min) : 1.0});
     }
+    limits_ = LimitsOf(options_, problem_);
     threads_ = options_.threads > 0 ? options_.threads
                                     : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     remaining_ = options_.max_evaluations;
@@ -348,6 +380,7 @@ class Search {
   int d_;
   int objective_[2] = {0, 1};
   std::vector<Bound> bounds_;
+  EvaluationLimits limits_;  // the `max` bounds, given to every evaluation
   int threads_ = 1;
 
   std::vector<ArchiveEntry> archive_;
@@ -396,7 +429,7 @@ ArchiveEntry Search::MakeEntry(const std::vector<double>& x, std::vector<double>
                                                           : std::numeric_limits<double>::quiet_NaN();
   };
   a.objectives = {metric(objective_[0]), metric(objective_[1])};
-  if (!e.completed || !std::isfinite(a.objectives[0]) || !std::isfinite(a.objectives[1])) {
+  if (std::isfinite(FailureProgress(e)) || !std::isfinite(a.objectives[0]) || !std::isfinite(a.objectives[1])) {
     a.violation = std::numeric_limits<double>::infinity();
     a.feasible = false;
     return a;
@@ -438,7 +471,7 @@ bool Search::Query(Task& task, const double* xp, ArchiveEntry* out) {
       return false;
     }
     try {
-      e = problem_.Evaluate(x);
+      e = problem_.EvaluateWithin(x, limits_);
       ++simulations_;
       if (callbacks_.on_new_evaluation) {
         ArchiveEntry fresh = MakeEntry(x, parameters, e);
@@ -908,7 +941,9 @@ std::vector<std::size_t> Search::TrainingRows() const {
   std::vector<std::size_t> rows;
   for (std::size_t i = 0; i < archive_.size(); ++i) {
     const ArchiveEntry& e = archive_[i];
-    if (e.evaluation.completed && std::isfinite(e.objectives[0]) && std::isfinite(e.objectives[1])) rows.push_back(i);
+    if (!std::isfinite(FailureProgress(e.evaluation)) && std::isfinite(e.objectives[0]) &&
+        std::isfinite(e.objectives[1]))
+      rows.push_back(i);
   }
   if (rows.size() <= kMaxTrainingPoints) return rows;
   // The design (the archive's first entries) keeps the model global; the
@@ -1404,7 +1439,11 @@ FrontSearchResult Search::Finish() {
   }
   for (const ArchiveEntry& e : archive_) {
     if (!e.feasible) ++r.infeasible;
-    if (!e.evaluation.completed) ++r.not_completed;
+    bool exceeded = false;
+    for (double p : e.evaluation.exceeded) exceeded = exceeded || !std::isnan(p);
+    if (exceeded) ++r.exceeded;
+    else if (!e.evaluation.completed) ++r.not_completed;
+    if (e.evaluation.status == "constraint") ++r.stopped_early;
     if (e.replayed) ++r.replayed;
   }
   r.queries = queries_;

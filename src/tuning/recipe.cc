@@ -12,6 +12,7 @@
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "config/archives.h"
 #include "config/yaml_reader.h"
+#include "tuning/robust_file.h"
 
 namespace cleggtune::tuning {
 namespace {
@@ -152,6 +153,12 @@ struct RecipeKeys {
     BudgetKeys budget{r};
     a->Visit("budget", &budget, Key().Flow().Doc("what a controller's search may spend"));
     a->Visit("seed", &r->seed, Key().Doc("seed of the Sobol design (its digital shift)"));
+    a->Visit("early_stop", &r->early_stop,
+             Key().Doc("end a run as soon as it exceeds a `max` constraint (it cannot be feasible); the fronts are "
+                       "the same either way"));
+    a->Visit("robust", &r->robust,
+             Key().OmitDefault().Doc("robust objectives: every metric a statistic over plant samples of B "
+                                     "(docs/robust_tuning.md); null: the scenario's plant only"));
     a->Visit("threads", &r->threads, Key().In(Range::NonNegative()).Doc("worker threads; 0 = all cores"));
     a->Check({"threads"}, [this]() -> std::string {
       return r->threads > 1024 ? "must be <= 1024 (0 = all cores), got " + std::to_string(r->threads) : "";
@@ -166,6 +173,11 @@ TuningRecipe ReadRecipe(const ConfigNode& root) {
   r.path = root.file();
   RecipeKeys keys{&r};
   config::ReadArchive::ReadStruct(root, &keys, {"gains"});
+  if (r.robust) {
+    PlantUncertainty& u = r.robust->plant_uncertainty;
+    if (u.from) LoadUncertaintyFile(root["robust"]["plant_uncertainty"]["from"], &u);
+    else if (u.source.empty()) u.source = u.B_std ? "B_std" : "covariance";
+  }
   if (const ConfigNode gains = root["gains"]; gains.IsPresent()) {
     if (gains.IsNull()) {
       r.gains = TuningRecipe::DefaultGains();
@@ -243,6 +255,7 @@ FrontSearchOptions TuningRecipe::SearchOptions() const {
   o.starts = starts;
   o.seed = seed;
   o.threads = threads;
+  o.early_stop = early_stop;
   return o;
 }
 

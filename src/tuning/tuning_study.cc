@@ -20,7 +20,9 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/report/tuning_report.h"
+#include "cleggtune/common/thread_pool.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
+#include "cleggtune/tuning/robust.h"
 #include "tuning/evaluations_csv.h"
 
 namespace cleggtune::tuning {
@@ -69,6 +71,50 @@ TunedPoint MakePoint(const ClosedLoopProblem& problem, const FrontSearchResult& 
   return p;
 }
 
+// A controller under the plant samples (no early stop: the whole record).
+SampledPoint Sampled(const RobustClosedLoopProblem& problem, const ControllerConfig& controller,
+                     const std::vector<MetricConstraint>& constraints, const std::vector<std::string>& metric_names) {
+  SampledPoint p;
+  p.evaluation = problem.EvaluateController(controller);
+  p.feasible = SatisfiesConstraints(p.evaluation, constraints, metric_names);
+  return p;
+}
+
+// The nominal front of a robust study's controller (the same recipe on the
+// scenario's B, its own cache: not in evaluations.csv's archive) and its
+// points under the plant samples.
+RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const RobustClosedLoopProblem& robust,
+                                    const FrontSearchOptions& options, const ControllerTuning& c,
+                                    const std::vector<std::string>& metric_names) {
+  RobustComparison out;
+  FrontSearchOptions so = options;
+  so.max_new_evaluations = -1;  // --stop-after counts the robust evaluations
+  out.nominal_search = SearchFront(nominal, so);
+  for (std::size_t k : out.nominal_search.front) {
+    out.nominal_front.push_back(MakePoint(nominal, out.nominal_search, k));
+    if (out.nominal_search.knee && *out.nominal_search.knee == k) out.nominal_knee = out.nominal_front.size() - 1;
+  }
+  out.nominal_sampled.resize(out.nominal_front.size());
+  ParallelFor(out.nominal_front.size(), so.threads, [&](std::size_t k) {
+    out.nominal_sampled[k] = Sampled(robust, out.nominal_front[k].controller, so.constraints, metric_names);
+  });
+  // Both fronts in the statistic's units, on the normalisation of their union.
+  const auto objective = [&](const Evaluation& e, int i) { return MetricOf(metric_names, e.metrics, so.objectives[static_cast<std::size_t>(i)]); };
+  std::vector<ObjectivePoint> sampled;
+  for (const SampledPoint& p : out.nominal_sampled) {
+    if (p.feasible) sampled.push_back({objective(p.evaluation, 0), objective(p.evaluation, 1)});
+    else ++out.nominal_sampled_infeasible;
+  }
+  std::vector<ObjectivePoint> robust_front;
+  for (const TunedPoint& p : c.front) robust_front.push_back(p.objectives);
+  std::vector<ObjectivePoint> sampled_front;
+  for (std::size_t k : NonDominatedIndices(sampled)) sampled_front.push_back(sampled[k]);
+  const std::vector<double> hv = CommonHypervolumes({robust_front, sampled_front});
+  out.robust_hypervolume = hv[0];
+  out.nominal_sampled_hypervolume = hv[1];
+  return out;
+}
+
 // The tuned controllers of the study, in `tune` order.
 std::vector<ControllerConfig> TunedControllers(const TuningStudy& t) {
   std::vector<ControllerConfig> out;
@@ -92,6 +138,44 @@ FrontSearchOptions SearchOptionsOf(const TuningStudy& t, const TuneOptions& opt)
   return o;
 }
 
+// A robust study's evaluations are statistics over its plant samples: a
+// --resume needs the same samples, statistic and alpha (and a nominal study
+// none), else the evaluations mean something else.
+void CheckSameRobustness(const std::string& dir, const TuningStudy& t, const std::optional<PlantSamples>& samples) {
+  const std::string recipe_path = dir + "/recipe.yaml";
+  const std::string samples_path = dir + "/plant_samples.csv";
+  std::optional<RobustOptions> previous;
+  if (fs::exists(recipe_path)) {
+    try {
+      previous = ParseTuningRecipe(ReadText(recipe_path), recipe_path).robust;
+    } catch (const ConfigError&) {
+      previous.reset();  // an older writer's recipe: decided by plant_samples.csv below
+    }
+  }
+  const bool had_samples = fs::exists(samples_path);
+  const std::string again = "; --resume needs the same ones (run with --overwrite to start over)";
+  if (!samples) {
+    if (had_samples || previous)
+      throw ConfigError(samples_path, 0, "",
+                        "the evaluations of this directory are robust (statistics over plant samples) and the "
+                        "study's recipe has no robust block" + again);
+    return;
+  }
+  if (!had_samples)
+    throw ConfigError(dir + "/evaluations.csv", 0, "",
+                      "the evaluations of this directory are on the nominal plant and the study's recipe is robust" +
+                          again);
+  if (ReadText(samples_path) != PlantSamplesCsv(samples->B))
+    throw ConfigError(samples_path, 0, "",
+                      "the recipe's robust samples, seed or plant_uncertainty give other plant samples than those of "
+                      "the evaluations" + again);
+  if (previous && (previous->statistic != t.recipe.robust->statistic ||
+                   (t.recipe.robust->statistic == RobustStatistic::kCvar && previous->alpha != t.recipe.robust->alpha)))
+    throw ConfigError(recipe_path, 0, "",
+                      "the evaluations are robust." + std::string(ToString(previous->statistic)) +
+                          " statistics, the recipe asks for robust." + ToString(t.recipe.robust->statistic) + again);
+}
+
 // What an earlier session left in the results directory, checked (issue 8):
 // refuses to discard evaluations without --overwrite, a resume without the
 // study.yaml they belong to or with another study; rows that fail the
@@ -104,7 +188,9 @@ struct Resume {
 
 Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const TuneOptions& opt,
                                const std::vector<std::string>& parameter_names,
-                               const std::vector<std::string>& metric_names) {
+                               const std::vector<std::string>& metric_names,
+                               const internal::RecordedBounds& bounds,
+                               const std::optional<PlantSamples>& samples) {
   const std::string& dir = out.path();
   const std::string csv_path = dir + "/evaluations.csv";
   const std::string study_path = dir + "/study.yaml";
@@ -131,7 +217,7 @@ Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const
     throw ConfigError(csv_path, 0, "",
                       "--resume: there is no study.yaml beside it, so nothing says which scenario and controllers "
                       "these evaluations belong to; run without --resume (with --overwrite) to start over");
-  const std::string header = internal::EvaluationsHeader(parameter_names, metric_names);
+  const std::string header = internal::EvaluationsHeader(parameter_names, metric_names, bounds.labels);
   if (opt.resume && fs::exists(csv_path)) {
     // Evaluations stay valid while the scenario and the controllers' fixed
     // settings stay the same; the recipe (bounds, budget, seed) may change.
@@ -139,17 +225,20 @@ Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const
       throw ConfigError(study_path, 0, "",
                         "the study's scenario or controllers differ from those of the evaluations in " + csv_path +
                             "; --resume needs the same ones (run without --resume to start over)");
+    CheckSameRobustness(dir, t, samples);
     const std::string text = ReadText(csv_path);
     if (text.empty()) {
       WriteFileAtomic(csv_path, header);
     } else {
-      std::vector<internal::EvaluationRow> rows = internal::ReadEvaluationsCsv(csv_path, parameter_names, metric_names);
+      std::vector<internal::EvaluationRow> rows =
+          internal::ReadEvaluationsCsv(csv_path, parameter_names, metric_names, bounds.labels);
       // Trust nothing that cannot be checked: a row whose sample count is
       // not this study's N, or whose metrics are not finite and >= 0, is
       // evaluated again (and never reaches a front).
       const long n = t.study.scenario.simulation.NumSamples();
       for (internal::EvaluationRow& row : rows) {
-        if (internal::PlausibleRow(row, metric_names, n)) resume.previous.push_back(std::move(row));
+        const bool whole_resets = !t.recipe.robust || t.recipe.robust->statistic == RobustStatistic::kMax;
+        if (internal::PlausibleRow(row, metric_names, n, bounds, whole_resets)) resume.previous.push_back(std::move(row));
         else ++resume.rejected;
       }
       // A session killed mid-write leaves a torn last line: end it, so that
@@ -165,14 +254,31 @@ Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const
   }
   WriteFileAtomic(study_path, study_yaml);
   WriteFileAtomic(dir + "/recipe.yaml", ToYaml(t.recipe));
+  // Before the first evaluation, so that a --resume of a killed session can
+  // check what its evaluations were computed on.
+  if (samples) WriteFileAtomic(dir + "/plant_samples.csv", PlantSamplesCsv(samples->B));
   return resume;
+}
+
+// The `max` bounds evaluations.csv records the exceedances of.
+internal::RecordedBounds RecordedBoundsOf(const std::vector<MetricConstraint>& constraints,
+                                          const std::vector<std::string>& metric_names) {
+  internal::RecordedBounds b;
+  b.labels = MaxBoundLabels(constraints);
+  for (const MetricConstraint& c : constraints) {
+    if (!c.max) continue;
+    const auto it = std::find(metric_names.begin(), metric_names.end(), c.metric);
+    b.bounds.push_back({static_cast<int>(it - metric_names.begin()), *c.max});
+  }
+  return b;
 }
 
 // evaluations.csv in canonical order: each archive in turn, then any earlier
 // evaluation this session did not ask for (nothing is dropped).
 std::string CanonicalEvaluationsCsv(const TuningStudyResult& res,
                                     const std::vector<internal::EvaluationRow>& previous) {
-  std::string csv = internal::EvaluationsHeader(res.parameter_names, res.metric_names);
+  std::string csv =
+      internal::EvaluationsHeader(res.parameter_names, res.metric_names, MaxBoundLabels(res.study.recipe.constraints));
   std::map<std::string, std::set<EvaluationCache::Key>> written;
   for (const ControllerTuning& c : res.controllers) {
     auto& keys = written[c.configured.name];
@@ -189,6 +295,17 @@ std::string CanonicalEvaluationsCsv(const TuningStudyResult& res,
 }
 
 }  // namespace
+
+bool SatisfiesConstraints(const Evaluation& e, const std::vector<MetricConstraint>& constraints,
+                          const std::vector<std::string>& metric_names) {
+  if (!e.completed) return false;
+  for (const MetricConstraint& mc : constraints) {
+    const double v = MetricOf(metric_names, e.metrics, mc.metric);
+    if (mc.max && !(v <= *mc.max)) return false;
+    if (mc.min && !(v >= *mc.min)) return false;
+  }
+  return true;
+}
 
 std::vector<double> CommonHypervolumes(const std::vector<std::vector<ObjectivePoint>>& fronts,
                                        HypervolumeReport* common) {
@@ -233,10 +350,26 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
   const std::vector<ControllerConfig> tuned = TunedControllers(t);
   res.parameter_names = StudyParameterNames(tuned);
 
-  // One problem per tuned controller.
-  std::vector<std::unique_ptr<ClosedLoopProblem>> problems;
-  for (const ControllerConfig& c : tuned)
-    problems.push_back(std::make_unique<ClosedLoopProblem>(loop, c, t.recipe.SearchSpaceFor(c), res.parameter_names));
+  // A robust study: the plant samples, drawn once (common random numbers),
+  // and the batch that runs every candidate on all of them.
+  std::unique_ptr<BatchedClosedLoop> batch;
+  if (t.recipe.robust) {
+    res.plant_samples = DrawPlantSamples(*t.recipe.robust, t.study.scenario.plant.B);
+    batch = std::make_unique<BatchedClosedLoop>(t.study.scenario, res.plant_samples->B);
+  }
+  // One problem per tuned controller (and its nominal twin in a robust study).
+  std::vector<std::unique_ptr<ClosedLoopProblem>> problems, nominal_problems;
+  for (const ControllerConfig& c : tuned) {
+    nominal_problems.push_back(
+        std::make_unique<ClosedLoopProblem>(loop, c, t.recipe.SearchSpaceFor(c), res.parameter_names));
+    if (batch)
+      problems.push_back(std::make_unique<RobustClosedLoopProblem>(loop, *batch, t.recipe.robust->statistic,
+                                                                   t.recipe.robust->alpha, c,
+                                                                   t.recipe.SearchSpaceFor(c), res.parameter_names));
+    else
+      problems.push_back(
+          std::make_unique<ClosedLoopProblem>(loop, c, t.recipe.SearchSpaceFor(c), res.parameter_names));
+  }
   res.metric_names = problems.front()->MetricNames();
 
   const FrontSearchOptions base = SearchOptionsOf(t, opt);
@@ -282,13 +415,18 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
       const Metrics& m = c.configured_run.metrics;
       const std::vector<double> values = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets),
                                           static_cast<double>(c.configured_run.samples), c.configured_run.stop_time};
-      bool feasible = c.configured_run.status == RunStatus::kOk;
-      for (const MetricConstraint& mc : base.constraints) {
-        const double v = MetricOf(res.metric_names, values, mc.metric);
-        if (mc.max && !(v <= *mc.max)) feasible = false;
-        if (mc.min && !(v >= *mc.min)) feasible = false;
+      Evaluation e;
+      e.completed = c.configured_run.status == RunStatus::kOk;
+      e.metrics = values;
+      c.configured_feasible = SatisfiesConstraints(e, base.constraints, res.metric_names);
+    }
+    if (batch) {
+      const auto& robust_problem = static_cast<const RobustClosedLoopProblem&>(problem);
+      c.configured_sampled = Sampled(robust_problem, c.configured, base.constraints, res.metric_names);
+      if (t.recipe.robust->nominal_front && c.search.status != SearchStatus::kInterrupted) {
+        c.robust = CompareWithNominal(*nominal_problems[i], robust_problem, so, c, res.metric_names);
+        if (c.robust->nominal_search.status == SearchStatus::kInterrupted) res.status = SearchStatus::kInterrupted;
       }
-      c.configured_feasible = feasible;
     }
     c.wall_ms = NowMs() - c0;
     if (c.search.status == SearchStatus::kInterrupted) res.status = SearchStatus::kInterrupted;
@@ -322,7 +460,10 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   // and a device or link planted under a name we write is refused now.
   OutputDirectory out = OutputDirectory::Open(out_dir, "tune");
   out.CheckTargets(TuningResultFiles(t));
-  Resume resume = PrepareResultsDirectory(out, t, opt, parameter_names, metric_names);
+  const internal::RecordedBounds bounds = RecordedBoundsOf(t.recipe.constraints, metric_names);
+  std::optional<PlantSamples> samples;
+  if (t.recipe.robust) samples = DrawPlantSamples(*t.recipe.robust, t.study.scenario.plant.B);
+  Resume resume = PrepareResultsDirectory(out, t, opt, parameter_names, metric_names, bounds, samples);
 
   TuningSession session;
   for (const ControllerConfig& c : tuned) session.caches[c.name] = std::make_unique<EvaluationCache>();
@@ -346,6 +487,7 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   OutputDirectory::Transaction final_set = out.Begin();
   final_set.Keep("study.yaml");
   final_set.Keep("recipe.yaml");
+  if (samples) final_set.Keep("plant_samples.csv");
   final_set.Write("evaluations.csv", CanonicalEvaluationsCsv(res, resume.previous));
   WriteTuningResults(res, opt.draw_figure, final_set);
   res.wall_ms = NowMs() - t0;

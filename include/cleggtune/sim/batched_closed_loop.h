@@ -28,6 +28,8 @@
 #pragma once
 
 #include <array>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "cleggtune/sim/closed_loop.h"
@@ -46,6 +48,20 @@ struct BatchRunResult {
   double wall_ms = 0.0;
 };
 
+struct BatchRunOptions {
+  // Called once per sample instant, after every running member took sample
+  // k, with each member's running metrics (a member that stopped keeps its
+  // last ones) and the number of members that stopped early so far (status
+  // not kOk). A non-empty reason stops the members still running with
+  // RunStatus::kConstraint at this sample (e.g. a robust statistic of a
+  // `max`-constrained metric already exceeds its bound). Unset: never.
+  std::function<std::string(const std::vector<Metrics>& running, int stopped_early)> stop_after_sample;
+  // Polled once per sample: when set, the members still running stop with
+  // RunStatus::kCancelled. The process-wide flag by default; null for
+  // callers that stop between runs themselves (the tuner).
+  const std::atomic<bool>* cancel = &CancellationFlag();
+};
+
 class BatchedClosedLoop {
  public:
   // Throws std::invalid_argument when the scenario is invalid, the list is
@@ -59,10 +75,11 @@ class BatchedClosedLoop {
   Scenario MemberScenario(int member) const;
 
   // One lockstep run of all members. Never throws for numerical outcomes;
-  // throws std::invalid_argument only for an invalid controller config. The
-  // cancellation flag (common/cancellation.h) is polled once per sample: the
-  // members still running then stop with RunStatus::kCancelled.
-  BatchRunResult Run(const ControllerConfig& controller) const;
+  // throws std::invalid_argument only for an invalid controller config.
+  // options.cancel (the process-wide cancellation flag of
+  // common/cancellation.h by default) is polled once per sample: the members
+  // still running then stop with RunStatus::kCancelled.
+  BatchRunResult Run(const ControllerConfig& controller, const BatchRunOptions& options = {}) const;
 
  private:
   ClosedLoop loop_;  // the nominal loop: scenario, geometry, reference

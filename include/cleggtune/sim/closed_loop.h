@@ -95,6 +95,12 @@ struct RunOptions {
   // The process-wide flag by default; null for callers that stop between
   // runs themselves (the tuner never archives a cut-off run).
   const std::atomic<bool>* cancel = &CancellationFlag();
+  // Called after each sample's metrics are accumulated (metrics.samples = k + 1
+  // taken), before the divergence check, with the running metrics (each of
+  // them only grows with k). A non-empty reason ends the run there with
+  // RunStatus::kConstraint (e.g. a `max` constraint already exceeded: the run
+  // cannot be feasible whatever follows). Unset: never.
+  std::function<std::string(const Metrics& running)> stop_after_sample;
 };
 
 class ClosedLoop;

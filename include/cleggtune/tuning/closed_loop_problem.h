@@ -33,6 +33,14 @@ class ClosedLoopProblem : public Problem {
   std::vector<std::string> MetricNames() const override { return RunMetricNames(); }
   static std::vector<std::string> RunMetricNames();
   Evaluation Evaluate(const std::vector<double>& x) const override;
+  // The run watches the bounds sample by sample (every run metric only
+  // grows with time) and, with limits.early_stop, ends at the first sample
+  // where one is exceeded (RunStatus::kConstraint).
+  Evaluation EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const override;
+
+  // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
+  // stop_time from the sample count and Ts).
+  static double RunMetric(const Metrics& metrics, int index, double sample_time);
 
   // The controller that x stands for.
   ControllerConfig Controller(const std::vector<double>& x) const;

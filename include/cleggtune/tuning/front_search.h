@@ -40,7 +40,8 @@
 // Every evaluation goes into the archive; feasibility (run completed and
 // every MetricConstraint satisfied) is decided here, never taken from NLopt;
 // the front is the non-dominated filter of the feasible archive. A run that
-// stopped early is infeasible and penalised (f~ = g~ = 10 + 10 (1 - progress)).
+// stopped early or exceeded a `max` bound is infeasible and penalised
+// (f~ = g~ = 10 + 10 (1 - FailureProgress)).
 //
 // Determinism: subproblems of a round are independent tasks whose inputs are
 // fixed before the round (starts from the archive, normalisation; for the
@@ -105,10 +106,33 @@ struct FrontSearchOptions {
   // session (-1: no limit), or when *stop becomes true.
   long max_new_evaluations = -1;
   const std::atomic<bool>* stop = nullptr;
+  // Let a problem end a run once it exceeds a `max` constraint
+  // (EvaluationLimits::early_stop). The search sees the same information
+  // either way (FailureProgress), so the archive and the fronts do not
+  // depend on it; only the metrics and status of the stopped runs do.
+  bool early_stop = true;
 
   // Names the first problem found (unknown metric, bad budget, ...).
   bool IsValid(const Problem& problem, std::string* error) const;
 };
+
+// The limits the search gives a problem: the `max` bounds of `constraints`
+// in their order (metric indices in problem.MetricNames()) and early_stop.
+EvaluationLimits LimitsOf(const FrontSearchOptions& options, const Problem& problem);
+// A label per `max` bound of `constraints`, in the same order:
+// "max_error<=0.2" (the exceeded columns of evaluations.csv).
+std::vector<std::string> MaxBoundLabels(const std::vector<MetricConstraint>& constraints);
+
+// Where an evaluation's fate was decided: the progress at which the run
+// stopped early or first exceeded a `max` bound (Evaluation::exceeded),
+// whichever came first; +infinity when neither happened. An evaluation
+// with a finite FailureProgress is infeasible, and everything the search
+// makes of it (its penalty 10 + 10 (1 - FailureProgress), its place in the
+// constraint models, its absence from the objective models) comes from this
+// number only: a run stopped at its first exceeded bound and one that ran
+// on to the end look the same. A problem that does not watch the bounds
+// (empty `exceeded`) keeps the graded violation of its final metrics.
+double FailureProgress(const Evaluation& e);
 
 // Evaluations by the exact bit patterns of Problem::Parameters(x), shared by
 // the tasks of a search and, for --resume, filled from evaluations.csv.
@@ -170,7 +194,11 @@ struct FrontSearchResult {
   long simulations = 0;  // evaluations computed in this session
   long replayed = 0;     // archive entries answered from preloaded cache entries
   long infeasible = 0;   // archive entries that are not feasible (incl. not completed)
-  long not_completed = 0;  // runs that stopped early (diverged)
+  // Runs that stopped early for another reason than an exceeded bound
+  // (diverged, non-finite, integrator failure) before any bound was exceeded.
+  long not_completed = 0;
+  long exceeded = 0;       // entries that exceeded a `max` bound (Evaluation::exceeded)
+  long stopped_early = 0;  // of those, runs ended there by early_stop (status "constraint")
   SearchStatus status = SearchStatus::kCompleted;
   std::string message;   // e.g. "no feasible evaluation" or why it stopped
   int rounds = 0;

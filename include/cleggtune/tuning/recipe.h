@@ -8,11 +8,13 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/front_search.h"
+#include "cleggtune/tuning/robust.h"
 #include "cleggtune/tuning/search_space.h"
 
 namespace cleggtune::tuning {
@@ -37,6 +39,12 @@ struct TuningRecipe {
   int starts = 4;
   std::uint64_t seed = 1;
   int threads = 0;  // 0: all cores
+  // End a run once it exceeds a `max` constraint (FrontSearchOptions::early_stop):
+  // the fronts do not depend on it.
+  bool early_stop = true;
+  // Robust objectives over plant samples (tuning/robust.h); unset: the
+  // scenario's plant only.
+  std::optional<RobustOptions> robust;
 
   // The union of the registered types' default search spaces: lambda1
   // [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl [0, 1] linear, ...

@@ -13,6 +13,9 @@
 //   knee.yaml              a study `cleggtune simulate` runs: the knee gains
 //   pareto.svg, pareto.png both fronts, the configured gains and the knees
 //   study.yaml, recipe.yaml  the resolved inputs (study.yaml guards --resume)
+//   robust studies also: plant_samples.csv (the samples of B), front_<controller>_nominal.csv
+//                        (the nominal front with its metrics under the samples), evaluations_nominal.csv,
+//                        robust.svg, robust.png (robust and nominal fronts under the samples)
 #pragma once
 
 #include <atomic>
@@ -59,6 +62,27 @@ struct TunedPoint {
   bool feasible = false;
 };
 
+// A point's evaluation under the plant samples of a robust study.
+struct SampledPoint {
+  Evaluation evaluation;  // metrics: the statistic over the samples
+  bool feasible = false;  // completed and every constraint satisfied
+};
+
+// What a robust study adds per controller: the nominal front (searched on
+// the scenario's B with the same recipe) evaluated under the same plant
+// samples as the robust front, so report.md shows how much it degrades.
+struct RobustComparison {
+  FrontSearchResult nominal_search;
+  std::vector<TunedPoint> nominal_front;      // metrics on the scenario's B
+  std::vector<SampledPoint> nominal_sampled;  // the same points under the samples
+  std::optional<std::size_t> nominal_knee;    // index into nominal_front
+  // Hypervolumes, on the normalisation of the union of the robust front and
+  // the feasible part of the sampled nominal front (reference (1.1, 1.1)).
+  double robust_hypervolume = 0.0;
+  double nominal_sampled_hypervolume = 0.0;
+  long nominal_sampled_infeasible = 0;  // nominal front points infeasible under the samples
+};
+
 struct ControllerTuning {
   // (gains below are TuningStudyResult::parameter_names; a gain the
   // controller's type does not have is NaN, K_Cl is 0 without a reset)
@@ -72,6 +96,10 @@ struct ControllerTuning {
   double common_hypervolume = 0.0;  // on TuningStudyResult::common
   RunResult configured_run;       // the configured gains, run as given
   bool configured_feasible = false;
+  // Robust studies: the configured gains under the plant samples, and the
+  // nominal front (unless robust.nominal_front is false).
+  std::optional<SampledPoint> configured_sampled;
+  std::optional<RobustComparison> robust;
   double wall_ms = 0.0;
 };
 
@@ -81,6 +109,9 @@ struct TuningStudyResult {
   std::vector<std::string> parameter_names;  // the gains of every point, evaluations.csv's columns
   std::vector<std::string> metric_names;
   std::vector<ControllerTuning> controllers;
+  // Robust studies (recipe.robust): the plant samples every candidate was
+  // evaluated on (plant_samples.csv).
+  std::optional<PlantSamples> plant_samples;
   // Normalisation of the union of all fronts and the common reference point
   // (1.1, 1.1) in its units; `hypervolume` unused (see common_hypervolume).
   HypervolumeReport common;
@@ -117,6 +148,10 @@ TuningStudyResult RunTuning(const TuningStudy& study, const TuneOptions& options
 // files written together. Throws ConfigError for a --resume whose study.yaml
 // differs from the study's (and the other refusals), std::runtime_error for I/O.
 TuningStudyResult RunTuningStudy(const TuningStudy& study, const TuneOptions& options = {});
+
+// Whether an evaluation satisfies the recipe's constraints (and completed).
+bool SatisfiesConstraints(const Evaluation& e, const std::vector<MetricConstraint>& constraints,
+                          const std::vector<std::string>& metric_names);
 
 // The gains every evaluation of a study records (evaluations.csv's and the
 // fronts' columns): those of the registry's default search spaces that a

@@ -1,0 +1,392 @@
+#include "cleggtune/tuning/robust.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "cleggtune/common/input_file.h"
+#include "cleggtune/common/number_format.h"
+#include "cleggtune/common/rng.h"
+#include "config/archives.h"
+#include "tuning/robust_file.h"
+
+namespace cleggtune::tuning {
+namespace {
+
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+Matrix6 ToMatrix(const std::array<double, 36>& c) {
+  Matrix6 m;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) m(i, j) = c[static_cast<std::size_t>(6 * i + j)];
+  return m;
+}
+
+// Why a 6 x 6 matrix is not a covariance ("" when it is one): finite,
+// symmetric to rounding, and positive semi-definite (every pivot of the
+// LDLT factorisation >= -1e-12 times the largest diagonal entry).
+std::string CovarianceError(const Matrix6& m) {
+  if (!m.allFinite()) return "must be finite";
+  const double scale = std::max(m.diagonal().cwiseAbs().maxCoeff(), std::numeric_limits<double>::min());
+  for (int i = 0; i < 6; ++i) {
+    if (m(i, i) < 0) return "has a negative variance on the diagonal (B" + std::to_string(i + 1) + ")";
+    for (int j = 0; j < i; ++j) {
+      if (std::abs(m(i, j) - m(j, i)) > 1e-9 * scale)
+        return "is not symmetric (entries " + std::to_string(i * 6 + j) + " and " + std::to_string(j * 6 + i) +
+               " differ)";
+    }
+  }
+  const Eigen::LDLT<Matrix6> ldlt(m);
+  if (ldlt.info() != Eigen::Success) return "cannot be factorised";
+  if (ldlt.vectorD().minCoeff() < -1e-12 * scale) return "is not positive semi-definite";
+  return "";
+}
+
+// A with A A^T = m for a positive semi-definite m: P^T L D^1/2 of Eigen's
+// pivoted LDLT (m = P^T L D L^T P), tiny negative pivots of rounding set to 0.
+Matrix6 SquareRoot(const Matrix6& m) {
+  const Eigen::LDLT<Matrix6> ldlt(m);
+  const Eigen::Matrix<double, 6, 1> d = ldlt.vectorD().cwiseMax(0.0).cwiseSqrt();
+  Matrix6 L = ldlt.matrixL();
+  Matrix6 A = L * d.asDiagonal();
+  return ldlt.transpositionsP().transpose() * A;
+}
+
+double Uniform(std::uint64_t* state) { return UniformFromBits(SplitMix64(state)); }
+
+// Six standard normals by the Box-Muller transform (three pairs).
+std::array<double, 6> Normals(std::uint64_t* state) {
+  std::array<double, 6> z{};
+  for (std::size_t i = 0; i < 6; i += 2) {
+    const double u1 = 1.0 - Uniform(state);  // in (0, 1]: log(u1) is finite
+    const double u2 = Uniform(state);
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    const double a = 2.0 * std::numbers::pi * u2;
+    z[i] = r * std::cos(a);
+    z[i + 1] = r * std::sin(a);
+  }
+  return z;
+}
+
+}  // namespace
+
+std::array<double, 36> PlantUncertainty::Covariance() const {
+  std::array<double, 36> c{};
+  if (covariance && covariance->size() == 36) {
+    std::copy(covariance->begin(), covariance->end(), c.begin());
+  } else if (B_std) {
+    for (std::size_t i = 0; i < 6; ++i) c[7 * i] = (*B_std)[i] * (*B_std)[i];
+  }
+  return c;
+}
+
+template <typename Archive>
+void PlantUncertainty::Serialize(Archive* a) {
+  a->Visit("from", &from,
+           Key().OmitDefault().Doc("an identified.yaml of `cleggtune identify` (relative to this file): normal with its "
+                                   "plant.B as mean and its identification.covariance"));
+  a->Visit("B_std", &B_std,
+           Key().OmitDefault().Unit("SI units").In(Range::NonNegative()).Doc(
+               "independent normal around the mean with these standard deviations of B1..B6"));
+  a->Visit("covariance", &covariance,
+           Key().OmitDefault().Length(36).Doc("the 6 x 6 covariance of B1..B6, row-major (symmetric, positive "
+                                              "semi-definite)"));
+  a->Visit("mean", &mean, Key().OmitDefault().Unit("SI units").Doc("the mean of B1..B6 (default: the scenario's B)"));
+  a->Visit("scale", &scale, Key().In(Range::NonNegative()).Doc("multiplies every standard deviation"));
+  a->Check({"from", "B_std", "covariance"}, [this]() -> std::string {
+    const int given = (from ? 1 : 0) + (B_std ? 1 : 0) + (covariance ? 1 : 0);
+    if (given == 1) return "";
+    return given == 0 ? "give the uncertainty of B: from (an identified.yaml), B_std or covariance"
+                      : "give one of from, B_std and covariance, not " + std::to_string(given);
+  });
+  a->Check({"covariance"}, [this]() -> std::string {
+    if (!covariance || covariance->size() != 36) return "";
+    const std::string why = CovarianceError(ToMatrix(Covariance()));
+    return why.empty() ? "" : "the covariance " + why;
+  });
+  a->Check({"mean"}, [this]() -> std::string {
+    if (mean && !((*mean)[0] > 0 && (*mean)[1] > 0)) return "B1 and B2 of the mean must be > 0 (they divide eq. 9)";
+    return "";
+  });
+}
+CLEGGTUNE_SERIALIZE(PlantUncertainty);
+
+template <typename Archive>
+void RobustOptions::Serialize(Archive* a) {
+  a->Visit("samples", &samples, Key().In(Range::AtLeast(1)).Doc("plant samples S per candidate (one batched run)"));
+  a->Check({"samples"}, [this]() -> std::string {
+    return samples > 4096 ? "must be <= 4096, got " + std::to_string(samples) : "";
+  });
+  a->Visit("seed", &seed, Key().Doc("seed of the plant samples (drawn once: every candidate sees the same plants)"));
+  a->Visit("plant_uncertainty", &plant_uncertainty, Key().Doc("the normal distribution the samples of B are drawn from"));
+  a->Visit("statistic", &statistic, Key().Doc("what every metric of a candidate becomes over its samples"));
+  a->Visit("alpha", &alpha,
+           Key().In(Range::GreaterThan(0.0).And(Range::AtMost(1.0))).Doc(
+               "cvar: the share of worst samples averaged (ceil(alpha S) of them)"));
+  a->Visit("nominal_front", &nominal_front,
+           Key().Doc("also search the nominal front (the scenario's B) and evaluate it under the same samples"));
+}
+CLEGGTUNE_SERIALIZE(RobustOptions);
+
+void LoadUncertaintyFile(const yaml::ConfigNode& from_node, PlantUncertainty* u) {
+  const std::string path = from_node.ResolvePath(from_node.AsString());
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    from_node.Fail("cannot open '" + path + "'" + (std::filesystem::exists(path, ec) ? ": not a regular file" : ": no such file"));
+  const yaml::ConfigNode doc = yaml::LoadFile(path, "identified plant");
+  if (const yaml::ConfigNode usable = doc["usable"];
+      usable.IsPresent() && usable.IsScalar() && usable.AsString() == "false")
+    from_node.Fail("'" + path + "' is marked `usable: false` (its identification failed the acceptance rule)");
+  const yaml::ConfigNode B = doc["plant"]["B"];
+  if (!B.IsPresent()) from_node.Fail("'" + path + "' has no plant.B (not an identified.yaml of `cleggtune identify`)");
+  const yaml::ConfigNode cov = doc["identification"]["covariance"];
+  if (!cov.IsPresent() || cov.IsNull())
+    from_node.Fail("'" + path + "' has no identification.covariance (the full covariance of B1..B6); "
+                   "identified.yaml files written before it was added hold only std: run `cleggtune identify` again");
+  std::array<double, 6> mean = B.AsDoubleArray<6>();
+  if (!(mean[0] > 0 && mean[1] > 0)) B.Fail("B1 and B2 must be > 0");
+  const std::vector<yaml::ConfigNode> rows = cov.Items();
+  if (rows.size() != 6) cov.Fail("expected 6 rows of 6 numbers, got " + std::to_string(rows.size()) + " rows");
+  std::vector<double> c;
+  for (const yaml::ConfigNode& row : rows) {
+    const std::vector<double> r = row.AsDoubles(6);
+    c.insert(c.end(), r.begin(), r.end());
+  }
+  std::array<double, 36> ca{};
+  std::copy(c.begin(), c.end(), ca.begin());
+  if (const std::string why = CovarianceError(ToMatrix(ca)); !why.empty()) cov.Fail("the covariance " + why);
+  u->from.reset();
+  u->B_std.reset();
+  u->covariance = c;
+  u->mean = mean;
+  u->source = path;
+  if (const yaml::ConfigNode ident = doc["identification"]["identifiable"]; ident.IsPresent() && ident.IsSequence()) {
+    std::string held;
+    const std::vector<yaml::ConfigNode> items = ident.Items();
+    for (std::size_t i = 0; i < items.size() && i < 6; ++i) {
+      if (items[i].IsScalar() && items[i].AsString() == "false") held += (held.empty() ? "B" : ", B") + std::to_string(i + 1);
+    }
+    if (!held.empty())
+      u->notes.push_back(held + " not identifiable in " + path +
+                         ": their rows and columns of the covariance are zero, so they keep the identified values");
+  }
+}
+
+PlantSamples DrawPlantSamples(const RobustOptions& o, const PlatformB& scenario_B) {
+  PlantSamples out;
+  const PlantUncertainty& u = o.plant_uncertainty;
+  out.mean = u.mean ? *u.mean : scenario_B;
+  const Matrix6 sigma = ToMatrix(u.Covariance()) * (u.scale * u.scale);
+  if (const std::string why = CovarianceError(sigma); !why.empty())
+    throw std::invalid_argument("robust.plant_uncertainty: the covariance " + why);
+  for (int i = 0; i < 6; ++i) out.std[static_cast<std::size_t>(i)] = std::sqrt(std::max(0.0, sigma(i, i)));
+  const Matrix6 A = SquareRoot(sigma);
+  constexpr int kMaxDraws = 1000;
+  for (int s = 0; s < o.samples; ++s) {
+    std::uint64_t state = SplitMix64Hash(o.seed ^ SplitMix64Hash(static_cast<std::uint64_t>(s) + 1));
+    PlatformB b{};
+    for (int draw = 0;; ++draw) {
+      if (draw == kMaxDraws)
+        throw std::invalid_argument("robust.plant_uncertainty: " + std::to_string(kMaxDraws) +
+                                    " draws of plant sample " + std::to_string(s) +
+                                    " all had B1 <= 0 or B2 <= 0; the uncertainty is too wide for eq. 9");
+      const std::array<double, 6> z = Normals(&state);
+      Eigen::Matrix<double, 6, 1> zv;
+      for (int i = 0; i < 6; ++i) zv[i] = z[static_cast<std::size_t>(i)];
+      const Eigen::Matrix<double, 6, 1> d = A * zv;
+      for (int i = 0; i < 6; ++i) b[static_cast<std::size_t>(i)] = out.mean[static_cast<std::size_t>(i)] + d[i];
+      if (b[0] > 0 && b[1] > 0 && std::isfinite(b[0]) && std::isfinite(b[1])) break;
+      ++out.redrawn;
+    }
+    out.B.push_back(b);
+  }
+  return out;
+}
+
+std::string PlantSamplesCsv(const std::vector<PlatformB>& samples) {
+  std::string s = "sample,B1,B2,B3,B4,B5,B6\n";
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    s += std::to_string(i);
+    for (double b : samples[i]) s += "," + ShortestRoundTrip(b);
+    s += "\n";
+  }
+  return s;
+}
+
+std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path) {
+  std::istringstream in(InputFile::Open(path, "plant samples").ReadAll());
+  std::string line;
+  int line_no = 1;
+  if (!std::getline(in, line) || line.rfind("sample,B1,B2,B3,B4,B5,B6", 0) != 0)
+    throw std::runtime_error(path + ":1: expected the header sample,B1,B2,B3,B4,B5,B6");
+  std::vector<PlatformB> out;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    std::stringstream ls(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(ls, cell, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || (*end != '\0' && *end != '\r'))
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number: '" + cell + "'");
+      v.push_back(x);
+    }
+    if (v.size() != 7)
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected 7 fields, got " +
+                               std::to_string(v.size()));
+    PlatformB b{};
+    std::copy(v.begin() + 1, v.end(), b.begin());
+    out.push_back(b);
+  }
+  if (out.empty()) throw std::runtime_error(path + ": no plant sample");
+  return out;
+}
+
+int CvarCount(int samples, double alpha) {
+  const double x = alpha * static_cast<double>(samples);
+  const double nearest = std::round(x);
+  const double m = std::abs(x - nearest) <= 1e-9 * std::max(1.0, x) ? nearest : std::ceil(x);
+  return std::clamp(static_cast<int>(m), 1, std::max(samples, 1));
+}
+
+double RobustStatisticOf(const std::vector<double>& values, RobustStatistic statistic, double alpha) {
+  if (values.empty()) return std::nan("");
+  switch (statistic) {
+    case RobustStatistic::kMean: {
+      double sum = 0.0;
+      for (double v : values) sum += v;
+      return sum / static_cast<double>(values.size());
+    }
+    case RobustStatistic::kMax: {
+      double m = values.front();
+      for (double v : values) m = std::isnan(v) || v > m ? v : m;  // NaN wins: never feasible
+      return m;
+    }
+    case RobustStatistic::kCvar: {
+      std::vector<double> sorted = values;
+      // Largest first; NaN first of all (it must not hide in the tail).
+      std::sort(sorted.begin(), sorted.end(), [](double a, double b) {
+        if (std::isnan(a)) return !std::isnan(b);
+        if (std::isnan(b)) return false;
+        return a > b;
+      });
+      const int m = CvarCount(static_cast<int>(values.size()), alpha);
+      double sum = 0.0;
+      for (int i = 0; i < m; ++i) sum += sorted[static_cast<std::size_t>(i)];
+      return sum / static_cast<double>(m);
+    }
+  }
+  return std::nan("");
+}
+
+// ---- the robust problem ----
+
+RobustClosedLoopProblem::RobustClosedLoopProblem(const ClosedLoop& nominal, const BatchedClosedLoop& batch,
+                                                 RobustStatistic statistic, double alpha, ControllerConfig base,
+                                                 SearchSpace space, std::vector<std::string> parameter_names)
+    : ClosedLoopProblem(nominal, std::move(base), std::move(space), std::move(parameter_names)),
+      batch_(batch), statistic_(statistic), alpha_(alpha) {}
+
+Evaluation RobustClosedLoopProblem::Evaluate(const std::vector<double>& x) const {
+  return EvaluateController(Controller(x));
+}
+
+Evaluation RobustClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const {
+  return EvaluateController(Controller(x), limits);
+}
+
+Evaluation RobustClosedLoopProblem::Summarise(const BatchRunResult& runs) const {
+  const long n = batch_.scenario().simulation.NumSamples();
+  const double Ts = batch_.scenario().simulation.sample_time;
+  Evaluation e;
+  e.completed = true;
+  long min_samples = n;
+  int first = -1;  // the sample that decided the candidate's fate
+  for (std::size_t m = 0; m < runs.members.size(); ++m) {
+    const RunResult& r = runs.members[m];
+    min_samples = std::min(min_samples, r.samples);
+    if (r.status == RunStatus::kOk) continue;
+    e.completed = false;
+    // The earliest stop; at a tie a failure of the sample itself before the
+    // batch's stop of the others (kConstraint).
+    if (first < 0) {
+      first = static_cast<int>(m);
+      continue;
+    }
+    const RunResult& f = runs.members[static_cast<std::size_t>(first)];
+    if (r.samples < f.samples ||
+        (r.samples == f.samples && f.status == RunStatus::kConstraint && r.status != RunStatus::kConstraint))
+      first = static_cast<int>(m);
+  }
+  if (e.completed) {
+    e.status = "ok";
+    e.progress = 1.0;
+  } else {
+    const RunResult& f = runs.members[static_cast<std::size_t>(first)];
+    e.status = ToString(f.status);
+    e.progress = n > 0 ? static_cast<double>(min_samples) / static_cast<double>(n) : 1.0;
+    e.message = "plant sample " + std::to_string(first) + ": " + f.message;
+  }
+  const std::vector<std::string> names = RunMetricNames();
+  e.metrics.assign(names.size(), 0.0);
+  std::vector<double> values(runs.members.size());
+  for (int i = 0; i < 6; ++i) {  // IAE .. resets: the statistic
+    for (std::size_t m = 0; m < runs.members.size(); ++m) values[m] = RunMetric(runs.members[m].metrics, i, Ts);
+    e.metrics[static_cast<std::size_t>(i)] = RobustStatisticOf(values, statistic_, alpha_);
+  }
+  double min_stop = std::numeric_limits<double>::infinity();
+  for (const RunResult& r : runs.members) min_stop = std::min(min_stop, r.stop_time);
+  e.metrics[6] = static_cast<double>(min_samples);
+  e.metrics[7] = runs.members.empty() ? 0.0 : min_stop;
+  return e;
+}
+
+Evaluation RobustClosedLoopProblem::EvaluateController(const ControllerConfig& controller,
+                                                       const EvaluationLimits& limits, BatchRunResult* out) const {
+  const long n = batch_.scenario().simulation.NumSamples();
+  const double Ts = batch_.scenario().simulation.sample_time;
+  ExceedanceWatch watch(limits, n, RunMetricNames());
+  BatchRunOptions options;
+  // The search stops between evaluations on Ctrl-C: a batch cut off halfway
+  // must never be archived as a result (as ClosedLoopProblem's runs).
+  options.cancel = nullptr;
+  const bool watching = !limits.max_bounds.empty();
+  if (watching || limits.early_stop) {
+    std::vector<double> values(static_cast<std::size_t>(batch_.size()));
+    options.stop_after_sample = [&, values](const std::vector<Metrics>& running, int stopped_early) mutable {
+      long samples = 0;
+      for (const Metrics& m : running) samples = std::max(samples, m.samples);
+      std::string why;
+      if (watching) {
+        why = watch.Observe(samples, [&](int metric) {
+          for (std::size_t m = 0; m < running.size(); ++m) values[m] = RunMetric(running[m], metric, Ts);
+          return RobustStatisticOf(values, statistic_, alpha_);
+        });
+      }
+      if (stopped_early > 0) {
+        // A failed sample makes the candidate infeasible: nothing after
+        // this sample is recorded, and with early_stop the batch ends.
+        watch.MarkDecided();
+        if (limits.early_stop && why.empty()) why = "a plant sample stopped early";
+      }
+      return limits.early_stop ? why : std::string();
+    };
+  }
+  BatchRunResult runs = batch_.Run(controller, options);
+  Evaluation e = Summarise(runs);
+  if (watching) e.exceeded = watch.exceeded();
+  if (out) *out = std::move(runs);
+  return e;
+}
+
+}  // namespace cleggtune::tuning
