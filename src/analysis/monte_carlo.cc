@@ -110,6 +110,9 @@ void AddMonteCarlo(const Scenario& scenario, const ControllerConfig& smc, const 
     for (int c = 0; c < 2; ++c) {
       tasks->Add(phase, [&draw, c, scenario, smc, smc_clegg] {
         Scenario s = scenario;
+        // The `compensated` inner loop keeps the nominal B (the controller's
+        // model of the platform) while the true B is drawn: a mismatch.
+        if (s.plant.platform == PlatformMode::kCompensated) s.plant.nominal_B = scenario.plant.CompensationB();
         s.plant.B = draw.B;
         const ClosedLoop loop(s);
         const ControllerConfig& cc = c == 0 ? smc : smc_clegg;

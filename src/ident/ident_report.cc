@@ -221,6 +221,17 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
     corr.push_back(row);
   }
   j["correlation"] = corr;
+  if (r.covariance_ok) {
+    json cov = json::array();
+    for (int i = 0; i < 6; ++i) {
+      json row = json::array();
+      for (int k = 0; k < 6; ++k) row.push_back(Number(r.covariance[i][k]));
+      cov.push_back(row);
+    }
+    j["covariance"] = cov;
+  } else {
+    j["covariance"] = nullptr;
+  }
   j["not_identifiable"] = r.not_identifiable;
   j["fixed"] = r.fixed;
   j["at_bound"] = r.at_bound;
@@ -309,7 +320,22 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
     << "  study: " << yaml::QuoteString(study.name) << "\n"
     << "  std: [";
   for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (std::isfinite(r.std_error[i]) ? FormatNumber(r.std_error[i]) : "null");
-  y << "]\n  identifiable: [";
+  y << "]\n";
+  // The full covariance (a robust tuning recipe's plant_uncertainty.from reads it).
+  if (r.covariance_ok) {
+    y << "  # Covariance of B1..B6 (row i, column j: cov(Bi, Bj), SI units squared): the output-error fit's,\n"
+      << "  # scaled by the residual variance. Rows and columns of fixed parameters (known exactly) and of\n"
+      << "  # parameters that are not identifiable (the data say nothing about them) are zero.\n"
+      << "  covariance:\n";
+    for (int i = 0; i < 6; ++i) {
+      y << "    - [";
+      for (int j = 0; j < 6; ++j) y << (j ? ", " : "") << FormatNumber(r.covariance[i][j]);
+      y << "]\n";
+    }
+  } else {
+    y << "  covariance: null  # not available: " << r.covariance_message << "\n";
+  }
+  y << "  identifiable: [";
   for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (r.identifiable[i] ? "true" : "false");
   y << "]\n  fit_percent: {u: " << (std::isfinite(r.fit_u) ? FormatNumber(r.fit_u) : "null")
     << ", omega: " << (std::isfinite(r.fit_omega) ? FormatNumber(r.fit_omega) : "null") << "}\n"

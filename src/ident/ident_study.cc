@@ -55,7 +55,7 @@ void ReadColumns(const ConfigNode& node, LogColumns* c, bool for_writing = false
 // a study's or an identified.yaml's plant can be used, and ignored here).
 void ReadPlantB(const ConfigNode& node, std::array<double, 6>* B) {
   if (IsAbsentOrNull(node)) return;
-  node.CheckKeys({"l1", "l2", "l3", "lm", "a", "b", "B", "platform", "velocity_loop_gain",
+  node.CheckKeys({"l1", "l2", "l3", "lm", "a", "b", "B", "platform", "velocity_loop_gain", "nominal_B",
                   "initial_state", "include"});
   if (const ConfigNode b = node["B"]; b.IsPresent()) {
     *B = b.AsDoubleArray<6>();

@@ -468,6 +468,7 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
       if (!estimated(i) || !estimated(j)) continue;
       const double d = std::sqrt(solution.covariance(i, i) * solution.covariance(j, j));
       result.correlation[i][j] = d > 0 ? solution.covariance(i, j) / d : kNaN;
+      result.covariance[i][j] = result.residual_variance * solution.covariance(i, j);
     }
   }
   if (!result.not_identifiable.empty()) {

@@ -11,10 +11,11 @@ MobileManipulator::MobileManipulator(const ManipulatorParameters& params) : para
 }
 
 Eigen::Vector2d MobileManipulator::VelocityReferences(double u, double w, const Input& U) const {
-  const auto& B = params_.B;
   if (params_.platform == PlatformMode::kCompensated) {
-    // Inner loop that cancels eq. 9's nonlinearity with the plant's own B, so
-    // that udot = kv (u_c - u) and omegadot = kv (omega_c - omega).
+    // Inner loop that cancels eq. 9's nonlinearity with nominal_B (default
+    // the plant's own B, so that udot = kv (u_c - u) and omegadot =
+    // kv (omega_c - omega); with another B the cancellation is imperfect).
+    const auto& B = params_.CompensationB();
     const double kv = params_.velocity_loop_gain;
     return {B[0] * kv * (U[0] - u) - B[2] * w * w + B[3] * u,
             B[1] * kv * (U[1] - w) + B[4] * u * w + B[5] * w};

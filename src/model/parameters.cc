@@ -29,6 +29,14 @@ void ManipulatorParameters::Serialize(Archive* ar) {  // (`a` is a key here)
   ar->Visit("platform", &platform, Key().Doc("how u_c, omega_c reach the platform"));
   ar->Visit("velocity_loop_gain", &velocity_loop_gain,
            Key().Unit("1/s").In(Range::Positive()).Doc("kv of the `compensated` inner loop"));
+  ar->Visit("nominal_B", &nominal_B,
+            Key().OmitDefault().Unit("SI units (m, s, rad)").Doc(
+                "the B the `compensated` inner loop cancels eq. 9 with (default: the plant's own B)"));
+  ar->Check({"nominal_B"}, [this]() -> std::string {
+    if (nominal_B && !((*nominal_B)[0] > 0 && (*nominal_B)[1] > 0))
+      return "B1 and B2 of nominal_B must be > 0 (they scale the inner loop's gain)";
+    return "";
+  });
 }
 CLEGGTUNE_SERIALIZE(ManipulatorParameters);
 

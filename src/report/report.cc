@@ -474,7 +474,13 @@ void MonteCarloSection(Document& doc, const Reproduction& rep, const std::vector
                 std::to_string(o.monte_carlo.runs) + " draws per variant, seed " +
                 std::to_string(o.monte_carlo.seed) +
                 " (draw n has its own generator seeded from (seed, n), so the result does not depend on the "
-                "thread count). The controllers do not use B; the plant does.");
+                "thread count). The controllers do not use B; the plant does." +
+                std::string(std::any_of(rep.monte_carlo.begin(), rep.monte_carlo.end(),
+                                        [](const MonteCarloResult& mc) { return mc.platform == "compensated"; })
+                                ? " On `compensated` the inner velocity loop keeps the nominal B (`plant.nominal_B`, "
+                                  "default the scenario's B) while the plant's B is drawn, so it cancels eq. 9 only "
+                                  "up to the mismatch."
+                                : ""));
   std::vector<std::vector<std::string>> rows = {
       {"platform", "metric", "controller", "mean", "std", "min", "p5", "median", "p95", "max", "ok runs"}};
   for (const MonteCarloResult& mc : rep.monte_carlo) {

@@ -701,7 +701,7 @@ bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, s
 IntegratorStats PlantIntegrator::stats() const { return impl_->solver.total; }
 
 void PlatformJacobian(PlatformMode mode, double a, double kv, const double* B, const double* z,
-                      double u_c, double omega_c, double* J) {
+                      double u_c, double omega_c, double* J, const double* N) {
   // f = [u c - a w s, u s + a w c, w, f_u, f_w] (eqs. 4-6, 9), c = cos psi,
   // s = sin psi; on the kinematic platform u, w are the held commands.
   std::fill(J, J + 25, 0.0);
@@ -718,11 +718,18 @@ void PlatformJacobian(PlatformMode mode, double a, double kv, const double* B, c
   at(1, 3) = s;
   at(1, 4) = a * c;
   at(2, 4) = 1.0;
-  if (mode == PlatformMode::kCompensated) {
+  if (mode == PlatformMode::kCompensated && !N) {
     // The inner loop cancels eq. 9 with the plant's own B: u' = kv (u_c - u),
     // w' = kv (w_c - w).
     at(3, 3) = -kv;
     at(4, 4) = -kv;
+  } else if (mode == PlatformMode::kCompensated) {
+    // With the inner loop's B = N: u' = ((B3 - N3) w^2 - (B4 - N4) u + N1 kv (u_c - u)) / B1,
+    // w' = (-(B5 - N5) u w - (B6 - N6) w + N2 kv (w_c - w)) / B2.
+    at(3, 3) = (-(B[3] - N[3]) - N[0] * kv) / B[0];
+    at(3, 4) = 2.0 * (B[2] - N[2]) * w / B[0];
+    at(4, 3) = -(B[4] - N[4]) * w / B[1];
+    at(4, 4) = (-(B[4] - N[4]) * u - (B[5] - N[5]) - N[1] * kv) / B[1];
   } else {
     // u' = (B3 w^2 - B4 u + u_r) / B1,  w' = (-B5 u w - B6 w + w_r) / B2.
     at(3, 3) = -B[3] / B[0];
@@ -738,6 +745,7 @@ namespace {
 // What the right-hand side needs of one member, contiguous.
 struct MemberRhs {
   double B[6] = {0, 0, 0, 0, 0, 0};  // eq. 9
+  double N[6] = {0, 0, 0, 0, 0, 0};  // the `compensated` inner loop's B (nominal_B, or B)
   double U[2] = {0, 0};              // held [u_c, omega_c]
   // psi at the interval's start and its cosine and sine (see BatchDerivative).
   double psi0 = 0.0, cos0 = 1.0, sin0 = 0.0;
@@ -749,6 +757,7 @@ struct BatchRhsData {
   PlatformMode mode = PlatformMode::kDynamic;
   double a = 0.0;   // m, point of interest ahead of the axle (shared geometry)
   double kv = 0.0;  // 1/s, `compensated` inner-loop gain
+  bool nominal = false;  // the inner loop's B is nominal_B, not each member's own
   std::vector<MemberRhs> members;
   std::string error;      // SUNDIALS' messages
   std::string rhs_error;  // the right-hand side's, e.g. which member is not finite
@@ -820,8 +829,9 @@ int BatchDerivative(const BatchRhsData& d, const double* __restrict z, double* _
       const double zu = zm[3], zw = zm[4];
       double u_r = p.U[0], w_r = p.U[1];
       if constexpr (kMode == PlatformMode::kCompensated) {
-        u_r = B[0] * kv * (p.U[0] - zu) - B[2] * zw * zw + B[3] * zu;
-        w_r = B[1] * kv * (p.U[1] - zw) + B[4] * zu * zw + B[5] * zw;
+        const double* N = p.N;
+        u_r = N[0] * kv * (p.U[0] - zu) - N[2] * zw * zw + N[3] * zu;
+        w_r = N[1] * kv * (p.U[1] - zw) + N[4] * zu * zw + N[5] * zw;
       }
       dm[3] = (B[2] * zw * zw - B[3] * zu + u_r) / B[0];
       dm[4] = (-B[4] * zu * zw - B[5] * zw + w_r) / B[1];
@@ -875,7 +885,8 @@ int BatchJacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, v
       std::fill(block, block + 25, 0.0);
       continue;
     }
-    PlatformJacobian(data->mode, data->a, data->kv, p.B, z + kMember * m, p.U[0], p.U[1], block);
+    PlatformJacobian(data->mode, data->a, data->kv, p.B, z + kMember * m, p.U[0], p.U[1], block,
+                     data->nominal ? p.N : nullptr);
   }
   return 0;
 }
@@ -900,6 +911,7 @@ BatchedPlantIntegrator::BatchedPlantIntegrator(const ManipulatorParameters& shar
   m.data.mode = shared.platform;
   m.data.a = shared.a;
   m.data.kv = shared.velocity_loop_gain;
+  m.data.nominal = shared.nominal_B.has_value();
   m.data.members.resize(S);
   for (std::size_t i = 0; i < S; ++i) {
     ManipulatorParameters p = shared;
@@ -909,6 +921,8 @@ BatchedPlantIntegrator::BatchedPlantIntegrator(const ManipulatorParameters& shar
       throw std::invalid_argument("batch member " + std::to_string(i) + ": invalid plant: " + why);
     }
     std::copy(B[i].begin(), B[i].end(), m.data.members[i].B);
+    const std::array<double, 6>& N = shared.nominal_B ? *shared.nominal_B : B[i];
+    std::copy(N.begin(), N.end(), m.data.members[i].N);
   }
   m.z.assign(z0, z0 + kMemberSize * S);
   SetUp(m.solver, options, t0, m.z.data(), static_cast<sunindextype>(m.z.size()), BatchRhs,

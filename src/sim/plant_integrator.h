@@ -64,8 +64,9 @@ class PlantIntegrator {
 // derivative f(z) = d/dt [x, y, psi, u, omega] under the held command
 // [u_c, omega_c], for the given mode, a (m), kv (1/s) and B: the block of
 // the batch's BDF Jacobian.
+// `nominal_B`: the `compensated` inner loop's B (nullptr: B itself).
 void PlatformJacobian(PlatformMode mode, double a, double kv, const double* B, const double* z,
-                      double u_c, double omega_c, double* J);
+                      double u_c, double omega_c, double* J, const double* nominal_B = nullptr);
 
 class BatchedPlantIntegrator {
  public:

@@ -1,6 +1,9 @@
 // Monte-Carlo over plant mismatch: SMC and SMC+Clegg on plants whose
 // platform dynamics B (eq. 9) are drawn within a band around the nominal
-// ones; the controllers do not use B, the plant does.
+// ones; the controllers do not use B, the plant does. On `compensated` the
+// inner velocity loop keeps the nominal B (plant.nominal_B, default the
+// scenario's B) while the plant's true B is drawn, so its cancellation of
+// eq. 9 is imperfect by the draw's mismatch.
 //
 // Draw n has its own generator seeded from (seed, n), so a result depends on
 // the seed only, never on the thread count or the order runs finish in.
@@ -24,9 +27,9 @@ struct MonteCarloOptions {
   int runs = 100;           // draws of B per platform variant
   double band = 0.2;        // each B_i drawn uniformly in B_i (1 +- band)
   std::uint64_t seed = 1;   // draw n uses its own generator seeded from (seed, n)
-  // The variants `reproduce` runs it on. B enters only the `dynamic`
-  // variant: `kinematic` ignores the platform dynamics and `compensated`
-  // cancels them with the plant's own B.
+  // The variants `reproduce` runs it on: `dynamic` (the default) and
+  // `compensated` (the inner loop's nominal B against the drawn true B);
+  // `kinematic` ignores the platform dynamics.
   std::vector<PlatformMode> platforms{PlatformMode::kDynamic};
   bool IsValid(std::string* error) const;
 };

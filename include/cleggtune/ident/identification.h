@@ -109,6 +109,12 @@ struct IdentificationResult {
   std::array<bool, 6> fixed{};
   std::array<bool, 6> at_bound{};
   std::array<std::array<double, 6>, 6> correlation{};  // NaN rows/cols where unknown
+  // The covariance of B (SI units squared): residual_variance times the
+  // fit's (Gauss-Newton) covariance, for the estimated parameters; the rows
+  // and columns of fixed parameters (known exactly) and of parameters that
+  // are not identifiable (no information: their values are arbitrary) are
+  // zero. Meaningful only when covariance_ok.
+  std::array<std::array<double, 6>, 6> covariance{};
   bool covariance_ok = false;
   std::string covariance_message;
   std::vector<std::string> not_identifiable;  // names, e.g. {"B3", "B5"}

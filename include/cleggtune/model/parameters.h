@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -39,7 +40,7 @@ struct EnumTable<PlatformMode> {
       {PlatformMode::kDynamic, "dynamic", "u_r = u_c, omega_r = omega_c into eq. 9 (the paper read literally)"},
       {PlatformMode::kKinematic, "kinematic", "the platform follows u_c, omega_c instantly"},
       {PlatformMode::kCompensated, "compensated",
-       "an inner velocity loop (gain velocity_loop_gain) with the plant's B in front of eq. 9"},
+       "an inner velocity loop (gain velocity_loop_gain) in front of eq. 9, with nominal_B (default: the plant's B)"},
   };
 };
 
@@ -55,6 +56,13 @@ struct ManipulatorParameters {
   std::array<double, 6> B{0.2604, 0.2509, -4.99e-4, 0.9965, 0.00263, 1.0768};
   PlatformMode platform = PlatformMode::kDynamic;
   double velocity_loop_gain = 20.0;  // kv (1/s), `compensated` only
+  // The B the `compensated` inner loop cancels eq. 9 with (a controller's
+  // model of the platform); unset: the plant's own B (perfect
+  // cancellation). With it, a Monte-Carlo over the plant's B is a mismatch.
+  std::optional<std::array<double, 6>> nominal_B;
+
+  // The inner loop's B: nominal_B, or B.
+  const std::array<double, 6>& CompensationB() const { return nominal_B ? *nominal_B : B; }
 
   // Ceres-style validation: false with a reason when a value cannot be simulated.
   bool IsValid(std::string* error) const;
