@@ -1,0 +1,146 @@
+// cleggtune pick RESULTS_DIR --controller NAME --out STUDY.yaml
+//                (--knee | --rank N | --where 'IAE<=0.02' --minimise TVu | --minimise TVu)
+//                [--ros2-params NODE] [--sensitivity [--sensitivity-out DIR]]
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cleggtune/report/sensitivity_report.h"
+#include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/config_error.h"
+#include "cleggtune/common/output_directory.h"
+#include "cleggtune/tuning/pick.h"
+#include "cleggtune/tuning/robust.h"
+#include "cli/command.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PickArgs {
+  std::string results;
+  std::string controller;
+  std::string out;
+  bool knee = false;
+  int rank = 0;
+  std::string where;
+  std::string minimise;
+  std::string ros2_node;
+  bool sensitivity = false;
+  std::string sensitivity_out;
+  int threads = 0;
+  std::string command_line;
+};
+
+// STUDY.yaml -> STUDY_ros2_params.yaml beside it.
+std::string Ros2Path(const std::string& out) {
+  fs::path p(out);
+  return (p.parent_path() / (p.stem().string() + "_ros2_params.yaml")).string();
+}
+
+int RunPick(const PickArgs& args) {
+  using namespace cleggtune;
+  using namespace cleggtune::tuning;
+  const int rules = (args.knee ? 1 : 0) + (args.rank != 0 ? 1 : 0) + (!args.where.empty() || !args.minimise.empty() ? 1 : 0);
+  if (rules != 1)
+    throw ConfigError("", 0, "pick",
+                      "give exactly one of --knee, --rank N and --where COND --minimise METRIC (or --minimise alone)");
+  PickRule rule;
+  if (args.knee) {
+    rule.kind = PickRule::Kind::kKnee;
+  } else if (args.rank != 0) {
+    rule.kind = PickRule::Kind::kRank;
+    rule.rank = args.rank;
+  } else {
+    rule.kind = PickRule::Kind::kWhere;
+    if (args.minimise.empty()) throw ConfigError("", 0, "--where", "needs --minimise METRIC (the metric to minimise among the rows)");
+    if (!args.where.empty()) rule.where = ParsePickCondition(args.where, "--where");
+    rule.minimise = args.minimise;
+  }
+  if (!args.ros2_node.empty()) CheckRos2NodeName(args.ros2_node);
+  const Pick pick = PickFromResults(args.results, args.controller, rule);
+
+  // Both targets are checked before either is written (a device or link
+  // planted under a name is refused, exit 2).
+  const std::string ros2_path = Ros2Path(args.out);
+  CheckReplaceable(args.out);
+  if (!args.ros2_node.empty()) CheckReplaceable(ros2_path);
+  std::optional<OutputDirectory> sens_dir;
+  std::string sens_out = args.sensitivity_out;
+  if (args.sensitivity) {
+    if (sens_out.empty()) {
+      fs::path p(args.out);
+      sens_out = (p.parent_path() / (p.stem().string() + "_sensitivity")).string();
+    }
+    sens_dir.emplace(OutputDirectory::Open(sens_out, "pick --sensitivity"));
+    sens_dir->CheckTargets(SensitivityResultFiles());
+  }
+  WriteFileAtomic(args.out, PickStudyYaml(pick, args.command_line));
+  if (!args.ros2_node.empty()) WriteFileAtomic(ros2_path, Ros2ParamsYaml(pick, args.ros2_node));
+
+  std::cout << PickSummaryText(pick) << "wrote " << args.out;
+  if (!args.ros2_node.empty()) std::cout << " and " << ros2_path << " (node " << args.ros2_node << ")";
+  std::cout << "\n";
+
+  if (sens_dir) {
+    SensitivityOptions options;
+    options.threads = args.threads;
+    if (!pick.objectives.empty()) options.metrics = pick.objectives;
+    const std::string samples_path = args.results + "/plant_samples.csv";
+    if (pick.robust && fs::exists(samples_path)) {
+      options.plant_samples = ReadPlantSamplesCsv(samples_path);
+      ControllerConfig robust = pick.controller;
+      robust.name = pick.controller_name + " robust pick";
+      options.box_controllers.push_back(robust);
+      if (pick.nominal_controller) {
+        ControllerConfig nominal = *pick.nominal_controller;
+        nominal.name = pick.controller_name + " nominal pick";
+        options.box_controllers.insert(options.box_controllers.begin(), nominal);
+      }
+    }
+    StudyConfig study = pick.study;
+    study.scenario.name = pick.study.scenario.name + "_pick";
+    study.controllers = {pick.controller};
+    SensitivityResult result = RunSensitivity(study, options);
+    OutputDirectory::Transaction files = sens_dir->Begin();
+    WriteSensitivity(result, files);
+    files.Commit();
+    std::cout << SensitivityTable(result) << "wrote " << sens_out << "/ (" << result.figures << ")\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
+  auto args = std::make_shared<PickArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "pick", "Pick a point of a tuned front and write it as a study (and a ROS 2 parameter file)");
+  sub->add_option("results", args->results, "Results directory of `cleggtune tune`")->required();
+  sub->add_option("--controller", args->controller, "The tuned controller to pick from")->required();
+  sub->add_option("--out", args->out, "The study to write (a `cleggtune simulate` study with the picked gains)")
+      ->required()
+      ->check(cleggtune::cli::NonEmptyPath());
+  sub->add_flag("--knee", args->knee, "Pick the front's knee");
+  sub->add_option("--rank", args->rank, "Pick the front's row N (1 = the first row of front_<controller>.csv)")
+      ->check(CLI::Range(1, 1000000000));
+  sub->add_option("--where", args->where, "Keep the rows satisfying METRIC OP NUMBER, e.g. 'IAE<=0.02' (with --minimise)");
+  sub->add_option("--minimise", args->minimise, "Pick the row with the least value of this metric (among --where's)");
+  sub->add_option("--ros2-params", args->ros2_node,
+                  "Also write STUDY_ros2_params.yaml beside --out: NODE's ros__parameters with the picked gains");
+  sub->add_flag("--sensitivity", args->sensitivity,
+                "Also run `cleggtune sensitivity` on the pick (and box plots over the plant samples of a robust study)");
+  sub->add_option("--sensitivity-out", args->sensitivity_out, "Its results directory (default: STUDY_sensitivity/ beside --out)")
+      ->check(cleggtune::cli::NonEmptyPath());
+  sub->add_option("--threads", args->threads, "Threads of the sensitivity runs (0 = all cores)")->check(CLI::Range(0, 1024));
+  return [args] {
+    args->command_line = "cleggtune pick " + args->results + " --controller '" + args->controller + "' --out " + args->out;
+    if (args->knee) args->command_line += " --knee";
+    if (args->rank) args->command_line += " --rank " + std::to_string(args->rank);
+    if (!args->where.empty()) args->command_line += " --where '" + args->where + "'";
+    if (!args->minimise.empty()) args->command_line += " --minimise " + args->minimise;
+    if (!args->ros2_node.empty()) args->command_line += " --ros2-params " + args->ros2_node;
+    return RunPick(*args);
+  };
+});
