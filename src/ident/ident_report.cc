@@ -221,17 +221,6 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
     corr.push_back(row);
   }
   j["correlation"] = corr;
-  if (r.covariance_ok) {
-    json cov = json::array();
-    for (int i = 0; i < 6; ++i) {
-      json row = json::array();
-      for (int k = 0; k < 6; ++k) row.push_back(Number(r.covariance[i][k]));
-      cov.push_back(row);
-    }
-    j["covariance"] = cov;
-  } else {
-    j["covariance"] = nullptr;
-  }
   j["not_identifiable"] = r.not_identifiable;
   j["fixed"] = r.fixed;
   j["at_bound"] = r.at_bound;
@@ -260,6 +249,18 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
                      {"message", r.covariance_message},
                      {"residual_variance", Number(r.residual_variance)},
                      {"interval", "estimate +- 1.96 std (normal, 95 %)"}};
+  // The full 6 x 6 matrix (SI units squared; zero rows and columns for fixed
+  // and unidentifiable parameters), null when it could not be computed.
+  json matrix = nullptr;
+  if (r.covariance_ok) {
+    matrix = json::array();
+    for (int i = 0; i < 6; ++i) {
+      json row = json::array();
+      for (int k = 0; k < 6; ++k) row.push_back(Number(r.covariance[i][k]));
+      matrix.push_back(row);
+    }
+  }
+  j["covariance"]["matrix"] = matrix;
   j["identifiability"] = {{"singular_values", r.singular_values},
                           {"condition_number", Number(r.condition_number)},
                           {"max_condition", study.options.max_condition},

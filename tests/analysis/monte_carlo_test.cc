@@ -73,6 +73,37 @@ TEST(MonteCarlo, EachDrawIsTheRunOnThePlantWithThatBAndTheSummaryCountsThem) {
                    (mc.draws[0].smc.metrics.IAE + mc.draws[1].smc.metrics.IAE + mc.draws[2].smc.metrics.IAE) / 3);
 }
 
+// On `compensated` the inner loop keeps the scenario's B (plant.nominal_B)
+// while the plant's B is drawn: each draw is the run on the plant with the
+// drawn B and the nominal inner loop, and the draws differ (with the plant's
+// own B in the inner loop every draw would give the same run).
+TEST(MonteCarlo, OnCompensatedTheInnerLoopKeepsTheNominalBAndTheDrawsDiffer) {
+  const Scenario s = ShortScenario(PlatformMode::kCompensated, 2.0);
+  MonteCarloOptions o;
+  o.runs = 3;
+  o.seed = 9;
+  o.band = 0.3;
+  const auto smc = ShortController("smc"), clegg = ShortController("smc_clegg");
+  const MonteCarloResult mc = RunMonteCarlo(s, smc, clegg, o, 2);
+  EXPECT_EQ(mc.platform, "compensated");
+  for (const MonteCarloDraw& d : mc.draws) {
+    Scenario drawn = s;
+    drawn.plant.B = d.B;
+    drawn.plant.nominal_B = s.plant.B;
+    ExpectSameMetrics(d.smc.metrics, ClosedLoop(drawn).Run(smc).metrics);
+    Scenario own = s;
+    own.plant.B = d.B;  // the inner loop with the drawn B: cancels it exactly
+    EXPECT_NE(d.smc.metrics.IAE, ClosedLoop(own).Run(smc).metrics.IAE);
+  }
+  EXPECT_NE(mc.draws[0].smc.metrics.IAE, mc.draws[1].smc.metrics.IAE);
+  // With the plant's own B the compensated loop does not see B: two plants,
+  // one run (to the rounding of the cancellation).
+  Scenario a = s, b = s;
+  b.plant.B = mc.draws[0].B;
+  EXPECT_NEAR(ClosedLoop(a).Run(smc).metrics.IAE, ClosedLoop(b).Run(smc).metrics.IAE,
+              1e-6 * ClosedLoop(a).Run(smc).metrics.IAE);
+}
+
 TEST(MonteCarlo, OnASharedTaskListItEqualsTheMonteCarloRunAlone) {
   const Scenario s = ShortScenario(PlatformMode::kDynamic, 2.0);
   MonteCarloOptions o;

@@ -15,6 +15,7 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/config/study_config.h"
+#include "cleggtune/tuning/recipe.h"
 
 namespace cleggtune {
 namespace {
@@ -324,6 +325,73 @@ TEST(IdentifyResults, UnidentifiableParametersGetNullIntervalsOrFailTheStudy) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_CONTAINS(e.what(), "identification.fail_if_unidentifiable: not identifiable from these logs: B2, B3, B5, B6");
+  }
+}
+
+// The covariance of B that identified.yaml now carries (a robust recipe's
+// plant_uncertainty.from reads it): its diagonal is the squared standard
+// errors, it is symmetric, its correlations are the summary's, and a
+// recipe reads the mean and covariance back to the same bits.
+TEST(IdentifyResults, IdentifiedYamlHoldsTheFullCovarianceThatARobustRecipeReads) {
+  TempDir dir;
+  ExcitationConfig c;
+  c.duration = 20;
+  c.u_noise_std = c.omega_noise_std = 0.01;
+  c.relative_noise = true;
+  const IdentifyStudy s = SmallStudy(dir.path(), c);
+  const IdentificationResult r = RunIdentifyStudy(s, ReadStudyLogs(s));
+  ASSERT_TRUE(r.covariance_ok);
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE(r.identifiable[i]) << i;
+    EXPECT_NEAR(r.covariance[i][i], r.std_error[i] * r.std_error[i], 1e-12 * r.covariance[i][i]) << i;
+    for (int j = 0; j < 6; ++j) {
+      EXPECT_EQ(r.covariance[i][j], r.covariance[j][i]) << i << "," << j;
+      EXPECT_NEAR(r.covariance[i][j] / (r.std_error[i] * r.std_error[j]), r.correlation[i][j], 1e-9) << i << "," << j;
+    }
+  }
+  Write(dir.path() / "identified.yaml", IdentifiedYaml(s, r));
+  const YAML::Node y = YAML::LoadFile((dir.path() / "identified.yaml").string());
+  ASSERT_EQ(y["identification"]["covariance"].size(), 6u);
+  const json j = json::parse(IdentifySummaryJson(s, r));
+  EXPECT_EQ(j["covariance"]["matrix"][2][3].get<double>(), r.covariance[2][3]);
+
+  Write(dir.path() / "recipe.yaml", "robust: {plant_uncertainty: {from: identified.yaml}}\n");
+  const tuning::TuningRecipe recipe = tuning::LoadTuningRecipe((dir.path() / "recipe.yaml").string());
+  ASSERT_TRUE(recipe.robust);
+  const tuning::PlantUncertainty& u = recipe.robust->plant_uncertainty;
+  ASSERT_TRUE(u.mean && u.covariance);
+  EXPECT_FALSE(u.from) << "the recipe holds the mean and covariance themselves";
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ((*u.mean)[i], r.B[i]);
+    for (int k = 0; k < 6; ++k) EXPECT_EQ((*u.covariance)[6 * i + k], r.covariance[i][k]);
+  }
+  EXPECT_NE(u.source.find("identified.yaml"), std::string::npos);
+}
+
+TEST(IdentifyResults, ParametersThatAreNotIdentifiableGetZeroCovarianceRowsAndANote) {
+  TempDir dir;
+  ExcitationConfig c;
+  c.duration = 10;
+  c.omega_ref.type = SignalType::kConstant;  // never turns: B2, B3, B5, B6 not identifiable
+  const IdentifyStudy s = SmallStudy(dir.path(), c);
+  const IdentificationResult r = RunIdentifyStudy(s, ReadStudyLogs(s));
+  for (int i : {1, 2, 4, 5})
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(r.covariance[i][k], 0.0) << i << "," << k;
+  EXPECT_GT(r.covariance[0][0], 0.0);
+  const std::string yaml = IdentifiedYaml(s, r);
+  EXPECT_CONTAINS(yaml, "parameters that are not identifiable (the data say nothing about them) are zero");
+  // A robust recipe says that they keep their identified values.
+  Write(dir.path() / "identified.yaml", yaml);
+  Write(dir.path() / "recipe.yaml", "robust: {plant_uncertainty: {from: identified.yaml}}\n");
+  try {
+    const tuning::TuningRecipe recipe = tuning::LoadTuningRecipe((dir.path() / "recipe.yaml").string());
+    ASSERT_TRUE(recipe.robust);
+    ASSERT_EQ(recipe.robust->plant_uncertainty.notes.size(), 1u);
+    EXPECT_CONTAINS(recipe.robust->plant_uncertainty.notes[0], "B2, B3, B5, B6 not identifiable");
+  } catch (const ConfigError& e) {
+    // The fit may mark itself unusable (half the parameters unidentifiable):
+    // then the recipe refuses the file, with the reason.
+    EXPECT_CONTAINS(e.what(), "usable: false");
   }
 }
 

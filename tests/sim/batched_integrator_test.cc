@@ -191,6 +191,47 @@ TEST(PlatformJacobian, MatchesCentralDifferencesOfThePlatformDerivative) {
   }
 }
 
+// With plant.nominal_B the compensated inner loop cancels eq. 9 with
+// another B than the plant's: its Jacobian block against central
+// differences of the model's derivative, and (with nominal_B = B) the same
+// derivative as without it.
+TEST(PlatformJacobian, MatchesCentralDifferencesWithAMismatchedInnerLoop) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  ManipulatorParameters p;
+  p.platform = PlatformMode::kCompensated;
+  p.B = {0.3, 0.2, -0.05, 0.9, 0.04, 1.1};
+  p.nominal_B = std::array<double, 6>{0.25, 0.26, 0.01, 1.2, -0.02, 0.8};
+  const MobileManipulator model(p);
+  ManipulatorParameters same = p;
+  same.nominal_B = p.B;
+  ManipulatorParameters own = p;
+  own.nominal_B.reset();
+  for (int trial = 0; trial < 20; ++trial) {
+    double z[5];
+    for (double& v : z) v = 2.0 * uni(rng);
+    Input U = Input::Zero();
+    U[0] = uni(rng);
+    U[1] = uni(rng);
+    EXPECT_EQ(MobileManipulator(same).PlatformDerivative(z, U), MobileManipulator(own).PlatformDerivative(z, U));
+    double J[25];
+    PlatformJacobian(p.platform, p.a, p.velocity_loop_gain, p.B.data(), z, U[0], U[1], J, p.nominal_B->data());
+    const double h = 1e-6;
+    for (int col = 0; col < 5; ++col) {
+      double zp[5], zm[5];
+      std::copy(z, z + 5, zp);
+      std::copy(z, z + 5, zm);
+      zp[col] += h;
+      zm[col] -= h;
+      const Eigen::Matrix<double, 5, 1> fd = (model.PlatformDerivative(zp, U) - model.PlatformDerivative(zm, U)) / (2 * h);
+      for (int row = 0; row < 5; ++row)
+        EXPECT_NEAR(J[5 * col + row], fd[row], 1e-7 * (1.0 + std::abs(fd[row]))) << "d f" << row << " / d z" << col;
+    }
+    // A mismatch changes the velocity dynamics (d u' / d u = -kv without one).
+    EXPECT_NE(J[5 * 3 + 3], -p.velocity_loop_gain);
+  }
+}
+
 TEST(BatchedIntegrator, InvalidMembersAreRejected) {
   ManipulatorParameters p;
   std::vector<std::array<double, 6>> B(2, p.B);

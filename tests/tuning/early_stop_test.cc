@@ -5,6 +5,10 @@
 // the closed loop's record of the first exceeded sample, and on the CI
 // tuning study.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include <atomic>
 #include <cmath>
@@ -15,9 +19,12 @@
 #include "cleggtune/tuning/front_search.h"
 #include "cleggtune/tuning/tuning_study.h"
 #include "test_util/short_scenario.h"
+#include "tuning/evaluations_csv.h"
 
 namespace cleggtune::tuning {
 namespace {
+
+namespace fs = std::filesystem;
 
 // A "run" of N steps over x in [0, 1]^2 whose metrics accumulate step by step:
 //   f1 = sum_k (x1 + 0.02) / N                        -> x1 + 0.02 at the end
@@ -224,6 +231,52 @@ TEST(EarlyStop, TheCiStudysFrontsAreTheSameWithAndWithoutIt) {
       EXPECT_EQ(on.controllers[c].front[k].metrics, off.controllers[c].front[k].metrics);
   }
   EXPECT_GT(stopped, 0) << "the budget should reach runs that exceed max_error 0.2";
+}
+
+// --resume reads the exceeded columns back; rows recorded against other
+// bounds are replayed only where their record is provably complete.
+TEST(EarlyStop, ResumedRowsOfOtherBoundsAreKeptOnlyWhenProvablyComplete) {
+  const std::vector<std::string> metrics = ClosedLoopProblem::RunMetricNames();
+  const fs::path path = fs::temp_directory_path() / ("cleggtune-exceeded-" + std::to_string(::getpid()) + ".csv");
+  // Recorded against max_error <= 0.2: a completed run within it, a
+  // completed run that exceeded it at 0.3, and a run stopped there.
+  std::ofstream(path) << internal::EvaluationsHeader({"lambda1"}, metrics, {"max_error<=0.2"})
+                      << "SMC,design,10,ok,1,0.1,0.01,5,2,0.15,0,1000,9.99,1,,\n"
+                      << "SMC,design,11,ok,0,0.1,0.01,5,2,0.25,0,1000,9.99,1,0.3,\n"
+                      << "SMC,design,12,constraint,0,0.05,0.01,2,1,0.21,0,300,2.99,0.3,0.3,stopped\n";
+  internal::RecordedBounds same{{"max_error<=0.2"}, {MaxBound{4, 0.2}}};
+  std::vector<internal::EvaluationRow> rows = internal::ReadEvaluationsCsv(path.string(), {"lambda1"}, metrics, same.labels);
+  ASSERT_EQ(rows.size(), 3u);
+  for (internal::EvaluationRow& r : rows) EXPECT_TRUE(internal::PlausibleRow(r, metrics, 1000, same));
+  EXPECT_EQ(rows[1].evaluation.exceeded[0], 0.3);
+  EXPECT_EQ(FailureProgress(rows[2].evaluation), 0.3);
+  // A tighter bound (max_error <= 0.18): only the first row's record is
+  // complete (it ran to the end and never exceeded the old bound), and its
+  // final max_error 0.15 is within the new one; the others are evaluated again.
+  internal::RecordedBounds tighter{{"max_error<=0.18"}, {MaxBound{4, 0.18}}};
+  rows = internal::ReadEvaluationsCsv(path.string(), {"lambda1"}, metrics, tighter.labels);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_TRUE(internal::PlausibleRow(rows[0], metrics, 1000, tighter));
+  EXPECT_TRUE(std::isnan(rows[0].evaluation.exceeded[0]));
+  EXPECT_FALSE(internal::PlausibleRow(rows[1], metrics, 1000, tighter));
+  EXPECT_FALSE(internal::PlausibleRow(rows[2], metrics, 1000, tighter));
+  // A bound the first row's final metric exceeds: when is unknown, so it is evaluated again.
+  internal::RecordedBounds tight{{"max_error<=0.1"}, {MaxBound{4, 0.1}}};
+  rows = internal::ReadEvaluationsCsv(path.string(), {"lambda1"}, metrics, tight.labels);
+  EXPECT_FALSE(internal::PlausibleRow(rows[0], metrics, 1000, tight));
+  fs::remove(path);
+}
+
+TEST(EarlyStop, TheRecipeKeysAreDocumented) {
+  bool early = false, samples = false, from = false;
+  for (const KeyDoc& k : RecipeKeysDoc()) {
+    early = early || (k.path == "early_stop" && k.default_value == "true");
+    samples = samples || (k.path == "robust.samples" && k.default_value == "16" && k.allowed == ">= 1");
+    from = from || k.path == "robust.plant_uncertainty.from";
+  }
+  EXPECT_TRUE(early);
+  EXPECT_TRUE(samples);
+  EXPECT_TRUE(from);
 }
 
 }  // namespace
