@@ -309,8 +309,15 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
           << ", datadir.'/nominal_" << tag << ".dat' u 1:2 w steps dt 2 lw 1" << lc << " t '" << name
           << ": nominal front on the nominal plant' noenhanced";
   }
-  const std::string unit0 = obj[0] == "IAE" ? " (m s)" : obj[0] == "ISE" ? " (m^2 s)" : "";
-  const std::string unit1 = obj[1] == "IAE" ? " (m s)" : obj[1] == "ISE" ? " (m^2 s)" : "";
+  // TVu sums the changes of all five inputs, each in its own unit.
+  const auto unit = [](const std::string& m) -> std::string {
+    if (m == "IAE") return " (m s)";
+    if (m == "ISE") return " (m^2 s)";
+    if (m == "max_error") return " (m)";
+    if (m == "TVu" || m == "TVu_D") return " (m/s and rad/s, summed)";
+    return "";
+  };
+  const std::string unit0 = unit(obj[0]), unit1 = unit(obj[1]);
   std::ostringstream body;
   body << "set title '" << Gnu(r.study.study.scenario.name) << ": " << Gnu(StatisticText(r)) << "' noenhanced\n"
        << "set logscale xy\nset grid\nset key top right font ',9'\n"
@@ -359,7 +366,10 @@ std::string RobustMarkdown(const TuningStudyResult& r) {
        << " plant samples: **" << rc.nominal_sampled_infeasible << " of them are infeasible there**. Hypervolume in "
        << ToString(o.statistic) << " units on the normalisation of both (reference (1.1, 1.1)): robust front "
        << Significant(rc.robust_hypervolume, 5) << ", nominal front under the samples "
-       << Significant(rc.nominal_sampled_hypervolume, 5) << " (figure: robust.svg).\n\n";
+       << Significant(rc.nominal_sampled_hypervolume, 5) << " (figure: robust.svg). Under the samples "
+       << Significant(100 * rc.nominal_dominated_by_robust, 3) << " % of the nominal front's feasible points are "
+       << "dominated by the robust front, and " << Significant(100 * rc.robust_dominated_by_nominal, 3)
+       << " % of the robust front by them.\n\n";
     md << "| # | " << o1 << " nominal | " << o2 << " nominal | " << o1 << " " << ToString(o.statistic) << " | " << o2
        << " " << ToString(o.statistic) << " | max_error " << ToString(o.statistic)
        << " | feasible under the samples |\n|---|---|---|---|---|---|---|\n";
@@ -666,6 +676,8 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
         nominal["robust_hypervolume"] = rc.robust_hypervolume;
         nominal["sampled_hypervolume"] = rc.nominal_sampled_hypervolume;
         nominal["sampled_infeasible"] = rc.nominal_sampled_infeasible;
+        nominal["dominated_by_robust"] = rc.nominal_dominated_by_robust;
+        nominal["robust_dominated_by_nominal"] = rc.robust_dominated_by_nominal;
         nominal["front"] = json::array();
         for (std::size_t k = 0; k < rc.nominal_front.size(); ++k) {
           json p = PointJson(rc.nominal_front[k], r.parameter_names, r.metric_names);

@@ -112,6 +112,8 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
   const std::vector<double> hv = CommonHypervolumes({robust_front, sampled_front});
   out.robust_hypervolume = hv[0];
   out.nominal_sampled_hypervolume = hv[1];
+  out.nominal_dominated_by_robust = DominatedShare(sampled, robust_front);
+  out.robust_dominated_by_nominal = DominatedShare(robust_front, sampled);
   return out;
 }
 

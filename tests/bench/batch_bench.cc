@@ -13,13 +13,21 @@
 // Issue targets: BM_Batched at S = 16 costs at most 4 single runs (its total
 // time <= 4 x BM_Standalone's per_member) and its per_member is at most
 // BM_Rk4Yardstick's.
+//
+// And the robust tuner's unit of work, on the shipped studies' integrator
+// (erk, rtol 1e-8, atol 1e-10) with the max_error <= 0.2 bound watched:
+//   BM_RobustCandidate/S      one RobustClosedLoopProblem evaluation (S samples
+//                             in one batched run, the statistic watched per sample);
+//   BM_NominalCandidates/S    the same S plants as S ClosedLoopProblem evaluations.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include "cleggtune/sim/batched_closed_loop.h"
+#include "cleggtune/tuning/robust.h"
 
 namespace cleggtune {
 namespace {
@@ -110,7 +118,8 @@ double Rk4Run(const ClosedLoop& loop, const ControllerConfig& config) {
   const Scenario& sc = loop.scenario();
   const double Ts = sc.simulation.sample_time;
   const long n = sc.simulation.NumSamples();
-  const SlidingModeController controller(config, Ts);
+  const std::unique_ptr<Controller> law = MakeController(config, Ts);
+  const Controller& controller = *law;
   ControllerState cs = controller.MakeState();
   MetricsAccumulator metrics(Ts);
   State q = sc.initial_state;
@@ -164,6 +173,59 @@ void BM_Rk4Yardstick(benchmark::State& state) {
   SetPerMember(state, 1);
 }
 
+// The candidate at the check gains (they settle: no early stop), under the
+// study's bound on max_error.
+tuning::EvaluationLimits StudyLimits() {
+  tuning::EvaluationLimits limits;
+  limits.max_bounds = {tuning::MaxBound{4, 0.2}};  // max_error <= 0.2
+  limits.early_stop = true;
+  return limits;
+}
+
+tuning::SearchSpace Lambda1Space() {
+  tuning::SearchSpace space;
+  space.gains = {tuning::GainRange{"lambda1", 1, 40, tuning::GainScale::kLog}};
+  return space;
+}
+
+void BM_RobustCandidate(benchmark::State& state) {
+  const int S = static_cast<int>(state.range(0));
+  const Scenario sc = MakeScenario(IntegratorMethod::kErk, 1e-8);
+  const ClosedLoop loop(sc);
+  const BatchedClosedLoop batch(sc, PlantSamples(sc, S));
+  const ControllerConfig c = CheckGainsClegg();
+  const tuning::RobustClosedLoopProblem problem(loop, batch, tuning::RobustStatistic::kMax, 0.25, c, Lambda1Space());
+  const std::vector<double> x = problem.ScaledOf(c);
+  const tuning::EvaluationLimits limits = StudyLimits();
+  tuning::Evaluation e;
+  for (auto _ : state) {
+    e = problem.EvaluateWithin(x, limits);
+    benchmark::DoNotOptimize(e.metrics[0]);
+  }
+  SetPerMember(state, S);
+  state.counters["completed"] = e.completed ? 1 : 0;
+}
+
+void BM_NominalCandidates(benchmark::State& state) {
+  const int S = static_cast<int>(state.range(0));
+  const Scenario sc = MakeScenario(IntegratorMethod::kErk, 1e-8);
+  const BatchedClosedLoop batch(sc, PlantSamples(sc, S));
+  std::vector<ClosedLoop> loops;
+  for (int m = 0; m < S; ++m) loops.emplace_back(batch.MemberScenario(m));
+  const ControllerConfig c = CheckGainsClegg();
+  std::vector<tuning::ClosedLoopProblem> problems;
+  for (const ClosedLoop& loop : loops) problems.emplace_back(loop, c, Lambda1Space());
+  const std::vector<double> x = problems.front().ScaledOf(c);
+  const tuning::EvaluationLimits limits = StudyLimits();
+  for (auto _ : state) {
+    for (const tuning::ClosedLoopProblem& p : problems) {
+      const tuning::Evaluation e = p.EvaluateWithin(x, limits);
+      benchmark::DoNotOptimize(e.metrics[0]);
+    }
+  }
+  SetPerMember(state, S);
+}
+
 constexpr int kErk = static_cast<int>(IntegratorMethod::kErk);
 constexpr int kAdams = static_cast<int>(IntegratorMethod::kAdams);
 constexpr int kBdf = static_cast<int>(IntegratorMethod::kBdf);
@@ -180,6 +242,8 @@ BENCHMARK(BM_Standalone)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 BENCHMARK(BM_Rk4Yardstick)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_RobustCandidate)->Arg(16)->ArgNames({"S"})->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_NominalCandidates)->Arg(16)->ArgNames({"S"})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 }  // namespace
 }  // namespace cleggtune

@@ -116,26 +116,36 @@ TEST_F(CiStudy, EveryEvaluationIsInEvaluationsCsvWithFeasibilityCheckedByTheTool
   std::getline(in, line);
   EXPECT_EQ(line,
             "controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,ISE,TVu,TVu_D,max_error,resets,samples,"
-            "stop_time,progress,message");
-  long rows = 0, diverged = 0;
+            "stop_time,progress,exceeded:max_error<=0.2,message");
+  long rows = 0, stopped = 0, exceeded = 0;
   while (std::getline(in, line)) {
     ++rows;
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_GE(f.size(), 17u) << line;
+    ASSERT_GE(f.size(), 18u) << line;
     const bool ok = f[6] == "ok";
-    diverged += ok ? 0 : 1;
+    stopped += ok ? 0 : 1;
     // feasible = the run completed and max_error <= 0.2 (the recipe's constraint).
     EXPECT_EQ(f[7] == "1", ok && std::stod(f[12]) <= 0.2) << line;
+    // The first sample above the bound, as a share of the run: recorded
+    // exactly when max_error exceeds 0.2 (early stop on: the run ends there).
+    const bool over = !f[17].empty();
+    exceeded += over ? 1 : 0;
+    EXPECT_EQ(over, std::stod(f[12]) > 0.2) << line;
+    if (f[6] == "constraint") EXPECT_EQ(f[17], f[16]) << "stopped at the exceeding sample: " << line;
   }
-  long archived = 0, not_completed = 0;
+  long archived = 0, not_completed = 0, stopped_early = 0, exceeded_entries = 0;
   for (const ControllerTuning& c : Two().controllers) {
     archived += static_cast<long>(c.search.archive.size());
     not_completed += c.search.not_completed;
+    stopped_early += c.search.stopped_early;
+    exceeded_entries += c.search.exceeded;
   }
   EXPECT_EQ(rows, archived);
-  EXPECT_EQ(diverged, not_completed);
+  EXPECT_EQ(stopped, not_completed + stopped_early);
+  EXPECT_EQ(exceeded, exceeded_entries);
+  EXPECT_GT(stopped_early, 0);
 }
 
 TEST_F(CiStudy, FrontPointsOnASearchBoundAreFlagged) {

@@ -81,6 +81,10 @@ struct RobustComparison {
   double robust_hypervolume = 0.0;
   double nominal_sampled_hypervolume = 0.0;
   long nominal_sampled_infeasible = 0;  // nominal front points infeasible under the samples
+  // Share of the feasible sampled nominal front dominated by the robust
+  // front, and the converse (both in the statistic's units).
+  double nominal_dominated_by_robust = 0.0;
+  double robust_dominated_by_nominal = 0.0;
 };
 
 struct ControllerTuning {
