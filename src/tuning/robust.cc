@@ -215,7 +215,10 @@ std::string PlantSamplesCsv(const std::vector<PlatformB>& samples) {
   std::string s = "sample,B1,B2,B3,B4,B5,B6\n";
   for (std::size_t i = 0; i < samples.size(); ++i) {
     s += std::to_string(i);
-    for (double b : samples[i]) s += "," + ShortestRoundTrip(b);
+    for (double b : samples[i]) {
+      s += ',';
+      s += ShortestRoundTrip(b);
+    }
     s += "\n";
   }
   return s;
