@@ -17,7 +17,13 @@ using cleggtune::testing_util::Output;
 using cleggtune::testing_util::ReadText;
 using cleggtune::testing_util::RunCommand;
 
-std::string Quote(const fs::path& p) { return "'" + p.string() + "'"; }
+// Appended piece by piece: g++ 12 reports a false -Wrestrict on "'" + string.
+std::string Quote(const fs::path& p) {
+  std::string q = "'";
+  q += p.string();
+  q += '\'';
+  return q;
+}
 
 Output Configure(const fs::path& tree, const fs::path& scratch) {
   return RunCommand("cmake -S " + Quote(tree) + " -B " + Quote(tree / "build") + " > /dev/null", scratch);

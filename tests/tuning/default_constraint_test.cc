@@ -44,8 +44,13 @@ tuning: {front: {search: classic, points: 3}, budget: {evaluations: 12, seconds:
 )";
 
 TuningStudyResult Tune(const std::string& recipe_extra, const fs::path& dir) {
-  std::string text = kStudy;
-  text.replace(text.find("%s"), 2, recipe_extra);
+  // Split at the placeholder and appended (g++ 12 reports a false -Wrestrict
+  // on std::string::replace here).
+  const std::string study = kStudy;
+  const std::size_t at = study.find("%s");
+  std::string text = study.substr(0, at);
+  text += recipe_extra;
+  text += study.substr(at + 2);
   TuneOptions options;
   options.out_dir = dir.string();
   options.draw_figure = false;
