@@ -1,4 +1,4 @@
-# SPEC §4's independent check value: the default (paper) scenario with the
+# An independent check value: the default (paper) scenario with the
 # gains lambda1 = 10, kD = 1, delta = 0.2, K_Cl = 0.5, platform dynamic.
 # Expected: SMC IAE 0.21043, ISE 0.0024525, TVu 28.603, TVu_D 12.973;
 #           SMC+Clegg IAE 0.16917, ISE 0.0018497, TVu 25.334, TVu_D 12.138, 246 resets.

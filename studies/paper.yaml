@@ -1,4 +1,4 @@
-# The paper's study (SPEC §3, §5): SMC (eq. 26) against SMC+Clegg (eqs. 27-28)
+# The paper's study: SMC (eq. 26) against SMC+Clegg (eqs. 27-28)
 # on the inclined square, with the paper's gains. Every key below is also the
 # default; they are written out so that this file documents the scenario.
 # Run: cleggtune simulate studies/paper.yaml --json

@@ -1,5 +1,5 @@
 # Pareto fronts of IAE against TVu for SMC and SMC+Clegg on the paper's
-# scenario (SPEC §7). The configured (paper) gains are one starting point.
+# scenario. The configured (paper) gains are one starting point.
 # Run: cleggtune tune studies/pareto_paper.yaml     (results/pareto_paper/)
 name: pareto_paper
 scenario: paper.yaml        # plant, simulation (erk), reference, disturbances, noise, controllers

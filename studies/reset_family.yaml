@@ -8,7 +8,7 @@ name: reset_family
 scenario: paper.yaml         # plant (dynamic), simulation (erk), reference, disturbance of the paper
 tuning: ../tuning/reset_family.yaml
 # The configured gains are one starting point of each search: the paper's
-# gains for the boundary-layer laws, SPEC's check gains for super-twisting.
+# gains for the boundary-layer laws, the check-value gains for super-twisting.
 controllers:
   # lambda1 (1/s), kD (m/s), delta (m), K_Cl (0..1), pole (1/s), gamma (-1..1),
   # k1 (m^1/2/s), k2 (m/s^2).

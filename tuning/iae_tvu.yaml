@@ -1,4 +1,4 @@
-# Tuning recipe (SPEC §7): the trade-off between tracking (IAE) and control
+# Tuning recipe: the trade-off between tracking (IAE) and control
 # effort (TVu) over the sliding-mode gains. A study (studies/*.yaml) names the
 # scenario and the controllers; this file says what is searched and how.
 name: iae_tvu

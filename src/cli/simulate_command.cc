@@ -1,4 +1,5 @@
 // cleggtune simulate STUDY.yaml [--json] [--out DIR [--plot]]
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -51,7 +52,7 @@ int RunSimulate(const SimulateArgs& args) {
     std::cout << SimulationJson(result);
   } else {
     std::cout << "study " << study.scenario.name << " (" << args.study << ")\n" << SimulationTable(result);
-    if (dir) std::cout << "wrote " << args.out << "/" << (args.plot ? " (with figures/)" : "") << "\n";
+    if (dir) std::cout << "wrote " << (std::filesystem::path(args.out) / "").string() << (args.plot ? " (with figures/)" : "") << "\n";
   }
   return 0;
 }

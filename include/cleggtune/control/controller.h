@@ -2,7 +2,7 @@
 // one header/source pair under control/ that declares, in one
 // ControllerTypeInfo, the keys it accepts (with unit, range and doc), the
 // gains a tuner may search and their default bounds, and how to build its
-// law; listing it in BuiltInControllerTypes() (controller_registry.cc) makes
+// law; listing it in BuiltInControllerTypes() (controller.cc) makes
 // it available to simulate, tune, the reports and `cleggtune keys`.
 //
 // The law is const (Controller); everything that changes during a run lives
