@@ -1,4 +1,5 @@
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/input_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -45,16 +46,6 @@ class TempFile {
   std::string path_;
 };
 
-const char* KindOf(mode_t mode) {
-  if (S_ISLNK(mode)) return "a symbolic link";
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
-
 }  // namespace
 
 UnsafeOutputError::UnsafeOutputError(const std::string& path, const std::string& why)
@@ -67,7 +58,7 @@ void CheckReplaceable(const std::string& path) {
     throw Failure("cannot inspect", path, errno);
   }
   if (S_ISREG(st.st_mode)) return;
-  throw UnsafeOutputError(path, std::string("it is ") + KindOf(st.st_mode) +
+  throw UnsafeOutputError(path, std::string("it is ") + FileKindName(st.st_mode) +
                                     ", and cleggtune only ever replaces regular files");
 }
 
@@ -176,7 +167,7 @@ void EnsureDirectory(const std::string& path) {
     struct stat st = {};
     const bool have = ::lstat(path.c_str(), &st) == 0;
     throw UnsafeOutputError(path, std::string("it exists and is ") +
-                                      (have ? KindOf(st.st_mode) : "not a directory") +
+                                      (have ? FileKindName(st.st_mode) : "not a directory") +
                                       ", not a directory");
   }
   std::filesystem::create_directories(path, error);

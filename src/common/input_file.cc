@@ -12,9 +12,10 @@
 #include "cleggtune/common/config_error.h"
 
 namespace cleggtune {
-namespace {
 
-const char* FileTypeName(mode_t mode) {
+const char* FileKindName(unsigned int st_mode) {
+  const mode_t mode = static_cast<mode_t>(st_mode);
+  if (S_ISLNK(mode)) return "a symbolic link";
   if (S_ISDIR(mode)) return "a directory";
   if (S_ISCHR(mode)) return "a character device";
   if (S_ISBLK(mode)) return "a block device";
@@ -22,6 +23,8 @@ const char* FileTypeName(mode_t mode) {
   if (S_ISSOCK(mode)) return "a socket";
   return "not a regular file";
 }
+
+namespace {
 
 std::string MiB(std::uintmax_t bytes) {
   const double mib = static_cast<double>(bytes) / (1024.0 * 1024.0);
@@ -52,7 +55,7 @@ int OpenChecked(const std::string& path, const std::string& kind, std::uintmax_t
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    Refuse(path, kind, std::string("it is ") + FileTypeName(st.st_mode) +
+    Refuse(path, kind, std::string("it is ") + FileKindName(st.st_mode) +
                            "; only regular files are read");
   }
   const auto bytes = static_cast<std::uintmax_t>(st.st_size);

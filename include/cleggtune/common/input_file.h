@@ -12,6 +12,11 @@
 
 namespace cleggtune {
 
+// What a file that is not a regular file is, for messages ("a directory",
+// "a FIFO (named pipe)", "a symbolic link", ...), from an (l)stat st_mode.
+// Shared by the input check here and the output check of atomic_file.h.
+const char* FileKindName(unsigned int st_mode);
+
 // Config files (YAML) larger than this are refused: a study is a few kB.
 inline constexpr std::uintmax_t kMaxConfigFileBytes = 16u << 20;  // 16 MiB
 
