@@ -204,8 +204,20 @@ class ReadArchive {
       if (node.IsNull()) {
         value->reset();
       } else if (!spec.null_name.empty() && node.IsScalar()) {
-        node.AsChoice({spec.null_name});  // the word, or an error naming it
-        value->reset();
+        using V = typename T::value_type;
+        if constexpr (std::is_arithmetic_v<V> || std::is_same_v<V, std::string>) {
+          // A scalar key (`loss_scale: auto | 0.01`): the word, or a value.
+          if (node.AsString() == spec.null_name) {
+            value->reset();
+          } else {
+            V v{};
+            ReadValue(node, &v, spec);
+            *value = std::move(v);
+          }
+        } else {
+          node.AsChoice({spec.null_name});  // the word, or an error naming it
+          value->reset();
+        }
       } else {
         typename T::value_type v = value->value_or(typename T::value_type{});
         ReadValue(node, &v, spec);

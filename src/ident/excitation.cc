@@ -60,25 +60,6 @@ double Random::Normal() {
   return r * std::cos(a);
 }
 
-const char* ToString(SignalType type) {
-  switch (type) {
-    case SignalType::kConstant: return "constant";
-    case SignalType::kSteps: return "steps";
-    case SignalType::kPrbs: return "prbs";
-    case SignalType::kMultisine: return "multisine";
-  }
-  return "?";
-}
-
-bool ParseSignalType(const std::string& name, SignalType* type) {
-  if (name == "constant") *type = SignalType::kConstant;
-  else if (name == "steps") *type = SignalType::kSteps;
-  else if (name == "prbs") *type = SignalType::kPrbs;
-  else if (name == "multisine") *type = SignalType::kMultisine;
-  else return false;
-  return true;
-}
-
 bool ExcitationSignal::IsValid(const std::string& name, std::string* error) const {
   std::ostringstream why;
   Check(std::isfinite(amplitude) && amplitude >= 0, why, name + ".amplitude = " + std::to_string(amplitude) + " must be >= 0");

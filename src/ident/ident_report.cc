@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
-#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
@@ -23,7 +22,6 @@
 namespace cleggtune {
 namespace {
 
-namespace fs = std::filesystem;
 using nlohmann::json;
 using yaml::FormatNumber;
 
@@ -53,14 +51,6 @@ std::string Today() {
   char buffer[32];
   std::strftime(buffer, sizeof buffer, "%Y-%m-%d", std::gmtime(&now));
   return buffer;
-}
-
-std::string Relative(const std::string& path, const std::string& directory) {
-  std::error_code ec;
-  const fs::path target = fs::absolute(path, ec);
-  const fs::path base = fs::absolute(directory.empty() ? "." : directory, ec);
-  const fs::path rel = target.lexically_relative(base);
-  return rel.empty() ? path : rel.generic_string();
 }
 
 json ColumnsJson(const LogColumns& c) {
@@ -446,74 +436,6 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
     if (figure_note.empty()) m << "\n![residual correlations](resid.svg)\n";
   }
   return m.str();
-}
-
-std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory) {
-  const IdentificationOptions& o = study.options;
-  std::ostringstream y;
-  y << "# Resolved identification study (every default written out); paths relative to this file.\n"
-    << "name: " << yaml::QuoteString(study.name) << "\nlogs:\n";
-  for (const LogSource& s : study.logs) {
-    y << "  - path: " << yaml::QuoteString(Relative(s.path, directory)) << "\n";
-    if (s.bag) {
-      const BagLogOptions& b = s.bag_options;
-      y << "    topics: {command: " << yaml::QuoteString(b.command_topic)
-        << ", odometry: " << yaml::QuoteString(b.odometry_topic) << "}\n";
-      const char* names[4] = {"u_ref", "omega_ref", "u", "omega"};
-      std::string fields;
-      for (int i = 0; i < 4; ++i) {
-        if (!b.fields[i].empty()) fields += (fields.empty() ? "" : ", ") + std::string(names[i]) + ": " + yaml::QuoteString(b.fields[i]);
-      }
-      if (!fields.empty()) y << "    fields: {" << fields << "}\n";
-      y << "    stamps: " << ToString(b.stamps) << "\n";
-    } else {
-      y << "    columns: {t: " << yaml::QuoteString(s.columns.t) << ", u_ref: " << yaml::QuoteString(s.columns.u_ref)
-        << ", omega_ref: " << yaml::QuoteString(s.columns.omega_ref) << ", u: " << yaml::QuoteString(s.columns.u)
-        << ", omega: " << yaml::QuoteString(s.columns.omega)
-        << (s.columns.t_command.empty() ? "" : ", t_command: " + yaml::QuoteString(s.columns.t_command)) << "}\n"
-        << "    time_unit: " << ToString(s.time_unit) << "\n";
-    }
-    if (s.window) y << "    window: [" << FormatNumber((*s.window)[0]) << ", " << FormatNumber((*s.window)[1]) << "]\n";
-  }
-  y << "identification:\n"
-    << "  initial: " << (o.initial_from_equation_error ? "equation_error" : YamlList(o.initial)) << "\n"
-    << "  loss: " << ToString(o.loss) << "\n"
-    << "  loss_scale: " << (o.loss_scale ? FormatNumber(*o.loss_scale) : "auto") << "\n"
-    << "  weights: "
-    << (o.weights ? "[" + FormatNumber((*o.weights)[0]) + ", " + FormatNumber((*o.weights)[1]) + "]" : "auto") << "\n"
-    << "  validation_fraction: " << FormatNumber(o.validation_fraction) << "\n"
-    << "  input_hold: " << ToString(o.input_hold) << "\n"
-    << "  initial_state: " << (o.estimate_initial_state ? "estimate" : "measured") << "\n"
-    << "  bounds:\n";
-  for (int i = 0; i < 6; ++i) {
-    y << "    " << kParameterNames[i] << ": {min: " << (o.lower[i] > -1e300 ? FormatNumber(o.lower[i]) : "none")
-      << ", max: " << (o.upper[i] < 1e300 ? FormatNumber(o.upper[i]) : "none") << "}\n";
-  }
-  bool any_fixed = false;
-  for (bool f : o.fixed) any_fixed = any_fixed || f;
-  if (any_fixed) {
-    y << "  fixed: {";
-    bool first = true;
-    for (int i = 0; i < 6; ++i) {
-      if (!o.fixed[i]) continue;
-      y << (first ? "" : ", ") << kParameterNames[i] << ": " << FormatNumber(o.fixed_value[i]);
-      first = false;
-    }
-    y << "}\n";
-  }
-  y << "  derivative: {window: " << o.derivative.window << ", order: " << o.derivative.order << "}\n"
-    << "  max_step: " << FormatNumber(o.max_step) << "\n"
-    << "  max_iterations: " << o.max_iterations << "\n"
-    << "  function_tolerance: " << FormatNumber(o.function_tolerance) << "\n"
-    << "  gradient_tolerance: " << FormatNumber(o.gradient_tolerance) << "\n"
-    << "  parameter_tolerance: " << FormatNumber(o.parameter_tolerance) << "\n"
-    << "  max_condition: " << FormatNumber(o.max_condition) << "\n";
-  if (study.reference_B) y << "  reference_B: " << YamlList(*study.reference_B) << "\n";
-  y << "  fail_if_unidentifiable: " << (study.fail_if_unidentifiable ? "true" : "false") << "\n"
-    << "  min_fit_percent: " << FormatNumber(o.min_fit_percent) << "\n"
-    << "  residual_max_lag: " << o.residual_max_lag << "\n"
-    << "plots: " << (study.plots ? "true" : "false") << "\n";
-  return y.str();
 }
 
 namespace {

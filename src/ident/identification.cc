@@ -134,23 +134,6 @@ int ParameterIndex(const std::string& name) {
   return -1;
 }
 
-const char* ToString(LossType loss) {
-  switch (loss) {
-    case LossType::kNone: return "none";
-    case LossType::kHuber: return "huber";
-    case LossType::kCauchy: return "cauchy";
-  }
-  return "?";
-}
-
-bool ParseLossType(const std::string& name, LossType* loss) {
-  if (name == "none") *loss = LossType::kNone;
-  else if (name == "huber") *loss = LossType::kHuber;
-  else if (name == "cauchy") *loss = LossType::kCauchy;
-  else return false;
-  return true;
-}
-
 bool IdentificationOptions::IsValid(std::string* error) const {
   std::ostringstream why;
   std::string e;

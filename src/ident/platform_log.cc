@@ -482,37 +482,6 @@ double MedianInPlace(std::vector<double>& v) {
 
 }  // namespace
 
-const char* ToString(InputHold hold) { return hold == InputHold::kLinear ? "linear" : "zoh"; }
-
-bool ParseInputHold(const std::string& name, InputHold* hold) {
-  if (name == "zoh") *hold = InputHold::kZeroOrderHold;
-  else if (name == "linear") *hold = InputHold::kLinear;
-  else return false;
-  return true;
-}
-
-const char* ToString(TimeUnit unit) {
-  switch (unit) {
-    case TimeUnit::kAuto: return "auto";
-    case TimeUnit::kSeconds: return "s";
-    case TimeUnit::kMilliseconds: return "ms";
-    case TimeUnit::kMicroseconds: return "us";
-    case TimeUnit::kNanoseconds: return "ns";
-  }
-  return "?";
-}
-
-bool ParseTimeUnit(const std::string& name, TimeUnit* unit) {
-  for (TimeUnit u : {TimeUnit::kAuto, TimeUnit::kSeconds, TimeUnit::kMilliseconds, TimeUnit::kMicroseconds,
-                     TimeUnit::kNanoseconds}) {
-    if (name == ToString(u)) {
-      *unit = u;
-      return true;
-    }
-  }
-  return false;
-}
-
 double SecondsPerUnit(TimeUnit unit) {
   switch (unit) {
     case TimeUnit::kSeconds: return 1.0;

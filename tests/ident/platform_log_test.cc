@@ -119,11 +119,11 @@ TEST(PlatformLog, FormatRoundTripsAtFullPrecision) {
 
 TEST(InputHold, ParsesBothNames) {
   InputHold h = InputHold::kLinear;
-  EXPECT_TRUE(ParseInputHold("zoh", &h));
+  EXPECT_TRUE(ParseEnum("zoh", &h));
   EXPECT_EQ(h, InputHold::kZeroOrderHold);
-  EXPECT_TRUE(ParseInputHold("linear", &h));
+  EXPECT_TRUE(ParseEnum("linear", &h));
   EXPECT_EQ(h, InputHold::kLinear);
-  EXPECT_FALSE(ParseInputHold("foh", &h));
+  EXPECT_FALSE(ParseEnum("foh", &h));
 }
 
 }  // namespace

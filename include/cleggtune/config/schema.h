@@ -84,7 +84,8 @@ struct KeySpec {
   std::vector<std::string> also_allowed;
   // An optional key whose unset state is written as this word rather than
   // null (`integrator: study`: use the study's own); the word reads back as
-  // unset.
+  // unset (and for a number or string key any other scalar as the value:
+  // `loss_scale: auto | 0.01`).
   std::string null_name;
 
   KeySpec& Unit(std::string u) { unit = std::move(u); return *this; }

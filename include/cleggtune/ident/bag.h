@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/enum_table.h"
 #include "cleggtune/ident/platform_log.h"
 
 namespace cleggtune {
@@ -75,8 +76,15 @@ enum class BagStamps {
   kHeader,   // header.stamp (an error for types without one)
   kReceive,  // the bag's log time (when the recorder received the message)
 };
-const char* ToString(BagStamps stamps);
-bool ParseBagStamps(const std::string& name, BagStamps* stamps);
+
+template <>
+struct EnumTable<BagStamps> {
+  static constexpr EnumEntry<BagStamps> kEntries[] = {
+      {BagStamps::kAuto, "auto", "header.stamp where the message type has a std_msgs/Header, else the log time"},
+      {BagStamps::kHeader, "header", "header.stamp (an error for types without one)"},
+      {BagStamps::kReceive, "receive", "the bag's log time (when the recorder received the message)"},
+  };
+};
 
 struct BagSeriesRequest {
   std::string topic;

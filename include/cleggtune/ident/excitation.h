@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/enum_table.h"
 #include "cleggtune/ident/platform_log.h"
 
 namespace cleggtune {
@@ -21,8 +22,18 @@ enum class SignalType {
   kPrbs,       // offset +- amplitude, maximum-length LFSR of `prbs_order` bits, bit time `period`
   kMultisine,  // offset + amplitude * peak-normalised sum of sines (Schroeder phases)
 };
-const char* ToString(SignalType type);
-bool ParseSignalType(const std::string& name, SignalType* type);
+
+template <>
+struct EnumTable<SignalType> {
+  static constexpr EnumEntry<SignalType> kEntries[] = {
+      {SignalType::kConstant, "constant", "the offset alone"},
+      {SignalType::kSteps, "steps", "offset + amplitude x a seeded level in [-1, 1], a new one every period"},
+      {SignalType::kPrbs, "prbs",
+       "offset +- amplitude, a maximum-length LFSR sequence of prbs_order bits, one bit per period"},
+      {SignalType::kMultisine, "multisine",
+       "offset + amplitude x a peak-normalised sum of sines (Schroeder phases)"},
+  };
+};
 
 struct ExcitationSignal {
   SignalType type = SignalType::kMultisine;

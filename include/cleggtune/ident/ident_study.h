@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "cleggtune/common/output_directory.h"
+#include "cleggtune/config/schema.h"
 #include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/identification.h"
@@ -37,6 +38,13 @@ struct ExciteStudy {
 
 ExciteStudy LoadExciteStudy(const std::string& path);
 ExciteStudy ParseExciteStudy(const std::string& text, const std::string& file_label);
+// The resolved study (every default written out) as YAML that
+// LoadExciteStudy accepts again from `directory` (`output` is written
+// relative to it).
+std::string ExciteStudyYaml(const ExciteStudy& study, const std::string& directory);
+// Every key of an excite study file (type, default, unit, range or choices,
+// doc), for `cleggtune keys` and the docs.
+std::vector<KeyDoc> ExciteKeysDoc();
 
 // The log as CSV, with '#' comment lines recording the study, B, seeds and
 // noise (ReadPlatformLog skips them).
@@ -76,6 +84,10 @@ struct IdentifyStudy {
 
 IdentifyStudy LoadIdentifyStudy(const std::string& path);
 IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& file_label);
+// Every key of an identification study file: logs[] (each a path, or a map
+// whose CSV keys or bag keys apply as the file is one or the other) and
+// identification.*.
+std::vector<KeyDoc> IdentifyKeysDoc();
 
 // Reads every log of the study (ConfigError on a bad file, column, cell,
 // topic or field; Cancelled on Ctrl-C). `progress` gets (log index, bytes

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/enum_table.h"
 #include "cleggtune/ident/equation_error.h"
 #include "cleggtune/ident/platform_log.h"
 #include "cleggtune/ident/residual_analysis.h"
@@ -36,8 +37,15 @@ inline constexpr const char* kParameterNames[6] = {"B1", "B2", "B3", "B4", "B5",
 int ParameterIndex(const std::string& name);
 
 enum class LossType { kNone, kHuber, kCauchy };
-const char* ToString(LossType loss);
-bool ParseLossType(const std::string& name, LossType* loss);
+
+template <>
+struct EnumTable<LossType> {
+  static constexpr EnumEntry<LossType> kEntries[] = {
+      {LossType::kNone, "none", "least squares"},
+      {LossType::kHuber, "huber", "Huber: quadratic up to the loss scale, linear beyond"},
+      {LossType::kCauchy, "cauchy", "Cauchy: c^2 log(1 + r^2 / c^2), outliers weigh ever less"},
+  };
+};
 
 struct IdentificationOptions {
   // Start: the equation-error estimate, or given values.

@@ -19,6 +19,8 @@
 #include <utility>
 #include <vector>
 
+#include "cleggtune/common/enum_table.h"
+
 namespace cleggtune {
 
 // How the logged inputs are reconstructed between their samples.
@@ -26,14 +28,29 @@ enum class InputHold {
   kZeroOrderHold,  // u_ref(t) = u_ref[c] on [t_c, t_{c+1}) (default)
   kLinear,         // linear interpolation between u_ref[c] and u_ref[c+1]
 };
-const char* ToString(InputHold hold);
-// Returns false if `name` is not zoh | linear.
-bool ParseInputHold(const std::string& name, InputHold* hold);
+
+template <>
+struct EnumTable<InputHold> {
+  static constexpr EnumEntry<InputHold> kEntries[] = {
+      {InputHold::kZeroOrderHold, "zoh", "each command holds from its stamp to the next (zero-order hold)"},
+      {InputHold::kLinear, "linear", "linear interpolation between consecutive commands"},
+  };
+};
 
 // Unit of the time stamps in a CSV log (bags are always nanoseconds).
 enum class TimeUnit { kAuto, kSeconds, kMilliseconds, kMicroseconds, kNanoseconds };
-const char* ToString(TimeUnit unit);  // auto | s | ms | us | ns
-bool ParseTimeUnit(const std::string& name, TimeUnit* unit);
+
+template <>
+struct EnumTable<TimeUnit> {
+  static constexpr EnumEntry<TimeUnit> kEntries[] = {
+      {TimeUnit::kAuto, "auto",
+       "decided from the stamps: a date since the epoch in s, ms, us or ns, else the median interval"},
+      {TimeUnit::kSeconds, "s", "seconds"},
+      {TimeUnit::kMilliseconds, "ms", "milliseconds"},
+      {TimeUnit::kMicroseconds, "us", "microseconds"},
+      {TimeUnit::kNanoseconds, "ns", "nanoseconds"},
+  };
+};
 double SecondsPerUnit(TimeUnit unit);  // 1, 1e-3, 1e-6, 1e-9 (0 for kAuto)
 
 // Median sample interval (s) a log must have after the unit conversion: a

@@ -141,25 +141,6 @@ std::string BagInfo::TopicList() const {
   return s.str();
 }
 
-const char* ToString(BagStamps stamps) {
-  switch (stamps) {
-    case BagStamps::kAuto: return "auto";
-    case BagStamps::kHeader: return "header";
-    case BagStamps::kReceive: return "receive";
-  }
-  return "?";
-}
-
-bool ParseBagStamps(const std::string& name, BagStamps* stamps) {
-  for (BagStamps s : {BagStamps::kAuto, BagStamps::kHeader, BagStamps::kReceive}) {
-    if (name == ToString(s)) {
-      *stamps = s;
-      return true;
-    }
-  }
-  return false;
-}
-
 bool IsBag(const std::string& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) return true;
