@@ -20,6 +20,7 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/csv.h"
 #include "cleggtune/common/input_file.h"
 #include "config/yaml_reader.h"
 
@@ -39,55 +40,6 @@ std::string_view TrimSpaces(std::string_view s) {
 bool IsBlankOrComment(std::string_view line) {
   const std::string_view s = TrimSpaces(line);
   return s.empty() || s.front() == '#';
-}
-
-// Splits a record into cells. A cell is trimmed; "..." (RFC 4180, "" for a
-// quote, delimiters and line breaks allowed inside) and '...' are unquoted.
-// Views point into `record` or, for cells with "" escapes, into `scratch`.
-void SplitCells(std::string_view record, char delimiter, std::vector<std::string_view>* cells,
-                std::deque<std::string>* scratch) {
-  cells->clear();
-  std::size_t i = 0;
-  const std::size_t n = record.size();
-  while (true) {
-    while (i < n && (record[i] == ' ' || record[i] == '\t') && record[i] != delimiter) ++i;
-    if (i < n && record[i] == '"') {
-      std::size_t j = i + 1;
-      bool escaped = false;
-      while (j < n) {
-        if (record[j] == '"') {
-          if (j + 1 < n && record[j + 1] == '"') {
-            escaped = true;
-            j += 2;
-            continue;
-          }
-          break;
-        }
-        ++j;
-      }
-      std::string_view inner = record.substr(i + 1, (j < n ? j : n) - i - 1);
-      if (escaped) {
-        std::string un;
-        for (std::size_t k = 0; k < inner.size(); ++k) {
-          un += inner[k];
-          if (inner[k] == '"' && k + 1 < inner.size() && inner[k + 1] == '"') ++k;
-        }
-        scratch->push_back(std::move(un));
-        inner = scratch->back();
-      }
-      cells->push_back(inner);
-      std::size_t end = record.find(delimiter, j < n ? j : n);
-      if (end == std::string_view::npos) break;
-      i = end + 1;
-      continue;
-    }
-    const std::size_t end = record.find(delimiter, i);
-    std::string_view cell = TrimSpaces(record.substr(i, end == std::string_view::npos ? end : end - i));
-    if (cell.size() >= 2 && cell.front() == '\'' && cell.back() == '\'') cell = cell.substr(1, cell.size() - 2);
-    cells->push_back(cell);
-    if (end == std::string_view::npos) break;
-    i = end + 1;
-  }
 }
 
 // Records of a text stream: lines, joined while a "..." quote is open. The
@@ -122,16 +74,17 @@ class RecordReader {
         continue;
       }
       // No line break in what is buffered: read more, or end the last record.
-      const std::size_t consumed_scan = scan - pos_;
+      // The quotes up to `end` are counted; Fill moves what is unconsumed to
+      // the front of the buffer (and may reallocate it).
+      const std::size_t counted = end - pos_;
       if (!eof_ && Fill()) {
-        scan = pos_ + consumed_scan;
-        // re-count from the scan point: quotes before it are counted already
+        scan = pos_ + counted;
         continue;
       }
-      if (pos_ >= size) return false;
+      if (pos_ >= Size()) return false;
       ++line_;
-      *record = std::string_view(data + pos_, size - pos_);
-      pos_ = size;
+      *record = std::string_view(Data() + pos_, Size() - pos_);
+      pos_ = Size();
       *line = first_line;
       return true;
     }
@@ -268,14 +221,15 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
   }
   if (!have_header) throw ConfigError(source, 0, key, "the log has no header line (and no data)");
   const int header_line = line_number;
-  char delimiter = ',';
-  if (record.find(',') == std::string_view::npos) {
-    if (record.find(';') != std::string_view::npos) delimiter = ';';
-    else if (record.find('\t') != std::string_view::npos) delimiter = '\t';
-  }
+  // Cells are trimmed; "..." (RFC 4180, "" for a quote, delimiters and line
+  // breaks allowed inside) and '...' are unquoted.
+  CsvDialect dialect;
+  dialect.delimiter = DetectCsvDelimiter(record);
+  dialect.trim = true;
+  dialect.single_quotes = true;
   std::deque<std::string> scratch;
   std::vector<std::string_view> header_views;
-  SplitCells(record, delimiter, &header_views, &scratch);
+  SplitCsvRecord(record, dialect, &header_views, &scratch);
   const std::vector<std::string> header(header_views.begin(), header_views.end());
   std::string have;
   for (std::size_t j = 0; j < header.size(); ++j) have += (j ? ", " : "") + header[j];
@@ -390,8 +344,8 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
       }
       log.line.reserve(expected);
     }
-    SplitCells(record, delimiter, &cells, &scratch);
-    scratch.clear();
+    scratch.clear();  // before the split: the cells may point into it
+    SplitCsvRecord(record, dialect, &cells, &scratch);
     if (static_cast<int>(cells.size()) < needed) {
       for (int c = 0; c < wanted_columns; ++c) {
         if (index[c] >= static_cast<int>(cells.size())) {

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/csv.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
@@ -383,8 +384,7 @@ std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::str
   std::string line;
   std::getline(in, line);
   std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string cell; std::getline(hs, cell, ',');) header.push_back(cell);
+  SplitCsvRecord(line, &header);
   const auto col = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end()) throw std::runtime_error("'" + path + "' has no column '" + name + "'");
@@ -394,8 +394,7 @@ std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::str
   std::vector<ObjectivePoint> points;
   while (std::getline(in, line)) {
     std::vector<std::string> cells;
-    std::stringstream ls(line);
-    for (std::string cell; std::getline(ls, cell, ',');) cells.push_back(cell);
+    SplitCsvRecord(line, &cells);
     if (cells.size() <= std::max(c1, c2)) continue;
     points.push_back({std::stod(cells[c1]), std::stod(cells[c2])});
   }

@@ -1,6 +1,7 @@
 #include "tuning/evaluations_csv.h"
 
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/csv.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/common/number_format.h"
 
@@ -15,38 +16,6 @@
 
 namespace cleggtune::tuning::internal {
 namespace {
-
-// Splits one CSV record (RFC 4180 quoting); false when a quote is unbalanced.
-bool SplitCsv(const std::string& line, std::vector<std::string>* fields) {
-  fields->clear();
-  std::string field;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"') {
-        if (i + 1 < line.size() && line[i + 1] == '"') {
-          field += '"';
-          ++i;
-        } else {
-          quoted = false;
-        }
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields->push_back(field);
-      field.clear();
-    } else {
-      field += c;
-    }
-  }
-  if (quoted) return false;
-  fields->push_back(field);
-  return true;
-}
 
 bool ParseDouble(const std::string& s, double* out) {
   if (s == "nan") {
@@ -69,16 +38,7 @@ bool ParseDouble(const std::string& s, double* out) {
 
 }  // namespace
 
-std::string CsvField(const std::string& text) {
-  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
-  std::string q = "\"";
-  for (char c : text) {
-    if (c == '"') q += "\"\"";
-    else if (c == '\n' || c == '\r') q += ' ';  // one record per line
-    else q += c;
-  }
-  return q + "\"";
-}
+std::string CsvField(const std::string& text) { return cleggtune::CsvField(text); }
 
 std::string EvaluationsHeader(const std::vector<std::string>& parameter_names,
                               const std::vector<std::string>& metric_names) {
@@ -140,7 +100,7 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
     const std::string line = text.substr(pos, eol - pos);
     pos = eol + 1;
     if (line.empty()) continue;
-    if (!SplitCsv(line, &fields)) continue;
+    if (!SplitCsvRecord(line, &fields)) continue;  // an unbalanced quote: not a record
     if (!have_header) {
       for (std::size_t i = 0; i < fields.size(); ++i) column[fields[i]] = i;
       std::vector<std::string> needed = {"controller", "subproblem", "status", "progress", "message"};
