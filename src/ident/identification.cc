@@ -10,6 +10,7 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/ident/platform_simulation.h"
+#include "ident/identification_stages.h"
 #include "ident/output_error_fit.h"
 
 namespace cleggtune {
@@ -185,32 +186,17 @@ double FitPercent(const std::vector<double>& y, const std::vector<double>& yhat)
   return 100.0 * (1.0 - std::sqrt(num / den));
 }
 
-IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
-                                      const IdentificationOptions& options,
-                                      const IdentificationCallback& progress) {
-  const auto t_start = std::chrono::steady_clock::now();
+namespace internal {
+
+IdentificationData PrepareData(const std::vector<PlatformLog>& logs, const IdentificationOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("identification: " + error);
   if (logs.empty()) throw std::invalid_argument("identification: no logs");
   for (std::size_t l = 0; l < logs.size(); ++l) CheckLog(logs[l], l);
 
-  IdentificationResult result;
-  result.fixed = options.fixed;
-
   // Estimation / validation split: the last `validation_fraction` of each
   // log's time span is kept for validation.
-  internal::OutputErrorSetup setup;
-  setup.hold = options.input_hold;
-  setup.max_step = options.max_step;
-  setup.fixed = options.fixed;
-  setup.lower = options.lower;
-  setup.upper = options.upper;
-  setup.estimate_x0 = options.estimate_initial_state;
-  setup.max_iterations = options.max_iterations;
-  setup.function_tolerance = options.function_tolerance;
-  setup.gradient_tolerance = options.gradient_tolerance;
-  setup.parameter_tolerance = options.parameter_tolerance;
-  std::size_t estimation_samples = 0;
+  IdentificationData data;
   for (std::size_t l = 0; l < logs.size(); ++l) {
     const PlatformLog& log = logs[l];
     LogFit fit;
@@ -228,36 +214,36 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
                                   " sample(s) for estimation; at least 2 are needed");
     }
     fit.estimation_samples = count;
-    estimation_samples += count;
-    setup.logs.push_back(&log);
-    setup.counts.push_back(count);
-    setup.x0.push_back({log.u[0], log.omega[0]});
-    result.logs.push_back(std::move(fit));
+    data.estimation_samples += count;
+    data.logs.push_back(std::move(fit));
   }
-  int free_b = 0;
-  for (bool f : options.fixed) free_b += f ? 0 : 1;
-  const std::size_t free_parameters =
-      free_b + (options.estimate_initial_state ? 2 * logs.size() : 0);
-  if (free_parameters == 0) {
+  for (bool f : options.fixed) data.free_b += f ? 0 : 1;
+  data.free_parameters = data.free_b + (options.estimate_initial_state ? 2 * logs.size() : 0);
+  if (data.free_parameters == 0) {
     throw std::invalid_argument("identification: nothing to estimate (every parameter fixed and initial_state: measured)");
   }
-  if (estimation_samples < free_parameters) {
+  if (data.estimation_samples < data.free_parameters) {
     throw std::invalid_argument("fewer samples than parameters: the estimation data have " +
-                                std::to_string(estimation_samples) + " samples (" +
+                                std::to_string(data.estimation_samples) + " samples (" +
                                 std::to_string(logs.size()) + " log(s), after the validation split) for " +
-                                std::to_string(free_parameters) + " free parameters (" +
-                                std::to_string(free_b) + " of B" +
+                                std::to_string(data.free_parameters) + " free parameters (" +
+                                std::to_string(data.free_b) + " of B" +
                                 (options.estimate_initial_state ? ", 2 initial states per log" : "") + ")");
   }
+  return data;
+}
 
-  // Equation-error start (always computed: it is reported as the baseline).
-  EquationErrorData data;
+StartingPoint EquationErrorStart(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                                 const IdentificationOptions& options) {
+  StartingPoint out;
+  EquationErrorData equations;
   for (std::size_t l = 0; l < logs.size(); ++l) {
-    data.Append(EquationErrorDataFromLog(logs[l], setup.counts[l], options.input_hold, options.derivative));
+    equations.Append(EquationErrorDataFromLog(logs[l], data.logs[l].estimation_samples, options.input_hold,
+                                              options.derivative));
   }
-  result.equation_error = FitEquationError(data, options.fixed, options.fixed_value);
-  result.start_from_equation_error = options.initial_from_equation_error;
-  std::array<double, 6> start = options.initial_from_equation_error ? result.equation_error.B : options.initial;
+  out.equation_error = FitEquationError(equations, options.fixed, options.fixed_value);
+  out.from_equation_error = options.initial_from_equation_error;
+  std::array<double, 6> start = options.initial_from_equation_error ? out.equation_error.B : options.initial;
   for (int i = 0; i < 6; ++i) {
     if (options.fixed[i]) {
       start[i] = options.fixed_value[i];
@@ -268,12 +254,34 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
     // derivatives) starts at the bound, nudged inside.
     if (start[i] < options.lower[i] || start[i] > options.upper[i]) {
       const double clamped = std::clamp(start[i], options.lower[i], options.upper[i]);
-      result.notes.push_back(std::string("the equation-error start of ") + kParameterNames[i] + " = " +
-                             Fmt(start[i]) + " is outside its bounds; starting at " + Fmt(clamped));
+      out.notes.push_back(std::string("the equation-error start of ") + kParameterNames[i] + " = " + Fmt(start[i]) +
+                          " is outside its bounds; starting at " + Fmt(clamped));
       start[i] = clamped;
     }
   }
-  result.start = start;
+  out.B = start;
+  return out;
+}
+
+OutputErrorFit FitOutputError(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                              const std::array<double, 6>& start, const IdentificationOptions& options,
+                              const IdentificationCallback& progress) {
+  OutputErrorSetup setup;
+  setup.hold = options.input_hold;
+  setup.max_step = options.max_step;
+  setup.fixed = options.fixed;
+  setup.lower = options.lower;
+  setup.upper = options.upper;
+  setup.estimate_x0 = options.estimate_initial_state;
+  setup.max_iterations = options.max_iterations;
+  setup.function_tolerance = options.function_tolerance;
+  setup.gradient_tolerance = options.gradient_tolerance;
+  setup.parameter_tolerance = options.parameter_tolerance;
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    setup.logs.push_back(&logs[l]);
+    setup.counts.push_back(data.logs[l].estimation_samples);
+    setup.x0.push_back({logs[l].u[0], logs[l].omega[0]});
+  }
   setup.B = start;
 
   // Pass 1: output weights 1/std(y) (unit-free, unless given); a robust loss
@@ -299,9 +307,9 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
   setup.loss = auto_scale ? LossType::kNone : options.loss;
   if (options.loss_scale) setup.loss_scale = {*options.loss_scale, *options.loss_scale};
 
-  internal::OutputErrorSolution solution;
+  OutputErrorFit out;
+  OutputErrorSolution& solution = out.solution;
   std::array<double, 2> sigma{0.0, 0.0};
-  int passes = 0;
   for (int pass = 1; pass <= (adaptive ? kMaxPasses : 1); ++pass) {
     std::ostringstream stage;
     stage << "output error";
@@ -325,40 +333,37 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
       setup.B = solution.B;
       setup.x0 = solution.x0;
     }
-    solution = internal::SolveOutputError(setup, /*compute_covariance=*/!adaptive || pass > 1);
+    solution = SolveOutputError(setup, /*compute_covariance=*/!adaptive || pass > 1);
     ThrowIfCancelled();  // the solver aborts on the flag (SOLVER_ABORT)
-    passes = pass;
-    result.iterations += solution.iterations;
+    out.passes = pass;
+    out.iterations += solution.iterations;
     if (solution.failed) {
       throw IdentificationError("Ceres failed in " + stage_name + " (" + solution.termination + "): " +
                                 solution.message);
     }
   }
-  result.passes = passes;
-  result.B = solution.B;
-  result.initial_cost = solution.initial_cost;
-  result.final_cost = solution.final_cost;
-  result.termination = solution.termination;
-  result.message = solution.message;
-  result.converged = solution.converged;
-  result.weights = setup.weights;
-  result.loss_scale = setup.loss == LossType::kNone ? std::array<double, 2>{0.0, 0.0} : setup.loss_scale;
+  out.weights = setup.weights;
+  out.loss_scale = setup.loss == LossType::kNone ? std::array<double, 2>{0.0, 0.0} : setup.loss_scale;
   if (!solution.converged) {
-    result.notes.push_back("Ceres stopped without convergence (" + solution.termination + "): " + solution.message);
+    out.notes.push_back("Ceres stopped without convergence (" + solution.termination + "): " + solution.message);
   }
-  {
-    std::vector<double> ru, rw;
-    EstimationResiduals(setup, solution.B, solution.x0, &ru, &rw);
-    result.noise_sigma = {RobustScale(ru), RobustScale(rw)};
-  }
+  std::vector<double> ru, rw;
+  EstimationResiduals(setup, solution.B, solution.x0, &ru, &rw);
+  out.noise_sigma = {RobustScale(ru), RobustScale(rw)};
+  return out;
+}
 
+Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOptions& options) {
+  const OutputErrorSolution& solution = fit.solution;
+  const std::array<double, 6>& B = solution.B;
+  Uncertainty out;
   // Identifiability: singular values of the Jacobian with unit-norm columns
   // (so that units and parameter magnitudes do not matter).
   const Eigen::MatrixXd& J = solution.jacobian;
   const int p = static_cast<int>(J.cols());
   const int nb = static_cast<int>(solution.free_B.size());
-  result.residuals = static_cast<std::size_t>(J.rows());
-  result.free_parameters = static_cast<std::size_t>(p);
+  out.residuals = static_cast<std::size_t>(J.rows());
+  out.free_parameters = static_cast<std::size_t>(p);
   std::array<bool, 6> identifiable;
   identifiable.fill(true);
   if (p > 0) {
@@ -367,7 +372,7 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
     // other columns do. "Nil" compares the effect of a unit (or 100 %, for
     // parameters above 1) change with that of the strongest parameter.
     std::vector<double> theta;
-    for (int i : solution.free_B) theta.push_back(solution.B[i]);
+    for (int i : solution.free_B) theta.push_back(B[i]);
     if (options.estimate_initial_state) {
       for (const auto& x0 : solution.x0) theta.insert(theta.end(), {x0[0], x0[1]});
     }
@@ -391,8 +396,8 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
     const Eigen::MatrixXd R = Jn.householderQr().matrixQR().topRows(p).triangularView<Eigen::Upper>();
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeFullV);
     const Eigen::VectorXd sv = svd.singularValues();
-    result.singular_values.assign(sv.data(), sv.data() + sv.size());
-    result.condition_number = sv[p - 1] > 0 ? sv[0] / sv[p - 1] : std::numeric_limits<double>::infinity();
+    out.singular_values.assign(sv.data(), sv.data() + sv.size());
+    out.condition_number = sv[p - 1] > 0 ? sv[0] / sv[p - 1] : std::numeric_limits<double>::infinity();
     const double threshold = sv[0] / options.max_condition;
     std::vector<double> participation(p, 0.0);
     for (int j = 0; j < p; ++j) {
@@ -405,74 +410,80 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
     bool x0_problem = false;
     for (int c = nb; c < p; ++c) x0_problem = x0_problem || zero_column[c] || participation[c] > 0.1;
     if (x0_problem) {
-      result.notes.push_back("some initial velocities (u0, omega0) are not determined by the data");
+      out.notes.push_back("some initial velocities (u0, omega0) are not determined by the data");
     }
   }
 
   // Covariance from Ceres, scaled by the residual variance (the weights make
   // it ~1 when they match the noise).
-  result.residual_variance = solution.residual_variance;
-  result.covariance_ok = solution.covariance_ok;
-  result.covariance_message = solution.covariance_message;
+  out.residual_variance = solution.residual_variance;
+  out.covariance_ok = solution.covariance_ok;
+  out.covariance_message = solution.covariance_message;
   if (solution.covariance_ok && solution.covariance_pseudo_inverse) {
-    result.covariance_message += "; used the pseudo-inverse, intervals only for parameters outside the null space";
+    out.covariance_message += "; used the pseudo-inverse, intervals only for parameters outside the null space";
   }
   for (int i = 0; i < 6; ++i) {
-    result.std_error[i] = kNaN;
-    result.ci95[i] = {kNaN, kNaN};
-    for (int j = 0; j < 6; ++j) result.correlation[i][j] = kNaN;
+    out.std_error[i] = kNaN;
+    out.ci95[i] = {kNaN, kNaN};
+    for (int j = 0; j < 6; ++j) out.correlation[i][j] = kNaN;
     const double span = std::max(1.0, std::abs(options.lower[i]));
-    result.at_bound[i] = !options.fixed[i] &&
-                         ((options.lower[i] > -1e300 && result.B[i] - options.lower[i] <= 1e-9 * span) ||
-                          (options.upper[i] < 1e300 && options.upper[i] - result.B[i] <= 1e-9 * std::max(1.0, std::abs(options.upper[i]))));
+    out.at_bound[i] = !options.fixed[i] &&
+                      ((options.lower[i] > -1e300 && B[i] - options.lower[i] <= 1e-9 * span) ||
+                       (options.upper[i] < 1e300 && options.upper[i] - B[i] <= 1e-9 * std::max(1.0, std::abs(options.upper[i]))));
     if (options.fixed[i]) {
-      result.identifiable[i] = true;
-      result.std_error[i] = 0.0;
-      result.ci95[i] = {result.B[i], result.B[i]};
+      out.identifiable[i] = true;
+      out.std_error[i] = 0.0;
+      out.ci95[i] = {B[i], B[i]};
       continue;
     }
-    result.identifiable[i] = identifiable[i] && solution.covariance_ok;
-    if (!result.identifiable[i]) {
-      result.not_identifiable.push_back(kParameterNames[i]);
+    out.identifiable[i] = identifiable[i] && solution.covariance_ok;
+    if (!out.identifiable[i]) {
+      out.not_identifiable.push_back(kParameterNames[i]);
       continue;
     }
-    const double var = result.residual_variance * solution.covariance(i, i);
-    result.std_error[i] = var >= 0 ? std::sqrt(var) : kNaN;
-    if (!result.at_bound[i]) {
-      result.ci95[i] = {result.B[i] - kZ95 * result.std_error[i], result.B[i] + kZ95 * result.std_error[i]};
+    const double var = out.residual_variance * solution.covariance(i, i);
+    out.std_error[i] = var >= 0 ? std::sqrt(var) : kNaN;
+    if (!out.at_bound[i]) {
+      out.ci95[i] = {B[i] - kZ95 * out.std_error[i], B[i] + kZ95 * out.std_error[i]};
     } else {
-      result.notes.push_back(std::string(kParameterNames[i]) + " ended at its bound " + Fmt(result.B[i]) +
-                             "; its interval is not meaningful");
+      out.notes.push_back(std::string(kParameterNames[i]) + " ended at its bound " + Fmt(B[i]) +
+                          "; its interval is not meaningful");
     }
   }
-  auto estimated = [&](int a) { return !options.fixed[a] && result.identifiable[a]; };
+  auto estimated = [&](int a) { return !options.fixed[a] && out.identifiable[a]; };
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 6; ++j) {
       if (!estimated(i) || !estimated(j)) continue;
       const double d = std::sqrt(solution.covariance(i, i) * solution.covariance(j, j));
-      result.correlation[i][j] = d > 0 ? solution.covariance(i, j) / d : kNaN;
+      out.correlation[i][j] = d > 0 ? solution.covariance(i, j) / d : kNaN;
     }
   }
-  if (!result.not_identifiable.empty()) {
+  if (!out.not_identifiable.empty()) {
     std::string names;
-    for (const auto& n : result.not_identifiable) names += (names.empty() ? "" : ", ") + n;
+    for (const auto& n : out.not_identifiable) names += (names.empty() ? "" : ", ") + n;
     std::ostringstream note;
     note << "not identifiable from these logs: " << names << " (condition number of the scaled Jacobian "
-         << Fmt(result.condition_number) << ", limit " << Fmt(options.max_condition)
+         << Fmt(out.condition_number) << ", limit " << Fmt(options.max_condition)
          << "); their values are arbitrary and get no interval; excite the terms they multiply "
             "(B3: omega^2 in the u equation, B5: u*omega in the omega equation) or fix them";
     if (!solution.covariance_ok) note << "; " << solution.covariance_message;
-    result.notes.push_back(note.str());
+    out.notes.push_back(note.str());
   }
+  return out;
+}
 
-  // Validation: free-run simulation of every whole log from its initial
-  // state; the fit is taken on the samples after the split.
+ValidationFit ValidateFit(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                          const std::array<double, 6>& B, const std::vector<std::array<double, 2>>& x0,
+                          const IdentificationOptions& options) {
+  // Free-run simulation of every whole log from its initial state; the fit
+  // is taken on the samples after the split.
+  ValidationFit out;
+  out.logs = data.logs;
   std::vector<double> yu, yu_hat, yw, yw_hat;
   for (std::size_t l = 0; l < logs.size(); ++l) {
-    LogFit& fit = result.logs[l];
-    fit.x0 = solution.x0[l];
-    Simulate(logs[l], logs[l].size(), result.B, fit.x0, options.input_hold, options.max_step, &fit.u_sim,
-             &fit.omega_sim);
+    LogFit& fit = out.logs[l];
+    fit.x0 = x0[l];
+    Simulate(logs[l], logs[l].size(), B, fit.x0, options.input_hold, options.max_step, &fit.u_sim, &fit.omega_sim);
     const std::size_t from = options.validation_fraction > 0 ? fit.estimation_samples : 0;
     std::vector<double> lu, lu_hat, lw, lw_hat;
     for (std::size_t k = from; k < logs[l].size(); ++k) {
@@ -488,51 +499,123 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
     yw.insert(yw.end(), lw.begin(), lw.end());
     yw_hat.insert(yw_hat.end(), lw_hat.begin(), lw_hat.end());
   }
-  result.fit_on_validation = options.validation_fraction > 0;
-  result.fit_u = FitPercent(yu, yu_hat);
-  result.fit_omega = FitPercent(yw, yw_hat);
-  if (!result.fit_on_validation) result.notes.push_back("validation_fraction is 0: the fit is measured on the estimation data");
+  out.fit_on_validation = options.validation_fraction > 0;
+  out.fit_u = FitPercent(yu, yu_hat);
+  out.fit_omega = FitPercent(yw, yw_hat);
+  if (!out.fit_on_validation) out.notes.push_back("validation_fraction is 0: the fit is measured on the estimation data");
+  return out;
+}
 
-  // Residual analysis on the same samples as the fit: e = measured -
-  // simulated, inputs = the held commands at the measurement stamps.
-  {
-    std::vector<ResidualSegment> segments;
-    std::vector<double> steps;
-    for (std::size_t l = 0; l < logs.size(); ++l) {
-      const LogFit& fit = result.logs[l];
-      const std::size_t from = options.validation_fraction > 0 ? fit.estimation_samples : 0;
-      ResidualSegment seg;
-      std::size_t hint = 0;
-      for (std::size_t k = from; k < logs[l].size(); ++k) {
-        seg.e_u.push_back(logs[l].u[k] - fit.u_sim[k]);
-        seg.e_omega.push_back(logs[l].omega[k] - fit.omega_sim[k]);
-        const std::array<double, 2> in = CommandAt(logs[l].command, logs[l].t[k], options.input_hold, &hint);
-        seg.u_ref.push_back(in[0]);
-        seg.omega_ref.push_back(in[1]);
-        if (k > from) steps.push_back(logs[l].t[k] - logs[l].t[k - 1]);
-      }
-      segments.push_back(std::move(seg));
+ResidualAnalysis AnalyseFitResiduals(const std::vector<PlatformLog>& logs, const std::vector<LogFit>& fits,
+                                     const IdentificationOptions& options) {
+  // e = measured - simulated, inputs = the held commands at the measurement
+  // stamps.
+  std::vector<ResidualSegment> segments;
+  std::vector<double> steps;
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const LogFit& fit = fits[l];
+    const std::size_t from = options.validation_fraction > 0 ? fit.estimation_samples : 0;
+    ResidualSegment seg;
+    std::size_t hint = 0;
+    for (std::size_t k = from; k < logs[l].size(); ++k) {
+      seg.e_u.push_back(logs[l].u[k] - fit.u_sim[k]);
+      seg.e_omega.push_back(logs[l].omega[k] - fit.omega_sim[k]);
+      const std::array<double, 2> in = CommandAt(logs[l].command, logs[l].t[k], options.input_hold, &hint);
+      seg.u_ref.push_back(in[0]);
+      seg.omega_ref.push_back(in[1]);
+      if (k > from) steps.push_back(logs[l].t[k] - logs[l].t[k - 1]);
     }
-    result.residual_analysis = AnalyseResiduals(segments, options.residual_max_lag, Median(steps));
+    segments.push_back(std::move(seg));
   }
+  return AnalyseResiduals(segments, options.residual_max_lag, Median(steps));
+}
 
-  // Acceptance: a model that does not reproduce the validation data, or
-  // whose parameters the data do not determine, must not become a plant.
-  const std::string part = result.fit_on_validation ? "validation" : "estimation";
+Acceptance Accept(double fit_u, double fit_omega, bool fit_on_validation, std::size_t not_identifiable, int free_b,
+                  const IdentificationOptions& options) {
+  // A model that does not reproduce the validation data, or whose parameters
+  // the data do not determine, must not become a plant.
+  Acceptance out;
+  const std::string part = fit_on_validation ? "validation" : "estimation";
   for (int y = 0; y < 2; ++y) {
-    const double fit = y == 0 ? result.fit_u : result.fit_omega;
+    const double fit = y == 0 ? fit_u : fit_omega;
     const char* name = y == 0 ? "u" : "omega";
     if (!(fit >= options.min_fit_percent)) {
-      result.unusable_reasons.push_back(std::string("the ") + part + " fit of " + name + " is " +
-                                        (std::isfinite(fit) ? Fmt(fit) + " %" : std::string("undefined (constant data)")) +
-                                        ", below min_fit_percent = " + Fmt(options.min_fit_percent) + " %");
+      out.reasons.push_back(std::string("the ") + part + " fit of " + name + " is " +
+                            (std::isfinite(fit) ? Fmt(fit) + " %" : std::string("undefined (constant data)")) +
+                            ", below min_fit_percent = " + Fmt(options.min_fit_percent) + " %");
     }
   }
-  if (free_b > 0 && 2 * static_cast<int>(result.not_identifiable.size()) > free_b) {
-    result.unusable_reasons.push_back(std::to_string(result.not_identifiable.size()) + " of the " +
-                                      std::to_string(free_b) + " free parameters are not identifiable");
+  if (free_b > 0 && 2 * static_cast<int>(not_identifiable) > free_b) {
+    out.reasons.push_back(std::to_string(not_identifiable) + " of the " + std::to_string(free_b) +
+                          " free parameters are not identifiable");
   }
-  result.usable = result.unusable_reasons.empty();
+  out.usable = out.reasons.empty();
+  return out;
+}
+
+}  // namespace internal
+
+IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
+                                      const IdentificationOptions& options,
+                                      const IdentificationCallback& progress) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const internal::IdentificationData data = internal::PrepareData(logs, options);
+  IdentificationResult result;
+  result.fixed = options.fixed;
+  const auto add_notes = [&result](const std::vector<std::string>& notes) {
+    result.notes.insert(result.notes.end(), notes.begin(), notes.end());
+  };
+
+  const internal::StartingPoint start = internal::EquationErrorStart(logs, data, options);
+  result.equation_error = start.equation_error;
+  result.start_from_equation_error = start.from_equation_error;
+  result.start = start.B;
+  add_notes(start.notes);
+
+  const internal::OutputErrorFit fit = internal::FitOutputError(logs, data, start.B, options, progress);
+  const internal::OutputErrorSolution& solution = fit.solution;
+  result.passes = fit.passes;
+  result.iterations = fit.iterations;
+  result.B = solution.B;
+  result.initial_cost = solution.initial_cost;
+  result.final_cost = solution.final_cost;
+  result.termination = solution.termination;
+  result.message = solution.message;
+  result.converged = solution.converged;
+  result.weights = fit.weights;
+  result.loss_scale = fit.loss_scale;
+  result.noise_sigma = fit.noise_sigma;
+  add_notes(fit.notes);
+
+  internal::Uncertainty u = internal::AnalyseUncertainty(fit, options);
+  result.identifiable = u.identifiable;
+  result.std_error = u.std_error;
+  result.ci95 = u.ci95;
+  result.at_bound = u.at_bound;
+  result.correlation = u.correlation;
+  result.not_identifiable = std::move(u.not_identifiable);
+  result.singular_values = std::move(u.singular_values);
+  result.condition_number = u.condition_number;
+  result.residuals = u.residuals;
+  result.free_parameters = u.free_parameters;
+  result.covariance_ok = u.covariance_ok;
+  result.covariance_message = std::move(u.covariance_message);
+  result.residual_variance = u.residual_variance;
+  add_notes(u.notes);
+
+  internal::ValidationFit validation = internal::ValidateFit(logs, data, result.B, solution.x0, options);
+  result.logs = std::move(validation.logs);
+  result.fit_on_validation = validation.fit_on_validation;
+  result.fit_u = validation.fit_u;
+  result.fit_omega = validation.fit_omega;
+  add_notes(validation.notes);
+
+  result.residual_analysis = internal::AnalyseFitResiduals(logs, result.logs, options);
+
+  internal::Acceptance acceptance = internal::Accept(result.fit_u, result.fit_omega, result.fit_on_validation,
+                                                     result.not_identifiable.size(), data.free_b, options);
+  result.usable = acceptance.usable;
+  result.unusable_reasons = std::move(acceptance.reasons);
   result.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }
