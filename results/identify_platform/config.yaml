@@ -7,7 +7,7 @@ logs:
 identification:
   initial: equation_error
   loss: huber
-  loss_scale: auto
+  loss_scale: auto  # m/s, rad/s
   weights: auto
   validation_fraction: 0.3
   input_hold: zoh
@@ -20,7 +20,7 @@ identification:
     B5: {min: none, max: none}
     B6: {min: 1.0e-06, max: none}
   derivative: {window: 10, order: 2}
-  max_step: 0.0025
+  max_step: 0.0025  # s
   max_iterations: 100
   function_tolerance: 1.0e-12
   gradient_tolerance: 1.0e-14
@@ -28,6 +28,6 @@ identification:
   max_condition: 1.0e+08
   reference_B: [0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768]
   fail_if_unidentifiable: false
-  min_fit_percent: 50
+  min_fit_percent: 50  # %
   residual_max_lag: 25
 plots: true
