@@ -1,5 +1,7 @@
 // The excite and identify study files' one declaration: what `cleggtune
 // keys` lists, and that the written studies read back to the same study.
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -123,8 +125,8 @@ TEST(ExciteKeysDoc, ListsEveryKeyOnceWithTypeAndDoc) {
 class StudyRoundTrip : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-ident-keys-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                        "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("cleggtune-ident-keys-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "out");
   }
