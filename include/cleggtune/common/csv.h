@@ -61,11 +61,13 @@ inline std::string_view TrimCsvSpaces(std::string_view s) {
 inline bool SplitCsvRecord(std::string_view record, const CsvDialect& dialect,
                            std::vector<std::string_view>* fields, std::deque<std::string>* scratch) {
   fields->clear();
+  // Locals: the pushes below could alias `dialect` for the compiler.
   const char delimiter = dialect.delimiter;
+  const bool trim = dialect.trim, single_quotes = dialect.single_quotes;
   const std::size_t n = record.size();
   std::size_t i = 0;
   while (true) {
-    if (dialect.trim) {
+    if (trim) {
       while (i < n && (record[i] == ' ' || record[i] == '\t') && record[i] != delimiter) ++i;
     }
     if (i < n && record[i] == '"') {
@@ -105,9 +107,9 @@ inline bool SplitCsvRecord(std::string_view record, const CsvDialect& dialect,
     }
     const std::size_t end = record.find(delimiter, i);
     std::string_view field = record.substr(i, end == std::string_view::npos ? end : end - i);
-    if (dialect.trim) {
+    if (trim) {
       field = internal::TrimCsvSpaces(field);
-      if (dialect.single_quotes && field.size() >= 2 && field.front() == '\'' && field.back() == '\'') {
+      if (single_quotes && field.size() >= 2 && field.front() == '\'' && field.back() == '\'') {
         field = field.substr(1, field.size() - 2);
       }
     }
