@@ -159,7 +159,7 @@ struct PlantBKeys {
              Key().Unit("SI units (m, s, rad)").Doc("the true B1..B6 of eq. 9 the log is simulated with; B1, B2 > 0"));
     CheckRange(a, "B[0]", (*B)[0], Range::Positive());
     CheckRange(a, "B[1]", (*B)[1], Range::Positive());
-    AcceptKeys(a, {"platform", "velocity_loop_gain", "initial_state", "include"});
+    AcceptKeys(a, {"platform", "velocity_loop_gain", "nominal_B", "initial_state", "include"});
   }
 };
 
@@ -465,7 +465,7 @@ struct IdentificationKeys {
     }
     if (!names_list) {
       a->Visit("fixed", &fixed,
-               Key().OmitDefault().Doc("parameters held during the fit: a map {B3: -4.99e-4}, or a list of names that keep their `initial` values"));
+               Key().OmitDefault().Flow().Doc("parameters held during the fit: a map {B3: -4.99e-4}, or a list of names that keep their `initial` values"));
       for (int i = 0; i < 6; ++i) {
         const std::optional<double>& v = fixed ? fixed->value[static_cast<std::size_t>(i)] : std::nullopt;
         o.fixed[i] = v.has_value();
@@ -591,7 +591,7 @@ struct LogKeys {
         if (!fields) fields.emplace();
         fields->field[i] = b.fields[i];
       }
-      a->Visit("fields", &fields, Key().OmitDefault().Doc("bags: the numeric fields read (default: by message type)"));
+      a->Visit("fields", &fields, Key().OmitDefault().Flow().Doc("bags: the numeric fields read (default: by message type)"));
       for (std::size_t i = 0; i < 4; ++i) b.fields[i] = fields ? fields->field[i].value_or("") : "";
       a->Visit("stamps", &b.stamps, Key().Doc("bags: the messages' time stamps (bag stamps are nanoseconds)"));
     }

@@ -456,6 +456,7 @@ Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOp
       if (!estimated(i) || !estimated(j)) continue;
       const double d = std::sqrt(solution.covariance(i, i) * solution.covariance(j, j));
       out.correlation[i][j] = d > 0 ? solution.covariance(i, j) / d : kNaN;
+      out.covariance[i][j] = out.residual_variance * solution.covariance(i, j);
     }
   }
   if (!out.not_identifiable.empty()) {
@@ -593,6 +594,7 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
   result.ci95 = u.ci95;
   result.at_bound = u.at_bound;
   result.correlation = u.correlation;
+  result.covariance = u.covariance;
   result.not_identifiable = std::move(u.not_identifiable);
   result.singular_values = std::move(u.singular_values);
   result.condition_number = u.condition_number;

@@ -78,6 +78,9 @@ struct Uncertainty {
   std::array<std::array<double, 2>, 6> ci95{};
   std::array<bool, 6> at_bound{};
   std::array<std::array<double, 6>, 6> correlation{};
+  // residual_variance x the fit's covariance, zero outside the estimated
+  // (free and identifiable) parameters (IdentificationResult::covariance).
+  std::array<std::array<double, 6>, 6> covariance{};
   std::vector<std::string> not_identifiable;
   std::vector<double> singular_values;
   double condition_number = 0.0;

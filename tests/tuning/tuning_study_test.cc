@@ -60,12 +60,26 @@ class CiStudy : public ::testing::Test {
     one_.reset();
     delete dir_;
   }
+  // The study's result on `threads` threads. Under ctest the study has been
+  // computed once by the fixture tests (Fixture.TuneCiStudyOn*Threads, run
+  // as `cleggtune tune` on 1 and 2 threads): its results directory is copied
+  // and the same search replays every evaluation from it, which gives the
+  // same result object and files in milliseconds. Run alone (no fixture),
+  // the test computes the study itself.
   static const TuningStudyResult& Run(std::unique_ptr<TuningStudyResult>* slot, int threads, const char* name) {
     if (!*slot) {
       TuneOptions options;
       options.out_dir = (*dir_ / name).string();
       options.threads = threads;
       options.draw_figure = threads == 2;
+#ifdef CLEGGTUNE_FIXTURES_DIR
+      const fs::path fixture = fs::path(CLEGGTUNE_FIXTURES_DIR) / ("pareto_ci_" + std::to_string(threads));
+      if (fs::exists(fixture / "evaluations.csv")) {
+        fs::copy(fixture, options.out_dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+        fs::remove(fs::path(options.out_dir) / ".cleggtune.lock");
+        options.resume = true;
+      }
+#endif
       *slot = std::make_unique<TuningStudyResult>(RunTuningStudy(LoadTuningStudy(kStudy), options));
     }
     return **slot;
@@ -116,26 +130,38 @@ TEST_F(CiStudy, EveryEvaluationIsInEvaluationsCsvWithFeasibilityCheckedByTheTool
   std::getline(in, line);
   EXPECT_EQ(line,
             "controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,ISE,TVu,TVu_D,max_error,resets,samples,"
-            "stop_time,progress,message");
-  long rows = 0, diverged = 0;
+            "stop_time,progress,exceeded:max_error<=0.2,message");
+  long rows = 0, stopped = 0, exceeded = 0;
   while (std::getline(in, line)) {
     ++rows;
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_GE(f.size(), 17u) << line;
+    ASSERT_GE(f.size(), 18u) << line;
     const bool ok = f[6] == "ok";
-    diverged += ok ? 0 : 1;
+    stopped += ok ? 0 : 1;
     // feasible = the run completed and max_error <= 0.2 (the recipe's constraint).
     EXPECT_EQ(f[7] == "1", ok && std::stod(f[12]) <= 0.2) << line;
+    // The first sample above the bound, as a share of the run: recorded
+    // exactly when max_error exceeds 0.2 (early stop on: the run ends there).
+    const bool over = !f[17].empty();
+    exceeded += over ? 1 : 0;
+    EXPECT_EQ(over, std::stod(f[12]) > 0.2) << line;
+    if (f[6] == "constraint") {
+      EXPECT_EQ(f[17], f[16]) << "stopped at the exceeding sample: " << line;
+    }
   }
-  long archived = 0, not_completed = 0;
+  long archived = 0, not_completed = 0, stopped_early = 0, exceeded_entries = 0;
   for (const ControllerTuning& c : Two().controllers) {
     archived += static_cast<long>(c.search.archive.size());
     not_completed += c.search.not_completed;
+    stopped_early += c.search.stopped_early;
+    exceeded_entries += c.search.exceeded;
   }
   EXPECT_EQ(rows, archived);
-  EXPECT_EQ(diverged, not_completed);
+  EXPECT_EQ(stopped, not_completed + stopped_early);
+  EXPECT_EQ(exceeded, exceeded_entries);
+  EXPECT_GT(stopped_early, 0);
 }
 
 TEST_F(CiStudy, FrontPointsOnASearchBoundAreFlagged) {

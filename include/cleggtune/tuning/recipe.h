@@ -8,11 +8,13 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/front_search.h"
+#include "cleggtune/tuning/robust.h"
 #include "cleggtune/tuning/search_space.h"
 
 namespace cleggtune::tuning {
@@ -27,8 +29,25 @@ struct TuningRecipe {
   // controller searches its type's own default space instead.
   std::vector<GainRange> gains = DefaultGains();
   bool gains_from_types = true;
+  // `gains_by_controller:` controllers (by name) that search exactly these
+  // gains instead, each with its bounds from `gains:` when listed there,
+  // else from the controller type's default space: e.g. SMC+FORE searching
+  // the pole with gamma fixed, beside a partial-reset SMC of the same type
+  // searching gamma with the pole fixed.
+  struct ControllerGains {
+    std::string controller;
+    std::vector<std::string> gains;  // in ClosedLoopProblem::GainNames() order
+    std::string file;                // where the entry was written, for the
+    int line = 0;                    // study's checks (ValidateFor)
+    std::string key;
+  };
+  std::vector<ControllerGains> gains_by_controller;
   std::array<std::string, 2> objectives{"IAE", "TVu"};
-  std::vector<MetricConstraint> constraints;
+  // Default: max ||e|| <= 0.2 m on every run, the bound of tuning/iae_tvu.yaml
+  // (a fifth of the 1-m square's side): without it a gain set whose arm swings
+  // a metre off the path can sit on the front for its low TVu. `constraints: []`
+  // removes it.
+  std::vector<MetricConstraint> constraints{MetricConstraint{"max_error", 0.2, std::nullopt}};
   FrontMethod method = FrontMethod::kEpsilonConstraint;
   SearchKind search = SearchKind::kSurrogate;  // front.search
   int points = 15;
@@ -37,11 +56,20 @@ struct TuningRecipe {
   int starts = 4;
   std::uint64_t seed = 1;
   int threads = 0;  // 0: all cores
+  // End a run once it exceeds a `max` constraint (FrontSearchOptions::early_stop):
+  // the fronts do not depend on it.
+  bool early_stop = true;
+  // Robust objectives over plant samples (tuning/robust.h); unset: the
+  // scenario's plant only.
+  std::optional<RobustOptions> robust;
 
   // The union of the registered types' default search spaces: lambda1
   // [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl [0, 1] linear, ...
   static std::vector<GainRange> DefaultGains();
   SearchSpace SearchSpaceFor(const ControllerConfig& controller) const;
+  // Throws ConfigError (at the entry's file:line) when gains_by_controller
+  // names a controller `controllers` lacks or a gain its type does not have.
+  void ValidateFor(const std::vector<ControllerConfig>& controllers) const;
   FrontSearchOptions SearchOptions() const;
 };
 
