@@ -9,6 +9,13 @@ bool SplitCsvRecord(std::string_view record, std::vector<std::string>* fields, c
   return closed;
 }
 
+std::vector<std::string> SplitCsvLine(std::string_view line) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  std::vector<std::string> fields;
+  SplitCsvRecord(line, &fields);
+  return fields;
+}
+
 char DetectCsvDelimiter(std::string_view header) {
   if (header.find(',') != std::string_view::npos) return ',';
   if (header.find(';') != std::string_view::npos) return ';';

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/csv.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/input_file.h"
@@ -30,24 +31,6 @@ constexpr std::uintmax_t kMaxResultsFileBytes = 256u << 20;
 
 std::string ReadResultsFile(const std::string& path) {
   return InputFile::Open(path, "results file", kMaxResultsFileBytes).ReadAll();
-}
-
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  // The front CSVs quote only the `bounds` and `subproblem` text columns.
-  std::vector<std::string> cells;
-  std::string cell;
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) {
-      cells.push_back(cell);
-      cell.clear();
-    } else if (c != '\r') {
-      cell += c;
-    }
-  }
-  cells.push_back(cell);
-  return cells;
 }
 
 bool ParseNumber(const std::string& s, double* out) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/csv.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
@@ -23,35 +24,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// One CSV record (RFC 4180 quoting).
-std::vector<std::string> SplitCsvLine(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.push_back(field);
-      field.clear();
-    } else if (c != '\r') {
-      field += c;
-    }
-  }
-  fields.push_back(field);
-  return fields;
-}
 
 bool ParseNumber(const std::string& s, double* out) {
   if (s.empty()) return false;

@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "cleggtune/common/csv.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/rng.h"
@@ -234,13 +235,11 @@ std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty() || line == "\r") continue;
-    std::stringstream ls(line);
-    std::string cell;
     std::vector<double> v;
-    while (std::getline(ls, cell, ',')) {
+    for (const std::string& cell : SplitCsvLine(line)) {
       char* end = nullptr;
       const double x = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || (*end != '\0' && *end != '\r'))
+      if (end == cell.c_str() || *end != '\0')
         throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number: '" + cell + "'");
       v.push_back(x);
     }

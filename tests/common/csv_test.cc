@@ -94,5 +94,22 @@ TEST(Csv, QuotedFieldsReadBackAsWritten) {
   }
 }
 
+// The lines of the files cleggtune reads back (fronts, plant samples) as
+// std::getline returns them: a CRLF file's '\r' is not part of the last
+// field, a '\r' elsewhere is data, and an empty last field is a field.
+TEST(Csv, SplitCsvLineDropsTheCarriageReturnOfACrlfLine) {
+  EXPECT_EQ(SplitCsvLine("a,b,c\r"), (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(SplitCsvLine("a,\"x\r\"\r"), (std::vector<std::string>{"a", "x\r"}));
+  EXPECT_EQ(SplitCsvLine("1,2,"), (std::vector<std::string>{"1", "2", ""}));
+  EXPECT_EQ(SplitCsvLine(""), (std::vector<std::string>{""}));
+  // A front's quoted text column: its comma and its doubled quote.
+  EXPECT_EQ(SplitCsvLine("0.5,\"lambda1=min, k_d=\"\"max\"\"\",3"),
+            (std::vector<std::string>{"0.5", "lambda1=min, k_d=\"max\"", "3"}));
+  // CsvField's output reads back as the text it quoted.
+  const std::string text = "say \"hi\", twice";
+  EXPECT_EQ(SplitCsvLine(CsvField(text) + "," + CsvField("plain") + "\r"),
+            (std::vector<std::string>{text, "plain"}));
+}
+
 }  // namespace
 }  // namespace cleggtune

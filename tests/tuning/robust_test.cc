@@ -124,6 +124,25 @@ TEST(PlantSamples, TheCsvReadsBackToTheSameBits) {
   fs::remove(p);
 }
 
+// Read with common/csv.h's splitter: a CRLF copy reads the same, and a row
+// with an eighth (empty) field is refused at its line.
+TEST(PlantSamples, ACrlfCopyReadsTheSameAndAnExtraFieldIsAnError) {
+  const fs::path p = fs::temp_directory_path() / ("cleggtune-samples-crlf-" + std::to_string(::getpid()) + ".csv");
+  std::ofstream(p) << "sample,B1,B2,B3,B4,B5,B6\r\n0,0.26,0.25,-0.0005,1,0.003,1.08\r\n1,0.27,0.24,0,1.1,0,1\r\n";
+  const std::vector<PlatformB> b = ReadPlantSamplesCsv(p.string());
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_EQ(b[0], (PlatformB{0.26, 0.25, -0.0005, 1, 0.003, 1.08}));
+  EXPECT_EQ(b[1], (PlatformB{0.27, 0.24, 0, 1.1, 0, 1}));
+  std::ofstream(p) << "sample,B1,B2,B3,B4,B5,B6\n0,0.26,0.25,-0.0005,1,0.003,1.08,\n";
+  try {
+    ReadPlantSamplesCsv(p.string());
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: not a number: ''"), std::string::npos) << e.what();
+  }
+  fs::remove(p);
+}
+
 // ---- the statistics ----
 
 TEST(RobustStatistic, MeanMaxAndCvarOfAHandComputedList) {

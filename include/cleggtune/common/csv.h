@@ -6,8 +6,8 @@
 // part of the field (RFC 4180 allows neither; both are read leniently).
 //
 // The one splitter serves the identification logs (streamed, trimmed, any
-// delimiter), the tuning archive evaluations.csv and the front CSVs; the one
-// field quoter serves their writers.
+// delimiter), the tuning archive evaluations.csv, the front CSVs (compare,
+// pick) and plant_samples.csv; the one field quoter serves their writers.
 #pragma once
 
 #include <deque>
@@ -36,6 +36,12 @@ inline bool SplitCsvRecord(std::string_view record, const CsvDialect& dialect,
                            std::vector<std::string_view>* fields, std::deque<std::string>* scratch);
 // The same into strings.
 bool SplitCsvRecord(std::string_view record, std::vector<std::string>* fields, const CsvDialect& dialect = {});
+
+// A line as std::getline returns it, split with the default dialect; a '\r'
+// at its end (a CRLF file) is dropped first. An unclosed quote runs to the
+// end of the line. For the comma-separated files cleggtune writes and reads
+// back (fronts, plant samples).
+std::vector<std::string> SplitCsvLine(std::string_view line);
 
 // The delimiter of a file, decided on its header line: ',' when the line has
 // a comma; otherwise ';' or a tab when it has one (in that order); else ','.
