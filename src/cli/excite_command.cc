@@ -1,17 +1,16 @@
 // cleggtune excite STUDY.yaml [--out FILE.csv] [--json]
 //
 // Drives the platform model (eq. 9) open loop with the study's excitation and
-// writes the synthetic identification log (SPEC §6 columns) atomically.
+// writes the synthetic identification log (the CSV columns of
+// docs/identification.md) atomically.
 #include <chrono>
-#include <filesystem>
+#include <cstddef>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/ident_study.h"
-#include "cleggtune/common/atomic_file.h"
-#include "cleggtune/common/config_error.h"
 #include "cli/command.h"
 
 namespace {
@@ -22,27 +21,18 @@ struct ExciteArgs {
   bool json = false;
 };
 
-int RunExcite(const ExciteArgs& args) {
+int RunExciteCommand(const ExciteArgs& args) {
   using namespace cleggtune;
   const auto start = std::chrono::steady_clock::now();
   const ExciteStudy study = LoadExciteStudy(args.study);
-  ExcitationResult result;
-  try {
-    result = GenerateExcitation(study.excitation);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(args.study, 0, "excitation", e.what());
-  } catch (const std::runtime_error& e) {  // the simulation overflowed: B and excitation do not fit
-    throw ConfigError(args.study, 0, "plant.B", e.what());
-  }
+  const ExciteResult excite = RunExcite(study);
   const std::string output = args.out.empty() ? study.output : args.out;
-  const std::filesystem::path parent = std::filesystem::path(output).parent_path();
-  if (!parent.empty()) EnsureDirectory(parent.string());
-  const std::string csv = ExciteLogCsv(study, result);
-  WriteFileAtomic(output, csv);
+  const std::size_t bytes = WriteExcite(excite, output);
+  const ExcitationResult& result = excite.excitation;
   const double wall_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::cerr << "excite " << study.name << ": wrote " << output << " (" << result.log.size()
-            << " samples, " << csv.size() / 1024 << " KiB; noise std u " << result.u_noise_std
+            << " samples, " << bytes / 1024 << " KiB; noise std u " << result.u_noise_std
             << " m/s, omega " << result.omega_noise_std << " rad/s)\n";
   if (args.json) std::cout << ExciteJson(study, result, output, wall_ms);
   return 0;
@@ -57,5 +47,5 @@ CLEGGTUNE_REGISTER_COMMAND(excite, [](CLI::App& app) -> cleggtune::cli::Action {
   sub->add_option("study", args->study, "Excite study (YAML)")->required();
   sub->add_option("--out", args->out, "CSV to write (default: the study's `output`)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_flag("--json", args->json, "Print a JSON summary on stdout");
-  return [args] { return RunExcite(*args); };
+  return [args] { return RunExciteCommand(*args); };
 });

@@ -12,6 +12,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/ident/ident_study.h"
@@ -27,7 +28,7 @@ struct IdentifyArgs {
   bool json = false;
 };
 
-int RunIdentify(const IdentifyArgs& args) {
+int RunIdentifyCommand(const IdentifyArgs& args) {
   using namespace cleggtune;
   const IdentifyStudy study = LoadIdentifyStudy(args.study);
   const auto read_start = std::chrono::steady_clock::now();
@@ -35,7 +36,7 @@ int RunIdentify(const IdentifyArgs& args) {
   cli::ProgressPrinter printer;
   std::optional<ProgressMeter> bytes;  // MiB of the log being read
   std::size_t reading = 0;
-  const std::vector<PlatformLog> logs =
+  std::vector<PlatformLog> logs =
       ReadStudyLogs(study, [&](std::size_t l, const LogReadProgress& p) {
         if (p.bytes_total < (16u << 20)) return;  // long reads only
         constexpr double kMiB = 1024.0 * 1024.0;
@@ -71,13 +72,12 @@ int RunIdentify(const IdentifyArgs& args) {
   // Locked once the input is known good and before the fit: a second writer
   // fails now, not after the work.
   OutputDirectory out = OutputDirectory::Open(dir, "identify");
-  out.CheckTargets({"config.yaml", "identified.yaml", "report.md", "summary.json", "fit.svg", "fit.png",
-                    "resid.svg", "resid.png"});
+  out.CheckTargets(IdentifyOutputFiles());
   // Ceres stops at convergence, at the latest after max_iterations per
   // stage: the time left is an upper bound.
   std::optional<ProgressMeter> iterations;
   std::string stage;
-  const IdentificationResult result = RunIdentifyStudy(study, logs, [&](const IdentificationProgress& p) {
+  const IdentifyResult identify = RunIdentify(study, std::move(logs), [&](const IdentificationProgress& p) {
     const bool new_stage = !iterations || p.stage != stage;
     if (new_stage) {
       printer.Flush();  // the previous stage's last iteration
@@ -94,12 +94,13 @@ int RunIdentify(const IdentifyArgs& args) {
   });
   printer.Flush();
   cli::EndProgress();
+  const IdentificationResult& result = identify.identification;
   for (const auto& note : result.notes) std::cerr << "note: " << note << "\n";
 
-  for (const auto& note : WriteIdentifyResults(out, study, logs, result)) std::cerr << "note: " << note << "\n";
+  for (const auto& note : WriteIdentify(out, identify)) std::cerr << "note: " << note << "\n";
 
   if (args.json) {
-    std::cout << IdentifySummaryJson(study, result, 2, logs);
+    std::cout << IdentifySummaryJson(study, result, 2, identify.logs);
   } else {
     std::cout << "study " << study.name << " (" << args.study << "): " << result.termination << " after "
               << result.iterations << " iterations, " << std::setprecision(4) << result.wall_ms << " ms\n";
@@ -136,6 +137,6 @@ CLEGGTUNE_REGISTER_COMMAND(identify, [](CLI::App& app) -> cleggtune::cli::Action
       "identify", "Fit the platform parameters B1..B6 to logs (equation error, then output error in Ceres)");
   sub->add_option("study", args->study, "Identification study (YAML)")->required();
   sub->add_option("--out", args->out, "Results directory (default: results/<name>)")->check(cleggtune::cli::NonEmptyPath());
-  sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout; see docs/json.md)");
-  return [args] { return RunIdentify(*args); };
+  sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (see docs/json.md)");
+  return [args] { return RunIdentifyCommand(*args); };
 });

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
@@ -537,9 +538,23 @@ Figure ResidualFigure(const std::string& stem, const ResidualAnalysis& a) {
 
 }  // namespace
 
-std::vector<std::string> WriteIdentifyResults(OutputDirectory& out, const IdentifyStudy& study,
-                                              const std::vector<PlatformLog>& logs,
-                                              const IdentificationResult& result) {
+std::size_t WriteExcite(const ExciteResult& result, const std::string& output) {
+  const std::filesystem::path parent = std::filesystem::path(output).parent_path();
+  if (!parent.empty()) EnsureDirectory(parent.string());
+  const std::string csv = ExciteLogCsv(result.study, result.excitation);
+  WriteFileAtomic(output, csv);
+  return csv.size();
+}
+
+std::vector<std::string> IdentifyOutputFiles() {
+  return {"config.yaml", "identified.yaml", "report.md", "summary.json",
+          "fit.svg",     "fit.png",         "resid.svg", "resid.png"};
+}
+
+std::vector<std::string> WriteIdentify(OutputDirectory& out, const IdentifyResult& identify) {
+  const IdentifyStudy& study = identify.study;
+  const std::vector<PlatformLog>& logs = identify.logs;
+  const IdentificationResult& result = identify.identification;
   std::vector<std::string> notes;
   const std::string& directory = out.path();
   // One set: written into the staging area, moved into place together.

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "config/archives.h"
 #include "config/yaml_reader.h"
@@ -744,8 +745,23 @@ std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study,
   return logs;
 }
 
-IdentificationResult RunIdentifyStudy(const IdentifyStudy& study, const std::vector<PlatformLog>& logs,
-                                      const IdentificationCallback& progress) {
+ExciteResult RunExcite(const ExciteStudy& study) {
+  ExciteResult result;
+  result.study = study;
+  try {
+    result.excitation = GenerateExcitation(study.excitation);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(study.path, 0, "excitation", e.what());
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // the simulation overflowed: B and the excitation do not fit
+    throw ConfigError(study.path, 0, "plant.B", e.what());
+  }
+  return result;
+}
+
+IdentifyResult RunIdentify(const IdentifyStudy& study, std::vector<PlatformLog> logs,
+                           const IdentificationCallback& progress) {
   IdentificationResult result;
   try {
     result = IdentifyPlatform(logs, study.options, progress);
@@ -762,7 +778,7 @@ IdentificationResult RunIdentifyStudy(const IdentifyStudy& study, const std::vec
                           " (condition number " + yaml::FormatNumber(result.condition_number) +
                           "); nothing was written");
   }
-  return result;
+  return IdentifyResult{study, std::move(logs), std::move(result)};
 }
 
 }  // namespace cleggtune

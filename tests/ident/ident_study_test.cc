@@ -226,7 +226,7 @@ TEST(IdentifyStudy, TheCommittedExampleLoadsAndItsLogIsSmall) {
 TEST(IdentifyStudy, CommittedResultsMatchARerun) {
   const std::string root = CLEGGTUNE_SOURCE_DIR;
   const IdentifyStudy s = LoadIdentifyStudy(root + "/studies/identify_platform.yaml");
-  const IdentificationResult r = RunIdentifyStudy(s, ReadStudyLogs(s));
+  const IdentificationResult r = RunIdentify(s, ReadStudyLogs(s)).identification;
   const json golden = json::parse(Slurp(root + "/results/identify_platform/summary.json"));
   for (int i = 0; i < 6; ++i) {
     EXPECT_NEAR(r.B[i], golden["B"][i].get<double>(), 1e-6 * std::abs(r.B[i]) + 1e-9) << "B" << i + 1;
@@ -261,10 +261,11 @@ TEST(IdentifyResults, WritesEveryFileAndIdentifiedYamlFeedsAStudy) {
   c.relative_noise = true;
   const IdentifyStudy s = SmallStudy(dir.path(), c);
   const std::vector<PlatformLog> logs = ReadStudyLogs(s);
-  const IdentificationResult r = RunIdentifyStudy(s, logs);
+  const IdentifyResult identify = RunIdentify(s, logs);
+  const IdentificationResult& r = identify.identification;
   const fs::path out = dir.path() / "results";
   OutputDirectory results = OutputDirectory::Open(out.string(), "identify");
-  const std::vector<std::string> notes = WriteIdentifyResults(results, s, logs, r);
+  const std::vector<std::string> notes = WriteIdentify(results, identify);
   for (const char* f : {"identified.yaml", "summary.json", "report.md", "config.yaml"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
@@ -307,7 +308,7 @@ TEST(IdentifyResults, UnidentifiableParametersGetNullIntervalsOrFailTheStudy) {
   c.omega_ref.type = SignalType::kConstant;  // never turns
   IdentifyStudy s = SmallStudy(dir.path(), c);
   const std::vector<PlatformLog> logs = ReadStudyLogs(s);
-  const IdentificationResult r = RunIdentifyStudy(s, logs);
+  const IdentificationResult r = RunIdentify(s, logs).identification;
   const json j = json::parse(IdentifySummaryJson(s, r));
   for (int i : {1, 2, 4, 5}) {
     EXPECT_FALSE(j["identifiable"][i].get<bool>()) << i;
@@ -321,7 +322,7 @@ TEST(IdentifyResults, UnidentifiableParametersGetNullIntervalsOrFailTheStudy) {
 
   s.fail_if_unidentifiable = true;
   try {
-    RunIdentifyStudy(s, logs);
+    RunIdentify(s, logs);
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_CONTAINS(e.what(), "identification.fail_if_unidentifiable: not identifiable from these logs: B2, B3, B5, B6");
@@ -339,7 +340,7 @@ TEST(IdentifyResults, IdentifiedYamlHoldsTheFullCovarianceThatARobustRecipeReads
   c.u_noise_std = c.omega_noise_std = 0.01;
   c.relative_noise = true;
   const IdentifyStudy s = SmallStudy(dir.path(), c);
-  const IdentificationResult r = RunIdentifyStudy(s, ReadStudyLogs(s));
+  const IdentificationResult r = RunIdentify(s, ReadStudyLogs(s)).identification;
   ASSERT_TRUE(r.covariance_ok);
   for (int i = 0; i < 6; ++i) {
     ASSERT_TRUE(r.identifiable[i]) << i;
@@ -374,7 +375,7 @@ TEST(IdentifyResults, ParametersThatAreNotIdentifiableGetZeroCovarianceRowsAndAN
   c.duration = 10;
   c.omega_ref.type = SignalType::kConstant;  // never turns: B2, B3, B5, B6 not identifiable
   const IdentifyStudy s = SmallStudy(dir.path(), c);
-  const IdentificationResult r = RunIdentifyStudy(s, ReadStudyLogs(s));
+  const IdentificationResult r = RunIdentify(s, ReadStudyLogs(s)).identification;
   for (int i : {1, 2, 4, 5})
     for (int k = 0; k < 6; ++k) EXPECT_EQ(r.covariance[i][k], 0.0) << i << "," << k;
   EXPECT_GT(r.covariance[0][0], 0.0);
@@ -401,7 +402,7 @@ TEST(IdentifyResults, TooFewSamplesIsAConfigErrorOfTheStudy) {
   Write(dir.path() / "s.yaml", "name: s\nlogs: [tiny.csv]\n");
   IdentifyStudy s = LoadIdentifyStudy((dir.path() / "s.yaml").string());
   try {
-    RunIdentifyStudy(s, ReadStudyLogs(s));
+    RunIdentify(s, ReadStudyLogs(s));
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_CONTAINS(e.what(), "s.yaml: logs: fewer samples than parameters: the estimation data have 2 samples");
@@ -409,7 +410,7 @@ TEST(IdentifyResults, TooFewSamplesIsAConfigErrorOfTheStudy) {
   }
   s.options.validation_fraction = 0.0;
   try {
-    RunIdentifyStudy(s, ReadStudyLogs(s));
+    RunIdentify(s, ReadStudyLogs(s));
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_CONTAINS(e.what(), "fewer samples than parameters: the estimation data have 3 samples");

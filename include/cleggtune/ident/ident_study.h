@@ -1,16 +1,22 @@
-// The two study files of platform identification (SPEC §6) and what the
-// CLI writes for them:
+// The two workflows of platform identification and their study files:
 //
 //   cleggtune excite   studies/excite_platform.yaml    -> a CSV log (known B)
 //   cleggtune identify studies/identify_platform.yaml  -> results/<name>/
 //
-// Loading validates everything (unknown keys with "did you mean", ranges,
-// every log's columns and cells) before anything is written; bad input
-// throws ConfigError naming the file, line and key. The writers return
-// strings; WriteIdentifyResults writes each file atomically.
+// Each has the shape of every workflow:
+//   excite:   LoadExciteStudy -> RunExcite (pure) -> ExciteResult -> WriteExcite
+//   identify: LoadIdentifyStudy + ReadStudyLogs (the input) -> RunIdentify
+//             (pure) -> IdentifyResult -> WriteIdentify
+// Loading and reading validate everything (unknown keys with "did you mean",
+// ranges, every log's columns and cells) before anything is computed or
+// written; bad input throws ConfigError naming the file, line and key. The
+// Run functions neither read nor write files nor print; the text builders
+// (ExciteLogCsv, IdentifySummaryJson, ...) return strings, and the Write
+// functions write each file atomically.
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -54,6 +60,22 @@ std::string ExciteLogCsv(const ExciteStudy& study, const ExcitationResult& resul
 std::string ExciteJson(const ExciteStudy& study, const ExcitationResult& result,
                        const std::string& output, double wall_ms);
 
+// The excite workflow's result: the study as run and the simulated log.
+struct ExciteResult {
+  ExciteStudy study;
+  ExcitationResult excitation;
+};
+
+// GenerateExcitation with the study's configuration (no files, no printing).
+// An excitation the simulation cannot follow (the state overflows: B and the
+// inputs do not fit) or that GenerateExcitation refuses becomes ConfigError
+// naming the study file.
+ExciteResult RunExcite(const ExciteStudy& study);
+
+// Writes ExciteLogCsv atomically to `output` (the study's `output`, or the
+// CLI's --out), creating its directory; returns the bytes written.
+std::size_t WriteExcite(const ExciteResult& result, const std::string& output);
+
 // ---- identify --------------------------------------------------------------
 
 struct LogSource {
@@ -95,14 +117,22 @@ std::vector<KeyDoc> IdentifyKeysDoc();
 std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study,
                                        const std::function<void(std::size_t, const LogReadProgress&)>& progress = {});
 
-// IdentifyPlatform with the study's options; bad input (too few samples,
-// Ceres failure, and unidentifiable parameters with fail_if_unidentifiable)
-// becomes ConfigError naming the study file.
-IdentificationResult RunIdentifyStudy(const IdentifyStudy& study,
-                                      const std::vector<PlatformLog>& logs,
-                                      const IdentificationCallback& progress = {});
+// The identify workflow's result: the study as run, its logs as read (the
+// figures draw them, summary.json reports their time bases) and the fit.
+struct IdentifyResult {
+  IdentifyStudy study;
+  std::vector<PlatformLog> logs;
+  IdentificationResult identification;
+};
 
-// summary.json (a superset of SPEC §6's `--json` object: study, B, std, ci95,
+// IdentifyPlatform with the study's options on `logs` (ReadStudyLogs(study)),
+// which the result keeps; no files, no printing. Bad input (too few samples,
+// Ceres failure, and unidentifiable parameters with fail_if_unidentifiable)
+// becomes ConfigError naming the study file; Ctrl-C throws Cancelled.
+IdentifyResult RunIdentify(const IdentifyStudy& study, std::vector<PlatformLog> logs,
+                           const IdentificationCallback& progress = {});
+
+// summary.json (the object `identify --json` prints, docs/json.md: study, B, std, ci95,
 // identifiable, fit_percent, equation_error_B, termination, wall_ms, ...).
 // Unknown values (not identifiable) are null.
 // With the logs as read, each log's entry also tells its time base (unit,
@@ -123,14 +153,15 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
 // relative to it).
 std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory);
 
+// The files WriteIdentify writes (for OutputDirectory::CheckTargets before
+// the fit).
+std::vector<std::string> IdentifyOutputFiles();
+
 // Writes identified.yaml, summary.json, report.md, config.yaml and (when
 // study.plots and gnuplot is available) fit.svg / fit.png and resid.svg /
 // resid.png (the residual correlations) into `out` as one set (a
 // transaction: the previous set stays whole until this one is complete).
 // Returns notes (e.g. why the figure was skipped).
-std::vector<std::string> WriteIdentifyResults(OutputDirectory& out,
-                                              const IdentifyStudy& study,
-                                              const std::vector<PlatformLog>& logs,
-                                              const IdentificationResult& result);
+std::vector<std::string> WriteIdentify(OutputDirectory& out, const IdentifyResult& result);
 
 }  // namespace cleggtune
