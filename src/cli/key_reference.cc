@@ -4,6 +4,7 @@
 
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/control/controller.h"
+#include "cleggtune/ident/ident_study.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"
 #include "config/yaml_reader.h"
@@ -99,6 +100,19 @@ std::vector<KeySection> KeyReference() {
   sections.push_back({"reproduce", "Reproduce block",
                       "The optional top-level `reproduce:` block of a study given to `cleggtune reproduce`.",
                       ReproduceKeysDoc(),
+                      ""});
+  sections.push_back({"identify", "Identification study",
+                      "The keys of a study given to `cleggtune identify`: the logs (CSV or ROS 2 bags) and the fit "
+                      "of B1..B6. An item of `logs:` is a path or a map with `path` and the keys of its kind of "
+                      "file (`columns`, `time_unit` for CSV; `topics`, `fields`, `stamps` for bags); `window` "
+                      "applies to both. See docs/identification.md.",
+                      IdentifyKeysDoc(),
+                      ""});
+  sections.push_back({"excite", "Excite study",
+                      "The keys of a study given to `cleggtune excite`: the platform simulated, the designed "
+                      "inputs, the noise, and the CSV log written. `plant:` may also be the path of a file with a "
+                      "top-level `plant:` block (e.g. an identified.yaml).",
+                      ExciteKeysDoc(),
                       ""});
   return sections;
 }

@@ -564,14 +564,14 @@ class DocArchive {
       value->Serialize(&inner);
       rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
     } else if constexpr (IsVectorOfStructs<T>::value) {
-      row.default_value = ScalarText(*value);
+      row.default_value = spec.required ? "(required)" : ScalarText(*value);
       rows_.push_back(row);
       typename T::value_type item{};
       DocArchive inner(path + "[]");
       item.Serialize(&inner);
       rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
     } else {
-      row.default_value = ValueText(*value, spec);
+      row.default_value = spec.required ? "(required)" : ValueText(*value, spec);  // (no default)
       rows_.push_back(row);
       // An optional map documents its keys too.
       if constexpr (IsStdOptional<T>::value) {

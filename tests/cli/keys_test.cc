@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/config/study_config.h"
+#include "cleggtune/ident/ident_study.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"
 #include "test_util/cli_runner.h"
@@ -25,7 +26,8 @@ TEST(Keys, DocsKeysMdIsTheGeneratedReference) {
 }
 
 TEST(Keys, EveryKeyHasADoc) {
-  for (const auto& rows : {cleggtune::StudyKeys(), cleggtune::tuning::RecipeKeysDoc(), cleggtune::ReproduceKeysDoc()}) {
+  for (const auto& rows : {cleggtune::StudyKeys(), cleggtune::tuning::RecipeKeysDoc(), cleggtune::ReproduceKeysDoc(),
+                           cleggtune::IdentifyKeysDoc(), cleggtune::ExciteKeysDoc()}) {
     for (const cleggtune::KeyDoc& r : rows) EXPECT_FALSE(r.doc.empty()) << r.path;
   }
 }
@@ -39,6 +41,31 @@ TEST(Keys, ASectionAloneAndAnUnknownSectionWithASuggestion) {
   o = RunCli("keys recipie", dir);
   EXPECT_EQ(o.code, 2);
   EXPECT_NE(o.err.find("did you mean 'recipe'?"), std::string::npos) << o.err;
+}
+
+// The identification and excitation study keys come from their schema
+// declarations (ident_study.cc), each section alone.
+TEST(Keys, IdentifyAndExciteSections) {
+  const fs::path dir = fs::temp_directory_path();
+  auto o = RunCli("keys identify", dir);
+  ASSERT_EQ(o.code, 0) << o.err;
+  for (const char* key : {"logs", "logs[].path", "logs[].columns.t_command", "logs[].topics.odometry",
+                          "identification.loss_scale", "identification.bounds.B1.min", "identification.derivative.window",
+                          "identification.max_condition", "plots"}) {
+    EXPECT_NE(o.out.find(key), std::string::npos) << key << "\n" << o.out;
+  }
+  EXPECT_EQ(o.out.find("excitation.sample_time"), std::string::npos) << "excite's keys belong to `keys excite`";
+  EXPECT_EQ(o.out.find("budget.evaluations"), std::string::npos);
+  o = RunCli("keys excite", dir);
+  ASSERT_EQ(o.code, 0) << o.err;
+  for (const char* key : {"output", "plant.B", "excitation.sample_time", "excitation.u_ref.prbs_order",
+                          "excitation.omega_ref.frequencies", "noise.outlier_fraction"}) {
+    EXPECT_NE(o.out.find(key), std::string::npos) << key << "\n" << o.out;
+  }
+  EXPECT_EQ(o.out.find("identification.loss"), std::string::npos);
+  o = RunCli("keys identfy", dir);
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("did you mean 'identify'?"), std::string::npos) << o.err;
 }
 
 }  // namespace
