@@ -65,8 +65,15 @@ TEST_F(LogFile, AQuotedLineBreakAtABlockBoundaryStaysInItsRecord) {
   const std::string header_start = "t,u_ref,omega_ref,u,\"ome";
   const std::size_t block = 1u << 20;
   std::string text;
-  while (text.size() + 100 < block - header_start.size()) text += "# " + std::string(96, 'x') + "\n";
-  text += "#" + std::string(block - header_start.size() - text.size() - 2, 'y') + "\n";
+  // Appended piece by piece (g++ 12 reports a false -Wrestrict on "#" + string).
+  while (text.size() + 100 < block - header_start.size()) {
+    text += "# ";
+    text.append(96, 'x');
+    text += '\n';
+  }
+  text += '#';
+  text.append(block - header_start.size() - text.size() - 1, 'y');
+  text += '\n';
   ASSERT_EQ(text.size() + header_start.size(), block);
   text += header_start + "\nga\"\n0,0,0,0,0\n0.01,1,1,0.5,2\n";
   Write(text);
