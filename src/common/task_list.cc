@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <utility>
 
-#include "cleggtune/common/thread_pool.h"
+#include "cleggtune/common/task_executor.h"
 
 namespace cleggtune {
 
 void TaskList::Add(std::string phase, std::function<void()> job) {
-  jobs_.push_back({std::move(phase), std::move(job)});
+  jobs_.push_back({std::move(phase), std::move(job), {}});
+}
+
+void TaskList::Add(std::string phase, std::function<void()> job, std::function<void(ByteCodec&)> result) {
+  jobs_.push_back({std::move(phase), std::move(job), std::move(result)});
 }
 
 void TaskList::Then(std::function<void()> step) { steps_.push_back(std::move(step)); }
@@ -19,16 +23,29 @@ std::size_t TaskList::Count(const std::string& phase) const {
 }
 
 void TaskList::Run(int threads, const Progress& progress) {
+  ThreadPoolExecutor local;
+  Run(local, threads, progress);
+}
+
+void TaskList::Run(TaskExecutor& executor, int threads, const Progress& progress) {
   std::vector<Job> jobs = std::move(jobs_);
   std::vector<std::function<void()>> steps = std::move(steps_);
   jobs_.clear();
   steps_.clear();
   const std::size_t total = jobs.size();
-  ParallelFor(
-      total, threads, [&](std::size_t i) { jobs[i].run(); },
-      [&](std::size_t done) {
-        if (progress) progress(jobs[std::min(done, total) - 1].phase, done, total);
-      });
+  // Equal costs: the jobs start in list order.
+  std::vector<ExecutorTask> tasks(total);
+  for (std::size_t i = 0; i < total; ++i) {
+    tasks[i].run = [&job = jobs[i]](TaskContext&) { job.run(); };
+    tasks[i].result = jobs[i].result;
+  }
+  RunSpec spec;
+  spec.threads = threads;
+  spec.stop_on_cancel = true;
+  if (progress) {
+    spec.on_done = [&](std::size_t done, std::size_t n) { progress(jobs[std::min(done, n) - 1].phase, done, n); };
+  }
+  executor.Run(tasks, spec);
   for (const auto& step : steps) step();
 }
 

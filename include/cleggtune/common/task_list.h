@@ -7,6 +7,11 @@
 // waits for the slowest job of the one before. Each job writes its result to
 // a place fixed when it was added (by index, never by arrival), so what the
 // list computes does not depend on the thread count.
+//
+// A job added with a result codec (common/byte_codec.h) can run on another
+// process of a distributed run (common/task_executor.h): it runs on one rank
+// and the codec reads its result into the same place on every other rank;
+// a job without one runs on every rank.
 #pragma once
 
 #include <cstddef>
@@ -14,7 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/byte_codec.h"
+
 namespace cleggtune {
+
+class TaskExecutor;
 
 class TaskList {
  public:
@@ -25,6 +34,8 @@ class TaskList {
 
   // `phase` names the job's study in progress reports ("K_Cl sweep", ...).
   void Add(std::string phase, std::function<void()> job);
+  // `result` writes or reads what `job` computes (the places it assigns).
+  void Add(std::string phase, std::function<void()> job, std::function<void(ByteCodec&)> result);
   // A step that needs the results of the jobs added before it (a summary).
   void Then(std::function<void()> step);
 
@@ -37,11 +48,15 @@ class TaskList {
   // the list. A job's exception is rethrown (the steps do not run); Ctrl-C
   // throws Cancelled once the running jobs have returned.
   void Run(int threads, const Progress& progress = {});
+  // The same through `executor` (e.g. the ranks of an MPI run: every rank
+  // runs the same list, and `progress` is called on the root only).
+  void Run(TaskExecutor& executor, int threads, const Progress& progress = {});
 
  private:
   struct Job {
     std::string phase;
     std::function<void()> run;
+    std::function<void(ByteCodec&)> result;
   };
   std::vector<Job> jobs_;
   std::vector<std::function<void()>> steps_;
