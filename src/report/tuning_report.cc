@@ -494,6 +494,7 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
   j["out_dir"] = r.out_dir;
   j["figure"] = r.figure;
   j["threads"] = r.threads;
+  j["ranks"] = r.ranks;
   j["versions"] = {{"cleggtune", CLEGGTUNE_VERSION}, {"nlopt", internal::NloptVersion()}};
   j["wall_ms"] = r.wall_ms;
   return j.dump(indent);

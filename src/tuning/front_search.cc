@@ -13,9 +13,11 @@
 #include <utility>
 
 #include "cleggtune/common/rng.h"
+#include "cleggtune/common/task_executor.h"
 #include "cleggtune/common/thread_pool.h"
 #include "cleggtune/tuning/design.h"
 #include "cleggtune/tuning/surrogate.h"
+#include "tuning/archive_codec.h"
 #include "tuning/nlopt_search.h"
 
 namespace cleggtune::tuning {
@@ -231,9 +233,11 @@ struct Task {
   double direct_worst = 1.0;  // kGlobalThenLocal: worst feasible f~ before the round
 
   std::vector<ArchiveEntry> evals;
+  std::vector<bool> computed;  // evals[i] was computed by this task (not found in the cache)
   long queries = 0;
   std::vector<std::string> nlopt_results;
   std::exception_ptr error;
+  TaskContext* context = nullptr;  // while the task runs (common/task_executor.h)
 };
 
 class Search {
@@ -256,6 +260,7 @@ class Search {
     }
     threads_ = options_.threads > 0 ? options_.threads
                                     : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    executor_ = options_.executor ? options_.executor : &ProcessExecutor();
     remaining_ = options_.max_evaluations;
   }
 
@@ -301,6 +306,8 @@ class Search {
   void RunCobyla(Task& task, const ArchiveEntry& start, long budget);
   void RunDirect(Task& task, long budget);
   void RunRound(std::vector<Task>& tasks, const std::string& phase);
+  // On the root, for each evaluation a task computed (on any rank).
+  bool OnRecord(const std::string& record);
   Task LocalTask(std::string label, const Subproblem& s, std::size_t start, long budget,
                  double initial_step) const;
 
@@ -349,6 +356,7 @@ class Search {
   int objective_[2] = {0, 1};
   std::vector<Bound> bounds_;
   int threads_ = 1;
+  TaskExecutor* executor_ = nullptr;
 
   std::vector<ArchiveEntry> archive_;
   std::map<EvaluationCache::Key, std::size_t> archive_index_;
@@ -364,7 +372,11 @@ class Search {
   std::atomic<bool> interrupted_{false};
   std::atomic<long> new_evaluations_{0};
   std::atomic<long> simulations_{0};
-  std::mutex callback_mutex_;
+  // Keys computed in this session (simulations_ counts them once, however
+  // many ranks computed one), and (root) those already passed to
+  // on_new_evaluation.
+  std::set<EvaluationCache::Key> computed_keys_;
+  std::set<EvaluationCache::Key> recorded_keys_;
   std::string message_;
 };
 
@@ -418,6 +430,7 @@ ArchiveEntry Search::MakeEntry(const std::vector<double>& x, std::vector<double>
 bool Search::Query(Task& task, const double* xp, ArchiveEntry* out) {
   if (task.queries >= task.budget) return false;
   if (options_.stop && options_.stop->load()) interrupted_ = true;
+  if (task.context && task.context->StopRequested()) interrupted_ = true;
   if (Stopping()) return false;
   if (SecondsLeft() <= 0) {
     time_up_ = true;
@@ -429,6 +442,7 @@ bool Search::Query(Task& task, const double* xp, ArchiveEntry* out) {
   const EvaluationCache::Key key = EvaluationCache::MakeKey(parameters);
   Evaluation e;
   bool preloaded = false;
+  bool computed = false;
   if (!cache_->FindOrReserve(key, &e, &preloaded)) {
     // This thread computes the key; others asking for it wait, so every
     // distinct evaluation is computed once whatever the number of threads.
@@ -439,24 +453,25 @@ bool Search::Query(Task& task, const double* xp, ArchiveEntry* out) {
     }
     try {
       e = problem_.Evaluate(x);
-      ++simulations_;
-      if (callbacks_.on_new_evaluation) {
+      // To the root's OnRecord at once (evaluations.csv is appended as they come).
+      if (task.context && (callbacks_.on_new_evaluation || executor_->ranks() > 1)) {
         ArchiveEntry fresh = MakeEntry(x, parameters, e);
         fresh.subproblem = task.label;
-        std::lock_guard<std::mutex> lock(callback_mutex_);
-        callbacks_.on_new_evaluation(fresh);
+        task.context->Emit(Encode(fresh));
       }
     } catch (...) {
       cache_->Release(key);
       throw;
     }
     cache_->Fulfil(key, e);
+    computed = true;
   }
   ++task.queries;
   ArchiveEntry entry = MakeEntry(x, std::move(parameters), e);
   entry.subproblem = task.label;
   entry.replayed = preloaded;
   task.evals.push_back(entry);
+  task.computed.push_back(computed);
   if (out) *out = std::move(entry);
   return true;
 }
@@ -620,34 +635,52 @@ void Search::RunTask(Task& task) {
 void Search::RunRound(std::vector<Task>& tasks, const std::string& phase) {
   if (tasks.empty()) return;
   ++rounds_;
-  // Largest budgets first (LPT scheduling) so that no thread is left with a
-  // long task at the end; the execution order changes nothing in the results.
-  std::vector<std::size_t> order(tasks.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return tasks[a].budget > tasks[b].budget; });
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i = next++; i < tasks.size(); i = next++) RunTask(tasks[order[i]]);
-  };
-  const int helpers = std::min<int>(threads_, static_cast<int>(tasks.size())) - 1;
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(std::max(helpers, 0)));
-  for (int i = 0; i < helpers; ++i) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  // The executor (common/task_executor.h) runs the tasks on this process's
+  // threads or on the ranks of an MPI run, largest budgets first (LPT
+  // scheduling, so that no thread is left with a long task at the end); each
+  // task's result (its evaluations, queries and NLopt outcomes) comes back
+  // into its Task on every rank, and nothing below depends on where or in
+  // which order the tasks ran.
+  std::vector<ExecutorTask> jobs(tasks.size());
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    Task& t = tasks[i];
+    jobs[i].cost = static_cast<double>(t.budget);
+    jobs[i].run = [this, &t](TaskContext& context) {
+      t.context = &context;
+      RunTask(t);
+      t.context = nullptr;
+      if (t.error) std::rethrow_exception(t.error);
+    };
+    jobs[i].result = [&t](ByteCodec& c) { CodeAll(c, t.evals, t.computed, t.queries, t.nlopt_results); };
+  }
+  RunSpec spec;
+  spec.threads = threads_;
+  spec.stop_on_cancel = false;  // Query polls the flag: the round ends as interrupted
+  spec.on_record = [this](const std::string& record) { return OnRecord(record); };
+  executor_->Run(jobs, spec);
 
   // Merge in task order: the archive does not depend on which thread ran what.
   for (Task& t : tasks) {
-    if (t.error) std::rethrow_exception(t.error);
     queries_ += t.queries;
     remaining_ -= t.queries;
     for (const std::string& r : t.nlopt_results) ++nlopt_results_[r];
-    for (ArchiveEntry& e : t.evals) {
+    for (std::size_t k = 0; k < t.evals.size(); ++k) {
+      ArchiveEntry& e = t.evals[k];
       EvaluationCache::Key key = EvaluationCache::MakeKey(e.parameters);
+      // Evaluations another rank computed answer this rank's later queries.
+      cache_->Insert(key, e.evaluation);
+      if (t.computed[k] && computed_keys_.insert(key).second) ++simulations_;
       if (archive_index_.emplace(std::move(key), archive_.size()).second) archive_.push_back(std::move(e));
     }
     t.evals.clear();
+  }
+  // A stop or the end of the time budget seen by one rank's tasks ends the
+  // search on every rank after the same round.
+  const std::vector<std::string> flags =
+      executor_->AllGather(std::string{static_cast<char>(interrupted_.load()), static_cast<char>(time_up_.load())});
+  for (const std::string& f : flags) {
+    if (f.size() == 2 && f[0]) interrupted_ = true;
+    if (f.size() == 2 && f[1]) time_up_ = true;
   }
   if (callbacks_.on_progress) {
     SearchProgress progress;
@@ -658,6 +691,21 @@ void Search::RunRound(std::vector<Task>& tasks, const std::string& phase) {
     progress.front_size = CurrentFront().size();
     callbacks_.on_progress(progress);
   }
+}
+
+bool Search::OnRecord(const std::string& record) {
+  ArchiveEntry e;
+  Decode(record, &e);
+  // Two ranks may compute the same point in one round: it is recorded once.
+  if (!recorded_keys_.insert(EvaluationCache::MakeKey(e.parameters)).second) return true;
+  if (callbacks_.on_new_evaluation) callbacks_.on_new_evaluation(e);
+  // Across ranks the root counts the new evaluations for max_new_evaluations
+  // (in one process Query counts them exactly): the round stops once the
+  // limit is reached, with the evaluations already running finished.
+  if (executor_->ranks() > 1 && options_.max_new_evaluations >= 0 &&
+      static_cast<long>(recorded_keys_.size()) >= options_.max_new_evaluations)
+    return false;
+  return true;
 }
 
 std::vector<std::size_t> Search::CurrentFront() const {
@@ -1382,7 +1430,8 @@ void Search::SurrogateSearch() {
   // larger rounds: the model's cost per round grows with the archive).
   const long batch = std::clamp<long>(std::max(std::min<long>(e / 40, 24), e / 80), 4, 64);
   while (!Stopping() && remaining_ > 0) {
-    if (SecondsLeft() <= 0) {
+    // Every rank of a distributed search takes the same branch.
+    if (executor_->AnyRank(SecondsLeft() <= 0)) {
       time_up_ = true;
       break;
     }

@@ -15,12 +15,15 @@
 #include <stdexcept>
 
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/byte_codec.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/output_directory.h"
+#include "cleggtune/common/task_executor.h"
 #include "cleggtune/report/tuning_report.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
+#include "tuning/archive_codec.h"
 #include "tuning/evaluations_csv.h"
 
 namespace cleggtune::tuning {
@@ -89,6 +92,7 @@ FrontSearchOptions SearchOptionsOf(const TuningStudy& t, const TuneOptions& opt)
   if (opt.max_evaluations > 0) o.max_evaluations = opt.max_evaluations;
   if (opt.max_seconds > 0) o.max_seconds = opt.max_seconds;
   o.stop = opt.stop;
+  o.executor = opt.executor;
   return o;
 }
 
@@ -101,6 +105,33 @@ struct Resume {
   long preloaded = 0;  // distinct (controller, gains) among them
   long rejected = 0;   // rows that failed the checks
 };
+
+}  // namespace
+
+// What the root read for --resume travels to the other ranks of a
+// distributed study (they read no file of the results directory).
+namespace internal {
+void Code(ByteCodec& c, EvaluationRow& row) {
+  CodeAll(c, row.controller, row.subproblem, row.parameters, row.evaluation, row.feasible);
+}
+}  // namespace internal
+
+namespace {
+
+void Code(ByteCodec& c, Resume& r) { CodeAll(c, r.previous, r.preloaded, r.rejected); }
+
+// The searches' starting point: the evaluations read back, by controller.
+TuningSession SessionFrom(const std::vector<ControllerConfig>& tuned, const Resume& resume) {
+  TuningSession session;
+  for (const ControllerConfig& c : tuned) session.caches[c.name] = std::make_unique<EvaluationCache>();
+  for (const internal::EvaluationRow& row : resume.previous) {
+    if (const auto it = session.caches.find(row.controller); it != session.caches.end())
+      it->second->Preload(EvaluationCache::MakeKey(row.parameters), row.evaluation);
+  }
+  session.preloaded = resume.preloaded;
+  session.resume_rejected = resume.rejected;
+  return session;
+}
 
 Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const TuneOptions& opt,
                                const std::vector<std::string>& parameter_names,
@@ -248,6 +279,7 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
   }
   res.preloaded = session.preloaded;
   res.resume_rejected = session.resume_rejected;
+  res.ranks = (opt.executor ? *opt.executor : ProcessExecutor()).ranks();
 
   // The searches, one controller after the other (each in parallel).
   long new_left = opt.stop_after;
@@ -317,21 +349,30 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   const std::vector<ControllerConfig> tuned = TunedControllers(t);
   const std::vector<std::string> parameter_names = StudyParameterNames(tuned);
   const std::vector<std::string> metric_names = ClosedLoopProblem::RunMetricNames();
+  TaskExecutor& executor = opt.executor ? *opt.executor : ProcessExecutor();
+  if (!executor.is_root()) {
+    // Another rank of a distributed study: the same searches from the
+    // evaluations the root read, and no file touched (not even the lock).
+    std::string bytes;
+    executor.Broadcast(&bytes);
+    Resume resume;
+    Decode(bytes, &resume);
+    TuningStudyResult res = RunTuning(t, opt, SessionFrom(tuned, resume));
+    res.out_dir = out_dir;
+    return res;
+  }
 
   // One writer per directory: a second `tune` on the same --out fails here,
   // and a device or link planted under a name we write is refused now.
   OutputDirectory out = OutputDirectory::Open(out_dir, "tune");
   out.CheckTargets(TuningResultFiles(t));
   Resume resume = PrepareResultsDirectory(out, t, opt, parameter_names, metric_names);
-
-  TuningSession session;
-  for (const ControllerConfig& c : tuned) session.caches[c.name] = std::make_unique<EvaluationCache>();
-  for (const internal::EvaluationRow& row : resume.previous) {
-    if (const auto it = session.caches.find(row.controller); it != session.caches.end())
-      it->second->Preload(EvaluationCache::MakeKey(row.parameters), row.evaluation);
+  if (executor.ranks() > 1) {
+    std::string bytes = Encode(resume);
+    executor.Broadcast(&bytes);
   }
-  session.preloaded = resume.preloaded;
-  session.resume_rejected = resume.rejected;
+
+  TuningSession session = SessionFrom(tuned, resume);
   // Every evaluation is on disk as soon as it is computed (one flushed line).
   internal::AppendLog log(out.PathOf("evaluations.csv"));
   session.on_new_evaluation = [&log](const std::string& controller, const ArchiveEntry& e) {

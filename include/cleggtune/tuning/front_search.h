@@ -51,6 +51,11 @@
 // evaluations are merged into the archive in task order. The one allowed
 // nondeterminism is the wall-time budget: when it stops a search, the
 // result's status says so.
+//
+// The tasks of a round go to a TaskExecutor (common/task_executor.h): this
+// process's threads, or the ranks of an MPI run, each of which runs the same
+// search and merges every task's results (docs/distributed.md); the result
+// is the same bit for bit.
 #pragma once
 
 #include <array>
@@ -67,6 +72,10 @@
 
 #include "cleggtune/tuning/pareto.h"
 #include "cleggtune/tuning/problem.h"
+
+namespace cleggtune {
+class TaskExecutor;
+}
 
 namespace cleggtune::tuning {
 
@@ -105,6 +114,9 @@ struct FrontSearchOptions {
   // session (-1: no limit), or when *stop becomes true.
   long max_new_evaluations = -1;
   const std::atomic<bool>* stop = nullptr;
+  // Where the rounds' tasks run; null: ProcessExecutor() (the threads of
+  // this process, or the MPI ranks of a distributed run).
+  TaskExecutor* executor = nullptr;
 
   // Names the first problem found (unknown metric, bad budget, ...).
   bool IsValid(const Problem& problem, std::string* error) const;
@@ -167,7 +179,7 @@ struct FrontSearchResult {
   // Archive indices of the front's ends: [0] min f1, [1] min f2.
   std::array<std::optional<std::size_t>, 2> anchors;
   long queries = 0;      // objective queries made (<= max_evaluations)
-  long simulations = 0;  // evaluations computed in this session
+  long simulations = 0;  // distinct evaluations computed in this session (by any rank)
   long replayed = 0;     // archive entries answered from preloaded cache entries
   long infeasible = 0;   // archive entries that are not feasible (incl. not completed)
   long not_completed = 0;  // runs that stopped early (diverged)
@@ -190,7 +202,9 @@ struct SearchProgress {
 
 struct FrontSearchCallbacks {
   // Once per evaluation computed in this session, serialised (called under a
-  // lock from worker threads): e.g. appending it to evaluations.csv at once.
+  // lock from worker threads, and in a distributed search on the root only,
+  // for the evaluations of every rank as they arrive): e.g. appending it to
+  // evaluations.csv at once.
   std::function<void(const ArchiveEntry&)> on_new_evaluation;
   // From the calling thread, after each round.
   std::function<void(const SearchProgress&)> on_progress;

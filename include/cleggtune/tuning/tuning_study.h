@@ -43,6 +43,10 @@ struct TuneOptions {
   long stop_after = -1;
   const std::atomic<bool>* stop = nullptr;
   bool draw_figure = true;  // pareto.svg/png (needs gnuplot; skipped with a note otherwise)
+  // Where the searches' rounds run (common/task_executor.h); null:
+  // ProcessExecutor(). In a distributed study every rank calls
+  // RunTuningStudy; only the root touches the results directory.
+  TaskExecutor* executor = nullptr;
   std::function<void(const std::string& controller, const SearchProgress& progress)> on_progress;
   // Notes for the user (e.g. what --overwrite discards), when they happen.
   std::function<void(const std::string& note)> on_note;
@@ -92,7 +96,8 @@ struct TuningStudyResult {
   // count, non-finite or negative metrics): evaluated again, never replayed.
   long resume_rejected = 0;
   std::string figure;    // "pareto.svg, pareto.png" or why it was skipped
-  int threads = 1;
+  int threads = 1;       // per rank
+  int ranks = 1;         // processes of a distributed study (docs/distributed.md)
   long evaluations_budget = 0;  // per controller, as used (recipe or override)
   double seconds_budget = 0.0;
   double wall_ms = 0.0;
@@ -116,6 +121,8 @@ TuningStudyResult RunTuning(const TuningStudy& study, const TuneOptions& options
 // --overwrite rules, evaluations appended as they come, and the final set of
 // files written together. Throws ConfigError for a --resume whose study.yaml
 // differs from the study's (and the other refusals), std::runtime_error for I/O.
+// On a rank other than the root of a distributed study: RunTuning from the
+// evaluations the root read for --resume, and nothing written.
 TuningStudyResult RunTuningStudy(const TuningStudy& study, const TuneOptions& options = {});
 
 // The gains every evaluation of a study records (evaluations.csv's and the
