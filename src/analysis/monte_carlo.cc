@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "analysis/analysis_codec.h"
 #include "cleggtune/common/rng.h"
 
 namespace cleggtune {
@@ -108,13 +109,16 @@ void AddMonteCarlo(const Scenario& scenario, const ControllerConfig& smc, const 
     draw.index = n;
     draw.B = DrawB(scenario.plant.B, options.band, options.seed, n);
     for (int c = 0; c < 2; ++c) {
-      tasks->Add(phase, [&draw, c, scenario, smc, smc_clegg] {
-        Scenario s = scenario;
-        s.plant.B = draw.B;
-        const ClosedLoop loop(s);
-        const ControllerConfig& cc = c == 0 ? smc : smc_clegg;
-        (c == 0 ? draw.smc : draw.smc_clegg) = ToRecord(ToString(s.plant.platform), loop.Run(cc));
-      });
+      tasks->Add(
+          phase,
+          [&draw, c, scenario, smc, smc_clegg] {
+            Scenario s = scenario;
+            s.plant.B = draw.B;
+            const ClosedLoop loop(s);
+            const ControllerConfig& cc = c == 0 ? smc : smc_clegg;
+            (c == 0 ? draw.smc : draw.smc_clegg) = ToRecord(ToString(s.plant.platform), loop.Run(cc));
+          },
+          [&draw, c](ByteCodec& codec) { Code(codec, c == 0 ? draw.smc : draw.smc_clegg); });
     }
   }
   tasks->Then([mc] { Finish(mc); });

@@ -298,11 +298,14 @@ void AddStabilityMap(const Scenario& scenario, const ControllerConfig& controlle
       ControllerConfig c = controller;
       c.lambda1 = map->radius.row_values()[i];
       c.k_d = map->radius.col_values()[j];
-      tasks->Add("stability map", [map, i, j, scenario, c, mode, options] {
-        const StabilityResult r = AnalyseLocalStability(scenario, c, mode, options);
-        map->radius.At(i, j) = r.radius_excluding_neutral;
-        map->verdict.At(i, j) = r.verdict;
-      });
+      tasks->Add(
+          "stability map",
+          [map, i, j, scenario, c, mode, options] {
+            const StabilityResult r = AnalyseLocalStability(scenario, c, mode, options);
+            map->radius.At(i, j) = r.radius_excluding_neutral;
+            map->verdict.At(i, j) = r.verdict;
+          },
+          [map, i, j](ByteCodec& codec) { CodeAll(codec, map->radius.At(i, j), map->verdict.At(i, j)); });
     }
 }
 

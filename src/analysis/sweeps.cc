@@ -3,6 +3,8 @@
 #include <functional>
 #include <memory>
 
+#include "analysis/analysis_codec.h"
+
 namespace cleggtune {
 namespace {
 
@@ -21,10 +23,13 @@ void AddParameterSweep(const Scenario& scenario, const ControllerConfig& control
     Scenario s = scenario;
     ControllerConfig c = controller;
     apply(s, c, values[v]);
-    tasks->Add(name + " sweep", [point, s, c] {
-      const ClosedLoop loop(s);
-      point->run = ToRecord(ToString(s.plant.platform), loop.Run(c));
-    });
+    tasks->Add(
+        name + " sweep",
+        [point, s, c] {
+          const ClosedLoop loop(s);
+          point->run = ToRecord(ToString(s.plant.platform), loop.Run(c));
+        },
+        [point](ByteCodec& codec) { Code(codec, point->run); });
   }
 }
 
@@ -52,7 +57,9 @@ void AddKclSweep(const Scenario& scenario, const ControllerConfig& smc_clegg, co
     point->value = values[v];
     ControllerConfig c = smc_clegg;
     c.k_cl = values[v];
-    tasks->Add("K_Cl sweep", [point, loop, platform, c] { point->run = ToRecord(platform, loop->Run(c)); });
+    tasks->Add(
+        "K_Cl sweep", [point, loop, platform, c] { point->run = ToRecord(platform, loop->Run(c)); },
+        [point](ByteCodec& codec) { Code(codec, point->run); });
   }
 }
 

@@ -17,6 +17,7 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/output_directory.h"
+#include "cleggtune/common/task_executor.h"
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
@@ -50,9 +51,13 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     committed = InputFile::Open(path, "tables file (--check)").ReadAll();
   }
 
+  // Under MPI every rank runs the reproduction's jobs (common/task_list.h);
+  // rank 0 alone writes (the others' output goes nowhere).
+  const bool root = ProcessExecutor().is_root();
+
   // The directory is locked before the work (a second writer fails now).
   std::optional<OutputDirectory> dir;
-  if (!args.check) {
+  if (!args.check && root) {
     dir.emplace(OutputDirectory::Open(out, "reproduce"));
     dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html"});
   }
@@ -67,6 +72,7 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
                        std::to_string(total) + " (" + phase + ") " + Fixed(s, 1) + " s");
   };
   const Reproduction rep = RunReproduction(rs.study, rs.options, progress);
+  if (!root) return 0;
 
   if (args.check) {
     cli::EndProgress();

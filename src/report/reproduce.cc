@@ -6,10 +6,20 @@
 #include <memory>
 #include <stdexcept>
 
+#include "analysis/analysis_codec.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/common/task_executor.h"
 #include "cleggtune/common/thread_pool.h"
 
 namespace cleggtune {
+
+// A job's result, for a distributed reproduction (common/task_list.h); in
+// this namespace so that the codec templates find them by argument lookup.
+void Code(ByteCodec& c, RunEvidence& e) {
+  CodeAll(c, e.tail_start, e.tail_max_error, e.tail_rms_error, e.dominant_hz, e.dominant_amplitude, e.tracks);
+}
+void Code(ByteCodec& c, Table1Row& row) { CodeAll(c, row.run, row.evidence, row.result); }
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -55,9 +65,12 @@ Scenario ScenarioFor(const StudyConfig& study, PlatformMode mode, const Integrat
 void AddTable1(const Scenario& s, const Pair& pair, const ReproduceOptions& options, PlatformReproduction* pl,
                TaskList* tasks) {
   auto add = [&](Table1Row* row, const ControllerConfig& c) {
-    tasks->Add("table 1", [row, s, c, tail = options.tail_window, bound = options.tracking_bound] {
-      *row = RunTable1Row(s, c, tail, bound);
-    });
+    tasks->Add(
+        "table 1",
+        [row, s, c, tail = options.tail_window, bound = options.tracking_bound] {
+          *row = RunTable1Row(s, c, tail, bound);
+        },
+        [row](ByteCodec& codec) { Code(codec, *row); });
   };
   add(&pl->table1.smc, pair.smc);
   add(&pl->table1.smc_clegg, pair.smc_clegg);
@@ -71,11 +84,14 @@ void AddIntegratorCheck(Scenario s, const IntegratorOptions& study_integrator, c
   auto add = [&](IntegratorCheckRow* row, const ControllerConfig& c) {
     row->platform = ToString(s.plant.platform);
     row->controller = c.name;
-    tasks->Add("integrator check", [row, s, c] {
-      const RunResult r = ClosedLoop(s).Run(c);
-      row->metrics = r.metrics;
-      row->status = r.status;
-    });
+    tasks->Add(
+        "integrator check",
+        [row, s, c] {
+          const RunResult r = ClosedLoop(s).Run(c);
+          row->metrics = r.metrics;
+          row->status = r.status;
+        },
+        [row](ByteCodec& codec) { CodeAll(codec, row->metrics, row->status); });
   };
   add(&pl->integrator_check->smc, pair.smc);
   add(&pl->integrator_check->smc_clegg, pair.smc_clegg);
@@ -86,9 +102,9 @@ void AddGainSetStability(const Scenario& s, const Pair& pair, const StabilityOpt
   auto add = [&](StabilityRow* row, const ControllerConfig& c, ResetMode mode) {
     row->platform = ToString(s.plant.platform);
     row->controller = c.name;
-    tasks->Add("stability", [row, s, c, mode, options] {
-      row->result = AnalyseLocalStability(s, c, mode, options);
-    });
+    tasks->Add(
+        "stability", [row, s, c, mode, options] { row->result = AnalyseLocalStability(s, c, mode, options); },
+        [row](ByteCodec& codec) { Code(codec, row->result); });
   };
   add(&pl->stability.smc_flow, pair.smc, ResetMode::kFlow);
   add(&pl->stability.smc_clegg_flow, pair.smc_clegg, ResetMode::kFlow);
@@ -121,8 +137,12 @@ void AddBInvariance(const Scenario& scenario, const Pair& pair, double band, con
   for (double& b : s.plant.B) b *= 1.0 + band;
   out->platform = ToString(pl->platform);
   const auto runs = std::make_shared<ControllerPair<RunResult>>();
-  tasks->Add("B invariance", [runs, s, c = pair.smc] { runs->smc = ClosedLoop(s).Run(c); });
-  tasks->Add("B invariance", [runs, s, c = pair.smc_clegg] { runs->smc_clegg = ClosedLoop(s).Run(c); });
+  tasks->Add(
+      "B invariance", [runs, s, c = pair.smc] { runs->smc = ClosedLoop(s).Run(c); },
+      [runs](ByteCodec& codec) { Code(codec, runs->smc); });
+  tasks->Add(
+      "B invariance", [runs, s, c = pair.smc_clegg] { runs->smc_clegg = ClosedLoop(s).Run(c); },
+      [runs](ByteCodec& codec) { Code(codec, runs->smc_clegg); });
   tasks->Then([runs, pl, out] {
     out->max_rel_diff = std::max(std::max(0.0, MaxRelDiff(runs->smc.metrics, pl->table1.smc.run.metrics)),
                                  MaxRelDiff(runs->smc_clegg.metrics, pl->table1.smc_clegg.run.metrics));
@@ -294,7 +314,8 @@ Claims CompareClaims(const ControllerPair<Table1Row>& table1, double tail_window
 }
 
 Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& options,
-                             const ReproduceProgress& progress) {
+                             const ReproduceProgress& progress, TaskExecutor* executor) {
+  TaskExecutor& runner = executor ? *executor : ProcessExecutor();
   const double t0 = NowMs();
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("reproduce: " + error);
@@ -304,6 +325,7 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
   SelectControllerPair(study, &rep.smc, &rep.smc_clegg);
   rep.integrator = options.integrator ? *options.integrator : study.scenario.simulation.integrator;
   rep.threads = ResolveThreadCount(options.threads);
+  rep.ranks = runner.ranks();
   const Pair pair{rep.smc, rep.smc_clegg};
   IntegratorCheck& check = rep.integrator_check;
   check.used = rep.integrator;
@@ -363,7 +385,7 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
   }
 
   rep.runs = static_cast<long>(tasks.size() - tasks.Count("stability") - tasks.Count("stability map"));
-  tasks.Run(rep.threads, progress);
+  tasks.Run(runner, rep.threads, progress);
 
   for (PlatformReproduction& pl : rep.platforms) {
     pl.claims = CompareClaims(pl.table1, options.tail_window);

@@ -324,7 +324,7 @@ std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) 
     inv.push_back({{"platform", b.platform}, {"band", rep.options.monte_carlo.band}, {"max_rel_diff", b.max_rel_diff}});
   j["b_invariance"] = inv;
 
-  json info = {{"wall_ms", rep.wall_ms}, {"threads", rep.threads}, {"runs", rep.runs}};
+  json info = {{"wall_ms", rep.wall_ms}, {"threads", rep.threads}, {"ranks", rep.ranks}, {"runs", rep.runs}};
   json versions = json::object();
   for (const auto& [name, value] : Versions()) versions[name] = value;
   info["versions"] = versions;

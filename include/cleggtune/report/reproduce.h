@@ -33,6 +33,8 @@
 
 namespace cleggtune {
 
+class TaskExecutor;
+
 struct ReproduceOptions {
   std::vector<PlatformMode> platforms{PlatformMode::kDynamic, PlatformMode::kKinematic,
                                       PlatformMode::kCompensated};
@@ -184,7 +186,8 @@ struct Reproduction {
   std::vector<BInvariance> b_invariance;        // the variants of `platforms` without a Monte-Carlo
   IntegratorCheck integrator_check;
   double wall_ms = 0.0;
-  int threads = 1;
+  int threads = 1;  // per rank
+  int ranks = 1;    // processes of a distributed run (docs/distributed.md)
   long runs = 0;  // closed-loop runs made
 };
 
@@ -199,8 +202,11 @@ void SelectControllerPair(const StudyConfig& study, ControllerConfig* smc, Contr
 // Runs everything. Throws std::invalid_argument for invalid options or a
 // study without an smc + smc_clegg pair; numerical outcomes (diverged runs)
 // are reported, never thrown.
+// The runs go to `executor` (null: ProcessExecutor(), the MPI ranks of a
+// distributed run; every rank then calls this and ends with the same
+// Reproduction).
 Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& options,
-                             const ReproduceProgress& progress = {});
+                             const ReproduceProgress& progress = {}, TaskExecutor* executor = nullptr);
 
 // Pieces, for tests and other callers.
 RunEvidence ComputeEvidence(const RunResult& result, double tail_window, double tracking_bound);
