@@ -11,6 +11,7 @@ endif()
 
 option(CLEGGTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CLEGGTUNE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(CLEGGTUNE_WITH_MPI "Distribute tune and reproduce over MPI ranks when MPI is found" ON)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -29,12 +30,28 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+# MPI is optional (docs/distributed.md): with it, `mpirun -n K cleggtune tune`
+# spreads a study over K processes; without it the binary is the same
+# single-process program. Only src/common/mpi_executor.cc includes <mpi.h>.
+set(CLEGGTUNE_MPI OFF)
+if(CLEGGTUNE_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(CLEGGTUNE_MPI ON)
+  endif()
+endif()
+message(STATUS "cleggtune: MPI ${CLEGGTUNE_MPI}")
 
 # The library: every .cc under src/ except the CLI. Each folder mirrors
 # include/cleggtune/<folder>; a new capability adds files, not CMake edits.
 file(GLOB_RECURSE CLEGGTUNE_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+if(CLEGGTUNE_MPI)
+  list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/common/mpi_stub\\.cc$")
+else()
+  list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/common/mpi_executor\\.cc$")
+endif()
 
 add_library(cleggtune ${CLEGGTUNE_LIB_SOURCES})
 add_library(cleggtune::cleggtune ALIAS cleggtune)
@@ -52,6 +69,10 @@ target_link_libraries(cleggtune
           PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::SQLITE3)
 target_compile_definitions(cleggtune PRIVATE
   CLEGGTUNE_VERSION="${PROJECT_VERSION}")
+if(CLEGGTUNE_MPI)
+  target_link_libraries(cleggtune PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(cleggtune PRIVATE CLEGGTUNE_HAVE_MPI=1)
+endif()
 
 file(GLOB_RECURSE CLEGGTUNE_CLI_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)

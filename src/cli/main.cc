@@ -1,5 +1,8 @@
 // The one binary. Parses the command line, runs the chosen subcommand, and is
 // the only place that turns errors into exit codes: bad user input -> 2.
+// Under an MPI launcher (docs/distributed.md) every rank runs this; `tune`
+// and `reproduce` spread their work over the ranks, every other command runs
+// on rank 0 alone, and all ranks exit with rank 0's code.
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -11,9 +14,13 @@
 #include <unistd.h>
 
 #include <new>
+#include <set>
+#include <string>
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/mpi_session.h"
+#include "cleggtune/common/task_executor.h"
 #include "cli/command.h"
 
 namespace cleggtune::cli {
@@ -40,6 +47,11 @@ void InstallStopHandlers() {
 
 int CancelledExitCode() { return 128 + (g_signal != 0 ? static_cast<int>(g_signal) : SIGINT); }
 
+// The commands whose work the ranks of an MPI run share.
+const std::set<std::string> kDistributedCommands = {"tune", "reproduce"};
+
+int RunMain(int argc, char** argv, cleggtune::DistributedSession* session, std::string* error);
+
 }  // namespace
 
 std::vector<CommandEntry>& CommandRegistry() {
@@ -62,7 +74,24 @@ void EndProgress() {
 }  // namespace cleggtune::cli
 
 int main(int argc, char** argv) {
-  using namespace cleggtune::cli;
+  std::unique_ptr<cleggtune::DistributedSession> session;
+  try {
+    session = cleggtune::DistributedSession::Start(&argc, &argv);
+  } catch (const std::exception& e) {
+    std::cerr << "error: cannot start MPI: " << e.what() << "\n";
+    return 1;
+  }
+  std::string error;
+  int code = cleggtune::cli::RunMain(argc, argv, session.get(), &error);
+  cleggtune::SetProcessExecutor(nullptr);
+  if (session) code = session->Finish(code, error);
+  return code;
+}
+
+namespace cleggtune::cli {
+namespace {
+
+int RunMain(int argc, char** argv, cleggtune::DistributedSession* session, std::string* error) {
   CLI::App app{"cleggtune: sliding-mode control with a Clegg integrator for mobile manipulators"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("cleggtune ") + CLEGGTUNE_VERSION);
@@ -89,6 +118,16 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, action] : actions) {
       if (sub->parsed()) {
+        if (session && session->ranks() > 1) {
+          if (kDistributedCommands.count(sub->get_name())) {
+            cleggtune::SetProcessExecutor(&session->executor());
+          } else if (session->rank() != 0) {
+            return 0;  // rank 0 runs it; this rank waits for its exit code
+          } else {
+            std::cerr << "note: `" << sub->get_name() << "` runs on rank 0 alone (only tune and reproduce use "
+                      << "the " << session->ranks() << " ranks)\n";
+          }
+        }
         const int code = action();
         // A command that finished its work although Ctrl-C came still says so.
         if (code == 0 && cleggtune::CancellationRequested()) return CancelledExitCode();
@@ -100,19 +139,32 @@ int main(int argc, char** argv) {
   } catch (const cleggtune::Cancelled&) {
     EndProgress();
     std::cerr << "interrupted: stopped before writing results; nothing was replaced\n";
+    *error = "interrupted";
     return CancelledExitCode();
   } catch (const std::bad_alloc&) {
     EndProgress();
     std::cerr << "error: out of memory (std::bad_alloc); the study asks for more memory than this "
                  "machine has: reduce its duration, sample count or log sizes\n";
+    *error = "out of memory";
     return 1;
   } catch (const cleggtune::ConfigError& e) {
     std::cerr << "error: " << e.what() << "\n";
+    *error = e.what();
     return 2;
   } catch (const std::invalid_argument& e) {
     std::cerr << "error: " << e.what() << "\n";
+    *error = e.what();
     return 2;
+  } catch (const cleggtune::RootEnded& e) {
+    return e.exit_code();  // another rank: rank 0 has ended the run
+  } catch (const cleggtune::RankLost& e) {
+    // Not an interruption even if the launcher's SIGTERM came with it.
+    EndProgress();
+    std::cerr << "error: " << e.what() << "; the run ended (what was on disk is kept: continue with --resume)\n";
+    *error = e.what();
+    return 1;
   } catch (const std::exception& e) {
+    *error = e.what();
     if (cleggtune::CancellationRequested()) {
       EndProgress();
       std::cerr << "interrupted: " << e.what() << "\n";
@@ -122,3 +174,6 @@ int main(int argc, char** argv) {
     return 1;
   }
 }
+
+}  // namespace
+}  // namespace cleggtune::cli
