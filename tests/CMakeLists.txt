@@ -25,8 +25,14 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
     CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEGGTUNE_CLI="$<TARGET_FILE:cleggtune_cli>")
   add_dependencies(${target} cleggtune_cli)
+  # The MPI tests (tests/mpi) start several processes each and time how
+  # quickly a lost rank is noticed: one at a time.
+  set(serial FALSE)
+  if(folder STREQUAL "mpi")
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+                       DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL ${serial})
 endforeach()
 
 # A tiny consumer project built against the installed tree (find_package).
