@@ -4,9 +4,9 @@
 //
 // Topology: a star. Rank 0 (the root) hands out the tasks of a round in
 // longest-first order to its own worker threads and, on request, to the
-// other ranks (each asks for as many tasks as it has threads, and for one
-// more with each result it returns); it receives every result and sends all
-// of them to every rank when the round is complete. Records a task emits
+// other ranks (each asks for two tasks per thread, and for one more with
+// each result it returns); it receives every result and sends all of them
+// to every rank when the round is complete. Records a task emits
 // (e.g. an evaluation for the live evaluations.csv) are sent to the root as
 // they are made.
 //
@@ -64,6 +64,10 @@ constexpr double kHeartbeatSeconds = 0.1;
 constexpr double kCancelQuietSeconds = 0.6;
 constexpr double kDefaultTimeoutSeconds = 30.0;
 constexpr double kFinishWaitSeconds = 60.0;
+// A rank asks for this many tasks per thread at the start of a round (and
+// for one more with each result): a thread that finishes one finds the next
+// already there, instead of waiting a round trip to the root.
+constexpr std::size_t kTasksPerThread = 2;
 
 enum class Msg : std::uint8_t {
   kHeartbeat = 1,
@@ -212,6 +216,15 @@ class MpiExecutor final : public TaskExecutor {
   std::map<std::uint64_t, std::vector<std::string>> gathered_;
 
   std::mutex hook_mu_;  // RunSpec hooks are called under it
+  std::atomic<int> busy_{0};  // the main thread is in Run, AllGather or Finish
+  struct Busy {
+    explicit Busy(MpiExecutor* e) : e_(e) {
+      ++e_->busy_;
+      e_->cv_comm_.notify_one();
+    }
+    ~Busy() { --e_->busy_; }
+    MpiExecutor* e_;
+  };
 };
 
 struct MpiExecutor::Round {
@@ -223,7 +236,7 @@ struct MpiExecutor::Round {
   std::size_t replicated_left = 0;       // root: replicated tasks not finished
   std::size_t next = 0;                  // root: next of `order` to hand out
   std::size_t outstanding = 0;           // root: handed out, no result yet
-  std::vector<bool> ran_here;
+  std::vector<char> ran_here;             // written by the workers: bytes, not bits
   std::vector<bool> has_result;          // root
   std::vector<std::string> bytes;        // root: the results
   std::vector<TaskError> errors;         // root: every task's; peer: its own
@@ -400,9 +413,12 @@ void MpiExecutor::CommLoop() {
         const std::size_t q = static_cast<std::size_t>(p);
         if (lost_peer_[q] || finished_[q]) continue;
         const double silent = SecondsSince(last_seen_[q]);
-        if (silent > limit)
-          MarkGone(p, "rank " + std::to_string(p) + " stopped answering (nothing from it for " +
-                          std::to_string(static_cast<int>(silent * 10) / 10.0).substr(0, 4) + " s)", true);
+        if (silent > limit) {
+          char seconds[32];
+          std::snprintf(seconds, sizeof seconds, "%.1f", silent);
+          MarkGone(p, "rank " + std::to_string(p) + " stopped answering (nothing from it for " + seconds + " s)",
+                   true);
+        }
       }
     } else if (!root_lost_ && !root_finish_code_ && SecondsSince(last_seen_[0]) > limit) {
       MarkGone(0, "rank 0 stopped answering", true);
@@ -423,7 +439,9 @@ void MpiExecutor::CommLoop() {
       for (Pending& p : pending) MPI_Request_free(&p.request);
       return;
     }
-    cv_comm_.wait_for(lock, std::chrono::milliseconds(1));
+    // Every millisecond while the main thread waits in a round, a gather or
+    // the end; between them (the serial parts of the program), every 5 ms.
+    cv_comm_.wait_for(lock, std::chrono::milliseconds(busy_.load() > 0 ? 1 : 5));
   }
 }
 
@@ -641,6 +659,7 @@ void MpiExecutor::Run(std::vector<ExecutorTask>& tasks, const RunSpec& spec) {
     local.Run(tasks, spec);
     return;
   }
+  Busy busy(this);
   if (rank_ == 0) RunRoot(tasks, spec);
   else RunPeer(tasks, spec);
 }
@@ -700,7 +719,7 @@ void MpiExecutor::RunRoot(std::vector<ExecutorTask>& tasks, const RunSpec& spec)
     else r.local.push_back(i);
   }
   r.replicated_left = r.local.size();
-  r.ran_here.assign(n, false);
+  r.ran_here.assign(n, 0);
   r.has_result.assign(n, false);
   r.bytes.assign(n, {});
   r.errors.assign(n, {});
@@ -803,7 +822,7 @@ void MpiExecutor::RunPeer(std::vector<ExecutorTask>& tasks, const RunSpec& spec)
   for (std::size_t i = 0; i < n; ++i) {
     if (!tasks[i].result) r.local.push_back(i);
   }
-  r.ran_here.assign(n, false);
+  r.ran_here.assign(n, 0);
   r.errors.assign(n, {});
   r.local_errors.assign(n, nullptr);
   const std::size_t workers = static_cast<std::size_t>(ResolveThreadCount(spec.threads));
@@ -816,7 +835,7 @@ void MpiExecutor::RunPeer(std::vector<ExecutorTask>& tasks, const RunSpec& spec)
   } else {
     std::string body;
     ByteCodec c(&body);
-    std::uint64_t count = workers;
+    std::uint64_t count = kTasksPerThread * workers;
     Code(c, count);
     Send(0, Pack(Msg::kRequest, r.id, body));
   }
@@ -871,6 +890,7 @@ void MpiExecutor::RunPeer(std::vector<ExecutorTask>& tasks, const RunSpec& spec)
 std::vector<std::string> MpiExecutor::AllGather(std::string mine) {
   if (size_ == 1) return {std::move(mine)};
   if (t_in_task) throw std::logic_error("AllGather called from inside a task");
+  Busy busy(this);
   std::unique_lock<std::mutex> lock(mu_);
   const std::uint64_t seq = ++gather_counter_;
   if (rank_ == 0) {
@@ -911,12 +931,13 @@ std::vector<std::string> MpiExecutor::AllGather(std::string mine) {
 
 int MpiExecutor::Finish(int exit_code, const std::string& error) {
   if (size_ == 1) return exit_code;
+  Busy busy(this);
   std::unique_lock<std::mutex> lock(mu_);
   int code = exit_code;
   if (rank_ == 0) {
     if (any_lost_) {
-      Note("error: " + lost_message_ + "; the run ended on rank 0 with what was on disk");
       code = 1;
+      Note("rank 0 ends the run with exit code 1 (" + lost_message_ + ")");
     }
     std::string body;
     ByteCodec c(&body);
@@ -1017,7 +1038,15 @@ bool LaunchedByMpi() {
 bool DistributedSession::Available() { return true; }
 
 std::unique_ptr<DistributedSession> DistributedSession::Start(int* argc, char*** argv) {
-  if (!LaunchedByMpi()) return nullptr;
+  if (!LaunchedByMpi()) {
+    // srun without an MPI plugin starts independent copies that would all
+    // run the whole study: refuse.
+    const char* tasks = std::getenv("SLURM_STEP_NUM_TASKS");
+    if (tasks && std::atoi(tasks) > 1)
+      throw std::runtime_error("srun started " + std::string(tasks) +
+                               " tasks without MPI (no PMI in the environment): use srun --mpi=pmix, or mpirun");
+    return nullptr;
+  }
   int provided = 0;
   if (MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS)
     throw std::runtime_error("MPI_Init_thread failed");

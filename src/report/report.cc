@@ -141,7 +141,9 @@ void TitleSection(Document& doc, const Reproduction& rep, const ReportOptions& o
       (o.integrator ? " (`reproduce.integrator`; the study file says " +
                           IntegratorText(st.scenario.simulation.integrator) + ")"
                     : "") +
-      "; " + std::to_string(rep.runs) + " closed-loop runs on " + std::to_string(rep.threads) + " threads took " +
+      "; " + std::to_string(rep.runs) + " closed-loop runs on " +
+      (rep.ranks > 1 ? std::to_string(rep.ranks) + " MPI ranks x " : std::string()) + std::to_string(rep.threads) +
+      " threads took " +
       F(rep.wall_ms / 1000.0, 3) + " s.");
 }
 

@@ -239,7 +239,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     md << "Method: classic " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
        << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget ";
   md << r.evaluations_budget << " evaluations and " << Significant(r.seconds_budget, 4) << " s per controller; seed "
-     << recipe.seed << "; " << r.threads << " threads. Status: " << ToString(r.status) << ".\n\n";
+     << recipe.seed << "; " << (r.ranks > 1 ? std::to_string(r.ranks) + " MPI ranks x " : std::string()) << r.threads
+     << " threads. Status: " << ToString(r.status) << ".\n\n";
 
   md << "## Summary\n\n";
   md << "| controller | evaluations | diverged | infeasible | front points | on a bound | hypervolume (own) | "

@@ -204,9 +204,11 @@ TEST_F(MpiCli, AStudyInterruptedOnTwoRanksResumesOnThreeOrOneToTheSameFiles) {
   long simulated = 0;
   for (const auto& c : j["controllers"]) simulated += c["simulated"].get<long>();
   // On several ranks the root counts the new evaluations as they arrive and
-  // stops the round at the limit: those already running finish.
+  // stops the round at the limit; rank 1 hears of it a message later, and
+  // the evaluations it makes meanwhile (a few ms each) are kept, so the
+  // count ends a little past the limit (in one process it is exact).
   EXPECT_GE(simulated, 40);
-  EXPECT_LE(simulated, 40 + 2);
+  EXPECT_LE(simulated, 40 + 10);
   EXPECT_EQ(DataRows(cut / "evaluations.csv"), simulated);
   fs::copy(cut, dir_ / "cut_copy", fs::copy_options::recursive);
 
