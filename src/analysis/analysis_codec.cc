@@ -11,9 +11,11 @@ void Code(ByteCodec& c, RunLog& log) {
           log.resets, log.damped);
 }
 
+void Code(ByteCodec& c, RunTail& tail) { CodeAll(c, tail.t, tail.e); }
+
 void Code(ByteCodec& c, RunResult& r) {
   CodeAll(c, r.controller, r.status, r.message, r.stop_time, r.samples, r.metrics, r.damped_samples, r.integrator,
-          r.wall_ms, r.log);
+          r.wall_ms, r.log, r.tail);
 }
 
 void Code(ByteCodec& c, RunRecord& r) {

@@ -15,6 +15,7 @@ namespace cleggtune {
 void Code(ByteCodec& c, Metrics& m);
 void Code(ByteCodec& c, IntegratorStats& s);
 void Code(ByteCodec& c, RunLog& log);
+void Code(ByteCodec& c, RunTail& tail);
 void Code(ByteCodec& c, RunResult& r);
 void Code(ByteCodec& c, RunRecord& r);
 void Code(ByteCodec& c, StabilityMode& m);

@@ -1,9 +1,10 @@
 // `cleggtune tune` and `reproduce` under mpirun (docs/distributed.md), on
 // the CI study cut to a small budget: one, two and three ranks (three on two
 // cores with --oversubscribe) write the same archive, fronts and summary as
-// one process with the same seed, for the classic and the surrogate search
-// and for the reproduction's tables; a study interrupted on two ranks
-// resumes on three or on one to the same files; Ctrl-C on the ranks ends it
+// one process with the same seed, for the classic, the surrogate and a
+// robust search (plant samples per candidate) and for the reproduction's
+// tables; a study interrupted on two ranks
+// resumes on three or on one to the same files (a robust one too); Ctrl-C on the ranks ends it
 // with exit code 130 and the interrupted set committed; a rank killed with
 // SIGKILL ends it (rank 0 says so and ends with exit code 1, no hang) with
 // every evaluation that reached rank 0 on disk, from which --resume
@@ -221,8 +222,72 @@ TEST_F(MpiCli, AStudyInterruptedOnTwoRanksResumesOnThreeOrOneToTheSameFiles) {
     long replayed = 0;
     for (const auto& c : r["controllers"]) replayed += c["replayed"].get<long>();
     EXPECT_EQ(replayed, simulated);
-    for (const std::string& f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
+    for (const char* f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
       EXPECT_EQ(ReadText(dir_ / name / f), ReadText(dir_ / "single" / f)) << f << " after resuming on " << ranks;
+  }
+}
+
+// A robust study (studies/robust_ci.yaml: 4 plant samples per candidate,
+// 80 evaluations per controller, and the nominal front searched and
+// evaluated under the same samples): every candidate's batched run over the
+// samples is one evaluation of a round's task, the nominal front's points
+// under the samples are tasks too, so all of it is spread over the ranks.
+const std::string kRobust = kSource + "/studies/robust_ci.yaml";
+const std::vector<std::string> kRobustFiles = {
+    "evaluations.csv",        "front_SMC.csv",         "front_SMC_Clegg.csv",         "knee.yaml",
+    "evaluations_nominal.csv", "front_SMC_nominal.csv", "front_SMC_Clegg_nominal.csv", "plant_samples.csv"};
+
+TEST_F(MpiCli, TheRobustSearchWritesTheSameFilesOnOneTwoAndThreeRanks) {
+  const std::string args = "tune " + kRobust + " --threads 1 --no-figure";
+  ASSERT_EQ(RunInto(0, args, "single").code, 0);
+  const json single = json::parse(ReadText(dir_ / "single" / "summary.json"));
+  // The study is what it says: robust, with its nominal comparison.
+  ASSERT_TRUE(single.contains("robust")) << single.dump(1).substr(0, 2000);
+  for (int ranks : {1, 2, 3}) {
+    const std::string name = "ranks" + std::to_string(ranks);
+    const Output o = RunInto(ranks, args, name);
+    ASSERT_EQ(o.code, 0) << o.err;
+    for (const std::string& f : kRobustFiles) {
+      const std::string x = ReadText(dir_ / "single" / f);
+      EXPECT_FALSE(x.empty()) << f;
+      EXPECT_EQ(x, ReadText(dir_ / name / f)) << f << " differs on " << ranks << " ranks";
+    }
+    const json j = json::parse(ReadText(dir_ / name / "summary.json"));
+    EXPECT_EQ(Comparable(j).dump(1), Comparable(single).dump(1)) << "summary.json on " << ranks << " ranks";
+    EXPECT_EQ(j["ranks"], ranks);
+  }
+}
+
+TEST_F(MpiCli, ARobustStudyStoppedOnTwoRanksResumesOnThreeOrOneToTheSameFiles) {
+  const std::string args = "tune " + kRobust + " --threads 1 --no-figure";
+  ASSERT_EQ(RunInto(0, args, "single").code, 0);
+  const fs::path cut = dir_ / "cut";
+  const Output first = Run(2, args + " --out '" + cut.string() + "' --stop-after 50 --json");
+  ASSERT_EQ(first.code, 0) << first.err;
+  const json j = json::parse(first.out);
+  EXPECT_EQ(j["status"], "interrupted");
+  long simulated = 0;
+  for (const auto& c : j["controllers"]) simulated += c["simulated"].get<long>();
+  EXPECT_GE(simulated, 50);
+  EXPECT_LE(simulated, 50 + 10);  // as for the plain study above
+  EXPECT_EQ(DataRows(cut / "evaluations.csv"), simulated);
+  fs::copy(cut, dir_ / "cut_copy", fs::copy_options::recursive);
+
+  for (const auto& [ranks, name] : {std::pair{3, std::string("cut")}, std::pair{0, std::string("cut_copy")}}) {
+    const Output rest = Run(ranks, args + " --out '" + (dir_ / name).string() + "' --resume --json");
+    ASSERT_EQ(rest.code, 0) << rest.err;
+    const json r = json::parse(rest.out);
+    EXPECT_EQ(r["status"], "completed");
+    EXPECT_EQ(r["preloaded_evaluations"].get<long>(), simulated);
+    for (const std::string& f : kRobustFiles) {
+      std::string text = ReadText(dir_ / name / f);
+      // knee.yaml names its own path (the results directory) in a comment.
+      if (f == "knee.yaml") {
+        const std::string here = (dir_ / name).string(), there = (dir_ / "work").string();
+        if (const std::size_t at = text.find(here); at != std::string::npos) text.replace(at, here.size(), there);
+      }
+      EXPECT_EQ(text, ReadText(dir_ / "single" / f)) << f << " after resuming on " << ranks;
+    }
   }
 }
 
@@ -248,7 +313,7 @@ TEST_F(MpiCli, CtrlCOnEveryRankEndsTheRunWith130AndTheInterruptedSetCommitted) {
   ASSERT_EQ(RunInto(0, kLongArgs, "single").code, 0);
   const Output rest = Run(0, kLongArgs + " --out '" + out.string() + "' --resume");
   ASSERT_EQ(rest.code, 0) << rest.err;
-  for (const std::string& f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
+  for (const char* f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
     EXPECT_EQ(ReadText(out / f), ReadText(dir_ / "single" / f)) << f;
 }
 
@@ -277,7 +342,7 @@ TEST_F(MpiCli, ALostRankEndsTheRunWithExitCode1AndEveryEvaluationOnDiskForResume
   const Output rest = Run(0, kLongArgs + " --out '" + out.string() + "' --resume --json");
   ASSERT_EQ(rest.code, 0) << rest.err;
   EXPECT_EQ(json::parse(rest.out)["resume_rejected"], 0);
-  for (const std::string& f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
+  for (const char* f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
     EXPECT_EQ(ReadText(out / f), ReadText(dir_ / "single" / f)) << f;
 }
 
@@ -294,12 +359,13 @@ TEST_F(MpiCli, CtrlCToMpirunKeepsEveryEvaluationOnDisk) {
   const int code = p->Wait(60);
   ASSERT_NE(code, -2) << "mpirun did not end within 60 s of Ctrl-C";
   EXPECT_NE(code, 0);
-  if (fs::exists(out / "summary.json"))
+  if (fs::exists(out / "summary.json")) {
     EXPECT_EQ(json::parse(ReadText(out / "summary.json"))["status"], "interrupted");
+  }
   ASSERT_EQ(RunInto(0, args, "single").code, 0);
   const Output rest = Run(0, args + " --out '" + out.string() + "' --resume");
   ASSERT_EQ(rest.code, 0) << rest.err;
-  for (const std::string& f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
+  for (const char* f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv"})
     EXPECT_EQ(ReadText(out / f), ReadText(dir_ / "single" / f)) << f;
 }
 

@@ -161,7 +161,9 @@ TEST(MpiWorld, Protocol) {
     spec.on_record = [&](const std::string&) { return ++records < 10; };
     ex.Run(tasks, spec);
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(saw_stop[i], 1) << "task " << i;
-    if (me == 0) EXPECT_LT(records, 400);
+    if (me == 0) {
+      EXPECT_LT(records, 400);
+    }
   }
 
   // 5. Ctrl-C on rank 2 only (its tasks set the flag): the task list stops

@@ -33,6 +33,14 @@ class ClosedLoopProblem : public Problem {
   std::vector<std::string> MetricNames() const override { return RunMetricNames(); }
   static std::vector<std::string> RunMetricNames();
   Evaluation Evaluate(const std::vector<double>& x) const override;
+  // The run watches the bounds sample by sample (every run metric only
+  // grows with time) and, with limits.early_stop, ends at the first sample
+  // where one is exceeded (RunStatus::kConstraint).
+  Evaluation EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const override;
+
+  // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
+  // stop_time from the sample count and Ts).
+  static double RunMetric(const Metrics& metrics, int index, double sample_time);
 
   // The controller that x stands for.
   ControllerConfig Controller(const std::vector<double>& x) const;
@@ -48,6 +56,15 @@ class ClosedLoopProblem : public Problem {
   // A recorded gain of `c` (NaN where the type has no such key; K_Cl its
   // effective proportion).
   static double GainOf(const ControllerConfig& c, const std::string& name);
+  // Every searchable gain of the registered types, in a fixed order:
+  // lambda1, kD, delta, K_Cl, then the reset element's and super-twisting's
+  // (pole, gamma, k1, k2).
+  static const std::vector<std::string>& GainNames();
+  static bool IsGain(const std::string& name);
+  // The gains of GainNames() that c's type has, in that order.
+  static std::vector<std::string> GainsOf(const ControllerConfig& c);
+  // "lambda1 28, kD 11.5, delta 0.8, K_Cl 0.5": the type's gains.
+  static std::string GainsText(const ControllerConfig& c, int digits = 4);
 
  private:
   const ClosedLoop& loop_;
