@@ -1,7 +1,8 @@
 // What limits a distributed study (a benchmark, not a test; the numbers go
 // to docs/distributed.md): the CI study (studies/pareto_ci.yaml, both
 // controllers, the recipe's 500 evaluations each; classic or surrogate
-// search) and the paper's reproduction (studies/paper.yaml) run in one
+// search), a robust study (studies/robust_paper.yaml cut to 160 evaluations
+// per controller) and the paper's reproduction (studies/paper.yaml) run in one
 // process on one thread through a timing TaskExecutor, which splits the
 // run's CPU time (and its wall time: *_wall counters) into
 //   work      the rounds' tasks (what the ranks share),
@@ -125,9 +126,15 @@ void Report(benchmark::State& state, const TimingExecutor& timing, double cpu, d
   }
 }
 
-// Argument: 0 the recipe's classic search, 1 the surrogate search.
+// Argument: 0 the CI recipe's classic search, 1 its surrogate search, 2 the
+// robust study studies/robust_paper.yaml (16 plant samples per candidate,
+// the surrogate search, and its nominal front) cut to kRobustEvaluations
+// evaluations per controller.
+constexpr long kRobustEvaluations = 160;
+
 void BM_TuneSerialFraction(benchmark::State& state) {
-  TuningStudy study = LoadTuningStudy(kSource + "/studies/pareto_ci.yaml");
+  const bool robust = state.range(0) == 2;
+  TuningStudy study = LoadTuningStudy(kSource + (robust ? "/studies/robust_paper.yaml" : "/studies/pareto_ci.yaml"));
   if (state.range(0) == 1) study.recipe.search = SearchKind::kSurrogate;
   for (auto _ : state) {
     TimingExecutor timing;
@@ -135,6 +142,7 @@ void BM_TuneSerialFraction(benchmark::State& state) {
     options.threads = 1;
     options.executor = &timing;
     options.max_seconds = 3600;
+    if (robust) options.max_evaluations = kRobustEvaluations;
     const Clock::time_point t0 = Clock::now();
     const double c0 = ThreadCpu();
     const TuningStudyResult result = RunTuning(study, options, TuningSession{});
@@ -144,7 +152,7 @@ void BM_TuneSerialFraction(benchmark::State& state) {
     state.counters["evaluations"] = evaluations;
   }
 }
-BENCHMARK(BM_TuneSerialFraction)->Arg(0)->Arg(1)->ArgName("surrogate")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_TuneSerialFraction)->Arg(0)->Arg(1)->Arg(2)->ArgName("study")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 // The paper's reproduction (studies/paper.yaml, as `cleggtune reproduce
 // --no-figures`): one round of every run, then the summaries.
