@@ -210,8 +210,20 @@ class ReadArchive {
       if (node.IsNull()) {
         value->reset();
       } else if (!spec.null_name.empty() && node.IsScalar()) {
-        node.AsChoice({spec.null_name});  // the word, or an error naming it
-        value->reset();
+        using V = typename T::value_type;
+        if constexpr (std::is_arithmetic_v<V> || std::is_same_v<V, std::string>) {
+          // A scalar key (`loss_scale: auto | 0.01`): the word, or a value.
+          if (node.AsString() == spec.null_name) {
+            value->reset();
+          } else {
+            V v{};
+            ReadValue(node, &v, spec);
+            *value = std::move(v);
+          }
+        } else {
+          node.AsChoice({spec.null_name});  // the word, or an error naming it
+          value->reset();
+        }
       } else {
         using Item = typename T::value_type;
         Item v{};
@@ -552,14 +564,14 @@ class DocArchive {
       value->Serialize(&inner);
       rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
     } else if constexpr (IsVectorOfStructs<T>::value) {
-      row.default_value = ScalarText(*value);
+      row.default_value = spec.required ? "(required)" : ScalarText(*value);
       rows_.push_back(row);
       typename T::value_type item{};
       DocArchive inner(path + "[]");
       item.Serialize(&inner);
       rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
     } else {
-      row.default_value = ValueText(*value, spec);
+      row.default_value = spec.required ? "(required)" : ValueText(*value, spec);  // (no default)
       rows_.push_back(row);
       // An optional map documents its keys too.
       if constexpr (IsStdOptional<T>::value) {
