@@ -43,6 +43,11 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
     gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT 600 FIXTURES_REQUIRED ci_tuning_study)
+  elseif(folder STREQUAL "mpi")
+    # The MPI tests start several processes each and time how quickly a
+    # lost rank is noticed: one at a time.
+    gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   else()
     gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "analysis/analysis_codec.h"
 #include "cleggtune/common/rng.h"
 
 namespace cleggtune {
@@ -108,16 +109,19 @@ void AddMonteCarlo(const Scenario& scenario, const ControllerConfig& smc, const 
     draw.index = n;
     draw.B = DrawB(scenario.plant.B, options.band, options.seed, n);
     for (int c = 0; c < 2; ++c) {
-      tasks->Add(phase, [&draw, c, scenario, smc, smc_clegg] {
-        Scenario s = scenario;
-        // The `compensated` inner loop keeps the nominal B (the controller's
-        // model of the platform) while the true B is drawn: a mismatch.
-        if (s.plant.platform == PlatformMode::kCompensated) s.plant.nominal_B = scenario.plant.CompensationB();
-        s.plant.B = draw.B;
-        const ClosedLoop loop(s);
-        const ControllerConfig& cc = c == 0 ? smc : smc_clegg;
-        (c == 0 ? draw.smc : draw.smc_clegg) = ToRecord(ToString(s.plant.platform), loop.Run(cc));
-      });
+      tasks->Add(
+          phase,
+          [&draw, c, scenario, smc, smc_clegg] {
+            Scenario s = scenario;
+            // The `compensated` inner loop keeps the nominal B (the controller's
+            // model of the platform) while the true B is drawn: a mismatch.
+            if (s.plant.platform == PlatformMode::kCompensated) s.plant.nominal_B = scenario.plant.CompensationB();
+            s.plant.B = draw.B;
+            const ClosedLoop loop(s);
+            const ControllerConfig& cc = c == 0 ? smc : smc_clegg;
+            (c == 0 ? draw.smc : draw.smc_clegg) = ToRecord(ToString(s.plant.platform), loop.Run(cc));
+          },
+          [&draw, c](ByteCodec& codec) { Code(codec, c == 0 ? draw.smc : draw.smc_clegg); });
     }
   }
   tasks->Then([mc] { Finish(mc); });

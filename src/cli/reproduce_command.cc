@@ -19,6 +19,7 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/output_directory.h"
+#include "cleggtune/common/task_executor.h"
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
@@ -60,9 +61,13 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     committed = InputFile::Open(path, "tables file (--check)").ReadAll();
   }
 
+  // Under MPI every rank runs the reproduction's jobs (common/task_list.h);
+  // rank 0 alone writes (the others' output goes nowhere).
+  const bool root = ProcessExecutor().is_root();
+
   // The directory is locked before the work (a second writer fails now).
   std::optional<OutputDirectory> dir;
-  if (!args.check) {
+  if (!args.check && root) {
     dir.emplace(OutputDirectory::Open(out, "reproduce"));
     dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html"});
   }
@@ -89,6 +94,7 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     printer.Print(line, p.runs_done == p.runs_total && p.linearisations_done == p.linearisations_total);
   };
   const Reproduction rep = RunReproduction(rs.study, rs.options, progress);
+  if (!root) return 0;
 
   if (args.check) {
     cli::EndProgress();

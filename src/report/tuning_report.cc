@@ -424,7 +424,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     md << "Method: classic " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
        << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget ";
   md << r.evaluations_budget << " evaluations and " << Significant(r.seconds_budget, 4) << " s per controller; seed "
-     << recipe.seed << "; " << r.threads << " threads. Status: " << ToString(r.status) << ".\n\n";
+     << recipe.seed << "; " << (r.ranks > 1 ? std::to_string(r.ranks) + " MPI ranks x " : std::string()) << r.threads
+     << " threads. Status: " << ToString(r.status) << ".\n\n";
 
   md << "## Summary\n\n";
   md << "| controller | evaluations | diverged | infeasible | front points | on a bound | hypervolume (own) | "
@@ -747,6 +748,7 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
   j["out_dir"] = r.out_dir;
   j["figure"] = r.figure;
   j["threads"] = r.threads;
+  j["ranks"] = r.ranks;
   j["versions"] = {{"cleggtune", CLEGGTUNE_VERSION}, {"nlopt", internal::NloptVersion()}};
   j["wall_ms"] = r.wall_ms;
   return j.dump(indent);
