@@ -54,7 +54,7 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
   std::optional<OutputDirectory> dir;
   if (!args.check) {
     dir.emplace(OutputDirectory::Open(out, "reproduce"));
-    dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html"});
+    dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html", "run_info.json"});
   }
 
   // Progress on stderr, at most ~5 lines a second.

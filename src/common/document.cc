@@ -67,12 +67,17 @@ const char* kCss = R"(
 body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; max-width: 1280px;
        margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ddd; padding-bottom: .2em; margin-top: 2em; }
-table { border-collapse: collapse; margin: 1em 0; font-size: .9em; }
+table { border-collapse: collapse; margin: 0; font-size: .9em; }
 th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: right; }
 th { background: #f3f3f3; } td:first-child, th:first-child { text-align: left; }
+.table { overflow-x: auto; margin: 1em 0; max-width: 100%; }
+.table.wide table { font-size: .78em; }
+.table.wide th, .table.wide td { padding: .2em .35em; }
+.table.wide th { white-space: normal; vertical-align: bottom; }
+.table.wide td { white-space: nowrap; }
 code { background: #f5f5f5; padding: 0 .2em; border-radius: 3px; }
 pre { background: #f7f7f7; padding: 1em; overflow-x: auto; font-size: .85em; }
-figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
+figure { margin: 1.5em 0; } figure img, figure svg { max-width: 100%; height: auto; border: 1px solid #eee; }
 figcaption { font-size: .9em; color: #444; }
 .warning { background: #fee; border: 1px solid #c00; padding: .5em; }
 )";
@@ -172,8 +177,8 @@ std::string RenderMarkdown(const Document& doc) {
       }
       case DocumentBlock::kFigure: {
         const DocumentFigure& f = b.figure;
-        o << "![" << f.id << "](" << f.png << ")\n\n*" << f.caption << "*";
-        if (!f.svg.empty()) o << " ([SVG](" << f.svg << "))";
+        o << "![" << f.id << "](" << (f.png.empty() ? f.svg : f.png) << ")\n\n*" << f.caption << "*";
+        if (!f.png.empty() && !f.svg.empty()) o << " ([SVG](" << f.svg << "))";
         o << "\n\n";
         break;
       }
@@ -204,27 +209,54 @@ std::string RenderHtml(const Document& doc, const std::string& title, const std:
         o << "</ul>\n";
         break;
       case DocumentBlock::kTable:
-        o << "<table>\n";
+        // In a container that scrolls sideways rather than the page; a table
+        // of many columns (Table 1: 13) in a smaller font with wrapping
+        // headers, so that it fits the page.
+        o << "<div class=\"table" << (!b.rows.empty() && b.rows[0].size() > 8 ? " wide" : "") << "\"><table>\n";
         for (std::size_t r = 0; r < b.rows.size(); ++r) {
           o << "<tr>";
           for (const std::string& c : b.rows[r])
             o << (r == 0 ? "<th>" : "<td>") << HtmlInline(c) << (r == 0 ? "</th>" : "</td>");
           o << "</tr>\n";
         }
-        o << "</table>\n";
+        o << "</table></div>\n";
         break;
       case DocumentBlock::kFigure: {
         const DocumentFigure& f = b.figure;
-        const std::string png = ReadFile(dir + "/" + f.png);
-        o << "<figure id=\"" << f.id << "\"><img alt=\"" << HtmlEscape(f.id)
-          << "\" src=\"data:image/png;base64," << Base64(png) << "\">\n<figcaption>" << HtmlInline(f.caption)
-          << "</figcaption></figure>\n";
+        o << "<figure id=\"" << f.id << "\">";
+        if (!f.inline_svg.empty()) {
+          o << f.inline_svg;
+        } else if (!f.png.empty()) {
+          o << "<img alt=\"" << HtmlEscape(f.id) << "\" src=\"data:image/png;base64,"
+            << Base64(ReadFile(dir + "/" + f.png)) << "\">";
+        } else {
+          o << "<img alt=\"" << HtmlEscape(f.id) << "\" src=\"data:image/svg+xml;charset=utf-8,"
+            << PercentEncode(ReadFile(dir + "/" + f.svg)) << "\">";
+        }
+        o << "\n<figcaption>" << HtmlInline(f.caption) << "</figcaption></figure>\n";
         break;
       }
     }
   }
   o << "</body>\n</html>\n";
   return o.str();
+}
+
+std::string PercentEncode(const std::string& text) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  out.reserve(text.size() + text.size() / 8);
+  for (char ch : text) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c >= 0x7f || c == '%' || c == '#' || c == '"' || c == '&' || c == '<' || c == '>') {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += ch;
+    }
+  }
+  return out;
 }
 
 std::string Base64(const std::string& in) {

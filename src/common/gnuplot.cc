@@ -33,6 +33,28 @@ std::string Quote(const std::string& s) {
   return q + "'";
 }
 
+// gnuplot's SVG, made to display the same everywhere it is opened (a
+// browser, a repository page, an <img> in report.html):
+//  - the root gets width and height (gnuplot's `dynamic` SVG has only a
+//    viewBox, which an <img> without CSS shows at a default 300 x 150);
+//  - the font family "Sans" (a fontconfig alias, unknown to browsers off
+//    Linux, where it falls back to a serif face) becomes a CSS list;
+//  - `with image` plots are embedded PNGs of one pixel per data cell:
+//    drawn pixelated, not smoothed into a blur across the cells.
+std::string PolishSvg(std::string svg, int width, int height) {
+  const std::size_t root = svg.find("<svg");
+  if (root != std::string::npos && svg.find(" width=", root) > svg.find('>', root)) {
+    svg.insert(root + 4, " width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) + "\"");
+  }
+  auto replace_all = [&](const std::string& from, const std::string& to) {
+    for (std::size_t p = svg.find(from); p != std::string::npos; p = svg.find(from, p + to.size()))
+      svg.replace(p, from.size(), to);
+  };
+  replace_all("font-family=\"Sans\"", "font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\"");
+  replace_all("<image ", "<image style='image-rendering:pixelated' ");
+  return svg;
+}
+
 }  // namespace
 
 bool GnuplotAvailable() {
@@ -58,7 +80,9 @@ void DrawFigure(const Figure& figure) {
   const fs::path svg = dir / "out.svg";
   const fs::path png = dir / "out.png";
   std::ostringstream script;
-  script << "datadir = " << Quote(dir.string()) << "\n"
+  // utf8: the units' "m·s", "m²·s" in labels.
+  script << "set encoding utf8\n"
+         << "datadir = " << Quote(dir.string()) << "\n"
          << "set terminal svg size " << figure.width << "," << figure.height
          << " dynamic enhanced font 'Sans,11' background rgb 'white'\n"
          << "set output " << Quote(svg.string()) << "\n"
@@ -83,7 +107,7 @@ void DrawFigure(const Figure& figure) {
     throw std::runtime_error("gnuplot failed for " + figure.stem + ": " +
                              ReadAll(dir / "gnuplot.log"));
   }
-  WriteFileAtomic(figure.stem + ".svg", ReadAll(svg));
+  WriteFileAtomic(figure.stem + ".svg", PolishSvg(ReadAll(svg), figure.width, figure.height));
   WriteFileAtomic(figure.stem + ".png", ReadAll(png));
 }
 

@@ -44,13 +44,15 @@ json ControllerJson(const ControllerConfig& c) {
   return j;
 }
 
-json RecordJson(const RunRecord& r) {
+// `wall_time`: the run's wall time too (not in tables.json: it changes from
+// run to run of the same tree).
+json RecordJson(const RunRecord& r, bool wall_time) {
   json j = {{"platform", r.platform}, {"controller", r.controller}, {"status", ToString(r.status)}};
   j.update(MetricsJson(r.metrics));
   j["stop_time"] = r.stop_time;
   j["damped_samples"] = r.damped_samples;
   j["message"] = r.message;
-  j["wall_ms"] = r.wall_ms;
+  if (wall_time) j["wall_ms"] = r.wall_ms;
   return j;
 }
 
@@ -103,11 +105,11 @@ json MapJson(const StabilityMapRow& row, bool compact) {
 
 // One sweep of the study: its points for every variant (and controller),
 // in (platform, controller, value) order.
-json SweepJson(const std::vector<const Sweep*>& sweeps) {
+json SweepJson(const std::vector<const Sweep*>& sweeps, bool wall_time) {
   json points = json::array();
   for (const Sweep* s : sweeps)
     for (const SweepPoint& p : s->points) {
-      json j = RecordJson(p.run);
+      json j = RecordJson(p.run, wall_time);
       j["value"] = p.value;
       points.push_back(j);
     }
@@ -115,13 +117,13 @@ json SweepJson(const std::vector<const Sweep*>& sweeps) {
   return {{"name", first.name}, {"parameter", first.parameter}, {"points", points}};
 }
 
-json SweepJson(const Reproduction& rep, ControllerPair<Sweep> PlatformReproduction::*sweep) {
+json SweepJson(const Reproduction& rep, ControllerPair<Sweep> PlatformReproduction::*sweep, bool wall_time) {
   std::vector<const Sweep*> sweeps;
   for (const PlatformReproduction& pl : rep.platforms) {
     sweeps.push_back(&(pl.*sweep).smc);
     sweeps.push_back(&(pl.*sweep).smc_clegg);
   }
-  return SweepJson(sweeps);
+  return SweepJson(sweeps, wall_time);
 }
 
 json DistributionJson(const Distribution& d) {
@@ -169,7 +171,9 @@ std::string Run(const char* cmd) {
 
 // ---- comparison ----
 
-const std::set<std::string> kIgnoredKeys = {"run_info", "wall_ms", "message", "note", "states"};
+// "versions": tables.json carries them since the run_info moved out; a
+// fresh run on another machine may differ in them without differing in a number.
+const std::set<std::string> kIgnoredKeys = {"run_info", "versions", "wall_ms", "message", "note", "states"};
 
 void Compare(const json& a, const json& b, const std::string& path, const std::string& key,
              const TableTolerance& tol, std::vector<std::string>* out) {
@@ -235,12 +239,16 @@ std::vector<std::pair<std::string, std::string>> Versions() {
 #endif
   const std::string gp = Run("gnuplot --version 2>/dev/null");
   v.emplace_back("gnuplot", gp.empty() ? "not found" : gp);
-  struct utsname u;
-  if (uname(&u) == 0) v.emplace_back("os", std::string(u.sysname) + " " + u.release + " " + u.machine);
   return v;
 }
 
-std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) {
+std::string HostOs() {
+  struct utsname u;
+  if (uname(&u) != 0) return "unknown";
+  return std::string(u.sysname) + " " + u.release + " " + u.machine;
+}
+
+std::string ReproductionJson(const Reproduction& rep, bool compact, int indent, bool host_facts) {
   json j;
   j["study"] = rep.study.scenario.name;
   j["integrator"] = IntegratorJson(rep.integrator);
@@ -254,7 +262,7 @@ std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) 
   json table1 = json::array();
   for (const PlatformReproduction& pl : rep.platforms)
     for (const Table1Row* row : {&pl.table1.smc, &pl.table1.smc_clegg}) {
-      json r = RecordJson(row->run);
+      json r = RecordJson(row->run, host_facts);
       r["tail_start"] = row->evidence.tail_start;
       r["tail_max_error"] = row->evidence.tail_max_error;
       r["tail_rms_error"] = row->evidence.tail_rms_error;
@@ -309,10 +317,10 @@ std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) 
 
   std::vector<const Sweep*> k_cl;
   for (const PlatformReproduction& pl : rep.platforms) k_cl.push_back(&pl.k_cl);
-  j["k_cl_sweep"] = SweepJson(k_cl);
-  j["sample_time_sweep"] = SweepJson(rep, &PlatformReproduction::sample_time);
-  j["noise_sweep"] = SweepJson(rep, &PlatformReproduction::noise);
-  j["saturation_sweep"] = SweepJson(rep, &PlatformReproduction::saturation);
+  j["k_cl_sweep"] = SweepJson(k_cl, host_facts);
+  j["sample_time_sweep"] = SweepJson(rep, &PlatformReproduction::sample_time, host_facts);
+  j["noise_sweep"] = SweepJson(rep, &PlatformReproduction::noise, host_facts);
+  j["saturation_sweep"] = SweepJson(rep, &PlatformReproduction::saturation, host_facts);
   j["saturation_sweep"]["base"] = rep.options.saturation_base;
   j["noise_sweep"]["seed"] = rep.study.scenario.noise.seed;
 
@@ -324,12 +332,28 @@ std::string ReproductionJson(const Reproduction& rep, bool compact, int indent) 
     inv.push_back({{"platform", b.platform}, {"band", rep.options.monte_carlo.band}, {"max_rel_diff", b.max_rel_diff}});
   j["b_invariance"] = inv;
 
-  json info = {{"wall_ms", rep.wall_ms}, {"threads", rep.threads}, {"runs", rep.runs}};
   json versions = json::object();
   for (const auto& [name, value] : Versions()) versions[name] = value;
-  info["versions"] = versions;
-  j["run_info"] = info;
+  j["versions"] = versions;
+  if (host_facts) {
+    json info = {{"wall_ms", rep.wall_ms}, {"threads", rep.threads}, {"runs", rep.runs}};
+    info["versions"] = versions;
+    info["versions"]["os"] = HostOs();
+    j["run_info"] = info;
+  }
   return j.dump(indent) + "\n";
+}
+
+std::string RunInfoJson(const Reproduction& rep, const std::string& command, const std::string& utc_time) {
+  json j = {{"study", rep.study.scenario.name}, {"command", command}, {"finished_utc", utc_time},
+            {"wall_ms", rep.wall_ms}, {"threads", rep.threads}, {"runs", rep.runs}, {"os", HostOs()}};
+  json runs = json::array();
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const Table1Row* row : {&pl.table1.smc, &pl.table1.smc_clegg})
+      runs.push_back({{"platform", row->run.platform}, {"controller", row->run.controller},
+                      {"wall_ms", row->run.wall_ms}});
+  j["table1_wall_ms"] = runs;
+  return j.dump(1) + "\n";
 }
 
 std::vector<std::string> CompareTablesJson(const std::string& expected, const std::string& actual,

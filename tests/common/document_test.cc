@@ -57,8 +57,8 @@ TEST(Document, RendersEachBlockAsHtmlWithInlineMarkupAndEscapes) {
   EXPECT_NE(html.find("<p>A <strong>bold</strong> and <em>italic</em> claim with a &lt; b &amp; "
                       "<code>a|b</code>.</p>\n"),
             std::string::npos);
-  EXPECT_NE(html.find("<table>\n<tr><th>metric</th><th>value</th></tr>\n<tr><td>IAE</td><td>0.5</td></tr>\n"
-                      "<tr><td>a|b</td><td>1</td></tr>\n</table>\n"),
+  EXPECT_NE(html.find("<div class=\"table\"><table>\n<tr><th>metric</th><th>value</th></tr>\n<tr><td>IAE</td><td>0.5</td></tr>\n"
+                      "<tr><td>a|b</td><td>1</td></tr>\n</table></div>\n"),
             std::string::npos);
   EXPECT_NE(html.find("<ul>\n<li>one</li>\n<li><code>two</code></li>\n</ul>\n"), std::string::npos);
   EXPECT_NE(html.find("<pre>key: 1\n</pre>\n<pre>no newline</pre>\n"), std::string::npos);
@@ -70,8 +70,8 @@ TEST(Document, FigureLinksItsFilesInMarkdownAndEmbedsThePngInHtml) {
   fs::create_directories(dir / "figures");
   std::ofstream(dir / "figures/f.png", std::ios::binary) << "\x89PNG\r\n";
   Document doc;
-  doc.Figure({"f", "The *caption*", "figures/f.png", "figures/f.svg"});
-  doc.Figure({"g", "No SVG", "figures/f.png", ""});
+  doc.Figure({"f", "The *caption*", "figures/f.png", "figures/f.svg", ""});
+  doc.Figure({"g", "No SVG", "figures/f.png", "", ""});
   EXPECT_EQ(RenderMarkdown(doc),
             "![f](figures/f.png)\n\n*The *caption** ([SVG](figures/f.svg))\n\n"
             "![g](figures/f.png)\n\n*No SVG*\n\n");
@@ -88,6 +88,44 @@ TEST(Document, FigureLinksItsFilesInMarkdownAndEmbedsThePngInHtml) {
     EXPECT_NE(std::string(e.what()).find("nowhere/figures/f.png"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+TEST(Document, PercentEncodesWhatWouldEndAnAttributeOrStartMarkup) {
+  EXPECT_EQ(PercentEncode("<svg a=\"1\">100% & #x\n\xc2\xb7</svg>"),
+            "%3Csvg a=%221%22%3E100%25 %26 %23x%0A%C2%B7%3C/svg%3E");
+  EXPECT_EQ(PercentEncode("plain text: 1,2;3"), "plain text: 1,2;3");
+}
+
+TEST(Document, SvgOnlyFigureIsShownByMarkdownAndEmbeddedAsTextInHtml) {
+  const fs::path dir = fs::temp_directory_path() / ("cleggtune-document-svg-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "figures");
+  std::ofstream(dir / "figures/s.svg") << "<svg width=\"10\"><title>a</title></svg>";
+  Document doc;
+  doc.Figure({"s", "SVG only", "", "figures/s.svg", ""});
+  doc.Figure({"i", "Inline", "", "figures/s.svg", "<svg id=\"inl\"><circle><title>kD = 2</title></circle></svg>"});
+  EXPECT_EQ(RenderMarkdown(doc), "![s](figures/s.svg)\n\n*SVG only*\n\n![i](figures/s.svg)\n\n*Inline*\n\n");
+  const std::string html = RenderHtml(doc, "t", dir.string());
+  EXPECT_NE(html.find("<figure id=\"s\"><img alt=\"s\" src=\"data:image/svg+xml;charset=utf-8,"
+                      "%3Csvg width=%2210%22%3E%3Ctitle%3Ea%3C/title%3E%3C/svg%3E\">\n<figcaption>SVG only"),
+            std::string::npos)
+      << html;
+  // The inline SVG is written as markup (its <title>s show on hover), not read from the file.
+  EXPECT_NE(html.find("<figure id=\"i\"><svg id=\"inl\"><circle><title>kD = 2</title></circle></svg>\n"
+                      "<figcaption>Inline</figcaption></figure>"),
+            std::string::npos)
+      << html;
+  fs::remove_all(dir);
+}
+
+TEST(Document, TableOfManyColumnsGetsTheWideClass) {
+  Document doc;
+  doc.Table({{"a", "b", "c", "d", "e", "f", "g", "h", "i"}, {"1", "2", "3", "4", "5", "6", "7", "8", "9"}});
+  doc.Table({{"a", "b"}, {"1", "2"}});
+  const std::string html = RenderHtml(doc, "t", ".");
+  EXPECT_NE(html.find("<div class=\"table wide\"><table>\n<tr><th>a</th>"), std::string::npos);
+  EXPECT_NE(html.find("<div class=\"table\"><table>\n<tr><th>a</th><th>b</th></tr>"), std::string::npos);
+  // The CSS lets the container scroll sideways rather than the page.
+  EXPECT_NE(html.find(".table { overflow-x: auto;"), std::string::npos);
 }
 
 }  // namespace

@@ -22,26 +22,15 @@ using testing_util::TempDir;
 
 constexpr const char* kChromium = "/usr/bin/chromium";
 
-std::string Base64Decode(const std::string& in) {
-  auto value = [](char c) -> int {
-    if (c >= 'A' && c <= 'Z') return c - 'A';
-    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-    if (c >= '0' && c <= '9') return c - '0' + 52;
-    if (c == '+') return 62;
-    if (c == '/') return 63;
-    return -1;
-  };
+// Inverse of PercentEncode (%XX -> the byte).
+std::string PercentDecode(const std::string& in) {
   std::string out;
-  unsigned buffer = 0;
-  int bits = 0;
-  for (char c : in) {
-    const int v = value(c);
-    if (v < 0) continue;
-    buffer = (buffer << 6) | static_cast<unsigned>(v);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      out += static_cast<char>((buffer >> bits) & 0xFF);
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i] == '%' && i + 2 < in.size()) {
+      out += static_cast<char>(std::stoi(in.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += in[i];
     }
   }
   return out;
@@ -111,7 +100,7 @@ TEST_F(WrittenReport, MarkdownReferencesOnlyFiguresThatExist) {
   for (auto it = std::sregex_iterator(md.begin(), md.end(), link); it != std::sregex_iterator(); ++it, ++n) {
     EXPECT_TRUE(fs::exists(fs::path(files_->dir) / (*it)[1].str())) << (*it)[1].str();
   }
-  EXPECT_EQ(n, 2 * files_->figures.size());  // a PNG and an SVG link each
+  EXPECT_EQ(n, files_->figures.size());  // the SVG of each (the PNG is a local preview, not committed)
   for (const char* section : {"## Findings", "## Table 1 side by side", "## Local stability", "## K_Cl sweep",
                               "## Sample-time sweep", "## Measurement noise", "## Input saturation",
                               "## Monte-Carlo", "## Configuration, seeds and versions"})
@@ -130,10 +119,14 @@ TEST_F(WrittenReport, HtmlIsSelfContainedWithEveryFigureEmbedded) {
     const std::size_t begin = src + 5, end = html.find('"', begin);
     ASSERT_NE(end, std::string::npos);
     const std::string value = html.substr(begin, end - begin);
-    const std::string prefix = "data:image/png;base64,";
+    // The SVG as percent-encoded text (stays compressible in git, unlike base64).
+    const std::string prefix = "data:image/svg+xml;charset=utf-8,";
     ASSERT_EQ(value.rfind(prefix, 0), 0u) << "not embedded: " << value.substr(0, 80);
-    const std::string png = Base64Decode(value.substr(prefix.size()));
-    EXPECT_EQ(png.substr(0, 8), "\x89PNG\r\n\x1a\n");
+    const std::string svg = PercentDecode(value.substr(prefix.size()));
+    EXPECT_NE(svg.find("<svg"), std::string::npos);
+    EXPECT_NE(svg.find("</svg>"), std::string::npos);
+    // Nothing that would end the attribute or start markup is left raw.
+    EXPECT_EQ(value.find_first_of("<>\"#&", prefix.size()), std::string::npos);
   }
   EXPECT_EQ(n, files_->figures.size());
   // Nothing else is loaded from outside the file.

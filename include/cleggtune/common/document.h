@@ -16,11 +16,20 @@ namespace cleggtune {
 
 // A figure drawn elsewhere; the document refers to its files by paths
 // relative to the document's own directory.
+//  - png set: Markdown shows the PNG (and links the SVG when set); HTML
+//    embeds the PNG as base64.
+//  - png empty, svg set: Markdown shows the SVG; HTML embeds the SVG file
+//    as a data: URI (percent-encoded text, which stays compressible in git,
+//    unlike base64).
+//  - inline_svg set (SVG markup, no XML prolog): HTML writes it into the page
+//    as is, so that its <title> elements show on hover; Markdown shows the
+//    `svg` file.
 struct DocumentFigure {
-  std::string id;       // anchor and alternative text
-  std::string caption;  // inline markup allowed
-  std::string png;      // e.g. "figures/fig3.png": linked (Markdown) or embedded (HTML)
-  std::string svg;      // optional vector version linked from the Markdown caption ("" = none)
+  std::string id;          // anchor and alternative text
+  std::string caption;     // inline markup allowed
+  std::string png;         // e.g. "figures/fig3.png" ("" = none)
+  std::string svg;         // e.g. "figures/fig3.svg" ("" = none)
+  std::string inline_svg;  // "" = none
 };
 
 struct DocumentBlock {
@@ -52,13 +61,18 @@ class Document {
 
 std::string RenderMarkdown(const Document& doc);
 
-// One HTML page titled `title`; each figure's PNG is read from
-// `dir`/figure.png and embedded. Throws std::runtime_error when a PNG cannot
-// be read. The page marks itself with how many images decoded
+// One HTML page titled `title`; each figure's PNG (or SVG, see
+// DocumentFigure) is read from `dir`/<path> and embedded. Throws
+// std::runtime_error when a figure's file cannot be read. The page marks itself with how many images decoded
 // (body[data-figures-loaded="n/m"]) and says so when some did not.
 std::string RenderHtml(const Document& doc, const std::string& title, const std::string& dir);
 
 // RFC 4648 base64 (with '=' padding).
 std::string Base64(const std::string& bytes);
+
+// `text` for a data: URI inside a double-quoted HTML attribute: the bytes
+// '%', '#', '"', '&', '<', '>', controls and non-ASCII as %XX, the rest as
+// they are.
+std::string PercentEncode(const std::string& text);
 
 }  // namespace cleggtune

@@ -1,9 +1,14 @@
 // Writes a reproduction to its directory (results/<study>/ by default):
 //   tables.json   every number (report/tables.h), compared by the tests
 //   config.yaml   the resolved study and `reproduce:` block (reads back)
-//   report.md     tables and figures (figures/*.png, *.svg)
-//   report.html   the same, self-contained (figures embedded as base64 PNG)
-// The set is written atomically (common/output_directory.h).
+//   report.md     tables and figures (figures/*.svg)
+//   report.html   the same, self-contained (the SVGs embedded as data: URIs)
+//   figures/      <id>.svg, and <id>.png as a local preview
+//   run_info.json wall time, threads, date, command, OS
+// Everything but run_info.json and the PNGs is the same, byte for byte,
+// when an unchanged tree runs the same study again: those two are what the
+// repository's .gitignore keeps out of git. The set is written atomically
+// (common/output_directory.h).
 #pragma once
 
 #include <functional>
@@ -24,9 +29,12 @@ struct ReportOptions {
   std::function<void(std::size_t, std::size_t)> figure_progress;
 };
 
+// The host facts of a run (report/tables.h RunInfoJson), not committed.
+inline constexpr const char* kRunInfoFile = "run_info.json";
+
 struct ReportFiles {
   std::string dir;
-  std::string tables, config, markdown, html;
+  std::string tables, config, markdown, html, run_info;
   std::vector<std::string> figures;  // stems drawn (stem.svg, stem.png)
   std::string figures_skipped;       // why no figures were drawn ("" when drawn)
 };
@@ -47,5 +55,8 @@ std::string ReportHtml(const Reproduction& rep, const std::vector<ReportFigure>&
 
 // The resolved study (io/study_config.h's ToYaml) plus the `reproduce:` block.
 std::string ResolvedConfigYaml(const Reproduction& rep);
+
+// "2026-12-16 18:17:00 UTC".
+std::string UtcNow();
 
 }  // namespace cleggtune

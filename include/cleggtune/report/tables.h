@@ -11,11 +11,22 @@
 namespace cleggtune {
 
 // Everything computed: Table 1, claims, stability (per gain set and the
-// maps), sweeps, Monte-Carlo with every draw, integrator check, plus a
-// "run_info" object (wall times, threads, versions) that comparisons ignore.
-// `compact` drops the per-draw Monte-Carlo rows and the map grids (what
-// `reproduce --json` prints).
-std::string ReproductionJson(const Reproduction& rep, bool compact = false, int indent = 1);
+// maps), sweeps, Monte-Carlo with every draw, integrator check, the versions
+// of what computed it. `compact` drops the per-draw Monte-Carlo rows and the
+// map grids (what `reproduce --json` prints). `host_facts` adds what changes
+// from run to run of the same tree and so stays out of the committed
+// tables.json: a "run_info" object (wall time, threads, runs, versions with
+// the OS) and each run's "wall_ms"; comparisons ignore both.
+std::string ReproductionJson(const Reproduction& rep, bool compact = false, int indent = 1,
+                             bool host_facts = true);
+
+// run_info.json, written beside the committed files and not committed: the
+// study, the command line, `utc_time`, the wall time, threads, runs, the OS,
+// and the wall time of each Table 1 run.
+std::string RunInfoJson(const Reproduction& rep, const std::string& command, const std::string& utc_time);
+
+// "Linux 6.1.0 x86_64" (uname), "unknown" when it fails.
+std::string HostOs();
 
 struct TableTolerance {
   double rtol = 1e-3;   // numbers: |a - b| <= atol + rtol max(|a|, |b|)
@@ -27,8 +38,8 @@ struct TableTolerance {
 };
 
 // Differences between two tables documents, one line each ("table1[3].IAE:
-// 0.1 vs 0.2"); empty when they agree. Keys ignored: run_info, wall_ms,
-// message, note, states (text derived from numbers compared elsewhere).
+// 0.1 vs 0.2"); empty when they agree. Keys ignored: run_info, versions,
+// wall_ms, message, note, states (text derived from numbers compared elsewhere).
 // Throws std::runtime_error when either text is not JSON.
 std::vector<std::string> CompareTablesJson(const std::string& expected, const std::string& actual,
                                            const TableTolerance& tolerance = {});
@@ -37,7 +48,8 @@ std::vector<std::string> CompareTablesJson(const std::string& expected, const st
 std::string Table1Text(const Reproduction& rep);
 
 // Version strings of what produced a result: cleggtune, SUNDIALS, Eigen,
-// compiler, gnuplot (if found), OS.
+// nlohmann_json, compiler, gnuplot (if found). (The OS is a host fact:
+// HostOs, in run_info.json.)
 std::vector<std::pair<std::string, std::string>> Versions();
 
 }  // namespace cleggtune
