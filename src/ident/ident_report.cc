@@ -249,6 +249,18 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
                      {"message", r.covariance_message},
                      {"residual_variance", Number(r.residual_variance)},
                      {"interval", "estimate +- 1.96 std (normal, 95 %)"}};
+  // The full 6 x 6 matrix (SI units squared; zero rows and columns for fixed
+  // and unidentifiable parameters), null when it could not be computed.
+  json matrix = nullptr;
+  if (r.covariance_ok) {
+    matrix = json::array();
+    for (int i = 0; i < 6; ++i) {
+      json row = json::array();
+      for (int k = 0; k < 6; ++k) row.push_back(Number(r.covariance[i][k]));
+      matrix.push_back(row);
+    }
+  }
+  j["covariance"]["matrix"] = matrix;
   j["identifiability"] = {{"singular_values", r.singular_values},
                           {"condition_number", Number(r.condition_number)},
                           {"max_condition", study.options.max_condition},
@@ -309,7 +321,22 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
     << "  study: " << yaml::QuoteString(study.name) << "\n"
     << "  std: [";
   for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (std::isfinite(r.std_error[i]) ? FormatNumber(r.std_error[i]) : "null");
-  y << "]\n  identifiable: [";
+  y << "]\n";
+  // The full covariance (a robust tuning recipe's plant_uncertainty.from reads it).
+  if (r.covariance_ok) {
+    y << "  # Covariance of B1..B6 (row i, column j: cov(Bi, Bj), SI units squared): the output-error fit's,\n"
+      << "  # scaled by the residual variance. Rows and columns of fixed parameters (known exactly) and of\n"
+      << "  # parameters that are not identifiable (the data say nothing about them) are zero.\n"
+      << "  covariance:\n";
+    for (int i = 0; i < 6; ++i) {
+      y << "    - [";
+      for (int j = 0; j < 6; ++j) y << (j ? ", " : "") << FormatNumber(r.covariance[i][j]);
+      y << "]\n";
+    }
+  } else {
+    y << "  covariance: null  # not available: " << r.covariance_message << "\n";
+  }
+  y << "  identifiable: [";
   for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (r.identifiable[i] ? "true" : "false");
   y << "]\n  fit_percent: {u: " << (std::isfinite(r.fit_u) ? FormatNumber(r.fit_u) : "null")
     << ", omega: " << (std::isfinite(r.fit_omega) ? FormatNumber(r.fit_omega) : "null") << "}\n"

@@ -13,6 +13,7 @@
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "config/archives.h"
 #include "config/yaml_reader.h"
+#include "tuning/robust_file.h"
 
 namespace cleggtune::tuning {
 namespace {
@@ -171,7 +172,7 @@ struct RecipeKeys {
     if (objectives.size() == 2) r->objectives = {objectives[0], objectives[1]};
     std::vector<ConstraintKeys> constraints;
     for (const MetricConstraint& c : r->constraints) constraints.push_back({c});
-    a->Visit("constraints", &constraints, Key().Doc("{metric, max} and/or {metric, min}, checked on every run"));
+    a->Visit("constraints", &constraints, Key().Doc("{metric, max} and/or {metric, min}, checked on every run; default max_error <= 0.2 m, [] for none"));
     r->constraints.clear();
     for (const ConstraintKeys& c : constraints) r->constraints.push_back(c.c);
     FrontKeys front{r};
@@ -179,6 +180,12 @@ struct RecipeKeys {
     BudgetKeys budget{r};
     a->Visit("budget", &budget, Key().Flow().Doc("what a controller's search may spend"));
     a->Visit("seed", &r->seed, Key().Doc("seed of the Sobol design (its digital shift)"));
+    a->Visit("early_stop", &r->early_stop,
+             Key().Doc("end a run as soon as it exceeds a `max` constraint (it cannot be feasible); the fronts are "
+                       "the same either way"));
+    a->Visit("robust", &r->robust,
+             Key().OmitDefault().Doc("robust objectives: every metric a statistic over plant samples of B "
+                                     "(docs/robust_tuning.md); null: the scenario's plant only"));
     a->Visit("threads", &r->threads, Key().In(Range::NonNegative()).Doc("worker threads; 0 = all cores"));
     a->Check({"threads"}, [this]() -> std::string {
       return r->threads > 1024 ? "must be <= 1024 (0 = all cores), got " + std::to_string(r->threads) : "";
@@ -194,6 +201,11 @@ TuningRecipe ReadRecipe(const ConfigNode& root) {
   RecipeKeys keys{&r};
   config::ReadArchive::ReadStruct(root, &keys, {"gains", "gains_by_controller"});
   if (const ConfigNode by = root["gains_by_controller"]; by.IsPresent()) r.gains_by_controller = ReadGainsByController(by);
+  if (r.robust) {
+    PlantUncertainty& u = r.robust->plant_uncertainty;
+    if (u.from) LoadUncertaintyFile(root["robust"]["plant_uncertainty"]["from"], &u);
+    else if (u.source.empty()) u.source = u.B_std ? "B_std" : "covariance";
+  }
   if (const ConfigNode gains = root["gains"]; gains.IsPresent()) {
     if (gains.IsNull()) {
       r.gains = TuningRecipe::DefaultGains();
@@ -309,6 +321,7 @@ FrontSearchOptions TuningRecipe::SearchOptions() const {
   o.starts = starts;
   o.seed = seed;
   o.threads = threads;
+  o.early_stop = early_stop;
   return o;
 }
 

@@ -8,11 +8,13 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/front_search.h"
+#include "cleggtune/tuning/robust.h"
 #include "cleggtune/tuning/search_space.h"
 
 namespace cleggtune::tuning {
@@ -41,7 +43,11 @@ struct TuningRecipe {
   };
   std::vector<ControllerGains> gains_by_controller;
   std::array<std::string, 2> objectives{"IAE", "TVu"};
-  std::vector<MetricConstraint> constraints;
+  // Default: max ||e|| <= 0.2 m on every run, the bound of tuning/iae_tvu.yaml
+  // (a fifth of the 1-m square's side): without it a gain set whose arm swings
+  // a metre off the path can sit on the front for its low TVu. `constraints: []`
+  // removes it.
+  std::vector<MetricConstraint> constraints{MetricConstraint{"max_error", 0.2, std::nullopt}};
   FrontMethod method = FrontMethod::kEpsilonConstraint;
   SearchKind search = SearchKind::kSurrogate;  // front.search
   int points = 15;
@@ -50,6 +56,12 @@ struct TuningRecipe {
   int starts = 4;
   std::uint64_t seed = 1;
   int threads = 0;  // 0: all cores
+  // End a run once it exceeds a `max` constraint (FrontSearchOptions::early_stop):
+  // the fronts do not depend on it.
+  bool early_stop = true;
+  // Robust objectives over plant samples (tuning/robust.h); unset: the
+  // scenario's plant only.
+  std::optional<RobustOptions> robust;
 
   // The union of the registered types' default search spaces: lambda1
   // [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl [0, 1] linear, ...
