@@ -72,7 +72,7 @@ std::string Margins(const Panel& p) {
 // A key in the figure's top margin (under the title), clear of every panel.
 std::string TopKey(int height, int from_top_px) {
   return "set key at screen 0.5, " + G(1.0 - static_cast<double>(from_top_px) / height) +
-         " center top horizontal noenhanced samplen 2.5 spacing 1.1 font ',10'\n";
+         " center top horizontal maxrows 1 noenhanced samplen 2.5 spacing 1.1 font ',10'\n";
 }
 
 // ---- the time series of a run --------------------------------------------
@@ -343,8 +343,11 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
                   (has_dist ? " and around the disturbance (shaded)" : "") +
                   ". U stacks u (m/s) and omega and the joint rates (rad/s), so its norm mixes both units.";
       const int cols = has_dist ? 3 : 2;
-      const int W = 1200, H = 720;
-      const std::vector<Panel> panels = Grid(W, H, 2, cols, 90, 25, 100, 55, 60, 75);
+      // The panels are too narrow for the key in one row (gnuplot fits the
+      // columns of a key to a panel's width): it gets three rows in a top
+      // margin of its own, above the panels' titles.
+      const int W = 1200, H = 760;
+      const std::vector<Panel> panels = Grid(W, H, 2, cols, 90, 25, 140, 55, 60, 75);
       std::vector<std::pair<std::string, std::string>> data;
       std::ostringstream g;
       g << "set multiplot title " << Q("Fig. 5: norm of the control vectors, platform " + platform)
@@ -433,10 +436,11 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       << "set cbrange [-3:3]\n"
       << "set palette defined (-3 '#08306b', -2 '#2171b5', -1 '#6baed6', -0.3 '#c6dbef', 0 '#eef5fb', "
          "0 '#fdd9c4', 0.3 '#fcae91', 1 '#fb6a4a', 2 '#de2d26', 3 '#67000d')\n"
-      << RadiusTics() << "set cblabel '|z|'\n"
-      << "set colorbox user origin screen " << G(1.0 - 120.0 / W) << ", " << G(panels.back().b) << " size screen "
-      << G(22.0 / W) << ", " << G(panels.front().t - panels.back().b) << "\n"
-      << "set xlabel 'lambda1 (1/s)'\n" << TopKey(H, 40);
+      << RadiusTics() << "set cblabel '|z|'\n" << TopKey(H, 40);
+    // One colour bar for all panels, to the right of them, drawn with the last.
+    std::ostringstream colorbox;
+    colorbox << "set colorbox user origin screen " << G(1.0 - 120.0 / W) << ", " << G(panels.back().b)
+             << " size screen " << G(22.0 / W) << ", " << G(panels.front().t - panels.back().b) << "\n";
     for (int m = 0; m < 2; ++m) {
       for (std::size_t p = 0; p < np; ++p) {
         const StabilityMapRow& row = m == 0 ? rep.platforms[p].map_flow : rep.platforms[p].map_reset;
@@ -454,7 +458,9 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
           << "set yrange [" << G(yk(K.front()) - hy) << ":" << G(yk(K.back()) + hy) << "]\n"
           << (log_l ? log_tics("x", L.front(), L.back()) : "set xtics auto\n")
           << (log_k ? log_tics("y", K.front(), K.back()) : "set ytics auto\n")
-          << (p == 0 ? "set ylabel 'kD (m/s)'\n" : "unset ylabel\n") << (last ? "" : "unset colorbox\n")
+          << (p == 0 ? "set ylabel 'kD (m/s)'\n" : "unset ylabel\n") << (last ? colorbox.str() : "unset colorbox\n")
+          // The x label once, under the bottom row (the rows share lambda1).
+          << (m == 1 ? "set xlabel 'lambda1 (1/s)'\n" : "unset xlabel\n")
           << (m == 0 && p == 0 ? "" : "unset key\n") << "plot " << D("map_" + tag + ".dat")
           << " u 1:2:3 w image notitle, $C" << tag << " w l lc rgb 'black' lw 2 t '|z| = 1', "
           << D("point_" + tag + ".dat") << " u 1:2 w p pt 7 ps 1.4 lc rgb '#00b000' t 'study gains'\n";
@@ -496,7 +502,11 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
         for (std::size_t v = 0; v < nv; ++v) {
           const SweepPoint& pt = series.points[v];
           text += G(x.pos[v]);
-          for (const char* m : {"IAE", "ISE", "TVu", "TVu_D", "max_error"}) text += " " + G(SweepMetric(pt, m));
+          for (const char* m : {"IAE", "ISE", "TVu", "TVu_D", "max_error"}) {
+            // Appended piece by piece: g++ 12 warns (-Wrestrict, falsely) on " " + string.
+            text += ' ';
+            text += G(SweepMetric(pt, m));
+          }
           // A blank line after a value drawn on its own (0 behind the axis break) leaves it unconnected.
           text += x.alone[v] ? "\n\n" : "\n";
         }

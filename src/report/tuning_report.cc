@@ -1,18 +1,23 @@
 #include "cleggtune/report/tuning_report.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/document.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/common/plot_data.h"
+#include "cleggtune/report/front_svg.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "common/json_output.h"
@@ -126,6 +131,22 @@ std::string Gnu(const std::string& s) {
   return q;
 }
 
+// gnuplot log axes fitted to the positive values v[0] (x) and v[1] (y).
+std::string FittedLogAxes(const std::array<std::vector<double>, 2>& v) {
+  std::string out;
+  for (int k = 0; k < 2; ++k) {
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    for (double x : v[k])
+      if (std::isfinite(x) && x > 0) lo = std::min(lo, x), hi = std::max(hi, x);
+    // 3 % of the span beyond FitLogAxis's factor 1.1 on each side: a marker
+    // at an end of a wide range is not cut by the border.
+    const double pad = hi > 0 ? std::pow(hi / lo, 0.03) : 1.0;
+    out += hi > 0 ? GnuplotLogAxis(k == 0 ? "x" : "y", FitLogAxis(lo / pad, hi * pad))
+                  : std::string("set logscale ") + (k == 0 ? "x" : "y") + "\n";
+  }
+  return out;
+}
+
 Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   const std::array<std::string, 2>& obj = r.study.recipe.objectives;
   static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
@@ -134,6 +155,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   f.width = 1300;
   f.height = 560;
   std::ostringstream plots_front, plots_all;
+  std::vector<std::pair<double, double>> configured_points;
   for (std::size_t i = 0; i < r.controllers.size(); ++i) {
     const ControllerTuning& c = r.controllers[i];
     const std::string colour = kColours[i % 6];
@@ -154,7 +176,10 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
                                                    static_cast<double>(c.configured_run.metrics.resets)},
                                   obj[1]);
     const bool conf_plottable = std::isfinite(c1) && std::isfinite(c2) && c1 > 0 && c2 > 0;
-    if (conf_plottable) conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
+    if (conf_plottable) {
+      conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
+      configured_points.emplace_back(c1, c2);
+    }
     const std::string tag = std::to_string(i);
     f.data.push_back({"front_" + tag + ".dat", front.str().empty() ? "nan nan\n" : front.str()});
     f.data.push_back({"bound_" + tag + ".dat", bound.str().empty() ? "nan nan\n" : bound.str()});
@@ -182,14 +207,30 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
               << ", datadir.'/conf_" << tag << ".dat' u 1:2 w p pt 5 ps 1.6" << lc << " t '" << conf_title.str()
               << "' noenhanced";
   }
+  // Log axes fitted to what each panel shows (gnuplot would round them out
+  // to whole decades: a front over IAE 0.0055-0.0105 would fill a tenth of
+  // a 0.001-0.1 axis); the right panel adds the configured gains.
+  std::array<std::vector<double>, 2> front_v, all_v;
+  for (const ControllerTuning& c : r.controllers) {
+    for (const TunedPoint& p : c.front)
+      for (int k = 0; k < 2; ++k) front_v[k].push_back(p.objectives[k]);
+    for (int k = 0; k < 2; ++k) all_v[k] = front_v[k];
+  }
+  for (const auto& [x, y] : configured_points) all_v[0].push_back(x), all_v[1].push_back(y);
   std::ostringstream body;
   body << "set multiplot layout 1,2 title '" << Gnu(r.study.study.scenario.name) << ": Pareto fronts of "
        << Gnu(obj[0]) << " and " << Gnu(obj[1]) << " (feasible evaluations)' noenhanced\n"
-       << "set logscale xy\nset grid\nset key bottom left font ',9'\n"
-       << "set xlabel '" << Gnu(obj[0]) << "' noenhanced\nset ylabel '" << Gnu(obj[1]) << "' noenhanced\n"
-       << "set title 'fronts (open circles: a gain on its search bound)'\n"
+       // `set key default` first: the body runs once per terminal (SVG, then
+       // PNG), and the second panel's `at` would otherwise carry over.
+       << "set grid\nset key default\nset key bottom left font ',9'\n"
+       << "set xlabel '" << Gnu(MetricLabel(obj[0])) << ", log scale' noenhanced\nset ylabel '"
+       << Gnu(MetricLabel(obj[1])) << ", log scale' noenhanced\n"
+       << "set title 'fronts (open circles: a gain on its search bound)'\n" << FittedLogAxes(front_v)
        << "plot " << plots_front.str() << "\n"
-       << "set title 'with the configured gains (squares)'\nset key top left\n"
+       // The configured gains sit far up and right of the fronts, which fall
+       // from the left: the key goes into the top-left corner, where neither is.
+       << "set title 'with the configured gains (squares)'\nset key at graph 0.02, graph 0.98 left top Left reverse font ',9'\n"
+       << FittedLogAxes(all_v)
        << "plot " << plots_all.str() << "\n"
        << "unset multiplot\n";
   f.body = body.str();
@@ -280,21 +321,28 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
   f.width = 900;
   f.height = 640;
   std::ostringstream plots;
+  std::array<std::vector<double>, 2> shown;  // every plotted value, for the axes
   std::size_t i = 0;
   for (const ControllerTuning& c : r.controllers) {
     if (!c.robust) continue;
     const std::string colour = kColours[i % 6];
     const std::string tag = std::to_string(i++);
     std::ostringstream robust, sampled, nominal;
-    for (const TunedPoint& p : c.front)
+    for (const TunedPoint& p : c.front) {
       robust << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      for (int k = 0; k < 2; ++k) shown[k].push_back(p.objectives[k]);
+    }
     for (std::size_t k = 0; k < c.robust->nominal_front.size(); ++k) {
       const TunedPoint& p = c.robust->nominal_front[k];
       nominal << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      for (int j = 0; j < 2; ++j) shown[j].push_back(p.objectives[j]);
       const SampledPoint& q = c.robust->nominal_sampled[k];
       if (!q.feasible) continue;
-      sampled << ShortestRoundTrip(MetricValue(r.metric_names, q.evaluation.metrics, obj[0])) << " "
-              << ShortestRoundTrip(MetricValue(r.metric_names, q.evaluation.metrics, obj[1])) << "\n";
+      const double x = MetricValue(r.metric_names, q.evaluation.metrics, obj[0]);
+      const double y = MetricValue(r.metric_names, q.evaluation.metrics, obj[1]);
+      sampled << ShortestRoundTrip(x) << " " << ShortestRoundTrip(y) << "\n";
+      shown[0].push_back(x);
+      shown[1].push_back(y);
     }
     const auto data = [](const std::ostringstream& o) { return o.str().empty() ? std::string("nan nan\n") : o.str(); };
     f.data.push_back({"robust_" + tag + ".dat", data(robust)});
@@ -309,18 +357,15 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
           << ", datadir.'/nominal_" << tag << ".dat' u 1:2 w steps dt 2 lw 1" << lc << " t '" << name
           << ": nominal front on the nominal plant' noenhanced";
   }
-  // TVu sums the changes of all five inputs, each in its own unit.
+  // TVu sums the changes of all five inputs, each in its own unit (plot_data.h MetricUnit).
   const auto unit = [](const std::string& m) -> std::string {
-    if (m == "IAE") return " (m s)";
-    if (m == "ISE") return " (m^2 s)";
-    if (m == "max_error") return " (m)";
-    if (m == "TVu" || m == "TVu_D") return " (m/s and rad/s, summed)";
-    return "";
+    const std::string u = MetricUnit(m);
+    return u.empty() ? "" : " (" + u + ")";
   };
   const std::string unit0 = unit(obj[0]), unit1 = unit(obj[1]);
   std::ostringstream body;
   body << "set title '" << Gnu(r.study.study.scenario.name) << ": " << Gnu(StatisticText(r)) << "' noenhanced\n"
-       << "set logscale xy\nset grid\nset key top right font ',9'\n"
+       << FittedLogAxes(shown) << "set grid\nset key top right font ',9'\n"
        << "set xlabel '" << Gnu(obj[0]) << unit0 << "' noenhanced\nset ylabel '" << Gnu(obj[1]) << unit1
        << "' noenhanced\n"
        << "plot " << plots.str() << "\n";
@@ -534,11 +579,83 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   return md.str();
 }
 
+// report.html: the fronts as inline SVG (hovering a point shows its gains
+// and objectives: an SVG <title> per point, no JavaScript) and every front
+// point in a table. Self-contained; report.md stays the full report.
+std::string TuningHtml(const TuningStudyResult& r) {
+  static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  const std::array<std::string, 2>& obj = r.study.recipe.objectives;
+  auto value_text = [&](const std::string& metric, double v) {
+    const std::string unit = MetricUnit(metric);
+    return metric + " " + Significant(v, 4) + (unit.empty() ? "" : " " + unit);
+  };
+  std::vector<FrontSvgSeries> series;
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const ControllerTuning& c = r.controllers[i];
+    FrontSvgSeries f;
+    f.name = c.configured.name + " (" + std::to_string(c.front.size()) + " points)";
+    f.colour = kColours[i % 6];
+    for (std::size_t k = 0; k < c.front.size(); ++k) {
+      const TunedPoint& p = c.front[k];
+      const bool knee = c.knee && p.archive_index == c.knee->archive_index;
+      if (knee) f.highlight = f.points.size();
+      f.points.push_back({p.objectives[0], p.objectives[1],
+                          c.configured.name + " #" + std::to_string(k + 1) + (knee ? " (knee)" : "") + ": " +
+                              GainsText(p, r.parameter_names) + "; " + value_text(obj[0], p.objectives[0]) + ", " +
+                              value_text(obj[1], p.objectives[1])});
+    }
+    const Metrics& m = c.configured_run.metrics;
+    const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
+    const double x = MetricValue(PointMetrics(), vals, obj[0]), y = MetricValue(PointMetrics(), vals, obj[1]);
+    if (c.configured_run.status == RunStatus::kOk)
+      f.extra.push_back({x, y, c.configured.name + " configured" + (c.configured_feasible ? "" : " (infeasible)") +
+                                   ": " + GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names) +
+                                   "; " + value_text(obj[0], x) + ", " + value_text(obj[1], y)});
+    series.push_back(std::move(f));
+  }
+  FrontSvgOptions o;
+  o.title = r.study.study.scenario.name + ": Pareto fronts of " + obj[0] + " and " + obj[1];
+  o.x_label = MetricLabel(obj[0]);
+  o.y_label = MetricLabel(obj[1]);
+
+  Document doc;
+  doc.Heading(1, "Tuning study `" + r.study.study.scenario.name + "`");
+  doc.Paragraph("The feasible non-dominated points of each tuned controller (minimising " + obj[0] + " and " + obj[1] +
+                "). Hover a point to see its gains and objectives. The full report is `report.md`; every point is in "
+                "the `front_<controller>.csv` files.");
+  DocumentFigure fig;
+  fig.id = "fronts";
+  fig.caption = "Pareto fronts (staircase: the attained region); large circle: the knee; square: the configured "
+                "gains. Axes fitted to the points.";
+  fig.inline_svg = FrontSvg(series, o);
+  doc.Figure(fig);
+  for (const ControllerTuning& c : r.controllers) {
+    doc.Heading(2, "Front of " + c.configured.name);
+    std::vector<std::vector<std::string>> rows;
+    std::vector<std::string> head = {"#"};
+    for (const std::string& g : r.parameter_names) head.push_back(g);
+    for (const std::string& m : {obj[0], obj[1], std::string("max_error")}) head.push_back(MetricLabel(m));
+    rows.push_back(head);
+    for (std::size_t k = 0; k < c.front.size(); ++k) {
+      const TunedPoint& p = c.front[k];
+      const bool knee = c.knee && p.archive_index == c.knee->archive_index;
+      std::vector<std::string> row = {std::to_string(k + 1) + (knee ? " (knee)" : "")};
+      for (double g : p.gains) row.push_back(std::isnan(g) ? std::string("-") : Significant(g, 4));
+      row.push_back(Significant(p.objectives[0], 4));
+      row.push_back(Significant(p.objectives[1], 4));
+      row.push_back(Significant(MetricValue(r.metric_names, p.metrics, "max_error"), 4));
+      rows.push_back(row);
+    }
+    doc.Table(rows);
+  }
+  return RenderHtml(doc, "Tuning study " + r.study.study.scenario.name, ".");
+}
+
 }  // namespace
 
 std::vector<std::string> TuningResultFiles(const TuningStudy& t) {
   std::vector<std::string> names = {"evaluations.csv", "study.yaml", "recipe.yaml", "knee.yaml",
-                                    "report.md",       "summary.json", "pareto.svg", "pareto.png"};
+                                    "report.md",       "report.html",  "summary.json", "pareto.svg", "pareto.png"};
   for (const std::string& name : t.tune) names.push_back("front_" + SafeFileName(name) + ".csv");
   if (t.recipe.robust) {
     for (const char* n : {"plant_samples.csv", "evaluations_nominal.csv", "robust.svg", "robust.png"}) names.push_back(n);
@@ -576,6 +693,7 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
     }
   }
   files.Write("report.md", ReportMarkdown(res));
+  files.Write("report.html", TuningHtml(res));
 }
 
 std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,

@@ -20,6 +20,7 @@
 
 #include "test_util/cli_runner.h"
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/report/tuning_report.h"
 #include "cleggtune/tuning/tuning_study.h"
@@ -185,12 +186,28 @@ TEST_F(CiStudy, FrontPointsOnASearchBoundAreFlagged) {
 TEST_F(CiStudy, WritesTheResultFiles) {
   Two();  // the files compared below
   for (const std::string f : {"evaluations.csv", "front_SMC.csv", "front_SMC_Clegg.csv", "summary.json", "report.md",
-                              "knee.yaml", "study.yaml", "recipe.yaml", "pareto.svg", "pareto.png"}) {
+                              "report.html", "knee.yaml", "study.yaml", "recipe.yaml", "pareto.svg", "pareto.png"}) {
     EXPECT_TRUE(fs::exists(*dir_ / "two" / f)) << f;
   }
   const std::string report = ReadText(*dir_ / "two" / "report.md");
   EXPECT_NE(report.find("## Comparison of the fronts"), std::string::npos);
   EXPECT_NE(report.find("```yaml"), std::string::npos);
+  // report.html: the fronts as inline SVG, one hover title (the gains) per front point.
+  const std::string html = ReadText(*dir_ / "two" / "report.html");
+  std::size_t points = 0, titles = 0;
+  for (const auto& c : Two().controllers) points += c.front.size();
+  for (std::size_t p = html.find("</title></circle>"); p != std::string::npos; p = html.find("</title></circle>", p + 1))
+    ++titles;
+  EXPECT_EQ(titles, points);
+  EXPECT_NE(html.find("<figure id=\"fronts\"><svg xmlns="), std::string::npos);
+  const TunedPoint& first = Two().controllers[0].front[0];
+  EXPECT_NE(html.find("<title>SMC #1" + std::string(Two().controllers[0].knee &&
+                                                        Two().controllers[0].knee->archive_index == first.archive_index
+                                                    ? " (knee)"
+                                                    : "") +
+                      ": lambda1 " + Significant(first.gains[0], 4)),
+            std::string::npos);
+  EXPECT_EQ(html.find("<img "), std::string::npos);  // nothing to load
   // Front CSVs read back to the fronts found.
   const auto front = ReadFrontCsv((*dir_ / "two" / "front_SMC.csv").string(), "IAE", "TVu");
   ASSERT_EQ(front.size(), Two().controllers[0].front.size());

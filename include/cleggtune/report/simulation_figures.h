@@ -20,7 +20,9 @@
 
 namespace cleggtune {
 
-inline constexpr std::size_t kFigureBuckets = 2000;
+// 1000 stretches: at most ~2000 points per curve, more than a figure's pixel
+// columns (a 900-px figure), so nothing visible is lost.
+inline constexpr std::size_t kFigureBuckets = 1000;
 
 // The figure names (without extension) in the order SimulationFigures
 // returns them.

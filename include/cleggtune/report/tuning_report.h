@@ -3,6 +3,7 @@
 //   front_<controller>.csv  the feasible non-dominated points, by objective 1
 //   summary.json            TuningJson: the --json object
 //   report.md               front tables, knee gains as YAML, comparison
+//   report.html             the fronts as inline SVG (hover a point: its gains), every front point
 //   knee.yaml               a study `cleggtune simulate` runs: the knee gains
 //   pareto.svg, pareto.png  the fronts, the configured gains and the knees
 //
@@ -27,7 +28,8 @@ std::string TuningTable(const TuningStudyResult& result);
 std::vector<std::string> TuningResultFiles(const TuningStudy& study);
 
 // front_*.csv, knee.yaml, the figure (when draw_figure and gnuplot is on
-// PATH; result.figure says what happened) and report.md into `files`.
+// PATH; result.figure says what happened), report.md and report.html into
+// `files`.
 void WriteTuningResults(TuningStudyResult& result, bool draw_figure, OutputDirectory::Transaction& files);
 
 // Front points (objective columns `objective1`, `objective2`) read back from
