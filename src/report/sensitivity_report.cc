@@ -8,6 +8,7 @@
 
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/common/plot_data.h"
 #include "cleggtune/metrics/metrics.h"
 #include "common/json_output.h"
 
@@ -22,14 +23,12 @@ double MetricOf(const RunRecord& r, const std::string& name) {
   return v;
 }
 
-// The unit of a metric, for axis labels (U mixes m/s and rad/s: TVu sums
-// the changes of all five inputs in their own units).
-std::string MetricUnit(const std::string& m) {
-  if (m == "IAE") return "m s";
-  if (m == "ISE") return "m^2 s";
-  if (m == "max_error") return "m";
-  if (m == "TVu" || m == "TVu_D") return "m/s and rad/s, summed";
-  return "count";
+// The unit of a metric, for axis labels: common/plot_data.h's (U mixes m/s
+// and rad/s: TVu sums the changes of all five inputs in their own units),
+// "count" for the resets.
+std::string UnitOf(const std::string& m) {
+  const std::string u = MetricUnit(m);
+  return u.empty() ? "count" : u;
 }
 
 std::string Gnu(const std::string& s) {
@@ -88,7 +87,7 @@ Figure TornadoFigure(const SensitivityResult& r, const std::string& stem) {
     }
     const std::string name = "tornado_" + std::to_string(mi) + ".dat";
     f.data.push_back({name, d.str().empty() ? "0 0 0 0 0 0 0\n" : d.str()});
-    body << "set title '" << Gnu(m) << " at the gains: " << Significant(f0, 4) << " " << Gnu(MetricUnit(m))
+    body << "set title '" << Gnu(m) << " at the gains: " << Significant(f0, 4) << " " << Gnu(UnitOf(m))
          << "' noenhanced\n"
          << "set xlabel 'change of " << Gnu(m) << " (%)' noenhanced\n"
          << "plot datadir.'/" << name << "' u 1:2:3:4:5:6:($7 == 0 ? 0x1f77b4 : 0xd62728) w boxxyerror lc rgb variable\n";
@@ -126,7 +125,7 @@ Figure BoxFigure(const SensitivityResult& r, const std::string& stem) {
       f.data.push_back({name, d.str().empty() ? "NaN\n" : d.str()});
       plots += (b ? ", " : "") + std::string("datadir.'/") + name + "' u (" + std::to_string(b + 1) + "):1";
     }
-    body << "set title '" << Gnu(m) << "' noenhanced\nset ylabel '" << Gnu(m) << " (" << Gnu(MetricUnit(m))
+    body << "set title '" << Gnu(m) << "' noenhanced\nset ylabel '" << Gnu(m) << " (" << Gnu(UnitOf(m))
          << ")' noenhanced\nplot " << plots << "\n";
   }
   body << "unset multiplot\n";
@@ -147,7 +146,7 @@ std::string ReportMd(const SensitivityResult& r) {
   md << "\n\n";
   for (const std::string& m : r.options.metrics) {
     const std::size_t mi = MetricIndex(r, m);
-    md << "## " << m << " (" << MetricUnit(m) << ")\n\n| gain | value |";
+    md << "## " << m << " (" << UnitOf(m) << ")\n\n| gain | value |";
     for (double h : r.options.steps) md << " " << Pct(h) << " |";
     md << " E | E10 |\n|---|---|";
     for (std::size_t k = 0; k < r.options.steps.size(); ++k) md << "---|";

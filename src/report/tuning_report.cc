@@ -319,7 +319,7 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
   Figure f;
   f.stem = stem;
   f.width = 900;
-  f.height = 640;
+  f.height = 720;
   std::ostringstream plots;
   std::array<std::vector<double>, 2> shown;  // every plotted value, for the axes
   std::size_t i = 0;
@@ -365,7 +365,8 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
   const std::string unit0 = unit(obj[0]), unit1 = unit(obj[1]);
   std::ostringstream body;
   body << "set title '" << Gnu(r.study.study.scenario.name) << ": " << Gnu(StatisticText(r)) << "' noenhanced\n"
-       << FittedLogAxes(shown) << "set grid\nset key top right font ',9'\n"
+       // The key below the plot: the fronts fill the plot from corner to corner.
+       << FittedLogAxes(shown) << "set grid\nset key below Left reverse maxcols 2 font ',9'\n"
        << "set xlabel '" << Gnu(obj[0]) << unit0 << "' noenhanced\nset ylabel '" << Gnu(obj[1]) << unit1
        << "' noenhanced\n"
        << "plot " << plots.str() << "\n";

@@ -2,6 +2,7 @@
 #include "cleggtune/report/simulation_figures.h"
 
 #include <cmath>
+#include <sstream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -83,6 +84,47 @@ TEST(SimulationFigures, OneCurvePerLoggedRunWithUnitsOnEveryAxis) {
   none.study = result.study;
   none.runs.push_back(result.runs[2]);
   EXPECT_TRUE(SimulationFigures(none, "").empty());
+}
+
+TEST(SimulationFigures, AFortySecondRunAtOneMillisecondIsDrawnFromAtMostTwoThousandPointsPerCurve) {
+  // A synthetic log of 40 s at Ts = 1 ms (40 001 samples): e_x a 7 Hz
+  // oscillation with one spike of 0.5 m at t = 23.457 s; what goes to gnuplot
+  // is bounded and still holds the spike, the true maximum.
+  SimulationResult result;
+  result.study.scenario = testing_util::ShortScenario(PlatformMode::kKinematic, 40.0);
+  RunResult r;
+  r.controller = "SMC";
+  RunLog log;
+  const std::size_t n = 40001, spike = 23457;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = 1e-3 * static_cast<double>(k);
+    log.t.push_back(t);
+    TaskVector e = TaskVector::Zero();
+    e[0] = k == spike ? 0.5 : 0.05 * std::sin(2 * M_PI * 7 * t);
+    log.e.push_back(e);
+    log.U.push_back(Input::Constant(std::cos(t)));
+    log.U_D.push_back(Input::Zero());
+    log.resets.push_back(k % 100 == 0 ? 1 : 0);
+  }
+  r.log = log;
+  result.runs.push_back(r);
+  const std::vector<Figure> figs = SimulationFigures(result, "");
+  ASSERT_EQ(figs.size(), 3u);
+  for (const Figure& f : figs)
+    for (const auto& [name, text] : f.data) {
+      std::size_t rows = 0;
+      for (char ch : text) rows += ch == '\n';
+      EXPECT_LE(rows, 2 * kFigureBuckets + 2) << name;
+      EXPECT_LE(rows, 2002u) << name;
+    }
+  // e_x's file: "t value" rows; its largest value is the spike, at its time.
+  const std::string& ex = figs[0].data[0].second;
+  double best = -1, at = -1;
+  std::istringstream in(ex);
+  for (double t, v; in >> t >> v;)
+    if (v > best) best = v, at = t;
+  EXPECT_EQ(best, 0.5);
+  EXPECT_DOUBLE_EQ(at, 23.457);
 }
 
 }  // namespace
