@@ -179,18 +179,14 @@ TEST_F(MpiCli, TheReproductionsTablesAreTheSameOnOneTwoAndThreeRanks) {
   std::ofstream(study) << testing_util::kShortReproduceStudy;
   const std::string args = "reproduce " + study.string() + " --threads 1 --no-figures";
   ASSERT_EQ(RunInto(0, args, "single").code, 0);
-  // Apart from timing (every run's wall_ms) and the process count.
-  auto tables = [&](const std::string& name) {
-    json j = json::parse(ReadText(dir_ / name / "tables.json"));
-    j["run_info"].erase("ranks");
-    return Comparable(j).dump(1);
-  };
+  // tables.json holds no timing or process count (those are run_info.json's),
+  // so it is the same file, byte for byte.
   for (int ranks : {1, 2, 3}) {
     const std::string name = "ranks" + std::to_string(ranks);
     const Output o = RunInto(ranks, args, name);
     ASSERT_EQ(o.code, 0) << o.err;
-    EXPECT_EQ(tables(name), tables("single")) << name;
-    EXPECT_EQ(json::parse(ReadText(dir_ / name / "tables.json"))["run_info"]["ranks"], ranks);
+    EXPECT_EQ(ReadText(dir_ / name / "tables.json"), ReadText(dir_ / "single" / "tables.json")) << name;
+    EXPECT_EQ(json::parse(ReadText(dir_ / name / "run_info.json"))["ranks"], ranks);
   }
 }
 
