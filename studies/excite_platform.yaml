@@ -1,7 +1,7 @@
-# A synthetic identification experiment on the paper's platform (SPEC §1 eq. 9):
+# A synthetic identification experiment on the paper's platform:
 # `cleggtune excite studies/excite_platform.yaml` writes data/platform.csv, the
 # example log that studies/identify_platform.yaml fits. Paths are relative to
-# this file. Column names as a ROS bag export would have them (SPEC §6).
+# this file. Column names as a ROS bag export would have them.
 name: excite_platform
 output: ../data/platform.csv
 columns: {t: time, u_ref: cmd_vel.linear.x, omega_ref: cmd_vel.angular.z,

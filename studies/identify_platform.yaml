@@ -1,4 +1,4 @@
-# Identify the platform parameters B1..B6 (SPEC §1 eq. 9) from logs:
+# Identify the platform parameters B1..B6 from logs:
 # `cleggtune identify studies/identify_platform.yaml` writes
 # results/identify_platform/. The log is data/platform.csv, written by
 # `cleggtune excite studies/excite_platform.yaml` (so the truth is known and

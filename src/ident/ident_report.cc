@@ -137,7 +137,7 @@ json OptionsJson(const IdentifyStudy& study) {
 std::string ExciteLogCsv(const ExciteStudy& study, const ExcitationResult& r) {
   const ExcitationConfig& c = study.excitation;
   std::ostringstream b, seeds, noise;
-  b << "B = " << YamlList(c.B) << " (SPEC §1 eq. 9: B1..B6)";
+  b << "B = " << YamlList(c.B) << " (B1..B6 of eq. 9, docs/model.md)";
   seeds << "excitation: u_ref " << ToString(c.u_ref.type) << ", omega_ref " << ToString(c.omega_ref.type)
         << ", sample_time " << FormatNumber(c.sample_time) << " s, jitter " << FormatNumber(c.jitter)
         << " s, seed " << c.seed << ", RK4 with " << c.substeps << " substeps per sample";
@@ -292,7 +292,7 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
 
 std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResult& r) {
   std::ostringstream y;
-  y << "# Platform parameters B1..B6 (SPEC §1, eq. 9) identified by `cleggtune identify`\n"
+  y << "# Platform parameters B1..B6 (eq. 9, docs/model.md) identified by `cleggtune identify`\n"
     << "# from study '" << study.name << "' on " << Today() << " (cleggtune " CLEGGTUNE_VERSION ").\n"
     << "# Use it in a study with `plant: path/to/identified.yaml` (or {include: ..., key: value}).\n";
   if (!r.not_identifiable.empty()) {
@@ -341,7 +341,7 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
                            const std::string& figure_note, const std::vector<PlatformLog>& read_logs) {
   std::ostringstream m;
   m << "# Platform identification: " << study.name << "\n\n"
-    << "Parameters B1..B6 of the platform dynamics (SPEC §1, eq. 9), fitted by output error "
+    << "Parameters B1..B6 of the platform dynamics (eq. 9, docs/model.md), fitted by output error "
        "(simulated minus measured u and omega, Ceres) from an equation-error start.\n\n";
   m << "## Data\n\n| log | samples | estimation samples | validation from t = | fit u % | fit omega % |\n"
        "|---|---|---|---|---|---|\n";

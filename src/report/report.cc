@@ -233,7 +233,7 @@ void FindingsSection(Document& doc, const Reproduction& rep) {
   for (const PlatformReproduction& pl : rep.platforms) findings.push_back(PlatformFinding(rep, pl));
   findings.push_back("The paper's absolute numbers (IAE " + F(PaperTable1()[0].smc) + " / " +
                      F(PaperTable1()[0].smc_clegg) + ") are matched by no variant: the paper does not state "
-                     "its scenario fully (SPEC §4).");
+                     "its scenario fully.");
   if (rep.integrator_check.ran) {
     double worst = 0;
     for (const PlatformReproduction& pl : rep.platforms) {
@@ -260,8 +260,8 @@ void FindingsSection(Document& doc, const Reproduction& rep) {
 
 void Table1Section(Document& doc, const Reproduction& rep) {
   doc.Heading(2, "Table 1 side by side");
-  doc.Paragraph("SMC and SMC+Clegg with the study's gains on the three `plant.platform` variants (SPEC §1), next "
-                "to the paper's Table 1 (SPEC §4). Δ % = 100 (SMC - SMC+Clegg) / SMC: positive is a reduction by "
+  doc.Paragraph("SMC and SMC+Clegg with the study's gains on the three `plant.platform` variants (docs/model.md), next "
+                "to the paper's Table 1. Δ % = 100 (SMC - SMC+Clegg) / SMC: positive is a reduction by "
                 "SMC+Clegg.");
   std::vector<std::string> header = {"metric", "paper SMC", "paper SMC+Clegg", "paper Δ %"};
   for (const PlatformReproduction& pl : rep.platforms) {
@@ -444,7 +444,7 @@ void StabilitySection(Document& doc, const Reproduction& rep, const std::vector<
 void KclSweepSection(Document& doc, const Reproduction& rep, const std::vector<ReportFigure>& figs) {
   doc.Heading(2, "K_Cl sweep");
   doc.Paragraph(rep.smc_clegg.name +
-                " with K_Cl from 0 to 1, every other gain fixed. K_Cl = 0 is SMC exactly (SPEC §2).");
+                " with K_Cl from 0 to 1, every other gain fixed. K_Cl = 0 is SMC exactly (tested).");
   std::vector<std::string> header = {"K_Cl"};
   for (const PlatformReproduction& pl : rep.platforms)
     for (const char* m : {"IAE", "TVu", "TVu_D", "resets"})
@@ -544,11 +544,39 @@ void MonteCarloSection(Document& doc, const Reproduction& rep, const std::vector
                       ") changes Table 1 by at most " + F(b.max_rel_diff, 3) + " (relative): " +
                       (b.platform == "kinematic"
                            ? "this variant has no platform dynamics"
-                           : "the inner velocity loop uses the plant's own B and cancels it exactly (SPEC §1)") +
+                           : "the inner velocity loop uses the plant's own B and cancels it exactly") +
                       ", so a Monte-Carlo over B says nothing here.");
     doc.List(items);
   }
   for (const MonteCarloResult& mc : rep.monte_carlo) FigureIfDrawn(doc, figs, "monte_carlo_" + mc.platform);
+}
+
+// The paper's future work that other commands answer (the sweeps above
+// answer the rest). Static text: the reset-family and tuning studies are
+// separate `cleggtune tune` runs whose committed results it points to, from
+// the default output directory results/<study>/.
+void FutureWorkSection(Document& doc) {
+  doc.Heading(2, "Future work of the paper, answered");
+  doc.Paragraph("The paper leaves as future work a systematic tuning of K_Cl, other reset elements (first-order "
+                "reset elements, partial reset), higher-order sliding modes, and the effects of noise, saturation, "
+                "sampling and plant mismatch. The last four are the sweeps above; the others are studies of "
+                "`cleggtune tune` in the repository:");
+  doc.List({
+      "Tuning instead of hand-picked gains: `studies/pareto_paper.yaml` gives Pareto fronts of IAE against TVu for "
+      "SMC and SMC+Clegg with K_Cl searched in [0, 1] ([results/pareto_paper/report.md]"
+      "(../pareto_paper/report.md)); the paper's gains are not on them (their max error exceeds 0.2 m on the "
+      "dynamic platform).",
+      "Other reset elements and super-twisting: `studies/reset_family.yaml` (dynamic platform), "
+      "`reset_family_compensated.yaml` and `reset_family_wide.yaml` tune SMC, SMC+Clegg, SMC+FORE, partial-reset "
+      "SMC, super-twisting (STA) and STA with a reset element side by side, compared by `cleggtune compare` "
+      "([results/reset_family_comparison/report.md](../reset_family_comparison/report.md); the verdicts in "
+      "[docs/reset_family.md](../../docs/reset_family.md)). Inside the default search box every reset element "
+      "improves SMC's front, most at the low-IAE end; FORE and the partial reset add to the Clegg integrator only "
+      "there; super-twisting is no better than SMC's boundary layer. With every range ten times wider the fronts "
+      "of SMC, SMC+Clegg, SMC+FORE and STA coincide within 1 %: most of the advantage comes from the box.",
+      "Plant mismatch as a design input: `studies/robust_paper.yaml` tunes over plant samples drawn from an "
+      "identified covariance ([docs/robust_tuning.md](../../docs/robust_tuning.md)).",
+  });
 }
 
 void ConfigurationSection(Document& doc, const Reproduction& rep) {
@@ -580,6 +608,7 @@ Document BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs
   NoiseSection(doc, rep, figs);
   SaturationSection(doc, rep, figs);
   MonteCarloSection(doc, rep, figs);
+  FutureWorkSection(doc);
   ConfigurationSection(doc, rep);
   return doc;
 }

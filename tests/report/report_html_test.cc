@@ -103,10 +103,27 @@ TEST_F(WrittenReport, MarkdownReferencesOnlyFiguresThatExist) {
   EXPECT_EQ(n, files_->figures.size());  // the SVG of each (the PNG is a local preview, not committed)
   for (const char* section : {"## Findings", "## Table 1 side by side", "## Local stability", "## K_Cl sweep",
                               "## Sample-time sweep", "## Measurement noise", "## Input saturation",
-                              "## Monte-Carlo", "## Configuration, seeds and versions"})
+                              "## Monte-Carlo", "## Future work of the paper, answered",
+                              "## Configuration, seeds and versions"})
     EXPECT_NE(md.find(section), std::string::npos) << section;
   EXPECT_NE(md.find("reproduce:"), std::string::npos);  // the resolved block
   EXPECT_NE(md.find("SUNDIALS"), std::string::npos);    // versions
+}
+
+// The future-work section points from results/<study>/ to the repository's
+// committed studies and docs: every such link must resolve from results/paper/.
+TEST_F(WrittenReport, FutureWorkLinksResolveFromTheDefaultResultsDirectory) {
+  const std::string md = ReadText(files_->markdown);
+  const std::size_t at = md.find("## Future work of the paper, answered");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = md.substr(at, md.find("\n## ", at + 1) - at);
+  const std::regex link(R"(\]\((\.\./[^)]+)\))");
+  const fs::path from = fs::path(CLEGGTUNE_SOURCE_DIR) / "results" / "paper";
+  std::size_t n = 0;
+  for (auto it = std::sregex_iterator(section.begin(), section.end(), link); it != std::sregex_iterator(); ++it, ++n)
+    EXPECT_TRUE(fs::exists(from / (*it)[1].str())) << (*it)[1].str();
+  EXPECT_GE(n, 3u);
+  EXPECT_NE(section.find("reset_family"), std::string::npos);
 }
 
 TEST_F(WrittenReport, HtmlIsSelfContainedWithEveryFigureEmbedded) {
