@@ -1,4 +1,4 @@
-# Platform parameters B1..B6 (SPEC §1, eq. 9) identified by `cleggtune identify`
+# Platform parameters B1..B6 (eq. 9, docs/model.md) identified by `cleggtune identify`
 # from study 'identify_platform' on 2026-12-16 (cleggtune 0.1.0).
 # Use it in a study with `plant: path/to/identified.yaml` (or {include: ..., key: value}).
 usable: true
