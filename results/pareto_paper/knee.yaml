@@ -9,7 +9,7 @@ plant:
   lm: 0.2  # m
   a: 0.13  # m
   b: 0.13  # m
-  B: [0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768]  # eq. 9, SI units
+  B: [0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768]  # SI units (m, s, rad)
   platform: dynamic
   velocity_loop_gain: 20  # 1/s
   initial_state: {x: 0, y: 0, psi: 0, u: 0, omega: 0, theta: [0, 0.7853981633974483, -1.5707963267948966]}  # m, rad, m/s, rad/s
@@ -17,18 +17,19 @@ simulation:
   sample_time: 0.01  # s
   duration: 40  # s
   divergence_error: 2  # m
+  max_samples: 100000000
   integrator: {method: erk, rtol: 1.0e-08, atol: 1.0e-10, max_steps: 100000}
 reference:
   type: inclined_square
   side: 1  # m
   tilt_deg: 20  # deg
   edge_time: 10  # s
-disturbances:  # added to U on [start, end) s
+disturbances:
   - {start: 15, end: 15.5, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
-noise: {position_std: 0, seed: 1}  # m
-limits: null  # no saturation
+noise: {position_std: 0, seed: 1}
+limits: null  # m/s, rad/s x4
 controllers:
   - {name: SMC, type: smc, lambda1: 28, kD: 11.5, delta: 0.8, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: SMC+Clegg, type: smc_clegg, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC knee", type: smc, lambda1: 23.7960143512, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 18.3154183014, kD: 0.100444189384, delta: 1.82039029082, K_Cl: 0.969199510161, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC knee", type: smc, lambda1: 23.5024280751, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 19.2556262719, kD: 0.1, delta: 2, K_Cl: 0.957099089359, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

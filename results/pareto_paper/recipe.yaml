@@ -7,7 +7,8 @@ gains:
 objectives: [IAE, TVu]
 constraints:
   - {metric: max_error, max: 0.2}
-front: {method: epsilon_constraint, points: 15}
+front: {search: surrogate, method: epsilon_constraint, points: 15}
 budget: {evaluations: 3000, seconds: 120, starts: 4}
 seed: 1
+early_stop: true
 threads: 0

@@ -111,7 +111,7 @@ int RunTune(const TuneArgs& args) {
               << ToString(result.status) << ", " << result.wall_ms / 1000.0 << " s, " << result.threads
               << " threads\n"
               << TuningTable(result) << "wrote " << result.out_dir << "/ (evaluations.csv, front_*.csv, "
-              << "summary.json, report.md, knee.yaml; figure: " << result.figure << ")\n";
+              << "summary.json, report.md, report.html, knee.yaml; figure: " << result.figure << ")\n";
   }
   if (result.status == SearchStatus::kInterrupted) {
     std::cerr << "interrupted: continue with `cleggtune tune " << args.study << " --resume"
