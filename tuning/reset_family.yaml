@@ -13,7 +13,11 @@ gains_by_controller:
   SMC+partial: [lambda1, kD, delta, K_Cl, gamma]
 objectives: [IAE, TVu]                       # tracking against control effort, both minimised
 constraints: [{metric: max_error, max: 0.2}] # m; diverged runs are infeasible
-front: {method: epsilon_constraint, points: 15}
+# The committed comparison (results/reset_family*, docs/reset_family.md) was
+# made with the classic search; it is pinned here so that rerunning the
+# studies gives those fronts. The surrogate search (the default elsewhere)
+# gives fronts that differ in detail (docs/reset_family.md says by how much).
+front: {search: classic, method: epsilon_constraint, points: 15}
 # Per controller. The evaluation budget, not the time, ends each search (the
 # time is a backstop far above what the budget takes), so the fronts do not
 # depend on the machine's load.

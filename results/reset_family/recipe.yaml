@@ -6,7 +6,8 @@ gains_by_controller:
 objectives: [IAE, TVu]
 constraints:
   - {metric: max_error, max: 0.2}
-front: {method: epsilon_constraint, points: 15}
+front: {search: classic, method: epsilon_constraint, points: 15}
 budget: {evaluations: 3000, seconds: 900, starts: 4}
 seed: 1
+early_stop: true
 threads: 0
