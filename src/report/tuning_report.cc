@@ -238,17 +238,20 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   return f;
 }
 
-// "lambda1 23.8, kD 0.1, delta 2, K_Cl 0" (the gains the type has).
-std::string GainsText(const std::vector<double>& gains, const std::vector<std::string>& names) {
+// "lambda1 23.8, kD 0.1, delta 2" (the gains `controller`'s type has: a
+// study's columns are the union of its types' gains, and SMC carries a
+// K_Cl of 0 there to keep the first release's columns).
+std::string GainsText(const std::vector<double>& gains, const std::vector<std::string>& names,
+                      const ControllerConfig& controller) {
   std::string s;
   for (std::size_t i = 0; i < names.size() && i < gains.size(); ++i) {
-    if (std::isnan(gains[i])) continue;
+    if (std::isnan(gains[i]) || !controller.HasKey(names[i])) continue;
     s += (s.empty() ? "" : ", ") + names[i] + " " + Significant(gains[i], 4);
   }
   return s;
 }
-std::string GainsText(const TunedPoint& p, const std::vector<std::string>& names) {
-  return GainsText(p.gains, names);
+std::string GainsText(const TunedPoint& p, const std::vector<std::string>& names, const ControllerConfig& controller) {
+  return GainsText(p.gains, names, controller);
 }
 // The configured controller's values of the study's gains.
 std::vector<double> ConfiguredGains(const ControllerConfig& c, const std::vector<std::string>& names) {
@@ -497,7 +500,7 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   for (const ControllerTuning& c : r.controllers) {
     const Metrics& m = c.configured_run.metrics;
     const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
-    md << "| " << c.configured.name << " | " << GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names)
+    md << "| " << c.configured.name << " | " << GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names, c.configured)
        << " | "
        << ToString(c.configured_run.status) << " | " << Significant(MetricValue(PointMetrics(), vals, o1), 4) << " | "
        << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m.max_error, 4) << " | "
@@ -552,8 +555,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
        << ".csv); " << c.search.message << (c.search.message.empty() ? "" : "; ") << c.search.queries
        << " queries, " << c.search.simulations << " simulated in this session, " << c.search.replayed
        << " replayed. ";
-    md << "Anchors: min " << o1 << " at " << (c.anchors[0] ? GainsText(*c.anchors[0], r.parameter_names) : "-")
-       << "; min " << o2 << " at " << (c.anchors[1] ? GainsText(*c.anchors[1], r.parameter_names) : "-") << ".\n\n";
+    md << "Anchors: min " << o1 << " at " << (c.anchors[0] ? GainsText(*c.anchors[0], r.parameter_names, c.configured) : "-")
+       << "; min " << o2 << " at " << (c.anchors[1] ? GainsText(*c.anchors[1], r.parameter_names, c.configured) : "-") << ".\n\n";
     // At most ~25 rows, evenly along the front, with the ends and the knee.
     std::set<std::size_t> rows;
     const std::size_t n = c.front.size();
@@ -604,7 +607,7 @@ std::string TuningHtml(const TuningStudyResult& r) {
       if (knee) f.highlight = f.points.size();
       f.points.push_back({p.objectives[0], p.objectives[1],
                           c.configured.name + " #" + std::to_string(k + 1) + (knee ? " (knee)" : "") + ": " +
-                              GainsText(p, r.parameter_names) + "; " + value_text(obj[0], p.objectives[0]) + ", " +
+                              GainsText(p, r.parameter_names, c.configured) + "; " + value_text(obj[0], p.objectives[0]) + ", " +
                               value_text(obj[1], p.objectives[1])});
     }
     const Metrics& m = c.configured_run.metrics;
@@ -612,7 +615,7 @@ std::string TuningHtml(const TuningStudyResult& r) {
     const double x = MetricValue(PointMetrics(), vals, obj[0]), y = MetricValue(PointMetrics(), vals, obj[1]);
     if (c.configured_run.status == RunStatus::kOk)
       f.extra.push_back({x, y, c.configured.name + " configured" + (c.configured_feasible ? "" : " (infeasible)") +
-                                   ": " + GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names) +
+                                   ": " + GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names, c.configured) +
                                    "; " + value_text(obj[0], x) + ", " + value_text(obj[1], y)});
     series.push_back(std::move(f));
   }
@@ -891,7 +894,7 @@ std::string TuningTable(const TuningStudyResult& r) {
   }
   for (const ControllerTuning& c : r.controllers) {
     if (c.knee) {
-      out << c.configured.name << " knee: " << GainsText(*c.knee, r.parameter_names) << " -> " << o[0] << " " << Significant(c.knee->objectives[0], 4)
+      out << c.configured.name << " knee: " << GainsText(*c.knee, r.parameter_names, c.configured) << " -> " << o[0] << " " << Significant(c.knee->objectives[0], 4)
           << ", " << o[1] << " " << Significant(c.knee->objectives[1], 4) << "\n";
     }
     out << c.configured.name << " configured gains: " << ToString(c.configured_run.status) << ", " << "max_error "

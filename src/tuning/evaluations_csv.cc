@@ -170,7 +170,7 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
 }
 
 bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_names, long samples,
-                  const RecordedBounds& bounds, bool whole_resets) {
+                  const RecordedBounds& bounds, bool whole_resets, const std::vector<bool>& absent) {
   if (row.evaluation.metrics.size() != metric_names.size()) return false;
   for (std::size_t i = 0; i < metric_names.size(); ++i) {
     const double v = row.evaluation.metrics[i];
@@ -210,8 +210,11 @@ bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_nam
     }
     row.exceeded_known = true;
   }
-  for (double x : row.parameters)
-    if (!std::isfinite(x)) return false;
+  for (std::size_t i = 0; i < row.parameters.size(); ++i) {
+    const double x = row.parameters[i];
+    const bool may_be_absent = i < absent.size() && absent[i];
+    if (!std::isfinite(x) && !(std::isnan(x) && may_be_absent)) return false;
+  }
   return true;
 }
 

@@ -68,9 +68,13 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
 // or version) are kept only where the record is provably the same: a
 // completed run that exceeded none of the old bounds and whose final
 // metrics satisfy the new ones (they only grow, so it never exceeded them);
-// its exceeded entries are then set to NaN.
+// its exceeded entries are then set to NaN. Gains are finite, except that a
+// gain the row's controller type does not have (`absent[i]`, indexed like
+// the row's parameters; empty: none) is written as an empty cell and reads
+// back as NaN.
 bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_names, long samples,
-                  const RecordedBounds& bounds = {}, bool whole_resets = true);
+                  const RecordedBounds& bounds = {}, bool whole_resets = true,
+                  const std::vector<bool>& absent = {});
 
 // Data rows (lines after the header) of an evaluations.csv.
 long CountDataRows(const std::string& path);

@@ -283,10 +283,20 @@ Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const
       // not this study's N, or whose metrics are not finite and >= 0, is
       // evaluated again (and never reaches a front).
       const long n = t.study.scenario.simulation.NumSamples();
+      // Per controller, the study's gains its type lacks (written as empty cells).
+      std::map<std::string, std::vector<bool>> absent;
+      for (const ControllerConfig& c : t.study.controllers) {
+        std::vector<bool>& a = absent[c.name];
+        for (const std::string& g : parameter_names) a.push_back(!c.HasKey(g));
+      }
+      const bool whole_resets = !t.recipe.robust || t.recipe.robust->statistic == RobustStatistic::kMax;
       for (internal::EvaluationRow& row : rows) {
-        const bool whole_resets = !t.recipe.robust || t.recipe.robust->statistic == RobustStatistic::kMax;
-        if (internal::PlausibleRow(row, metric_names, n, bounds, whole_resets)) resume.previous.push_back(std::move(row));
-        else ++resume.rejected;
+        const auto it = absent.find(row.controller);
+        const std::vector<bool> none;
+        if (internal::PlausibleRow(row, metric_names, n, bounds, whole_resets, it == absent.end() ? none : it->second))
+          resume.previous.push_back(std::move(row));
+        else
+          ++resume.rejected;
       }
       // A session killed mid-write leaves a torn last line: end it, so that
       // the rows appended now start on a line of their own.

@@ -82,6 +82,28 @@ std::vector<std::string> Header(const fs::path& csv) {
   return cells;
 }
 
+// A gain a type lacks is an empty cell of evaluations.csv: --resume must
+// replay those rows like any other (it once rejected every row of a mixed
+// study as "not finite" and simulated everything again).
+TEST_F(FamilyTune, ResumeReplaysEveryEvaluationOfAMixedStudy) {
+  ASSERT_EQ(tune_->code, 0) << tune_->err;
+  const fs::path copy = *dir_ / "resumed";
+  fs::remove_all(copy);
+  fs::copy(Tuned(), copy, fs::copy_options::recursive);
+  const Output o = RunCli("tune '" + (*dir_ / "study.yaml").string() + "' --threads 2 --no-figure --resume --out '" +
+                              copy.string() + "'",
+                          *dir_);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json j = json::parse(ReadText(copy / "summary.json"));
+  EXPECT_EQ(j["resume_rejected"], 0);
+  for (const json& c : j["controllers"]) {
+    EXPECT_EQ(c["simulated"], 0) << c["controller"];
+    EXPECT_GT(c["replayed"].get<long>(), 0) << c["controller"];
+  }
+  for (const char* f : {"evaluations.csv", "front_SMC.csv", "front_FORE.csv", "front_STA.csv"})
+    EXPECT_EQ(ReadText(copy / f), ReadText(Tuned() / f)) << f;
+}
+
 TEST_F(FamilyTune, OneStudyTunesEveryTypeAndTheFrontsCarryTheirGains) {
   ASSERT_EQ(tune_->code, 0) << tune_->err;
   const std::vector<std::string> gains = {"lambda1", "kD", "delta", "K_Cl", "pole", "gamma", "k1", "k2"};

@@ -192,6 +192,10 @@ TEST_F(CiStudy, WritesTheResultFiles) {
   const std::string report = ReadText(*dir_ / "two" / "report.md");
   EXPECT_NE(report.find("## Comparison of the fronts"), std::string::npos);
   EXPECT_NE(report.find("```yaml"), std::string::npos);
+  // The configured gains name only what each type has: SMC has no K_Cl
+  // (its CSV column holds 0), SMC+Clegg does.
+  EXPECT_NE(report.find("| SMC | lambda1 28, kD 11.5, delta 0.8 |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| SMC+Clegg | lambda1 28, kD 11.5, delta 0.8, K_Cl 0.5 |"), std::string::npos) << report;
   // report.html: the fronts as inline SVG, one hover title (the gains) per front point.
   const std::string html = ReadText(*dir_ / "two" / "report.html");
   std::size_t points = 0, titles = 0;
