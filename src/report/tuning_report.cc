@@ -256,8 +256,7 @@ std::string GainsText(const TunedPoint& p, const std::vector<std::string>& names
 // The configured controller's values of the study's gains.
 std::vector<double> ConfiguredGains(const ControllerConfig& c, const std::vector<std::string>& names) {
   std::vector<double> g;
-  for (const std::string& n : names)
-    g.push_back(c.HasKey(n) ? c.Get(n) : n == "K_Cl" ? c.EffectiveKcl() : std::nan(""));
+  for (const std::string& n : names) g.push_back(ClosedLoopProblem::GainOf(c, n));
   return g;
 }
 

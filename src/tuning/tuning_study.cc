@@ -283,11 +283,12 @@ Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const
       // not this study's N, or whose metrics are not finite and >= 0, is
       // evaluated again (and never reaches a front).
       const long n = t.study.scenario.simulation.NumSamples();
-      // Per controller, the study's gains its type lacks (written as empty cells).
+      // Per controller, the study's gains the writer records as empty cells
+      // (GainOf is NaN: the type lacks them).
       std::map<std::string, std::vector<bool>> absent;
       for (const ControllerConfig& c : t.study.controllers) {
         std::vector<bool>& a = absent[c.name];
-        for (const std::string& g : parameter_names) a.push_back(!c.HasKey(g));
+        for (const std::string& g : parameter_names) a.push_back(std::isnan(ClosedLoopProblem::GainOf(c, g)));
       }
       const bool whole_resets = !t.recipe.robust || t.recipe.robust->statistic == RobustStatistic::kMax;
       for (internal::EvaluationRow& row : rows) {
