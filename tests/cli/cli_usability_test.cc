@@ -10,6 +10,7 @@
 
 #include "cleggtune/common/versions.h"
 #include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace {
 
@@ -20,11 +21,7 @@ using cleggtune::testing_util::RunCli;
 class CliUsability : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cleggtune-usability-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-usability");
     std::ofstream(dir_ / "short.yaml") << "name: short\nsimulation: {duration: 2, integrator: {method: erk}}\n";
   }
   void TearDown() override { fs::remove_all(dir_); }

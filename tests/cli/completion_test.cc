@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace {
 
@@ -25,11 +26,7 @@ using cleggtune::testing_util::RunCommand;
 class Completion : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cleggtune-completion-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-completion");
     const Output o = RunCli("completion bash", dir_);
     ASSERT_EQ(o.code, 0) << o.err;
     script_ = o.out;

@@ -21,6 +21,7 @@
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/output_directory.h"
 #include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -38,11 +39,7 @@ const std::string kCiStudy = kSource + "/studies/pareto_ci.yaml";
 class FailureBehaviour : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cleggtune-fail-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-fail");
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path Write(const std::string& name, const std::string& text) {

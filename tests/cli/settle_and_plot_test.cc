@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace {
 
@@ -24,11 +25,7 @@ using cleggtune::testing_util::RunCli;
 class SettleAndPlot : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cleggtune-settle-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-settle");
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path Write(const std::string& name, const std::string& text) {

@@ -12,6 +12,7 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/config/study_config.h"
+#include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
@@ -21,10 +22,7 @@ namespace fs = std::filesystem;
 class FamilyFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-family-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-family");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& text) {

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/ident/ident_study.h"
+#include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
@@ -125,9 +126,7 @@ TEST(ExciteKeysDoc, ListsEveryKeyOnceWithTypeAndDoc) {
 class StudyRoundTrip : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-ident-keys-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-ident-keys");
     fs::create_directories(dir_ / "out");
   }
   void TearDown() override { fs::remove_all(dir_); }

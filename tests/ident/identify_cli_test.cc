@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include "test_util/test_dir.h"
 
 namespace {
 
@@ -39,10 +40,7 @@ void Write(const fs::path& p, const std::string& text) { std::ofstream(p) << tex
 class IdentifyCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-ident-cli-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-ident-cli");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace {
 
@@ -28,10 +29,7 @@ const std::string kData = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/
 class LogInputCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-loginput-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-loginput");
   }
   void TearDown() override { fs::remove_all(dir_); }
   Output Run(const std::string& args) { return cleggtune::testing_util::RunCli(args, dir_); }

@@ -14,6 +14,7 @@
 #include "test_util/cli_runner.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/recipe.h"
+#include "test_util/test_dir.h"
 
 namespace cleggtune::tuning {
 namespace {
@@ -22,10 +23,7 @@ namespace fs = std::filesystem;
 class RecipeFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-recipe-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-recipe");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& text) {

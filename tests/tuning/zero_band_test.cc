@@ -16,6 +16,7 @@
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/recipe.h"
 #include "cleggtune/tuning/search_space.h"
+#include "test_util/test_dir.h"
 
 namespace cleggtune::tuning {
 namespace {
@@ -107,10 +108,7 @@ TEST(ZeroBand, WithoutItTheMappingIsTheOldOne) {
 class ZeroBandRecipes : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("cleggtune-zero-" + std::to_string(::getpid()) + "-" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-zero");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(const std::string& name, const std::string& text) {
