@@ -74,7 +74,9 @@ std::vector<double> MantissaTics(double lo, double hi, const std::vector<double>
   return out;
 }
 
-// Evenly spaced round values (step 1, 2 or 5 x 10^k, about five of them).
+
+}  // namespace
+
 std::vector<double> LinearTics(double lo, double hi) {
   const double raw = (hi - lo) / 5.0;
   const double p = std::pow(10.0, std::floor(std::log10(raw)));
@@ -85,15 +87,13 @@ std::vector<double> LinearTics(double lo, double hi) {
       break;
     }
   std::vector<double> out;
-  for (double k = std::ceil(lo / step); k * step <= hi * (1 + 1e-12); k += 1) {
+  for (double k = std::ceil(lo / step); k * step <= hi * (1 + 1e-12) + 1e-300; k += 1) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.12g", k * step);
     out.push_back(std::strtod(buf, nullptr));
   }
   return out;
 }
-
-}  // namespace
 
 std::vector<std::size_t> ThinSeries(const std::vector<double>& x, const std::vector<double>& y, const PlotWindow& w,
                                     double tolerance_px) {

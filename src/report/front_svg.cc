@@ -33,25 +33,6 @@ struct Axis {
   bool Drawable(double v) const { return std::isfinite(v) && (!log || v > 0); }
 };
 
-// Evenly spaced round tics (1, 2 or 5 x 10^k, about five) over [lo, hi].
-std::vector<double> RoundTics(double lo, double hi) {
-  const double raw = (hi - lo) / 5.0;
-  const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  double step = 10 * p;
-  for (double m : {1.0, 2.0, 5.0})
-    if (m * p >= raw) {
-      step = m * p;
-      break;
-    }
-  std::vector<double> out;
-  for (double k = std::ceil(lo / step); k * step <= hi * (1 + 1e-12) + 1e-300; k += 1) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.12g", k * step);
-    out.push_back(std::strtod(buf, nullptr));
-  }
-  return out;
-}
-
 Axis FitAxis(const std::vector<double>& values, double p0, double p1) {
   Axis a;
   a.p0 = p0;
@@ -79,7 +60,7 @@ Axis FitAxis(const std::vector<double>& values, double p0, double p1) {
   const double pad = hi > lo ? 0.05 * (hi - lo) : 0.5;
   a.lo = lo - pad;
   a.hi = hi + pad;
-  a.tics = RoundTics(a.lo, a.hi);
+  a.tics = LinearTics(a.lo, a.hi);
   return a;
 }
 

@@ -55,6 +55,10 @@ struct LogAxis {
 };
 LogAxis FitLogAxis(double data_lo, double data_hi);
 
+// Evenly spaced round tics over [lo, hi]: a step of 1, 2 or 5 x 10^k giving
+// about five of them, each value rounded to 12 significant digits.
+std::vector<double> LinearTics(double lo, double hi);
+
 // gnuplot: "set xrange [lo:hi]\nset xtics (...)\n" for `axis` ("x", "y").
 std::string GnuplotLogAxis(const std::string& axis, const LogAxis& a);
 
