@@ -132,6 +132,48 @@ class MpiCli : public ::testing::Test {
     return p;
   }
 
+  // Stops `pids` with SIGSTOP and returns once each is stopped (or gone),
+  // then checks that the study in `out` is unfinished: fewer than `total`
+  // evaluations on disk. A stopped rank does no more work, so a signal sent
+  // now reaches a study that cannot end before it, however loaded the
+  // machine is: what the signal tests assert follows from what is on disk,
+  // not from how fast the study runs.
+  void FreezeUnfinished(const std::vector<pid_t>& pids, const fs::path& out, long total) {
+    for (pid_t r : pids) ASSERT_EQ(kill(r, SIGSTOP), 0) << "rank " << r;
+    for (pid_t r : pids) {
+      const auto t0 = std::chrono::steady_clock::now();
+      while (ProcState(r) != 'T' && ProcState(r) != 0 &&
+             std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      const char state = ProcState(r);
+      ASSERT_TRUE(state == 'T' || state == 0) << "rank " << r << " did not stop (state " << state << ")";
+    }
+    ASSERT_LT(DataRows(out / "evaluations.csv"), total) << "the study ended before it was frozen";
+  }
+
+  // /proc/PID/stat's state letter ('R', 'S', 'T', ...), 0 when PID is gone.
+  static char ProcState(pid_t pid) {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    if (!std::getline(stat, line)) return 0;
+    const std::size_t close = line.rfind(')');
+    return close == std::string::npos || close + 2 >= line.size() ? 0 : line[close + 2];
+  }
+
+  // Whether `signal` is pending for PID (thread or process-wide), or PID
+  // is no longer stopped (someone sent it SIGCONT) or gone.
+  static bool PendingOrRunning(pid_t pid, int signal) {
+    if (ProcState(pid) != 'T') return true;
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    const unsigned long long bit = 1ULL << (signal - 1);
+    for (std::string line; std::getline(status, line);) {
+      if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0) {
+        if (std::stoull(line.substr(7), nullptr, 16) & bit) return true;
+      }
+    }
+    return false;
+  }
+
   // The ranks' processes (the children of mpirun), by rank.
   std::vector<pid_t> Ranks(pid_t mpirun, int ranks) {
     std::vector<pid_t> pids;
@@ -289,6 +331,7 @@ TEST_F(MpiCli, ARobustStudyStoppedOnTwoRanksResumesOnThreeOrOneToTheSameFiles) {
 
 // The budget of the signal tests: long enough (a few seconds) to be cut.
 const std::string kLongArgs = "tune " + kCi + " --evaluations 300 --threads 1 --no-figure";
+const long kLongRows = 2 * 300;  // evaluations of the whole study (two controllers)
 
 TEST_F(MpiCli, CtrlCOnEveryRankEndsTheRunWith130AndTheInterruptedSetCommitted) {
   // What a terminal's Ctrl-C under srun, or `scancel --signal=INT`, does:
@@ -298,7 +341,9 @@ TEST_F(MpiCli, CtrlCOnEveryRankEndsTheRunWith130AndTheInterruptedSetCommitted) {
   const std::vector<pid_t> ranks = Ranks(p->pid(), 2);
   ASSERT_GT(ranks[0], 0);
   ASSERT_GT(ranks[1], 0);
-  for (pid_t r : ranks) kill(r, SIGINT);
+  ASSERT_NO_FATAL_FAILURE(FreezeUnfinished(ranks, out, kLongRows));
+  for (pid_t r : ranks) kill(r, SIGINT);  // pending until the ranks go on
+  for (pid_t r : ranks) kill(r, SIGCONT);
   const int code = p->Wait(60);
   ASSERT_NE(code, -2) << "the run did not end within 60 s of Ctrl-C";
   EXPECT_EQ(code, 130) << ReadText(dir_ / "bg.err");
@@ -316,9 +361,13 @@ TEST_F(MpiCli, CtrlCOnEveryRankEndsTheRunWith130AndTheInterruptedSetCommitted) {
 TEST_F(MpiCli, ALostRankEndsTheRunWithExitCode1AndEveryEvaluationOnDiskForResume) {
   const fs::path out = dir_ / "cut";
   auto p = StartAndWaitForRows(2, kLongArgs + " --out '" + out.string() + "'", out, 30);
+  const pid_t rank0 = testing_util::RankPid(p->pid(), 0);
   const pid_t rank1 = testing_util::RankPid(p->pid(), 1);
+  ASSERT_GT(rank0, 0);
   ASSERT_GT(rank1, 0);
+  ASSERT_NO_FATAL_FAILURE(FreezeUnfinished({rank0}, out, kLongRows));  // rank 0 cannot finish the study before rank 1 is gone
   kill(rank1, SIGKILL);
+  kill(rank0, SIGCONT);
   const int code = p->Wait(60);
   ASSERT_NE(code, -2) << "the run hung after rank 1 was killed";
   // mpirun reports the killed rank (137 = 128 + SIGKILL); rank 0 ended by
@@ -343,15 +392,27 @@ TEST_F(MpiCli, ALostRankEndsTheRunWithExitCode1AndEveryEvaluationOnDiskForResume
 }
 
 TEST_F(MpiCli, CtrlCToMpirunKeepsEveryEvaluationOnDisk) {
-  // mpirun answers SIGINT with SIGTERM to the ranks a second later (and
-  // SIGKILL a second after that), and exits with 1 itself; the ranks stop
-  // as for Ctrl-C. Whether the final set is committed in that second
-  // depends on the machine: the evaluations are on disk either way.
-  // The recipe's budget (500 per controller): still running after a second.
+  // mpirun answers SIGINT with SIGCONT and SIGTERM to the ranks a second
+  // later (and SIGKILL a second after that), and exits with 1 itself; the
+  // ranks stop as for Ctrl-C. Whether the final set is committed before
+  // the SIGKILL depends on the machine: the evaluations are on disk either
+  // way. The ranks are frozen from before the Ctrl-C until mpirun's SIGTERM
+  // has reached them, so the study (500 evaluations per controller, 30 on
+  // disk) cannot complete first, however fast or loaded the machine is.
   const std::string args = "tune " + kCi + " --threads 1 --no-figure";
   const fs::path out = dir_ / "cut";
   auto p = StartAndWaitForRows(2, args + " --out '" + out.string() + "'", out, 30);
+  const std::vector<pid_t> ranks = Ranks(p->pid(), 2);
+  ASSERT_GT(ranks[0], 0);
+  ASSERT_GT(ranks[1], 0);
+  ASSERT_NO_FATAL_FAILURE(FreezeUnfinished(ranks, out, 2 * 500));
   kill(p->pid(), SIGINT);
+  for (pid_t r : ranks) {
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!PendingOrRunning(r, SIGTERM) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (pid_t r : ranks) kill(r, SIGCONT);
   const int code = p->Wait(60);
   ASSERT_NE(code, -2) << "mpirun did not end within 60 s of Ctrl-C";
   EXPECT_NE(code, 0);

@@ -13,6 +13,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -32,6 +34,14 @@ namespace {
 namespace fs = std::filesystem;
 
 void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+
+// Waits until `name` exists in the working directory (the ranks share it),
+// at most `seconds` (a hang guard, not a timing assumption).
+void WaitForFile(const std::string& name, double seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(name) && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds)
+    Sleep(2);
+}
 
 TEST(MpiExecutor, ThreeRanksOfThisProgramPassTheProtocolChecks) {
   const std::string why = testing_util::MpiUnavailable();
@@ -69,6 +79,11 @@ TEST(MpiWorld, Protocol) {
     for (std::size_t i = 0; i < n; ++i) {
       tasks[i].cost = static_cast<double>(i % 5);
       tasks[i].run = [&, i](TaskContext& context) {
+        // The root's tasks wait (once, with a hang guard) until another
+        // rank has run one, so that a loaded machine, where ranks 1 and 2
+        // start late, cannot leave every task to the root.
+        if (me == 0) WaitForFile("ran_on_another_rank", 60);
+        if (me != 0) std::ofstream("ran_on_another_rank") << me;
         Sleep(5);
         value[i] = std::sqrt(static_cast<double>(i)) / 3.0;
         where[i] = me;
@@ -193,6 +208,7 @@ TEST(MpiWorld, Protocol) {
   // exit with the root's code.
   int code = -1;
   if (me == 2) {
+    std::ofstream("rank2_finishing") << "boom";
     code = session->Finish(3, "boom");
   } else {
     std::vector<ExecutorTask> tasks(50);
@@ -203,7 +219,9 @@ TEST(MpiWorld, Protocol) {
     RunSpec spec;
     spec.threads = 1;
     if (me == 0) {
-      Sleep(300);  // rank 2's message is there first
+      // Rank 2's message is there first: it is sent right after the marker.
+      WaitForFile("rank2_finishing", 60);
+      Sleep(300);
       try {
         ex.Run(tasks, spec);
         ADD_FAILURE() << "expected RankLost";

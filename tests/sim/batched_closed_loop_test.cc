@@ -317,16 +317,20 @@ TEST(BatchedClosedLoop, CancellationDuringARunStopsAtTheNextSample) {
   sc.simulation.duration = 4000;  // long enough to be cancelled while running
   sc.simulation.integrator.method = IntegratorMethod::kErk;
   const BatchedClosedLoop batch(sc, SettlingSamples(sc));
-  BatchRunResult r;
-  std::thread runner([&] { r = batch.Run(CheckGains("smc")); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  RequestCancellation();
-  runner.join();
+  // The flag is raised from inside the run, after sample 100, as a signal
+  // handler would raise it: the members must stop at the next sample.
+  BatchRunOptions options;
+  long instants = 0;
+  options.stop_after_sample = [&](const std::vector<Metrics>&, int) {
+    if (++instants == 100) RequestCancellation();
+    return std::string();
+  };
+  const BatchRunResult r = batch.Run(CheckGains("smc"), options);
   ResetCancellation();
   const long n = sc.simulation.NumSamples();
   for (const RunResult& m : r.members) {
     EXPECT_EQ(m.status, RunStatus::kCancelled) << m.message;
-    EXPECT_GT(m.samples, 0);
+    EXPECT_EQ(m.samples, 100) << "stopped at the first sample after the flag was raised";
     EXPECT_LT(m.samples, n);
     EXPECT_EQ(m.samples, r.members[0].samples);  // lockstep: all at the same sample
     EXPECT_EQ(m.metrics.samples, m.samples);
