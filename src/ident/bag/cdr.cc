@@ -1,16 +1,18 @@
 // CDR (XCDR1) decoding of chosen numeric fields (ros2_message.h).
 #include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/printable.h"
 #include "ident/bag/ros2_message.h"
 
 namespace cleggtune::bag {
 namespace {
 
 constexpr std::size_t kHeaderBytes = 4;  // encapsulation kind (2) + options (2)
-constexpr int kMaxDepth = 64;
+constexpr int kMaxDepth = kMaxNestingDepth;
 
 struct PathPart {
   std::string name;
@@ -29,12 +31,18 @@ std::vector<PathPart> SplitPath(const std::string& path) {
       const std::size_t close = piece.find(']', bracket);
       const std::string index = piece.substr(bracket + 1, close == std::string::npos ? std::string::npos : close - bracket - 1);
       if (close != piece.size() - 1 || index.empty() || index.find_first_not_of("0123456789") != std::string::npos) {
-        throw std::invalid_argument("'" + path + "': bad array index in '" + piece + "' (use name[3])");
+        throw std::invalid_argument("'" + Printable(path) + "': bad array index in '" + piece + "' (use name[3])");
       }
-      part.element = std::stoll(index);
+      std::uint64_t element = 0;
+      const auto r = std::from_chars(index.data(), index.data() + index.size(), element);
+      if (r.ec != std::errc() || element >= kMaxArrayLength) {
+        throw std::invalid_argument("'" + Printable(path) + "': array index " + index + " is beyond any array (at most " +
+                                    std::to_string(kMaxArrayLength - 1) + ")");
+      }
+      part.element = static_cast<std::int64_t>(element);
       piece = piece.substr(0, bracket);
     }
-    if (piece.empty()) throw std::invalid_argument("'" + path + "' has an empty field name");
+    if (piece.empty()) throw std::invalid_argument("'" + Printable(path) + "' has an empty field name");
     part.name = piece;
     parts.push_back(part);
     if (dot == std::string::npos) break;
@@ -43,11 +51,7 @@ std::vector<PathPart> SplitPath(const std::string& path) {
   return parts;
 }
 
-std::string Listing(const MsgSchema& schema) {
-  std::string s;
-  for (const std::string& p : schema.NumericPaths()) s += (s.empty() ? "" : ", ") + p;
-  return s;
-}
+std::string Listing(const MsgSchema& schema) { return schema.NumericPathListing(); }
 
 class Cursor {
  public:
@@ -89,6 +93,7 @@ class Cursor {
     return true;
   }
   std::size_t pos() const { return pos_; }
+  std::size_t left() const { return size_ - pos_; }
 
  private:
   bool Fail(std::size_t need, std::string* error) {
@@ -141,7 +146,7 @@ struct Walker {
       return cursor.Count(&n, error) && cursor.Skip(n, error);
     }
     if (f.primitive == Primitive::kWString) {
-      *error = "field '" + f.name + "' is a wstring, which this reader does not decode";
+      *error = "field '" + Printable(f.name) + "' is a wstring, which this reader does not decode";
       return false;
     }
     std::uint64_t ignored;
@@ -160,6 +165,25 @@ struct Walker {
     return cursor.Count(n, error);
   }
 
+  // The fewest bytes one element of `f` takes (0: a type without data).
+  std::uint64_t ElementMinBytes(const MsgField& f) const {
+    if (f.primitive == Primitive::kNone) return schema.types[f.type].min_bytes;
+    if (f.primitive == Primitive::kString || f.primitive == Primitive::kWString) return 4;
+    return static_cast<std::uint64_t>(PrimitiveSize(f.primitive));
+  }
+
+  // n elements of `f` must fit in what is left of the message: this bounds
+  // every loop over elements by the message's size (a fixed array of
+  // 4294967295 nested types cannot make a 100-byte message take minutes).
+  bool ElementsFit(const MsgField& f, std::uint32_t n) {
+    const std::uint64_t one = ElementMinBytes(f);
+    if (one == 0 || n == 0 || one <= cursor.left() / n) return true;
+    *error = "byte " + std::to_string(cursor.pos()) + ": field '" + Printable(f.name) + "' has " + std::to_string(n) +
+             " elements of at least " + std::to_string(one) + " bytes each, more than the " +
+             std::to_string(cursor.left()) + " bytes left in the message";
+    return false;
+  }
+
   bool SkipField(const MsgField& f, int depth) {
     std::uint32_t n = 0;
     if (!ElementCount(f, &n)) return false;
@@ -168,6 +192,8 @@ struct Walker {
       if (n == 0) return true;
       return cursor.Align(size, error) && cursor.Skip(static_cast<std::size_t>(n) * size, error);
     }
+    if (ElementMinBytes(f) == 0 && f.primitive == Primitive::kNone) return true;  // no data in any element
+    if (!ElementsFit(f, n)) return false;
     for (std::uint32_t e = 0; e < n; ++e) {
       if (!SkipOne(f, depth)) return false;
     }
@@ -212,6 +238,7 @@ struct Walker {
         if (!ReadWant(f, node.wants[w++], depth)) return false;
         continue;
       }
+      if (!ElementsFit(f, n)) return false;
       for (std::uint32_t e = 0; e < n && remaining > 0; ++e) {
         if (w < node.wants.size() && node.wants[w].field == static_cast<int>(i) &&
             node.wants[w].element == static_cast<std::int64_t>(e)) {
@@ -221,7 +248,7 @@ struct Walker {
         }
       }
       if (remaining > 0 && w < node.wants.size() && node.wants[w].field == static_cast<int>(i)) {
-        *error = "field '" + f.name + "' has " + std::to_string(n) + " elements; element " +
+        *error = "field '" + Printable(f.name) + "' has " + std::to_string(n) + " elements; element " +
                  std::to_string(node.wants[w].element) + " was asked for";
         return false;
       }
@@ -246,29 +273,29 @@ CdrFieldReader::CdrFieldReader(const MsgSchema& schema, const std::vector<std::s
         if (type.fields[i].name == parts[p].name) field = static_cast<int>(i);
       }
       if (field < 0) {
-        throw std::invalid_argument(schema.types[0].name + " has no field '" + path + "' ('" + parts[p].name +
+        throw std::invalid_argument(schema.types[0].name + " has no field '" + Printable(path) + "' ('" + parts[p].name +
                                     "' is not a field of " + type.name + "); its numeric fields: " + Listing(schema));
       }
       const MsgField& f = type.fields[field];
       if ((f.array == ArrayKind::kScalar) != (parts[p].element < 0)) {
-        throw std::invalid_argument("'" + path + "': " + parts[p].name +
+        throw std::invalid_argument("'" + Printable(path) + "': " + parts[p].name +
                                     (f.array == ArrayKind::kScalar ? " is not an array" : " is an array: name an element, e.g. " +
                                                                                               parts[p].name + "[0]"));
       }
       if (f.array == ArrayKind::kFixed && parts[p].element >= static_cast<std::int64_t>(f.length)) {
-        throw std::invalid_argument("'" + path + "': " + parts[p].name + " has " + std::to_string(f.length) + " elements");
+        throw std::invalid_argument("'" + Printable(path) + "': " + parts[p].name + " has " + std::to_string(f.length) + " elements");
       }
       const bool last = p + 1 == parts.size();
       if (f.primitive == Primitive::kNone && last) {
-        throw std::invalid_argument("'" + path + "' is a " + f.type_name +
+        throw std::invalid_argument("'" + Printable(path) + "' is a " + f.type_name +
                                     ", not a number; its numeric fields: " + Listing(schema));
       }
       if (f.primitive != Primitive::kNone && !last) {
-        throw std::invalid_argument("'" + path + "': " + parts[p].name + " is a " + PrimitiveName(f.primitive) +
+        throw std::invalid_argument("'" + Printable(path) + "': " + parts[p].name + " is a " + PrimitiveName(f.primitive) +
                                     " and has no fields");
       }
       if (f.primitive == Primitive::kString || f.primitive == Primitive::kWString) {
-        throw std::invalid_argument("'" + path + "' is a string, not a number; numeric fields: " + Listing(schema));
+        throw std::invalid_argument("'" + Printable(path) + "' is a string, not a number; numeric fields: " + Listing(schema));
       }
       std::vector<Node::Want>& wants = nodes_[node].wants;
       auto it = std::find_if(wants.begin(), wants.end(), [&](const Node::Want& w) {
@@ -276,7 +303,7 @@ CdrFieldReader::CdrFieldReader(const MsgSchema& schema, const std::vector<std::s
       });
       if (last) {
         if (it != wants.end()) {
-          throw std::invalid_argument("'" + path + "' is asked for twice");
+          throw std::invalid_argument("'" + Printable(path) + "' is asked for twice");
         }
         wants.push_back(Node::Want{field, parts[p].element, -1, static_cast<int>(slot)});
       } else {

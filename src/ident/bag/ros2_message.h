@@ -21,9 +21,18 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 namespace cleggtune::bag {
+
+// Limits of a definition (checked by ParseRos2Msg, so that every walk over a
+// type is bounded): nesting depth (the CDR walkers recurse once per level),
+// array sizes (CDR counts are 32-bit), and how many numeric paths an error
+// message lists.
+inline constexpr int kMaxNestingDepth = 64;
+inline constexpr std::uint64_t kMaxArrayLength = 0xFFFFFFFFull;
+inline constexpr std::size_t kMaxListedPaths = 20;
 
 enum class Primitive {
   kNone,  // a message type
@@ -48,16 +57,26 @@ struct MsgField {
 struct MsgType {
   std::string name;  // normalised "pkg/Type"
   std::vector<MsgField> fields;
+  // Filled by ParseRos2Msg: the fewest bytes one value of the type takes in
+  // CDR (padding aside; saturated), 0 for a type with no data at all, and
+  // the number of numeric leaves (saturated), for bounded listings.
+  std::uint64_t min_bytes = 0;
+  std::uint64_t numeric_leaves = 0;
 };
 
 struct MsgSchema {
   std::vector<MsgType> types;  // types[0] is the root
+  std::unordered_map<std::string, int> by_name;  // normalised name -> index
   // Index of a normalised type name, or -1.
   int Find(const std::string& name) const;
-  // Every numeric leaf path of the root ("header.stamp.sec", "twist.linear.x",
-  // "pose.covariance[0..35]"), for messages that list what a type has.
-  std::vector<std::string> NumericPaths() const;
-  // True when the root has `header` of type std_msgs/Header.
+  // Numeric leaf paths of the root ("header.stamp.sec", "twist.linear.x",
+  // "pose.covariance[0..35]"), at most `max` of them (the walk visits only
+  // subtrees that have leaves, so it costs O(max x depth) whatever the type).
+  std::vector<std::string> NumericPaths(std::size_t max = kMaxListedPaths * 50) const;
+  // "a, b, c, ... and 1234 more": the first kMaxListedPaths paths, for messages.
+  std::string NumericPathListing() const;
+  // True when the root has `header` of type std_msgs/Header whose stamp is a
+  // builtin_interfaces/Time of int32 sec and uint32 nanosec.
   bool HasHeader() const;
 };
 

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/printable.h"
 #include "ident/bag/ros2_message.h"
 
 namespace cleggtune::bag {
@@ -36,6 +38,27 @@ std::string PackageOf(const std::string& normalised) {
   return slash == std::string::npos ? "" : normalised.substr(0, slash);
 }
 
+bool IsIdentifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+// A message type as written: Name, pkg/Name or pkg/msg/Name, each part an
+// identifier (anything else, e.g. a/b/msg/C, would not normalise to one name).
+bool IsTypeName(const std::string& s) {
+  std::size_t parts = 0, start = 0;
+  while (true) {
+    const std::size_t slash = s.find('/', start);
+    if (!IsIdentifier(s.substr(start, slash == std::string::npos ? std::string::npos : slash - start))) return false;
+    ++parts;
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  return parts <= 3;
+}
+
+std::string Line(int number) { return "line " + std::to_string(number) + ": "; }
+
 struct RawType {
   std::string name;
   std::vector<std::pair<MsgField, int>> fields;  // field, line
@@ -51,6 +74,7 @@ std::vector<RawType> Sections(const std::string& root_type, const std::string& t
   bool expect_msg = false;
   while (std::getline(in, line)) {
     ++number;
+    if (number % 4096 == 0) ThrowIfCancelled();
     std::string s = line;
     const std::size_t hash = s.find('#');
     const std::string trimmed_full = Trim(s);
@@ -64,21 +88,26 @@ std::vector<RawType> Sections(const std::string& root_type, const std::string& t
     if (s.empty()) continue;
     if (s.rfind("MSG:", 0) == 0) {
       RawType t;
-      t.name = NormaliseTypeName(Trim(s.substr(4)));
+      const std::string written = Trim(s.substr(4));
+      if (!IsTypeName(written) || written.find('/') == std::string::npos) {
+        throw std::invalid_argument(Line(number) + "'MSG: " + Printable(written) +
+                                    "' does not name a type as pkg/Type or pkg/msg/Type");
+      }
+      t.name = NormaliseTypeName(written);
       out.push_back(std::move(t));
       expect_msg = false;
       continue;
     }
     if (expect_msg) {
       throw std::invalid_argument("line " + std::to_string(number) +
-                                  ": expected 'MSG: pkg/Type' after the '====' separator, got '" + s + "'");
+                                  ": expected 'MSG: pkg/Type' after the '====' separator, got '" + Printable(s) + "'");
     }
     // TYPE NAME [DEFAULT] or TYPE NAME=VALUE
     std::istringstream words(s);
     std::string type, name;
     words >> type >> name;
     if (type.empty() || name.empty()) {
-      throw std::invalid_argument("line " + std::to_string(number) + ": expected 'TYPE NAME', got '" + s + "'");
+      throw std::invalid_argument("line " + std::to_string(number) + ": expected 'TYPE NAME', got '" + Printable(s) + "'");
     }
     // TYPE NAME=VALUE is a constant (not serialised); "<=" is a bound.
     bool constant = false;
@@ -90,6 +119,9 @@ std::vector<RawType> Sections(const std::string& root_type, const std::string& t
     }
     if (constant) continue;
     if (name.find('=') != std::string::npos) continue;
+    if (!IsIdentifier(name)) {
+      throw std::invalid_argument(Line(number) + "field name '" + Printable(name) + "' is not an identifier");
+    }
     MsgField f;
     f.name = name;
     std::string base = type;
@@ -97,7 +129,10 @@ std::vector<RawType> Sections(const std::string& root_type, const std::string& t
     if (bracket != std::string::npos) {
       const std::size_t close = base.find(']', bracket);
       if (close == std::string::npos) {
-        throw std::invalid_argument("line " + std::to_string(number) + ": unclosed '[' in '" + type + "'");
+        throw std::invalid_argument("line " + std::to_string(number) + ": unclosed '[' in '" + Printable(type) + "'");
+      }
+      if (close + 1 != base.size()) {
+        throw std::invalid_argument(Line(number) + "text after ']' in '" + Printable(type) + "'");
       }
       std::string inside = base.substr(bracket + 1, close - bracket - 1);
       base = base.substr(0, bracket);
@@ -109,10 +144,14 @@ std::vector<RawType> Sections(const std::string& root_type, const std::string& t
           f.array = ArrayKind::kBounded;
           inside = inside.substr(2);
         }
-        unsigned long n = 0;
+        std::uint64_t n = 0;
         const auto r = std::from_chars(inside.data(), inside.data() + inside.size(), n);
+        if (r.ec == std::errc::result_out_of_range || (r.ec == std::errc() && n > kMaxArrayLength)) {
+          throw std::invalid_argument(Line(number) + "array size '" + Printable(inside) + "' exceeds " +
+                                      std::to_string(kMaxArrayLength) + " (CDR counts are 32-bit)");
+        }
         if (r.ec != std::errc() || r.ptr != inside.data() + inside.size()) {
-          throw std::invalid_argument("line " + std::to_string(number) + ": bad array size '" + inside + "'");
+          throw std::invalid_argument(Line(number) + "bad array size '" + Printable(inside) + "'");
         }
         f.length = static_cast<std::uint32_t>(n);
       }
@@ -126,6 +165,10 @@ std::vector<RawType> Sections(const std::string& root_type, const std::string& t
     } else if (base == "time" || base == "duration") {
       f.type_name = base == "time" ? "builtin_interfaces/Time" : "builtin_interfaces/Duration";
     } else {
+      if (!IsTypeName(base)) {
+        throw std::invalid_argument(Line(number) + "type '" + Printable(base) +
+                                    "' is not a primitive, Name, pkg/Name or pkg/msg/Name");
+      }
       f.type_name = base;
     }
     out.back().fields.emplace_back(std::move(f), number);
@@ -169,99 +212,196 @@ std::string NormaliseTypeName(const std::string& name) {
 }
 
 int MsgSchema::Find(const std::string& name) const {
-  for (std::size_t i = 0; i < types.size(); ++i) {
-    if (types[i].name == name) return static_cast<int>(i);
-  }
-  return -1;
+  const auto it = by_name.find(name);
+  return it == by_name.end() ? -1 : it->second;
 }
 
 bool MsgSchema::HasHeader() const {
-  for (const MsgField& f : types[0].fields) {
-    if (f.name == "header" && f.array == ArrayKind::kScalar && f.type >= 0 &&
-        types[f.type].name == "std_msgs/Header") {
-      return true;
+  auto field = [&](int type, const char* name) -> const MsgField* {
+    for (const MsgField& f : types[type].fields) {
+      if (f.name == name && f.array == ArrayKind::kScalar) return &f;
     }
-  }
-  return false;
+    return nullptr;
+  };
+  const MsgField* header = field(0, "header");
+  if (!header || header->type < 0 || types[header->type].name != "std_msgs/Header") return false;
+  const MsgField* stamp = field(header->type, "stamp");
+  if (!stamp || stamp->type < 0) return false;
+  const MsgField* sec = field(stamp->type, "sec");
+  const MsgField* nanosec = field(stamp->type, "nanosec");
+  return sec && nanosec && sec->primitive == Primitive::kInt32 && nanosec->primitive == Primitive::kUint32;
 }
 
-std::vector<std::string> MsgSchema::NumericPaths() const {
+std::vector<std::string> MsgSchema::NumericPaths(std::size_t max) const {
   std::vector<std::string> out;
-  // Depth-first; sequences are shown as name[i], fixed arrays as name[0..N-1].
-  struct Walker {
-    const MsgSchema& s;
-    std::vector<std::string>& out;
-    int depth = 0;
-    void Walk(int type, const std::string& prefix) {
-      if (++depth > 16) return;
-      for (const MsgField& f : s.types[type].fields) {
-        std::string p = prefix + f.name;
-        if (f.array == ArrayKind::kFixed) p += "[0.." + std::to_string(f.length ? f.length - 1 : 0) + "]";
-        else if (f.array != ArrayKind::kScalar) p += "[i]";
-        if (f.primitive == Primitive::kNone) Walk(f.type, p + ".");
-        else if (f.primitive != Primitive::kString && f.primitive != Primitive::kWString) out.push_back(p);
-      }
-      --depth;
-    }
+  if (types.empty()) return out;
+  // Depth-first with an explicit stack; sequences are shown as name[i], fixed
+  // arrays as name[0..N-1]. Subtrees without numeric leaves are not entered,
+  // so the walk ends after `max` leaves.
+  struct Frame {
+    int type;
+    std::size_t field;
+    std::string prefix;
   };
-  Walker{*this, out}.Walk(0, "");
+  std::vector<Frame> stack{{0, 0, ""}};
+  while (!stack.empty() && out.size() < max) {
+    Frame& top = stack.back();
+    if (top.field >= types[top.type].fields.size()) {
+      stack.pop_back();
+      continue;
+    }
+    const MsgField& f = types[top.type].fields[top.field++];
+    std::string p = top.prefix + f.name;
+    if (f.array == ArrayKind::kFixed) p += "[0.." + std::to_string(f.length ? f.length - 1 : 0) + "]";
+    else if (f.array != ArrayKind::kScalar) p += "[i]";
+    if (f.primitive == Primitive::kNone) {
+      if (f.type >= 0 && types[f.type].numeric_leaves > 0) stack.push_back({f.type, 0, p + "."});
+    } else if (f.primitive != Primitive::kString && f.primitive != Primitive::kWString) {
+      out.push_back(std::move(p));
+    }
+  }
   return out;
 }
 
+std::string MsgSchema::NumericPathListing() const {
+  std::string s;
+  for (const std::string& p : NumericPaths(kMaxListedPaths)) s += (s.empty() ? "" : ", ") + Printable(p);
+  const std::uint64_t total = types.empty() ? 0 : types[0].numeric_leaves;
+  if (total > kMaxListedPaths) s += " and " + std::to_string(total - kMaxListedPaths) + " more";
+  if (s.empty()) s = "none";
+  return s;
+}
+
+namespace {
+
+std::uint64_t SaturatingAdd(std::uint64_t a, std::uint64_t b) { return a > UINT64_MAX - b ? UINT64_MAX : a + b; }
+std::uint64_t SaturatingMul(std::uint64_t a, std::uint64_t b) {
+  return b != 0 && a > UINT64_MAX / b ? UINT64_MAX : a * b;
+}
+
+// One pass over the types in dependency order (an explicit stack, not
+// recursion: a definition may nest 100 000 types): refuses a type that
+// contains itself (CDR has no recursive types) and nesting deeper than
+// kMaxNestingDepth, and fills min_bytes and numeric_leaves.
+void CheckAndMeasure(MsgSchema* schema) {
+  std::vector<MsgType>& types = schema->types;
+  std::vector<int> state(types.size(), 0);  // 0 new, 1 on the stack, 2 done
+  std::vector<int> depth(types.size(), 1);
+  struct Frame {
+    int type;
+    std::size_t field;
+  };
+  std::vector<Frame> stack{{0, 0}};
+  state[0] = 1;
+  std::size_t steps = 0;
+  while (!stack.empty()) {
+    if (++steps % 65536 == 0) ThrowIfCancelled();
+    Frame& top = stack.back();
+    MsgType& t = types[top.type];
+    if (top.field < t.fields.size()) {
+      const MsgField& f = t.fields[top.field++];
+      if (f.type < 0) continue;
+      if (state[f.type] == 1) throw std::invalid_argument("type " + Printable(types[f.type].name) + " contains itself");
+      if (state[f.type] == 0) {
+        if (stack.size() >= static_cast<std::size_t>(kMaxNestingDepth)) {
+          throw std::invalid_argument("type " + Printable(types[0].name) + " nests message types deeper than " +
+                                      std::to_string(kMaxNestingDepth) + " levels (at " + Printable(types[f.type].name) +
+                                      ")");
+        }
+        state[f.type] = 1;
+        stack.push_back({f.type, 0});
+      }
+      continue;
+    }
+    // All fields' types are done: measure this one.
+    std::uint64_t bytes = 0, leaves = 0;
+    int d = 1;
+    for (const MsgField& f : t.fields) {
+      std::uint64_t one_bytes = 0, one_leaves = 0;
+      if (f.type >= 0) {
+        one_bytes = types[f.type].min_bytes;
+        one_leaves = types[f.type].numeric_leaves;
+        d = std::max(d, depth[f.type] + 1);
+      } else {
+        one_bytes = f.primitive == Primitive::kString || f.primitive == Primitive::kWString
+                        ? 4
+                        : static_cast<std::uint64_t>(PrimitiveSize(f.primitive));
+        one_leaves = f.primitive == Primitive::kString || f.primitive == Primitive::kWString ? 0 : 1;
+      }
+      if (f.array == ArrayKind::kFixed) bytes = SaturatingAdd(bytes, SaturatingMul(one_bytes, f.length));
+      else if (f.array == ArrayKind::kScalar) bytes = SaturatingAdd(bytes, one_bytes);
+      else bytes = SaturatingAdd(bytes, 4);  // the count
+      leaves = SaturatingAdd(leaves, one_leaves);
+    }
+    if (d > kMaxNestingDepth) {
+      throw std::invalid_argument("type " + Printable(types[0].name) + " nests message types deeper than " +
+                                  std::to_string(kMaxNestingDepth) + " levels");
+    }
+    depth[top.type] = d;
+    t.min_bytes = bytes;
+    t.numeric_leaves = leaves;
+    state[top.type] = 2;
+    stack.pop_back();
+  }
+}
+
+int AddType(MsgSchema* schema, const std::string& name) {
+  const int index = static_cast<int>(schema->types.size());
+  schema->types.push_back(MsgType{name, {}});
+  schema->by_name.emplace(name, index);
+  return index;
+}
+
+}  // namespace
+
 MsgSchema ParseRos2Msg(const std::string& root_type, const std::string& text) {
+  if (!IsTypeName(Trim(root_type)) || Trim(root_type).find('/') == std::string::npos) {
+    throw std::invalid_argument("the type name '" + Printable(root_type) + "' is not pkg/Type or pkg/msg/Type");
+  }
   std::vector<RawType> raw = Sections(root_type, text);
   MsgSchema schema;
-  for (std::size_t i = 0; i < raw.size(); ++i) {
-    if (schema.Find(raw[i].name) >= 0) continue;  // a repeated definition: the first wins
-    MsgType t;
-    t.name = raw[i].name;
-    schema.types.push_back(std::move(t));
+  // Fields of each type by index (a repeated definition: the first wins).
+  std::vector<const RawType*> source;
+  for (const RawType& r : raw) {
+    if (schema.Find(r.name) >= 0) continue;
+    AddType(&schema, r.name);
+    source.push_back(&r);
   }
-  // Fields, resolving message types; missing ones from the built-ins.
-  std::vector<std::vector<std::pair<MsgField, int>>> fields;
-  for (const MsgType& t : schema.types) {
-    for (const RawType& r : raw) {
-      if (r.name == t.name) {
-        fields.push_back(r.fields);
-        break;
-      }
-    }
-  }
+  // Resolve message types; missing ones from the built-ins (a bounded set:
+  // each is parsed once per definition).
   for (std::size_t i = 0; i < schema.types.size(); ++i) {
+    if (i % 4096 == 0) ThrowIfCancelled();
+    if (i >= source.size() || source[i] == nullptr) continue;  // a built-in, resolved already
     const std::string package = PackageOf(schema.types[i].name);
-    for (auto& [f, line] : fields[i]) {
+    for (const auto& [written, line] : source[i]->fields) {
+      MsgField f = written;
       if (f.primitive == Primitive::kNone) {
         const std::string name = Resolve(f.type_name, package);
         int index = schema.Find(name);
         if (index < 0) {
           const std::string builtin = BuiltinDefinition(name);
           if (builtin.empty()) {
-            throw std::invalid_argument("line " + std::to_string(line) + ": field '" + f.name + "' of " +
-                                        schema.types[i].name + " has type " + name +
+            throw std::invalid_argument("line " + std::to_string(line) + ": field '" + Printable(f.name) + "' of " +
+                                        Printable(schema.types[i].name) + " has type " + Printable(name) +
                                         ", which the definition does not contain");
           }
           const MsgSchema dep = ParseRos2Msg(name, builtin);
           // Append dep's types (those not present yet) with remapped indices.
           std::vector<int> remap(dep.types.size());
+          std::vector<bool> added(dep.types.size(), false);
           for (std::size_t d = 0; d < dep.types.size(); ++d) {
             const int have = schema.Find(dep.types[d].name);
-            if (have >= 0) {
-              remap[d] = have;
-            } else {
-              remap[d] = static_cast<int>(schema.types.size());
-              schema.types.push_back(MsgType{dep.types[d].name, {}});
-              fields.emplace_back();  // resolved already below
-            }
+            added[d] = have < 0;
+            remap[d] = have >= 0 ? have : AddType(&schema, dep.types[d].name);
           }
           for (std::size_t d = 0; d < dep.types.size(); ++d) {
-            MsgType& target = schema.types[remap[d]];
-            if (!target.fields.empty() || dep.types[d].fields.empty()) continue;
+            if (!added[d]) continue;
             for (MsgField g : dep.types[d].fields) {
               if (g.type >= 0) g.type = remap[g.type];
-              target.fields.push_back(g);
+              schema.types[remap[d]].fields.push_back(g);
             }
           }
-          index = schema.Find(name);
+          index = remap[0];
         }
         f.type = index;
         f.type_name = name;
@@ -269,19 +409,7 @@ MsgSchema ParseRos2Msg(const std::string& root_type, const std::string& text) {
       schema.types[i].fields.push_back(f);
     }
   }
-  // Recursion would never end in CDR: refuse a type that contains itself.
-  std::vector<int> state(schema.types.size(), 0);
-  std::function<void(int)> visit = [&](int t) {
-    if (state[t] == 2) return;
-    if (state[t] == 1) throw std::invalid_argument("type " + schema.types[t].name + " contains itself");
-    state[t] = 1;
-    for (const MsgField& f : schema.types[t].fields) {
-      if (f.type >= 0 && f.array == ArrayKind::kScalar) visit(f.type);
-      else if (f.type >= 0 && f.array == ArrayKind::kFixed) visit(f.type);
-    }
-    state[t] = 2;
-  };
-  visit(0);
+  CheckAndMeasure(&schema);
   return schema;
 }
 
