@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "cleggtune/common/printable.h"
 #include "cleggtune/ident/bag.h"
 #include "cli/command.h"
 
@@ -27,7 +28,7 @@ int RunBagInfo(const BagInfoArgs& args) {
   const BagInfo info = ReadBagInfo(args.bag, "", [&](const BagReadProgress& p) {
     if (p.bytes_total < (64u << 20)) return;  // only long reads
     std::ostringstream line;
-    line << "reading " << args.bag << ": " << p.bytes_done * 100 / p.bytes_total << " %";
+    line << "reading " << Printable(args.bag) << ": " << p.bytes_done * 100 / p.bytes_total << " %";
     cli::PrintProgress(line.str());
     progressed = true;
   });
@@ -38,6 +39,8 @@ int RunBagInfo(const BagInfoArgs& args) {
   } else {
     std::cout << FormatBagInfo(info);
   }
+  // (already escaped: every string in a warning went through Printable)
+  for (const std::string& w : info.warnings) std::cerr << "bag-info: warning: " << w << "\n";
   std::cerr << "bag-info: read in " << ms << " ms\n";
   return 0;
 }

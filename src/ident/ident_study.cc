@@ -570,6 +570,11 @@ struct LogKeys {
         }
       } else {
         for (const char* bag_key : {"topics", "fields", "stamps"}) {
+          // (a mistyped bag path is missing, not a CSV log)
+          std::error_code ec;
+          if (a->node().Has(bag_key) && !std::filesystem::exists(s.path, ec)) {
+            a->At("path").Fail("no such file or directory: " + s.path + " (a bag, as '" + bag_key + "' says)");
+          }
           if (a->node().Has(bag_key)) {
             a->At(bag_key).Fail(std::string("'") + bag_key + "' is for ROS 2 bags; " + s.path +
                                 " is read as a CSV log (map its columns with `columns:`)");

@@ -13,7 +13,11 @@
 //
 // Bad input (a file that is not a bag, truncated or corrupt data, an unknown
 // topic or field) throws ConfigError; for MCAP the message gives the byte
-// offset where the file stops making sense.
+// offset where the file stops making sense. Every size the file declares is
+// bounded by what the file can hold (or by the limits of ident/bag/storage.h),
+// every walk over a definition is iterative or depth-limited, and every loop
+// over input polls the cancellation flag (throws Cancelled). Strings from a
+// bag are shown through Printable (common/printable.h) in messages and text.
 #pragma once
 
 #include <array>
@@ -51,6 +55,10 @@ struct BagInfo {
   std::uint64_t chunks = 0;
   bool summary = false;                   // MCAP: read from the summary section (else a scan)
   std::vector<BagTopic> topics;           // sorted by name
+  // What was read with a caveat (e.g. an MCAP file a crashed recorder left
+  // without its footer, read up to its last complete record): one sentence
+  // each, for the user (bag-info prints them; a log keeps them as notes).
+  std::vector<std::string> warnings;
   // "Topic: /odom | Type: nav_msgs/msg/Odometry | Count: 1000 | ..." lines,
   // for messages that list what the bag has.
   std::string TopicList() const;
@@ -106,6 +114,7 @@ struct BagSeries {
   bool header_stamps = false;       // stamps are header.stamp (else the log time)
   std::vector<std::int64_t> stamp_ns;  // in the order of the bag's log time
   std::vector<std::vector<double>> values;  // values[field][message]
+  std::string first_where;  // where the first message is ("message at byte offset 1234", "messages row id 1")
 };
 
 // Reads the requested topics' fields and stamps in one pass. Throws

@@ -3,6 +3,7 @@
 #include <numeric>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/printable.h"
 #include "cleggtune/ident/bag.h"
 
 namespace cleggtune {
@@ -56,28 +57,36 @@ PlatformLog ReadBagLog(const std::string& path, const BagLogOptions& options, co
   if (options.progress) {
     progress = [&](const BagReadProgress& p) { options.progress({p.bytes_done, p.bytes_total, p.messages}); };
   }
-  const std::vector<BagSeries> series = ReadBagSeries(path, {command, odometry}, key, progress);
+  BagInfo info;
+  const std::vector<BagSeries> series = ReadBagSeries(path, {command, odometry}, key, progress, &info);
   const BagSeries& c = series[0];
   const BagSeries& o = series[1];
   // A publisher that does not fill header.stamp gives every message the same
-  // stamp (often 0): refuse rather than drop almost everything.
+  // stamp (often 0), and so does a recorder whose log times are broken (all
+  // 0): refuse rather than drop almost everything and fit nothing.
   for (std::size_t i = 0; i < 2; ++i) {
     const BagSeries& s = series[i];
-    if (!s.header_stamps || s.stamp_ns.size() < 3) continue;
+    if (s.stamp_ns.size() < 3) continue;
     std::vector<std::int64_t> sorted = s.stamp_ns;
     std::sort(sorted.begin(), sorted.end());
     const std::size_t distinct =
         static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
     if (2 * distinct < s.stamp_ns.size()) {
+      const std::string what =
+          s.header_stamps ? " distinct header stamps among " : " distinct log (receive) times among ";
+      const std::string hint = s.header_stamps ? " (does its publisher fill header.stamp?); use `stamps: receive`"
+                                               : " (the recorder's log times are broken: the first message, " +
+                                                     s.first_where + ", has " + std::to_string(s.stamp_ns.front()) +
+                                                     " ns); the bag cannot be used as a log";
       throw ConfigError(path, 0, key + (i == 0 ? ".topics.command" : ".topics.odometry"),
-                        "topic " + s.topic + ": only " + std::to_string(distinct) + " distinct header stamps among " +
-                            std::to_string(s.stamp_ns.size()) +
-                            " messages (does its publisher fill header.stamp?); use `stamps: receive`");
+                        "topic " + Printable(s.topic) + ": only " + std::to_string(distinct) + what +
+                            std::to_string(s.stamp_ns.size()) + " messages" + hint);
     }
   }
 
   PlatformLog log;
   log.source = path;
+  log.notes = info.warnings;
   std::size_t dup_c = 0, dup_o = 0;
   const std::vector<std::size_t> ic = SortedUnique(c.stamp_ns, &dup_c);
   const std::vector<std::size_t> io = SortedUnique(o.stamp_ns, &dup_o);
@@ -95,14 +104,14 @@ PlatformLog ReadBagLog(const std::string& path, const BagLogOptions& options, co
     log.omega.push_back(o.values[1][i]);
   }
   auto describe = [](const BagSeries& s) {
-    return s.topic + " (" + s.type + ") " + s.fields[0] + ", " + s.fields[1] + " stamped by " +
+    return Printable(s.topic) + " (" + Printable(s.type) + ") " + s.fields[0] + ", " + s.fields[1] + " stamped by " +
            (s.header_stamps ? "header.stamp" : "the log (receive) time");
   };
   if (dup_c) log.notes.push_back(std::to_string(dup_c) + " command(s) with a repeated stamp dropped (the later kept)");
   if (dup_o) log.notes.push_back(std::to_string(dup_o) + " odometry message(s) with a repeated stamp dropped (the later kept)");
   if (log.t.size() < 2) {
     throw ConfigError(path, 0, key + ".topics.odometry",
-                      "topic " + o.topic + " has " + std::to_string(log.t.size()) + " message(s); at least 2 are needed");
+                      "topic " + Printable(o.topic) + " has " + std::to_string(log.t.size()) + " message(s); at least 2 are needed");
   }
   FinishLogTimes(&log, static_cast<double>(base), TimeUnit::kNanoseconds, options.window, key);
   log.time.stamps = "commands: " + describe(c) + "; measurements: " + describe(o);

@@ -3,11 +3,16 @@
 // (lz4frame.h, not raw blocks); both declare or imply the uncompressed size,
 // which the chunk record states too and is checked.
 #include <lz4frame.h>
+#include <unistd.h>
 #include <zstd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <memory>
 #include <string>
 
+#include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/printable.h"
 #include "ident/bag/storage.h"
 
 namespace cleggtune::bag {
@@ -25,6 +30,17 @@ bool Zstd(const std::uint8_t* data, std::size_t size, std::size_t expected, std:
   std::unique_ptr<ZSTD_DCtx, ZstdDCtxDeleter> ctx(ZSTD_createDCtx());
   if (!ctx) {
     *error = "ZSTD_createDCtx failed";
+    return false;
+  }
+  // A frame that declares its size must declare the chunk record's.
+  const unsigned long long declared = ZSTD_getFrameContentSize(data, size);
+  if (declared == ZSTD_CONTENTSIZE_ERROR) {
+    *error = "not a zstd frame";
+    return false;
+  }
+  if (declared != ZSTD_CONTENTSIZE_UNKNOWN && declared != expected) {
+    *error = "the zstd frame declares " + std::to_string(declared) + " bytes, the chunk record says " +
+             std::to_string(expected);
     return false;
   }
   out->resize(expected);
@@ -74,10 +90,31 @@ bool Lz4(const std::uint8_t* data, std::size_t size, std::size_t expected, std::
   return true;
 }
 
+
+// The declared size against the global cap and the codec's largest ratio.
+bool Plausible(std::uint64_t ratio, std::size_t size, std::size_t uncompressed_size, const char* codec,
+               std::string* error) {
+  if (uncompressed_size > kMaxChunkBytes) {
+    *error = "the chunk declares " + std::to_string(uncompressed_size) + " uncompressed bytes, more than the limit of " +
+             std::to_string(kMaxChunkBytes) + " (corrupt, or a chunk too large to read)";
+    return false;
+  }
+  const std::uint64_t most = static_cast<std::uint64_t>(size) * ratio + kCodecSlackBytes;
+  if (uncompressed_size > most) {
+    *error = "the chunk declares " + std::to_string(uncompressed_size) + " uncompressed bytes, more than " + codec +
+             " can make of its " + std::to_string(size) + " compressed bytes (at most " + std::to_string(most) +
+             "): corrupt";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool DecompressChunk(const std::string& compression, const std::uint8_t* data, std::size_t size,
                      std::size_t uncompressed_size, std::vector<std::uint8_t>* out, std::string* error) {
+  if (compression == "zstd" && !Plausible(kZstdMaxRatio, size, uncompressed_size, "zstd", error)) return false;
+  if (compression == "lz4" && !Plausible(kLz4MaxRatio, size, uncompressed_size, "lz4", error)) return false;
   if (compression.empty()) {
     if (size != uncompressed_size) {
       *error = "uncompressed chunk of " + std::to_string(size) + " bytes, the record says " +
@@ -89,8 +126,55 @@ bool DecompressChunk(const std::string& compression, const std::uint8_t* data, s
   }
   if (compression == "zstd") return Zstd(data, size, uncompressed_size, out, error);
   if (compression == "lz4") return Lz4(data, size, uncompressed_size, out, error);
-  *error = "chunk compression '" + compression + "' is not supported (only none, zstd, lz4)";
+  *error = "chunk compression '" + Printable(compression) + "' is not supported (only none, zstd, lz4)";
   return false;
+}
+
+bool DecompressFile(int fd, std::uint64_t size, std::uint64_t max_bytes, std::vector<std::uint8_t>* out,
+                    std::string* error) {
+  std::unique_ptr<ZSTD_DCtx, ZstdDCtxDeleter> ctx(ZSTD_createDCtx());
+  if (!ctx) {
+    *error = "ZSTD_createDCtx failed";
+    return false;
+  }
+  out->clear();
+  std::vector<std::uint8_t> in(ZSTD_DStreamInSize());
+  std::vector<std::uint8_t> buffer(ZSTD_DStreamOutSize());
+  std::uint64_t offset = 0;
+  std::size_t last = 1;  // ZSTD_decompressStream's hint: 0 after a complete frame
+  while (offset < size) {
+    ThrowIfCancelled();
+    const ssize_t got = ::pread(fd, in.data(), in.size(), static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) {
+      *error = "byte " + std::to_string(offset) + " of the compressed file: read error: " +
+               (got < 0 ? std::strerror(errno) : "end of file");
+      return false;
+    }
+    ZSTD_inBuffer input{in.data(), static_cast<std::size_t>(got), 0};
+    bool full = false;  // (a full output buffer: the decoder may hold more)
+    while (input.pos < input.size || full) {
+      ZSTD_outBuffer output{buffer.data(), buffer.size(), 0};
+      last = ZSTD_decompressStream(ctx.get(), &output, &input);
+      full = output.pos == output.size;
+      if (ZSTD_isError(last)) {
+        *error = "byte " + std::to_string(offset + input.pos) + " of the compressed file: " + ZSTD_getErrorName(last);
+        return false;
+      }
+      if (output.pos > max_bytes - out->size()) {
+        *error = "it decompresses to more than " + std::to_string(max_bytes) +
+                 " bytes (the limit for a compressed bag file; decompress it with `zstd -d` first)";
+        return false;
+      }
+      out->insert(out->end(), buffer.data(), buffer.data() + output.pos);
+    }
+    offset += static_cast<std::uint64_t>(got);
+  }
+  if (last != 0) {
+    *error = "byte " + std::to_string(size) + " of the compressed file: the zstd frame ends early (truncated)";
+    return false;
+  }
+  return true;
 }
 
 }  // namespace cleggtune::bag

@@ -4,8 +4,16 @@
 // and, from Iron on, message_definitions(topic_type, encoding,
 // encoded_message_definition, ...). Without that table the types' built-in
 // definitions are used (ros2_message.h).
+//
+// Hostile files: a value may not be longer than the file (SQLITE_LIMIT_LENGTH),
+// and the messages together may not hold more bytes than the file (a
+// generated column such as zeroblob(1e9) holds bytes no file stores); every
+// statement polls the cancellation flag (a progress handler) and so does the
+// row loop; stamps must be INTEGER ns >= 0 (a TEXT, REAL or NULL stamp is
+// refused naming its row); a topic name has one type.
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <set>
@@ -13,6 +21,7 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/input_file.h"
+#include "cleggtune/common/printable.h"
 #include "ident/bag/ros2_message.h"
 #include "ident/bag/storage.h"
 
@@ -28,11 +37,26 @@ struct StatementFinalizer {
 using Db = std::unique_ptr<sqlite3, DbCloser>;
 using Statement = std::unique_ptr<sqlite3_stmt, StatementFinalizer>;
 
+// Progress handler: a nonzero return interrupts the statement.
+int Interrupted(void*) { return CancellationRequested() ? 1 : 0; }
+
 class SqliteBag {
  public:
-  SqliteBag(const std::string& path, const std::string& key) : path_(path), key_(key) {
-    CheckInputFile(path, "bag");
+  SqliteBag(const std::string& path, const std::string& key, const std::vector<std::uint8_t>* contents)
+      : path_(path), key_(key) {
     sqlite3* raw = nullptr;
+    if (contents) {  // a decompressed file: read-only from memory
+      const int rc = sqlite3_open_v2(":memory:", &raw, SQLITE_OPEN_READWRITE, nullptr);
+      db_.reset(raw);
+      if (rc != SQLITE_OK) Fail("sqlite3_open_v2", rc);
+      const int d = sqlite3_deserialize(db_.get(), "main", const_cast<unsigned char*>(contents->data()),
+                                        static_cast<sqlite3_int64>(contents->size()),
+                                        static_cast<sqlite3_int64>(contents->size()), SQLITE_DESERIALIZE_READONLY);
+      if (d != SQLITE_OK) Fail("sqlite3_deserialize", d);
+      Limit(contents->size());
+      return;
+    }
+    file_bytes_ = InputFile::Open(path, "bag").size();
     // Read-only and immutable: a bag is never written here, and no journal
     // or lock files are created beside it.
     std::string escaped;  // URI: '%', '?' and '#' in the path are escaped
@@ -46,11 +70,21 @@ class SqliteBag {
     const int rc = sqlite3_open_v2(uri.c_str(), &raw, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
     db_.reset(raw);
     if (rc != SQLITE_OK) Fail("sqlite3_open_v2", rc);
+    Limit(file_bytes_);
+  }
+
+  // No value longer than the file; statements poll the cancellation flag.
+  void Limit(std::uint64_t bytes) {
+    bytes_ = bytes;
+    const std::uint64_t limit = std::max<std::uint64_t>(bytes, 1u << 20);
+    sqlite3_limit(db_.get(), SQLITE_LIMIT_LENGTH, static_cast<int>(std::min<std::uint64_t>(limit, 1000000000)));
+    sqlite3_progress_handler(db_.get(), 10000, Interrupted, nullptr);
   }
 
   [[noreturn]] void Fail(const std::string& call, int rc) const {
+    if (rc == SQLITE_INTERRUPT || (db_ && sqlite3_errcode(db_.get()) == SQLITE_INTERRUPT)) ThrowIfCancelled();
     const char* message = db_ ? sqlite3_errmsg(db_.get()) : sqlite3_errstr(rc);
-    throw ConfigError(path_, 0, key_, "SQLite (" + call + "): " + (message ? message : sqlite3_errstr(rc)) +
+    throw ConfigError(path_, 0, key_, "SQLite (" + call + "): " + Printable(message ? message : sqlite3_errstr(rc)) +
                                           " (is this a rosbag2 .db3 file?)");
   }
 
@@ -91,9 +125,17 @@ class SqliteBag {
     };
     std::map<std::int64_t, Topic> topics;
     {
+      std::map<std::string, std::string> types;  // name -> type: one type per topic
       Statement s = Prepare("SELECT id, name, type, serialization_format FROM topics");
       while (Step(s.get(), "topics")) {
+        ThrowIfCancelled();
         Topic t{Text(s.get(), 1), Text(s.get(), 2), Text(s.get(), 3), -1};
+        const auto [it, added] = types.emplace(t.name, t.type);
+        if (!added && it->second != t.type) {
+          throw ConfigError(path_, 0, key_, "table topics, id " + std::to_string(sqlite3_column_int64(s.get(), 0)) +
+                                                ": topic " + Printable(t.name) + " has two message types, " +
+                                                Printable(it->second) + " and " + Printable(t.type) + "; not read");
+        }
         for (std::size_t i = 0; i < visitor.topics.size(); ++i) {
           if (visitor.topics[i] == t.name) t.wanted = static_cast<int>(i);
         }
@@ -104,7 +146,20 @@ class SqliteBag {
     if (HasTable("message_definitions")) {
       Statement s = Prepare("SELECT topic_type, encoding, encoded_message_definition FROM message_definitions");
       while (Step(s.get(), "message_definitions")) {
+        ThrowIfCancelled();
         definitions[Text(s.get(), 0)] = {Text(s.get(), 1), Text(s.get(), 2)};
+      }
+    }
+    // Stamps are INTEGER ns since the epoch, >= 0: anything else (TEXT, REAL,
+    // NULL, negative) would become a wrong time silently.
+    {
+      Statement s = Prepare(
+          "SELECT id, typeof(timestamp), substr(quote(timestamp), 1, 40) FROM messages "
+          "WHERE typeof(timestamp) != 'integer' OR timestamp < 0 LIMIT 1");
+      if (Step(s.get(), "messages")) {
+        throw ConfigError(path_, 0, key_, "messages row id " + std::to_string(sqlite3_column_int64(s.get(), 0)) +
+                                              ": timestamp " + Printable(Text(s.get(), 2)) + " (" +
+                                              Text(s.get(), 1) + ") is not an INTEGER of ns since the epoch >= 0");
       }
     }
     std::uint64_t total = 0;
@@ -135,7 +190,7 @@ class SqliteBag {
     info->messages += total;
     info->storage = "sqlite3";
     info->files.push_back(path_);
-    info->bytes += static_cast<std::uint64_t>(InputFile::Open(path_, "bag").size());
+    info->bytes += file_bytes_;
     if (visitor.topics.empty()) return;
 
     std::string ids;
@@ -143,12 +198,31 @@ class SqliteBag {
       if (t.wanted >= 0) ids += (ids.empty() ? "" : ", ") + std::to_string(id);
     }
     if (ids.empty()) return;
+    // The messages' data may not hold more bytes than the file: a generated
+    // column (zeroblob(1e9)) would otherwise fill the ordered read's sorter.
+    // (length() of a blob does not expand a zeroblob.)
+    {
+      Statement sum = Prepare(
+          "SELECT COUNT(*), TOTAL(CASE WHEN typeof(data) = 'blob' THEN length(data) "
+          "ELSE length(CAST(data AS BLOB)) END) FROM messages WHERE topic_id IN (" + ids + ")");
+      if (Step(sum.get(), "messages") && sqlite3_column_double(sum.get(), 1) > static_cast<double>(bytes_)) {
+        throw ConfigError(path_, 0, key_, "table messages: the data of the " +
+                                              std::to_string(sqlite3_column_int64(sum.get(), 0)) +
+                                              " messages of the topics read hold " +
+                                              std::to_string(static_cast<std::uint64_t>(sqlite3_column_double(sum.get(), 1))) +
+                                              " bytes, more than the file's " + std::to_string(bytes_) +
+                                              " (a generated or computed data column?): not read");
+      }
+    }
     std::set<int> announced;
     Statement s = Prepare("SELECT topic_id, timestamp, data, id FROM messages WHERE topic_id IN (" + ids +
                           ") ORDER BY timestamp, id");
-    std::uint64_t rows = 0;
+    std::uint64_t rows = 0, delivered = 0;
     while (Step(s.get(), "messages")) {
-      const Topic& t = topics.at(sqlite3_column_int64(s.get(), 0));
+      ThrowIfCancelled();
+      const auto found = topics.find(sqlite3_column_int64(s.get(), 0));
+      if (found == topics.end()) continue;
+      const Topic& t = found->second;
       if (!announced.count(t.wanted)) {
         announced.insert(t.wanted);
         TopicSchema ts;
@@ -162,13 +236,20 @@ class SqliteBag {
         visitor.on_topic(static_cast<std::size_t>(t.wanted), ts);
       }
       const std::int64_t stamp = sqlite3_column_int64(s.get(), 1);
-      const void* blob = sqlite3_column_blob(s.get(), 2);
+      // (the size first: sqlite3_column_bytes does not expand a zeroblob)
       const int bytes = sqlite3_column_bytes(s.get(), 2);
+      delivered += static_cast<std::uint64_t>(bytes < 0 ? 0 : bytes);
+      if (delivered > bytes_) {
+        throw ConfigError(path_, 0, key_, "messages row id " + std::to_string(sqlite3_column_int64(s.get(), 3)) +
+                                              ": the messages read so far hold " + std::to_string(delivered) +
+                                              " bytes, more than the file's " + std::to_string(bytes_) +
+                                              " (a generated or computed data column?): not read");
+      }
+      const void* blob = sqlite3_column_blob(s.get(), 2);
       visitor.on_message(static_cast<std::size_t>(t.wanted), stamp, static_cast<const std::uint8_t*>(blob),
                          static_cast<std::size_t>(bytes < 0 ? 0 : bytes),
                          "messages row id " + std::to_string(sqlite3_column_int64(s.get(), 3)));
       if (++rows % 65536 == 0) {
-        ThrowIfCancelled();
         // Bytes in proportion to the rows (SQLite reads pages, not a stream).
         const std::uint64_t bytes = info->bytes;
         const double done = total ? static_cast<double>(bytes) * static_cast<double>(rows) / static_cast<double>(total) : 0.0;
@@ -179,13 +260,16 @@ class SqliteBag {
 
  private:
   std::string path_, key_;
+  std::uint64_t file_bytes_ = 0;  // counted in BagInfo::bytes (0 for a decompressed file)
+  std::uint64_t bytes_ = 0;       // what the database holds
   Db db_;
 };
 
 }  // namespace
 
-void ReadSqliteFile(const std::string& path, const std::string& key, const MessageVisitor& visitor, BagInfo* info) {
-  SqliteBag(path, key).Read(visitor, info);
+void ReadSqliteFile(const std::string& path, const std::string& key, const MessageVisitor& visitor, BagInfo* info,
+                    const std::vector<std::uint8_t>* contents) {
+  SqliteBag(path, key, contents).Read(visitor, info);
 }
 
 }  // namespace cleggtune::bag
