@@ -213,12 +213,28 @@ TEST(BagReader, HeaderStampsThatDoNotChangeAreRefusedWithAHint) {
   fs::remove_all(dir);
 }
 
-TEST(BagReader, TruncatedFileIsAnErrorWithTheByteOffset) {
+// A file cut inside a chunk (as a crashed recorder leaves it) is read up to
+// its last complete record, with a warning that names the byte offset of the
+// cut (it used to be an error; see docs/identification.md for why).
+TEST(BagReader, TruncatedFileIsReadUpToTheCutWithAWarningNamingTheByteOffset) {
   const json& t = Manifest()["truncated"];
-  const std::string e = ErrorOf([] { ReadVelocities("short_truncated.mcap"); });
-  EXPECT_CONTAINS(e, "short_truncated.mcap: byte offset " + std::to_string(t["second_chunk_offset"].get<int>()) +
-                         ": Chunk record claims");
-  EXPECT_CONTAINS(e, "but the file ends at byte " + std::to_string(t["bytes"].get<int>()) + " (truncated)");
+  BagInfo info;
+  BagSeriesRequest c;
+  c.topic = "/cmd_vel";
+  c.fields = {"linear.x", "angular.z"};
+  const std::vector<BagSeries> part = ReadBagSeries(kData + "short_truncated.mcap", {c}, "", {}, &info);
+  ASSERT_EQ(info.warnings.size(), 1u);
+  EXPECT_CONTAINS(info.warnings[0], "short_truncated.mcap: byte offset " +
+                                        std::to_string(t["second_chunk_offset"].get<int>()) + ": the Chunk record");
+  EXPECT_CONTAINS(info.warnings[0], "is cut by the end of the file at byte " + std::to_string(t["bytes"].get<int>()));
+  // What was read is the start of the whole recording, exactly.
+  const std::vector<BagSeries> whole = ReadBagSeries(kData + "short_lz4.mcap", {c});
+  ASSERT_GT(part[0].stamp_ns.size(), 0u);
+  ASSERT_LT(part[0].stamp_ns.size(), whole[0].stamp_ns.size());
+  for (std::size_t i = 0; i < part[0].stamp_ns.size(); ++i) {
+    EXPECT_EQ(part[0].stamp_ns[i], whole[0].stamp_ns[i]);
+    EXPECT_EQ(part[0].values[0][i], whole[0].values[0][i]);
+  }
   // A file cut at a record boundary has no footer either.
   const fs::path dir = fs::temp_directory_path() / ("cleggtune-bag-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -228,12 +244,14 @@ TEST(BagReader, TruncatedFileIsAnErrorWithTheByteOffset) {
     std::ofstream(dir / "cut.mcap", std::ios::binary) << bytes.substr(0, t["second_chunk_offset"].get<std::size_t>());
     std::ofstream(dir / "junk.mcap", std::ios::binary) << "not a bag at all";
   }
-  EXPECT_CONTAINS(ErrorOf([&] { ReadBagInfo((dir / "cut.mcap").string()); }),
-                  "without the MCAP footer and end magic (truncated");
+  const BagInfo cut = ReadBagInfo((dir / "cut.mcap").string());
+  ASSERT_EQ(cut.warnings.size(), 1u);
+  EXPECT_CONTAINS(cut.warnings[0], "the file ends after its last complete record; the file has no MCAP footer");
   EXPECT_CONTAINS(ErrorOf([&] { ReadBagInfo((dir / "junk.mcap").string()); }), "neither an MCAP file nor an SQLite");
-  // Through the CLI: exit 2 with the message.
+  // Through the CLI: exit 0, the warning on stderr.
   const auto o = testing_util::RunCli("bag-info '" + kData + "short_truncated.mcap'", dir);
-  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(o.code, 0) << o.err;
+  EXPECT_CONTAINS(o.err, "warning: ");
   EXPECT_CONTAINS(o.err, "byte offset " + std::to_string(t["second_chunk_offset"].get<int>()));
   fs::remove_all(dir);
 }
