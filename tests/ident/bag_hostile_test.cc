@@ -592,6 +592,7 @@ TEST_F(BagHostile, FileCompressedBagDirectoriesAreReadAndListTopicsWithoutMessag
   const auto o = testing_util::RunCli("bag-info '" + kData + "short_file_zstd_mcap'", dir_);
   EXPECT_EQ(o.code, 0) << o.err;
   EXPECT_CONTAINS(o.out, "Topic: /tf      | Type: tf2_msgs/msg/TFMessage  | Count: 0");
+  EXPECT_CONTAINS(o.out, "Duration:          1.993401991 s");  // exact: ns differences in integers
   // A cut .zstd file is an error naming it.
   fs::create_directories(dir_ / "cut");
   fs::copy_file(kData + "short_file_zstd_mcap/metadata.yaml", dir_ / "cut/metadata.yaml");

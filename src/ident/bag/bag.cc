@@ -438,9 +438,15 @@ std::vector<BagSeries> ReadBagSeries(const std::string& path, const std::vector<
 }
 
 namespace {
-// (end - start) in s without signed overflow, whatever the stamps.
+// (end - start) in s: exact in integers (stamps of 1.7e18 ns have a
+// resolution of 256 ns as doubles), without signed overflow whatever the
+// stamps.
 double DurationS(const BagInfo& info) {
-  return 1e-9 * (static_cast<double>(info.end_ns) - static_cast<double>(info.start_ns));
+  std::int64_t ns = 0;
+  if (__builtin_sub_overflow(info.end_ns, info.start_ns, &ns)) {
+    return 1e-9 * (static_cast<double>(info.end_ns) - static_cast<double>(info.start_ns));
+  }
+  return 1e-9 * static_cast<double>(ns);
 }
 }  // namespace
 
