@@ -20,32 +20,6 @@ std::runtime_error Failure(const std::string& what, const std::string& path, int
   return std::runtime_error(what + " '" + path + "': " + std::strerror(error));
 }
 
-// Closes the descriptor and removes the temporary file unless Release()d, so
-// that every failure path leaves the directory as it was.
-class TempFile {
- public:
-  TempFile(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!path_.empty()) ::unlink(path_.c_str());
-  }
-  int fd() const { return fd_; }
-  const std::string& path() const { return path_; }
-  // Closes explicitly: close() can report a deferred write error (NFS).
-  int Close() {
-    const int rc = ::close(fd_);
-    fd_ = -1;
-    return rc;
-  }
-  void Release() { path_.clear(); }
-
- private:
-  int fd_;
-  std::string path_;
-};
-
 }  // namespace
 
 UnsafeOutputError::UnsafeOutputError(const std::string& path, const std::string& why)
@@ -90,57 +64,94 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   if (target.filename().empty())
     throw std::runtime_error("cannot write '" + path + "': not a file name");
   CheckReplaceable(path);
+  // O_PATH when the directory is not readable (write and search suffice to
+  // create a file in it; only the final fsync of the directory is lost).
+  int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd < 0 && errno == EACCES) dir_fd = ::open(dir.c_str(), O_PATH | O_DIRECTORY | O_CLOEXEC);
+  if (dir_fd < 0) throw Failure("cannot create a temporary file for", path, errno);
+  try {
+    WriteFileAtomicAt(dir_fd, target.filename().string(), content, path);
+  } catch (...) {
+    ::close(dir_fd);
+    throw;
+  }
+  ::close(dir_fd);
+}
+
+void WriteFileAtomicAt(int dir_fd, const std::string& name, const std::string& content,
+                       const std::string& path) {
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos)
+    throw std::runtime_error("cannot write '" + path + "': not a file name");
+  const auto check = [&] {
+    struct stat st = {};
+    if (::fstatat(dir_fd, name.c_str(), &st, AT_SYMLINK_NOFOLLOW) != 0) {
+      if (errno == ENOENT) return;
+      throw Failure("cannot inspect", path, errno);
+    }
+    if (S_ISREG(st.st_mode)) return;
+    throw UnsafeOutputError(path, std::string("it is ") + FileKindName(st.st_mode) +
+                                      ", and cleggtune only ever replaces regular files");
+  };
+  check();
 
   // open(O_EXCL) with a unique name rather than mkstemp(): mkstemp creates
   // the file 0600, while results should get the usual umask-derived mode.
   static std::atomic<unsigned long> counter{0};
   int fd = -1;
-  std::string temp_path;
+  std::string temp_name;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
     // Hidden, and named after the target, so a leftover from a crash is
     // recognisable. (Built with append(): GCC 12 warns falsely on operator+.)
-    std::string name(".");
-    name.append(target.filename().string())
+    std::string candidate(".");
+    candidate.append(name)
         .append(".tmp.")
         .append(std::to_string(::getpid()))
         .append(".")
         .append(std::to_string(counter.fetch_add(1)));
-    temp_path = (dir / name).string();
-    fd = ::open(temp_path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    temp_name = std::move(candidate);
+    fd = ::openat(dir_fd, temp_name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd < 0 && errno != EEXIST) throw Failure("cannot create a temporary file for", path, errno);
   }
   if (fd < 0) throw Failure("cannot create a temporary file for", path, EEXIST);
-  TempFile temp(fd, temp_path);
+  // Removed again on every failure path (unlinkat relative to dir_fd).
+  struct Temp {
+    int dir_fd, fd;
+    std::string name;
+    bool released = false;
+    ~Temp() {
+      if (fd >= 0) ::close(fd);
+      if (!released) ::unlinkat(dir_fd, name.c_str(), 0);
+    }
+  } temp{dir_fd, fd, temp_name};
+  const std::string temp_path = path + " (temporary " + temp_name + ")";
 
   const char* data = content.data();
   std::size_t left = content.size();
   while (left > 0) {
-    const ssize_t n = ::write(temp.fd(), data, left);
+    const ssize_t n = ::write(temp.fd, data, left);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw Failure("cannot write", temp.path(), errno);
+      throw Failure("cannot write", temp_path, errno);
     }
     data += n;
     left -= static_cast<std::size_t>(n);
   }
   // The data must be on disk before the rename makes it visible; otherwise a
   // crash can leave an empty file under the final name.
-  if (::fsync(temp.fd()) != 0) throw Failure("cannot fsync", temp.path(), errno);
-  if (temp.Close() != 0) throw Failure("cannot close", temp.path(), errno);
+  if (::fsync(temp.fd) != 0) throw Failure("cannot fsync", temp_path, errno);
+  // Closed explicitly: close() can report a deferred write error (NFS).
+  const int closed = ::close(temp.fd);
+  temp.fd = -1;
+  if (closed != 0) throw Failure("cannot close", temp_path, errno);
   // Checked again just before the rename: what was absent at the start may
   // have been planted while the content was written.
-  CheckReplaceable(path);
-  if (::rename(temp.path().c_str(), path.c_str()) != 0)
+  check();
+  if (::renameat(dir_fd, temp_name.c_str(), dir_fd, name.c_str()) != 0)
     throw Failure("cannot rename a temporary file onto", path, errno);
-  temp.Release();
-
+  temp.released = true;
   // Persist the directory entry too. Failing here does not undo the write, so
   // it is not reported: the new content is already in place.
-  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
+  ::fsync(dir_fd);
 }
 
 std::FILE* OpenForAppend(const std::string& path) {

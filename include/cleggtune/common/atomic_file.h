@@ -32,6 +32,12 @@ void CheckReplaceable(const std::string& path);
 // target is then untouched.
 void WriteFileAtomic(const std::string& path, const std::string& content);
 
+// The same for the entry `name` (one path component, no '/') of the directory
+// open as `dir_fd`: nothing above it is resolved again, and a link under
+// `name` is refused, never followed. `shown_path` names the target in errors.
+void WriteFileAtomicAt(int dir_fd, const std::string& name, const std::string& content,
+                       const std::string& shown_path);
+
 // Opens `path` for appending (created if absent) after CheckReplaceable,
 // without following a symbolic link (O_NOFOLLOW). The caller fcloses.
 std::FILE* OpenForAppend(const std::string& path);
