@@ -7,6 +7,7 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/compare_results.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 
 namespace {
 
@@ -17,6 +18,7 @@ struct CompareArgs {
   double tie = 0.01;
   bool no_figure = false;
   bool json = false;
+  bool overwrite = false;
 };
 
 int RunCompare(const CompareArgs& args) {
@@ -25,6 +27,7 @@ int RunCompare(const CompareArgs& args) {
   CompareOptions options;
   options.out_dir = args.out;
   options.draw_figure = !args.no_figure;
+  options.overwrite = args.overwrite;
   options.front.tie = args.tie;
   for (const std::string& p : args.pairs) {
     const std::size_t colon = p.find(':');
@@ -36,6 +39,7 @@ int RunCompare(const CompareArgs& args) {
   std::vector<TunedResults> results;
   for (const std::string& dir : args.dirs) results.push_back(LoadTunedResults(dir));
   ComparisonResult result = CompareResults(results, options);
+  cli::NoteOverwrite(args.overwrite, args.out, "compare");
   WriteComparison(result, options);
   if (args.json) {
     std::cout << ComparisonJson(result) << "\n";
@@ -70,5 +74,6 @@ CLEGGTUNE_REGISTER_COMMAND(compare, [](CLI::App& app) -> cleggtune::cli::Action 
       ->check(CLI::Range(0.0, 1.0));
   sub->add_flag("--no-figure", args->no_figure, "Do not draw fronts.svg/png");
   sub->add_flag("--json", args->json, "Print comparison.json on stdout");
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite);
   return [args] { return RunCompare(*args); };
 });

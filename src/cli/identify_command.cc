@@ -18,6 +18,7 @@
 #include "cleggtune/ident/ident_study.h"
 #include "cleggtune/common/progress.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 #include "cli/progress_printer.h"
 
 namespace {
@@ -26,6 +27,7 @@ struct IdentifyArgs {
   std::string study;
   std::string out;
   bool json = false;
+  bool overwrite = false;
 };
 
 int RunIdentifyCommand(const IdentifyArgs& args) {
@@ -71,7 +73,8 @@ int RunIdentifyCommand(const IdentifyArgs& args) {
   const std::string dir = args.out.empty() ? "results/" + study.name : args.out;
   // Locked once the input is known good and before the fit: a second writer
   // fails now, not after the work.
-  OutputDirectory out = OutputDirectory::Open(dir, "identify");
+  cli::NoteOverwrite(args.overwrite, dir, "identify");
+  OutputDirectory out = OutputDirectory::Open(dir, "identify", {.overwrite = args.overwrite});
   out.CheckTargets(IdentifyOutputFiles());
   // Ceres stops at convergence, at the latest after max_iterations per
   // stage: the time left is an upper bound.
@@ -138,5 +141,6 @@ CLEGGTUNE_REGISTER_COMMAND(identify, [](CLI::App& app) -> cleggtune::cli::Action
   sub->add_option("study", args->study, "Identification study (YAML)")->required();
   sub->add_option("--out", args->out, "Results directory (default: results/<name>)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout (see docs/json.md)");
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite);
   return [args] { return RunIdentifyCommand(*args); };
 });

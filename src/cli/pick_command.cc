@@ -13,6 +13,7 @@
 #include "cleggtune/tuning/pick.h"
 #include "cleggtune/tuning/robust.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 
 namespace {
 
@@ -28,6 +29,7 @@ struct PickArgs {
   std::string minimise;
   std::string ros2_node;
   bool sensitivity = false;
+  bool overwrite = false;
   std::string sensitivity_out;
   int threads = 0;
   std::string command_line;
@@ -73,7 +75,8 @@ int RunPick(const PickArgs& args) {
       fs::path p(args.out);
       sens_out = (p.parent_path() / (p.stem().string() + "_sensitivity")).string();
     }
-    sens_dir.emplace(OutputDirectory::Open(sens_out, "pick --sensitivity"));
+    cli::NoteOverwrite(args.overwrite, sens_out, "pick --sensitivity");
+    sens_dir.emplace(OutputDirectory::Open(sens_out, "pick --sensitivity", {.overwrite = args.overwrite}));
     sens_dir->CheckTargets(SensitivityResultFiles());
   }
   WriteFileAtomic(args.out, PickStudyYaml(pick, args.command_line));
@@ -134,6 +137,7 @@ CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
   sub->add_option("--sensitivity-out", args->sensitivity_out, "Its results directory (default: STUDY_sensitivity/ beside --out)")
       ->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--threads", args->threads, "Threads of the sensitivity runs (0 = all cores)")->check(CLI::Range(0, 1024));
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite, " (here: the --sensitivity directory)");
   return [args] {
     args->command_line = "cleggtune pick " + args->results + " --controller '" + args->controller + "' --out " + args->out;
     if (args->knee) args->command_line += " --knee";

@@ -25,6 +25,7 @@
 #include "cleggtune/report/tables.h"
 #include "cleggtune/common/progress.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 #include "cli/progress_printer.h"
 
 namespace {
@@ -36,6 +37,7 @@ struct ReproduceArgs {
   bool no_figures = false;
   int threads = -1;  // -1: the study's reproduce.threads
   bool check = false;
+  bool overwrite = false;
   std::string check_file;
   std::vector<std::string> controllers;  // --controllers SMC,SMC+Clegg
 };
@@ -68,7 +70,8 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
   // The directory is locked before the work (a second writer fails now).
   std::optional<OutputDirectory> dir;
   if (!args.check && root) {
-    dir.emplace(OutputDirectory::Open(out, "reproduce"));
+    cli::NoteOverwrite(args.overwrite, out, "reproduce");
+    dir.emplace(OutputDirectory::Open(out, "reproduce", {.overwrite = args.overwrite}));
     dir->CheckTargets({"tables.json", "config.yaml", "report.md", "report.html", "run_info.json"});
   }
 
@@ -164,6 +167,7 @@ CLEGGTUNE_REGISTER_COMMAND(reproduce, [](CLI::App& app) -> cleggtune::cli::Actio
       ->delimiter(',')
       ->expected(2)
       ->type_name("NAME,NAME");
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite);
   return [args] {
     std::string command = "cleggtune reproduce " + args->study;
     if (args->json) command += " --json";

@@ -13,6 +13,7 @@
 #include "cleggtune/report/sensitivity_report.h"
 #include "cleggtune/tuning/robust.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 
 namespace {
 
@@ -24,6 +25,7 @@ struct SensitivityArgs {
   std::string plant_samples;
   int threads = 0;
   bool no_figure = false;
+  bool overwrite = false;
 };
 
 int RunSensitivityCommand(const SensitivityArgs& args) {
@@ -57,7 +59,8 @@ int RunSensitivityCommand(const SensitivityArgs& args) {
     options.box_controllers = study.controllers;  // each of the study's controllers over the samples
   }
   const std::string out_dir = args.out.empty() ? "results/" + study.scenario.name + "_sensitivity" : args.out;
-  OutputDirectory dir = OutputDirectory::Open(out_dir, "sensitivity");
+  cli::NoteOverwrite(args.overwrite, out_dir, "sensitivity");
+  OutputDirectory dir = OutputDirectory::Open(out_dir, "sensitivity", {.overwrite = args.overwrite});
   dir.CheckTargets(SensitivityResultFiles());
   SensitivityResult result = RunSensitivity(study, options);
   OutputDirectory::Transaction files = dir.Begin();
@@ -84,5 +87,6 @@ CLEGGTUNE_REGISTER_COMMAND(sensitivity, [](CLI::App& app) -> cleggtune::cli::Act
                   "Box plots of the study's controllers over these plant samples (a plant_samples.csv of a robust tune)");
   sub->add_option("--threads", args->threads, "Threads (0 = all cores)")->check(CLI::Range(0, 1024));
   sub->add_flag("--no-figure", args->no_figure, "Do not draw the figures");
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite);
   return [args] { return RunSensitivityCommand(*args); };
 });

@@ -13,6 +13,7 @@
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/sim/simulation_study.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 
 namespace {
 
@@ -21,6 +22,7 @@ struct SimulateArgs {
   bool json = false;
   std::string out;
   bool plot = false;
+  bool overwrite = false;
 };
 
 int RunSimulate(const SimulateArgs& args) {
@@ -35,7 +37,8 @@ int RunSimulate(const SimulateArgs& args) {
   write.figures = args.plot;
   std::optional<OutputDirectory> dir;
   if (!args.out.empty()) {
-    dir.emplace(OutputDirectory::Open(args.out, "simulate"));
+    cli::NoteOverwrite(args.overwrite, args.out, "simulate");
+    dir.emplace(OutputDirectory::Open(args.out, "simulate", {.overwrite = args.overwrite}));
     dir->CheckTargets(SimulationFileNames(study, write));
   }
   SimulateOptions options;
@@ -72,5 +75,6 @@ CLEGGTUNE_REGISTER_COMMAND(simulate, [](CLI::App& app) -> cleggtune::cli::Action
                 "Also draw DIR/figures/{errors,control_norms,resets}.{svg,png}: the time responses of every "
                 "controller (needs --out and gnuplot)")
       ->needs(out);
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite)->needs(out);
   return [args] { return RunSimulate(*args); };
 });

@@ -13,6 +13,7 @@
 #include "cleggtune/tuning/tuning_study.h"
 #include "cleggtune/common/progress.h"
 #include "cli/command.h"
+#include "cli/overwrite_flag.h"
 #include "cli/progress_printer.h"
 
 namespace {
@@ -90,6 +91,7 @@ int RunTune(const TuneArgs& args) {
     printer.Print(line.str(), first_of_controller);
   };
 
+  cli::NoteOverwrite(args.overwrite, args.out.empty() ? "results/" + study.study.scenario.name : args.out, "tune");
   TuningStudyResult result;
   try {
     result = RunTuningStudy(study, options);
@@ -131,8 +133,8 @@ CLEGGTUNE_REGISTER_COMMAND(tune, [](CLI::App& app) -> cleggtune::cli::Action {
   sub->add_flag("--json", args->json, "Print the summary as one JSON object on stdout");
   sub->add_flag("--resume", args->resume,
                 "Continue from the evaluations.csv of an earlier (interrupted) run without repeating evaluations");
-  sub->add_flag("--overwrite", args->overwrite,
-                "Start afresh over a results directory that holds an earlier run's evaluations (they are discarded)");
+  cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite,
+                                   "; over an earlier tune's evaluations, discard them and start afresh");
   sub->add_option("--out", args->out, "Results directory (default results/<study name>)")->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--threads", args->threads, "Threads (overrides the recipe; 0 = all cores)")
       ->check(CLI::Range(0, 1024));

@@ -300,7 +300,7 @@ std::string ComparisonJson(const ComparisonResult& r, int indent) {
 }
 
 void WriteComparison(ComparisonResult& r, const CompareOptions& options) {
-  OutputDirectory out = OutputDirectory::Open(options.out_dir, "compare");
+  OutputDirectory out = OutputDirectory::Open(options.out_dir, "compare", {.overwrite = options.overwrite});
   out.CheckTargets({"report.md", "comparison.json", "fronts.svg", "fronts.png"});
   OutputDirectory::Transaction set = out.Begin();
   if (!options.draw_figure) {

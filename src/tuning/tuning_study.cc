@@ -529,7 +529,7 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
 
   // One writer per directory: a second `tune` on the same --out fails here,
   // and a device or link planted under a name we write is refused now.
-  OutputDirectory out = OutputDirectory::Open(out_dir, "tune");
+  OutputDirectory out = OutputDirectory::Open(out_dir, "tune", {.overwrite = opt.overwrite});
   out.CheckTargets(TuningResultFiles(t));
   const internal::RecordedBounds bounds = RecordedBoundsOf(t.recipe.constraints, metric_names);
   std::optional<PlantSamples> samples;

@@ -46,6 +46,8 @@ struct CompareOptions {
   // group. A pair is judged in every group that has both controllers.
   std::vector<std::pair<std::string, std::string>> pairs;
   bool draw_figure = true;
+  // Accept an out_dir whose set another command wrote (OutputDirectory).
+  bool overwrite = false;
   FrontComparisonOptions front;
 };
 
