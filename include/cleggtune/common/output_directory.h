@@ -58,11 +58,14 @@ namespace cleggtune {
 
 class OutputDirectory {
  public:
-  // Creates `dir` (and parents) if needed, takes the lock, removes stale
-  // temporaries and reads the previous manifest. `command` is recorded in the
-  // manifest ("simulate", "tune", ...). Throws UnsafeOutputError / ConfigError
-  // (exit 2) for a path that is not a directory or a directory locked by
-  // another process, std::runtime_error for I/O failures.
+  // Creates `dir` (and parents) if needed, takes the lock, completes a
+  // journal left by a killed commit, reads the previous manifest, and removes
+  // stale temporaries. `command` is recorded in the manifest ("simulate",
+  // "tune", ...). Throws UnsafeOutputError / ConfigError (exit 2) for a path
+  // that is not a directory, a directory locked by another process, a
+  // manifest or journal that is not a regular file, or (without
+  // options.overwrite) a set another command wrote; std::runtime_error for
+  // I/O failures.
   struct OpenOptions {
     // Accept a directory whose set another command wrote: its files are
     // replaced by this run's set (those it does not write are removed).
