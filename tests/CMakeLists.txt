@@ -48,6 +48,11 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
     # lost rank is noticed: one at a time.
     gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  elseif(folder STREQUAL "slurm")
+    # The Slurm test starts its own cluster (munged, slurmctld, slurmd) and
+    # runs two-rank jobs on both cores: alone.
+    gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                         DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   else()
     gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                          DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
