@@ -178,7 +178,7 @@ class SlurmCluster : public ::testing::Test {
   void TearDown() override {
     StopCluster();
     std::error_code ec;
-    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_, ec);  // kept for a look after a failure
+    if (!dir_.empty()) fs::remove_all(dir_, ec);
   }
 
   // "" once the cluster is up, otherwise why it cannot be (with the logs).
