@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -225,8 +226,7 @@ class SlurmCluster : public ::testing::Test {
                          << "StateSaveLocation=" << d << "/state\nSlurmdSpoolDir=" << d << "/spool\nTmpFS=" << d
                          << "/tmp\n"
                          << "SlurmctldPidFile=" << d << "/slurmctld.pid\nSlurmdPidFile=" << d << "/slurmd.pid\n"
-                         << "SlurmctldLogFile=" << d << "/log/slurmctld.log\nSlurmdLogFile=" << d
-                         << "/log/slurmd.log\n"
+                         << "SlurmctldLogFile=" << d << "/log/slurmctld.log\nSlurmdLogFile=" << d << "/log/slurmd.log\n"
                          << "ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\n"
                          << "SelectType=select/cons_tres\nSelectTypeParameters=CR_CPU\n"
                          << "JobAcctGatherType=jobacct_gather/none\nAccountingStorageType=accounting_storage/none\n"
@@ -237,9 +237,8 @@ class SlurmCluster : public ::testing::Test {
                          << "PartitionName=one Nodes=" << node << " Default=YES MaxTime=INFINITE State=UP\n";
     const Output ctld = RunCommand(Which("slurmctld"), dir_);
     const Output slurmd = RunCommand(Which("slurmd"), dir_);
-    const bool idle = ctld.code == 0 && slurmd.code == 0 && WaitFor([&] {
-                        return RunCommand("sinfo -h -o %t", dir_).out.rfind("idle", 0) == 0;
-                      }, 60);
+    const bool idle = ctld.code == 0 && slurmd.code == 0 &&
+                      WaitFor([&] { return RunCommand("sinfo -h -o %t", dir_).out.rfind("idle", 0) == 0; }, 60);
     if (!idle)
       return "the Slurm daemons did not start (slurmctld exit code " + std::to_string(ctld.code) + ", slurmd " +
              std::to_string(slurmd.code) + "): " + ctld.err + slurmd.err + Tail(dir_ / "log/slurmctld.log") +
@@ -344,7 +343,7 @@ TEST_F(SlurmCluster, TheDocumentedSbatchScriptSurvivesScancelAndResubmitsItselfT
   // build/cleggtune on studies/...), but the job writes only here.
   for (const auto& e : fs::directory_iterator(kSource))
     if (e.path().filename() != "build" && e.path().filename() != ".git")
-      fs::create_directory_symlink(e.path(), submit / e.path().filename());
+      fs::create_symlink(e.path(), submit / e.path().filename());
   fs::create_symlink(CLEGGTUNE_CLI, submit / "build/cleggtune");
   const std::string script = SbatchScriptFromTheDocs();
   ASSERT_NE(script.find("#SBATCH"), std::string::npos) << "no sbatch script in docs/distributed.md";
@@ -352,9 +351,9 @@ TEST_F(SlurmCluster, TheDocumentedSbatchScriptSurvivesScancelAndResubmitsItselfT
 
   // One process, same study, same options, same results directory name.
   const std::string in_submit = "cd '" + submit.string() + "' && ";
-  const Output ref = RunCommand(in_submit + "'" + CLEGGTUNE_CLI + "' tune " + kStudy + " --out out --threads 1 " +
-                                    kTuneArgs + " > /dev/null",
-                                dir_);
+  const Output ref = RunCommand(
+      in_submit + "'" + CLEGGTUNE_CLI + "' tune " + kStudy + " --out out --threads 1 " + kTuneArgs + " > /dev/null",
+      dir_);
   ASSERT_EQ(ref.code, 0) << ref.err;
   fs::rename(submit / "out", dir_ / "single");
   const long total = DataRows(dir_ / "single/evaluations.csv");
@@ -362,10 +361,10 @@ TEST_F(SlurmCluster, TheDocumentedSbatchScriptSurvivesScancelAndResubmitsItselfT
 
   // The script's #SBATCH lines ask for 4 nodes of 2 x 8 CPUs: sbatch's own
   // options make it one node with two single-threaded ranks.
-  const Output sub = RunCommand(in_submit + "CLEGGTUNE_STUDY=" + kStudy + " CLEGGTUNE_OUT=out CLEGGTUNE_TUNE_ARGS='" +
-                                    kTuneArgs +
-                                    "' sbatch --parsable --nodes=1 --ntasks-per-node=2 --cpus-per-task=1 tune.sbatch",
-                                dir_);
+  const Output sub =
+      RunCommand(in_submit + "CLEGGTUNE_STUDY=" + kStudy + " CLEGGTUNE_OUT=out CLEGGTUNE_TUNE_ARGS='" + kTuneArgs +
+                     "' sbatch --parsable --nodes=1 --ntasks-per-node=2 --cpus-per-task=1 tune.sbatch",
+                 dir_);
   ASSERT_EQ(sub.code, 0) << sub.err;
   const std::string first = sub.out.substr(0, sub.out.find_first_of(";\n"));
   const fs::path out = submit / "out";
@@ -412,6 +411,12 @@ TEST_F(SlurmCluster, TheDocumentedSbatchScriptSurvivesScancelAndResubmitsItselfT
   EXPECT_EQ(JobField(second, "NumTasks"), "2") << "the resubmission kept the job's shape";
   EXPECT_EQ(ReadText(log2).find("Submitted batch job"), std::string::npos) << "a finished study resubmitted";
   EXPECT_EQ(RunCommand("squeue -h -o %i", dir_).out, "") << "jobs left in the queue";
+  // The jobs wrote their two logs and the results directory, nothing else.
+  std::set<std::string> written;
+  for (const auto& e : fs::directory_iterator(submit))
+    if (!e.is_symlink()) written.insert(e.path().filename().string());
+  EXPECT_EQ(written,
+            (std::set<std::string>{"build", "out", "tune.sbatch", log1.filename().string(), log2.filename().string()}));
 
   // The finished study is one process's, byte for byte.
   for (const std::string& f : kTuneFiles) {
