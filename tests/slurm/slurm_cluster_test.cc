@@ -243,9 +243,13 @@ class SlurmCluster : public ::testing::Test {
       return "the Slurm daemons did not start (slurmctld exit code " + std::to_string(ctld.code) + ", slurmd " +
              std::to_string(slurmd.code) + "): " + ctld.err + slurmd.err + Tail(dir_ / "log/slurmctld.log") +
              Tail(dir_ / "log/slurmd.log");
-    const std::string mpis = RunCommand("srun --mpi=list 2>&1", dir_).out;
-    if (mpis.find("pmix") == std::string::npos)
-      return "srun has no PMIx plugin (slurm-wlm-basic-plugins ships mpi_pmix.so): " + mpis;
+    // `srun --mpi=list` names pmix even when the plugin cannot load the
+    // library (it dlopens the unversioned libpmix.so, Debian's libpmix-dev).
+    const Output pmix = RunCommand("srun --mpi=pmix -n 1 true", dir_);
+    if (pmix.code != 0)
+      return "srun --mpi=pmix does not work here (exit code " + std::to_string(pmix.code) +
+             "; 'can not load PMIx library' wants apt-get install libpmix-dev): " + pmix.err +
+             Tail(dir_ / "log/slurmd.log");
     return "";
   }
 
