@@ -35,11 +35,19 @@ namespace fs = std::filesystem;
 
 void Sleep(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
-// Waits until `name` exists in the working directory (the ranks share it),
-// at most `seconds` (a hang guard, not a timing assumption).
+// A marker file that the ranks share: in the directory the launching test
+// made (CLEGGTUNE_MPI_MARKERS), so that one rank can wait for what another did.
+fs::path Marker(const std::string& name) {
+  const char* dir = std::getenv("CLEGGTUNE_MPI_MARKERS");
+  return fs::path(dir ? dir : ".") / name;
+}
+
+// Waits until marker `name` exists, at most `seconds` (a hang guard, not a
+// timing assumption).
 void WaitForFile(const std::string& name, double seconds) {
   const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(name) && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds)
+  while (!fs::exists(Marker(name)) &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds)
     Sleep(2);
 }
 
@@ -49,7 +57,8 @@ TEST(MpiExecutor, ThreeRanksOfThisProgramPassTheProtocolChecks) {
   const fs::path dir = fs::temp_directory_path() / ("cleggtune-mpi-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const testing_util::Output o = testing_util::RunCommand(
-      "CLEGGTUNE_MPI_WORLD=1 " + testing_util::Mpirun(3) + " -x CLEGGTUNE_MPI_WORLD /proc/" +
+      "CLEGGTUNE_MPI_WORLD=1 CLEGGTUNE_MPI_MARKERS='" + dir.string() + "' " + testing_util::Mpirun(3) +
+          " -x CLEGGTUNE_MPI_WORLD -x CLEGGTUNE_MPI_MARKERS /proc/" +
           std::to_string(getpid()) + "/exe --gtest_filter=MpiWorld.Protocol --gtest_color=no",
       dir);
   fs::remove_all(dir);
@@ -83,7 +92,7 @@ TEST(MpiWorld, Protocol) {
         // rank has run one, so that a loaded machine, where ranks 1 and 2
         // start late, cannot leave every task to the root.
         if (me == 0) WaitForFile("ran_on_another_rank", 60);
-        if (me != 0) std::ofstream("ran_on_another_rank") << me;
+        if (me != 0) std::ofstream(Marker("ran_on_another_rank")) << me;
         Sleep(5);
         value[i] = std::sqrt(static_cast<double>(i)) / 3.0;
         where[i] = me;
@@ -208,7 +217,7 @@ TEST(MpiWorld, Protocol) {
   // exit with the root's code.
   int code = -1;
   if (me == 2) {
-    std::ofstream("rank2_finishing") << "boom";
+    std::ofstream(Marker("rank2_finishing")) << "boom";
     code = session->Finish(3, "boom");
   } else {
     std::vector<ExecutorTask> tasks(50);
