@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -21,6 +22,7 @@ const char* FileKindName(unsigned int st_mode) {
   if (S_ISBLK(mode)) return "a block device";
   if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
   if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISREG(mode)) return "a regular file";
   return "not a regular file";
 }
 
@@ -41,27 +43,30 @@ std::string MiB(std::uintmax_t bytes) {
 // Opens without blocking (a FIFO with no writer would block in open()),
 // then checks what the descriptor really is: no check-then-open race.
 int OpenChecked(const std::string& path, const std::string& kind, std::uintmax_t max_bytes,
-                std::uintmax_t* size) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+                std::uintmax_t* size, int extra_flags = 0, const std::string& shown = "") {
+  const std::string& name = shown.empty() ? path : shown;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY | extra_flags);
   if (fd < 0) {
     const int error = errno;
-    Refuse(path, kind, error == ENOENT ? "no such file" : std::strerror(error));
+    if (error == ELOOP && (extra_flags & O_NOFOLLOW))
+      Refuse(name, kind, "it became a symbolic link while it was opened; not followed");
+    Refuse(name, kind, error == ENOENT ? "no such file" : std::strerror(error));
   }
   struct stat st = {};
   if (::fstat(fd, &st) != 0) {
     const int error = errno;
     ::close(fd);
-    Refuse(path, kind, std::strerror(error));
+    Refuse(name, kind, std::strerror(error));
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    Refuse(path, kind, std::string("it is ") + FileKindName(st.st_mode) +
+    Refuse(name, kind, std::string("it is ") + FileKindName(st.st_mode) +
                            "; only regular files are read");
   }
   const auto bytes = static_cast<std::uintmax_t>(st.st_size);
   if (max_bytes > 0 && bytes > max_bytes) {
     ::close(fd);
-    Refuse(path, kind, "it is " + MiB(bytes) + ", larger than the " + MiB(max_bytes) +
+    Refuse(name, kind, "it is " + MiB(bytes) + ", larger than the " + MiB(max_bytes) +
                            " allowed for a " + kind);
   }
   // Regular files never block; clear the flag so that reads behave normally.
@@ -133,6 +138,40 @@ std::string InputFile::ReadAll() {
     text.append(buffer, static_cast<std::size_t>(n));
   }
   return text;
+}
+
+InputFile InputFile::OpenInside(const std::string& dir, const std::string& name, const std::string& kind,
+                                std::uintmax_t max_bytes) {
+  const std::string path = dir + "/" + name;
+  struct stat st = {};
+  std::uintmax_t size = 0;
+  if (::lstat(path.c_str(), &st) == 0 && S_ISLNK(st.st_mode)) {
+    // Followed only to a target inside the directory (compared as real paths).
+    char* real_dir = ::realpath(dir.c_str(), nullptr);
+    char* real_file = ::realpath(path.c_str(), nullptr);
+    std::string inside_path;
+    if (real_dir && real_file) {
+      const std::string d = std::string(real_dir) + (std::string(real_dir) == "/" ? "" : "/");
+      const std::string f = real_file;
+      if (f.size() > d.size() && f.compare(0, d.size(), d) == 0) inside_path = f;
+    }
+    std::free(real_dir);
+    std::free(real_file);
+    if (inside_path.empty()) {
+      throw ConfigError(path, 0, "",
+                        "cannot open " + kind + " '" + path + "': it is a symbolic link that leads out of " + dir +
+                            " (or nowhere); the files of a results directory are read only inside it");
+    }
+    const int fd = OpenChecked(inside_path, kind, max_bytes, &size, O_NOFOLLOW, path);
+    return InputFile(path, kind, fd, size);
+  }
+  const int fd = OpenChecked(path, kind, max_bytes, &size, O_NOFOLLOW);
+  return InputFile(path, kind, fd, size);
+}
+
+bool ExistsInside(const std::string& dir, const std::string& name) {
+  struct stat st = {};
+  return ::lstat((dir + "/" + name).c_str(), &st) == 0;
 }
 
 void CheckInputFile(const std::string& path, const std::string& kind, std::uintmax_t max_bytes) {

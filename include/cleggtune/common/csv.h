@@ -10,12 +10,54 @@
 // pick) and plant_samples.csv; the one field quoter serves their writers.
 #pragma once
 
+#include <cstdint>
 #include <deque>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace cleggtune {
+
+class InputFile;
+
+// Every CSV cleggtune reads has a longest line and a longest cell
+// (docs/failure.md): a reader stops at the first line over the cap without
+// reading the rest of the file, and a message quotes a bounded excerpt.
+inline constexpr std::size_t kMaxCsvLineBytes = 1u << 20;  // 1 MiB per line (record)
+inline constexpr std::size_t kMaxCsvCellBytes = 64u << 10;  // 64 KiB per cell
+// The files of a results directory that pick, compare and the reports read
+// back (fronts, plant samples): a 10000-point front is about 3 MB.
+inline constexpr std::uintmax_t kMaxResultsCsvBytes = 64u << 20;  // 64 MiB
+
+struct CsvLimits {
+  std::size_t max_line_bytes = kMaxCsvLineBytes;
+  std::size_t max_cell_bytes = kMaxCsvCellBytes;
+};
+
+// "1 MiB", "64 KiB", "100 bytes": a cap as messages state it.
+std::string CsvSizeText(std::uintmax_t bytes);
+
+// A comma-separated file read whole: the header and each data row with the
+// line it is on (blank lines skipped). One record per line, as cleggtune's
+// writers make them (CsvField keeps every record on one line).
+struct CsvTable {
+  std::string path;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<int> lines;  // 1-based line of each row
+};
+
+// Reads `file` line by line with the limits: a line longer than
+// max_line_bytes is refused as soon as that many bytes are buffered (the rest
+// of the file is not read), and so is a cell longer than max_cell_bytes.
+// Throws ConfigError(path, line, column name, ...) with the byte offset of
+// the line and a bounded excerpt; an empty file is an error too.
+CsvTable ReadCsvTable(InputFile& file, const CsvLimits& limits = {});
+
+// Throws ConfigError(path, line, ...) when one of `cells` is longer than
+// `max_cell_bytes` (`header` names the column when it has one).
+void CheckCsvCells(const std::vector<std::string_view>& cells, const std::vector<std::string>& header,
+                   const std::string& path, int line, std::size_t max_cell_bytes);
 
 struct CsvDialect {
   char delimiter = ',';

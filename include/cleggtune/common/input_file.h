@@ -12,8 +12,8 @@
 
 namespace cleggtune {
 
-// What a file that is not a regular file is, for messages ("a directory",
-// "a FIFO (named pipe)", "a symbolic link", ...), from an (l)stat st_mode.
+// What a file is, for messages ("a regular file", "a directory", "a FIFO
+// (named pipe)", "a symbolic link", ...), from an (l)stat st_mode.
 // Shared by the input check here and the output check of atomic_file.h.
 const char* FileKindName(unsigned int st_mode);
 
@@ -30,6 +30,13 @@ class InputFile {
   // opened non-blocking and checked with fstat before anything is read.
   static InputFile Open(const std::string& path, const std::string& kind,
                         std::uintmax_t max_bytes = 0);
+  // Opens the file `name` (one path component) of the directory `dir` as
+  // Open does, where `dir` is a directory written by cleggtune (a results
+  // directory): a symbolic link there is followed only when its target is
+  // inside `dir` too; one that leads out of it (study.yaml -> /etc/shadow)
+  // is refused, naming the link and not a byte of its target.
+  static InputFile OpenInside(const std::string& dir, const std::string& name, const std::string& kind,
+                              std::uintmax_t max_bytes = 0);
 
   InputFile(InputFile&&) noexcept;
   InputFile& operator=(InputFile&&) noexcept;
@@ -55,6 +62,9 @@ class InputFile {
 // Throws as InputFile::Open does, without keeping the file open (for inputs
 // that a library opens by path itself, e.g. SQLite).
 void CheckInputFile(const std::string& path, const std::string& kind, std::uintmax_t max_bytes = 0);
+
+// Whether `dir`/`name` exists (as a file, a directory or a link, dangling or not).
+bool ExistsInside(const std::string& dir, const std::string& name);
 
 // Reads a whole config file with the kMaxConfigFileBytes cap.
 std::string ReadConfigFile(const std::string& path, const std::string& kind);
