@@ -58,7 +58,9 @@ int RunCompare(const CompareArgs& args) {
 CLEGGTUNE_REGISTER_COMMAND(compare, [](CLI::App& app) -> cleggtune::cli::Action {
   auto args = std::make_shared<CompareArgs>();
   CLI::App* sub = app.add_subcommand(
-      "compare", "Compare the Pareto fronts of finished tuning studies: hypervolumes, dominated shares, verdicts");
+      "compare",
+      "Compare the Pareto fronts of finished tuning studies: hypervolumes, dominated shares, verdicts (front rows "
+      "whose objectives or gains are not finite are skipped and reported)");
   sub->add_option("results", args->dirs, "Results directories written by `cleggtune tune`")->required();
   sub->add_option("--out", args->out, "Where to write report.md, comparison.json and fronts.svg/png")
       ->required()

@@ -9,6 +9,7 @@
 #include "cleggtune/report/sensitivity_report.h"
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/input_file.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/tuning/pick.h"
 #include "cleggtune/tuning/robust.h"
@@ -62,8 +63,17 @@ int RunPick(const PickArgs& args) {
   const Pick pick = PickFromResults(args.results, args.controller, rule);
 
   // Both targets are checked before either is written (a device or link
-  // planted under a name is refused, exit 2).
+  // planted under a name is refused, exit 2), and so is the directory they
+  // go to: a missing one is the user's mistake (exit 2), not a machine's.
   const std::string ros2_path = Ros2Path(args.out);
+  {
+    const fs::path parent = fs::path(args.out).parent_path();
+    std::error_code ec;
+    if (!parent.empty() && !fs::is_directory(parent, ec))
+      throw ConfigError(args.out, 0, "--out",
+                        "cannot write it: the directory " + parent.string() +
+                            (fs::exists(fs::symlink_status(parent, ec)) ? " is not a directory" : " does not exist"));
+  }
   CheckReplaceable(args.out);
   if (!args.ros2_node.empty()) CheckReplaceable(ros2_path);
   std::optional<OutputDirectory> sens_dir;
@@ -88,7 +98,8 @@ int RunPick(const PickArgs& args) {
     options.threads = args.threads;
     if (!pick.objectives.empty()) options.metrics = pick.objectives;
     const std::string samples_path = args.results + "/plant_samples.csv";
-    if (pick.robust && fs::exists(samples_path)) {
+    if (pick.robust && ExistsInside(args.results, "plant_samples.csv")) {
+      InputFile::OpenInside(args.results, "plant_samples.csv", "plant samples");  // a link out of it is refused
       options.plant_samples = ReadPlantSamplesCsv(samples_path);
       ControllerConfig robust = pick.controller;
       robust.name = pick.controller_name + " robust pick";
@@ -116,7 +127,9 @@ int RunPick(const PickArgs& args) {
 CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
   auto args = std::make_shared<PickArgs>();
   CLI::App* sub = app.add_subcommand(
-      "pick", "Pick a point of a tuned front and write it as a study (and a ROS 2 parameter file)");
+      "pick",
+      "Pick a point of a tuned front and write it as a study (and a ROS 2 parameter file). Rows with values that "
+      "are not finite are skipped (and counted); the picked gains must satisfy the controller type's ranges");
   sub->add_option("results", args->results, "Results directory of `cleggtune tune`")->required();
   sub->add_option("--controller", args->controller, "The tuned controller to pick from")->required();
   sub->add_option("--out", args->out, "The study to write (a `cleggtune simulate` study with the picked gains)")

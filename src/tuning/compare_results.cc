@@ -13,6 +13,7 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
+#include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/input_file.h"
@@ -20,75 +21,82 @@
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/recipe.h"
+#include "tuning/results_inputs.h"
 
 namespace cleggtune::tuning {
 namespace {
 
 using nlohmann::json;
 
-// Results files are written by cleggtune; a summary.json is a few MB at most.
-constexpr std::uintmax_t kMaxResultsFileBytes = 256u << 20;
-
-std::string ReadResultsFile(const std::string& path) {
-  return InputFile::Open(path, "results file", kMaxResultsFileBytes).ReadAll();
-}
-
 bool ParseNumber(const std::string& s, double* out) {
   // "" is a gain the point's controller type does not have (front CSVs
   // leave it empty).
-  if (s == "nan" || s.empty()) {
+  if (s.empty()) {
     *out = std::nan("");
     return true;
   }
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+  const char* begin = s.data() + (s[0] == '+' ? 1 : 0);
+  const auto r = std::from_chars(begin, s.data() + s.size(), *out);
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
 // A front_<controller>.csv: the objective columns and every gain column of
-// ClosedLoopProblem::GainNames() the file has.
-void ReadFrontFile(const std::string& path, const std::array<std::string, 2>& objectives, ComparedFront* front) {
-  const std::string text = ReadResultsFile(path);
-  std::istringstream in(text);
-  std::string line;
-  if (!std::getline(in, line)) throw ConfigError(path, 1, "", "empty file: expected a front CSV written by tune");
-  const std::vector<std::string> header = SplitCsvLine(line);
-  const auto column = [&](const std::string& name) -> std::ptrdiff_t {
-    const auto it = std::find(header.begin(), header.end(), name);
+// ClosedLoopProblem::GainNames() the file has. Rows whose objectives or
+// gains of the front's type are not finite are skipped; returns their count.
+std::size_t ReadFrontFile(const std::string& dir, const std::string& name, const std::array<std::string, 2>& objectives,
+                          ComparedFront* front) {
+  const CsvTable csv = ReadResultsCsv(dir, name, "front");
+  const std::string& path = csv.path;
+  const std::vector<std::string>& header = csv.header;
+  const auto column = [&](const std::string& n) -> std::ptrdiff_t {
+    const auto it = std::find(header.begin(), header.end(), n);
     return it == header.end() ? -1 : it - header.begin();
   };
   std::array<std::ptrdiff_t, 2> obj{column(objectives[0]), column(objectives[1])};
   for (int i = 0; i < 2; ++i)
     if (obj[i] < 0) throw ConfigError(path, 1, "", "has no column '" + objectives[i] + "' (an objective of the study)");
+  const ControllerTypeInfo* type = FindControllerType(front->type);
   std::vector<std::ptrdiff_t> gain_columns;
+  std::vector<bool> type_gain;
   for (const std::string& g : ClosedLoopProblem::GainNames()) {
     if (const std::ptrdiff_t c = column(g); c >= 0) {
       front->gain_names.push_back(g);
       gain_columns.push_back(c);
+      type_gain.push_back(type && type->FindKey(g));
     }
   }
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = SplitCsvLine(line);
+  std::size_t skipped = 0;
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const std::vector<std::string>& cells = csv.rows[r];
+    const int number = csv.lines[r];
     if (cells.size() != header.size())
       throw ConfigError(path, number, "",
                         "expected " + std::to_string(header.size()) + " columns, got " + std::to_string(cells.size()));
     ObjectivePoint p;
+    bool finite = true;
     for (int i = 0; i < 2; ++i) {
-      if (!ParseNumber(cells[static_cast<std::size_t>(obj[i])], &p[i]))
-        throw ConfigError(path, number, objectives[i], "expected a number, got '" + cells[static_cast<std::size_t>(obj[i])] + "'");
+      const std::string& cell = cells[static_cast<std::size_t>(obj[i])];
+      if (!ParseNumber(cell, &p[i]))
+        throw ConfigError(path, number, objectives[i], "expected a number, got " + QuoteExcerpt(cell));
+      finite = finite && std::isfinite(p[i]);
     }
     std::vector<double> gains;
     for (std::size_t k = 0; k < gain_columns.size(); ++k) {
       double v = 0;
-      if (!ParseNumber(cells[static_cast<std::size_t>(gain_columns[k])], &v))
-        throw ConfigError(path, number, front->gain_names[k], "expected a number, got '" + cells[static_cast<std::size_t>(gain_columns[k])] + "'");
+      const std::string& cell = cells[static_cast<std::size_t>(gain_columns[k])];
+      if (!ParseNumber(cell, &v))
+        throw ConfigError(path, number, front->gain_names[k], "expected a number, got " + QuoteExcerpt(cell));
+      if (type_gain[k]) finite = finite && std::isfinite(v);
       gains.push_back(v);
+    }
+    if (!finite) {
+      ++skipped;
+      continue;
     }
     front->points.push_back(p);
     front->gains.push_back(std::move(gains));
   }
+  return skipped;
 }
 
 std::string Title(const std::vector<const TunedResults*>& members) {
@@ -103,33 +111,41 @@ TunedResults LoadTunedResults(const std::string& dir) {
   TunedResults r;
   r.dir = dir;
   const std::string summary_path = dir + "/summary.json";
-  if (!std::filesystem::exists(summary_path) && !std::filesystem::exists(dir + "/recipe.yaml"))
+  const bool have_summary = ExistsInside(dir, "summary.json");
+  if (!have_summary && !ExistsInside(dir, "recipe.yaml"))
     throw ConfigError(summary_path, 0, "",
                       "does not exist (nor does recipe.yaml beside it): " + dir +
                           " is not a results directory of `cleggtune tune`");
-  StudyConfig study = LoadStudyConfig(dir + "/study.yaml");
-  if (std::filesystem::exists(summary_path)) {
-    json j;
-    try {
-      j = json::parse(ReadResultsFile(summary_path));
-    } catch (const json::parse_error& e) {
-      throw ConfigError(summary_path, 0, "", std::string("not a JSON file: ") + e.what());
-    }
-    try {
-      r.study = j.at("study").get<std::string>();
-      r.status = j.value("status", std::string("completed"));
-      const json& objectives = j.at("objectives");
-      if (!objectives.is_array() || objectives.size() != 2)
-        throw ConfigError(summary_path, 0, "objectives", "expected a list of 2 metric names");
-      r.objectives = {objectives[0].get<std::string>(), objectives[1].get<std::string>()};
-      for (const json& c : j.at("controllers")) {
-        ComparedFront f;
-        f.name = c.at("controller").get<std::string>();
-        f.type = c.value("type", std::string(""));
-        r.fronts.push_back(std::move(f));
-      }
-    } catch (const json::exception& e) {
-      throw ConfigError(summary_path, 0, "", std::string("not the summary.json of `cleggtune tune`: ") + e.what());
+  StudyConfig study = LoadResultsStudy(dir);
+  if (have_summary) {
+    const json j = ReadResultsJson(dir, "summary.json");
+    const json* name = JsonMember(j, "study", summary_path, "");
+    if (!name) throw ConfigError(summary_path, 0, "study", "missing: not the summary.json of `cleggtune tune`");
+    r.study = JsonString(*name, summary_path, "study");
+    const json* status = JsonMember(j, "status", summary_path, "");
+    r.status = status ? JsonString(*status, summary_path, "status") : "completed";
+    const json* objectives = JsonMember(j, "objectives", summary_path, "");
+    if (!objectives || !objectives->is_array())
+      throw ConfigError(summary_path, 0, "objectives", "expected a list of 2 metric names");
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < objectives->size(); ++i)
+      names.push_back(JsonString((*objectives)[i], summary_path, "objectives[" + std::to_string(i) + "]"));
+    r.objectives = CheckObjectives(names, summary_path, 0, "objectives");
+    const json* controllers = JsonMember(j, "controllers", summary_path, "");
+    if (!controllers || !controllers->is_array())
+      throw ConfigError(summary_path, 0, "controllers", "expected a list of the tuned controllers");
+    for (std::size_t i = 0; i < controllers->size(); ++i) {
+      const std::string key = "controllers[" + std::to_string(i) + "]";
+      const json& c = (*controllers)[i];
+      ComparedFront f;
+      const json* controller = JsonMember(c, "controller", summary_path, key);
+      if (!controller) throw ConfigError(summary_path, 0, key + ".controller", "missing");
+      f.name = JsonString(*controller, summary_path, key + ".controller");
+      const json* type = JsonMember(c, "type", summary_path, key);
+      f.type = type ? JsonString(*type, summary_path, key + ".type") : "";
+      if (!f.type.empty() && !FindControllerType(f.type))
+        throw ConfigError(summary_path, 0, key + ".type", "unknown controller type " + QuoteExcerpt(f.type));
+      r.fronts.push_back(std::move(f));
     }
     if (r.fronts.empty()) throw ConfigError(summary_path, 0, "controllers", "lists no tuned controller");
   } else {
@@ -137,9 +153,10 @@ TunedResults LoadTunedResults(const std::string& dir) {
     // objectives from recipe.yaml, the tuned controllers are those of
     // study.yaml that have a front file.
     r.study = study.scenario.name;
+    InputFile::OpenInside(dir, "recipe.yaml", "recipe", kMaxConfigFileBytes);  // inside the directory, or refused
     r.objectives = LoadTuningRecipe(dir + "/recipe.yaml").objectives;
     for (const ControllerConfig& c : study.controllers) {
-      if (!std::filesystem::exists(dir + "/front_" + SafeFileName(c.name) + ".csv")) continue;
+      if (!ExistsInside(dir, "front_" + SafeFileName(c.name) + ".csv")) continue;
       ComparedFront f;
       f.name = c.name;
       f.type = c.type;
@@ -155,7 +172,12 @@ TunedResults LoadTunedResults(const std::string& dir) {
   study.controllers.clear();
   study.path.clear();
   r.scenario_key = ToYaml(study);
-  for (ComparedFront& f : r.fronts) ReadFrontFile(dir + "/front_" + SafeFileName(f.name) + ".csv", r.objectives, &f);
+  for (ComparedFront& f : r.fronts) {
+    const std::string name = "front_" + SafeFileName(f.name) + ".csv";
+    if (const std::size_t skipped = ReadFrontFile(dir, name, r.objectives, &f); skipped > 0)
+      r.notes.push_back(std::to_string(skipped) + " row(s) of " + dir + "/" + name +
+                        " skipped: an objective or a gain is not a finite number");
+  }
   return r;
 }
 
@@ -182,6 +204,7 @@ ComparisonResult CompareResults(const std::vector<TunedResults>& results, const 
                           "the objectives (" + r->objectives[0] + ", " + r->objectives[1] + ") differ from those of " +
                               members.front()->dir + " (" + members.front()->objectives[0] + ", " +
                               members.front()->objectives[1] + "): fronts of one scenario must share them");
+      g.notes.insert(g.notes.end(), r->notes.begin(), r->notes.end());
       if (!r->status.empty() && r->status != "completed")
         g.notes.push_back("the study in " + r->dir + " did not complete (" + r->status + "): its fronts may be short of "
                           "what the budget would find");

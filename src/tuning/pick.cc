@@ -1,6 +1,7 @@
 #include "cleggtune/tuning/pick.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -12,11 +13,14 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
+#include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metrics.h"
 #include "config/yaml_reader.h"
+#include "tuning/results_inputs.h"
 
 namespace cleggtune::tuning {
 namespace fs = std::filesystem;
@@ -25,12 +29,17 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// A number as cleggtune writes them (from_chars: no spaces, no hex); "nan"
+// and "inf" read as themselves (a row holding one is unusable).
 bool ParseNumber(const std::string& s, double* out) {
   if (s.empty()) return false;
-  char* end = nullptr;
-  *out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size();
+  const char* begin = s.data() + (s[0] == '+' ? 1 : 0);
+  const auto [ptr, ec] = std::from_chars(begin, s.data() + s.size(), *out);
+  return ec == std::errc() && ptr == s.data() + s.size();
 }
+
+// Text from a file inside a YAML comment: one line, control bytes escaped.
+std::string CommentText(const std::string& s) { return EscapeForMessage(s, 4096); }
 
 std::string Trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(" \t");
@@ -103,12 +112,18 @@ double FrontTable::Metric(const FrontRow& row, const std::string& name) const {
 }
 
 FrontTable ReadFrontTable(const std::string& path) {
-  std::istringstream in(InputFile::Open(path, "front").ReadAll());
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty");
-  const std::vector<std::string> header = SplitCsvLine(line);
-  if (header.empty() || header[0] != "rank") throw std::runtime_error(path + ":1: expected a front CSV (rank, gains, metrics)");
+  InputFile file = InputFile::Open(path, "front", kMaxResultsCsvBytes);
+  return ReadFrontTable(file);
+}
+
+FrontTable ReadFrontTable(InputFile& file) {
+  const CsvTable csv = ReadCsvTable(file);
+  const std::string& path = csv.path;
+  const std::vector<std::string>& header = csv.header;
+  if (header.empty() || header[0] != "rank")
+    throw ConfigError(path, 1, "", "expected a front CSV (rank, gains, metrics)");
   FrontTable t;
+  t.path = path;
   // Gains: from column 1 to the first metric; metrics: the numeric columns
   // after them (IAE.., and sampled_IAE.. of a nominal front).
   std::size_t c = 1;
@@ -117,11 +132,10 @@ FrontTable ReadFrontTable(const std::string& path) {
   };
   for (; c < header.size() && !is_metric(header[c]); ++c) t.gain_names.push_back(header[c]);
   std::vector<std::size_t> metric_cols;
-  std::size_t on_bound_col = 0, bounds_col = 0, knee_col = 0;
+  std::size_t bounds_col = 0, knee_col = 0;
   for (; c < header.size(); ++c) {
     const std::string& h = header[c];
-    if (h == "on_bound") on_bound_col = c;
-    else if (h == "bounds") bounds_col = c;
+    if (h == "bounds") bounds_col = c;
     else if (h == "knee") knee_col = c;
     else if (is_metric(h) || (h.rfind("sampled_", 0) == 0 && is_metric(h.substr(8)))) {
       t.metric_names.push_back(h);
@@ -129,32 +143,32 @@ FrontTable ReadFrontTable(const std::string& path) {
     }
   }
   if (t.metric_names.empty() || !bounds_col || !knee_col)
-    throw std::runtime_error(path + ":1: expected metric, bounds and knee columns");
-  (void)on_bound_col;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = SplitCsvLine(line);
-    const std::string where = path + ":" + std::to_string(line_no);
+    throw ConfigError(path, 1, "", "expected metric, bounds and knee columns");
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const std::vector<std::string>& f = csv.rows[r];
+    const int line = csv.lines[r];
     if (f.size() != header.size())
-      throw std::runtime_error(where + ": expected " + std::to_string(header.size()) + " fields, got " +
-                               std::to_string(f.size()));
+      throw ConfigError(path, line, "",
+                        "expected " + std::to_string(header.size()) + " fields, got " + std::to_string(f.size()));
     FrontRow row;
-    double rank = 0;
-    if (!ParseNumber(f[0], &rank)) throw std::runtime_error(where + ": rank '" + f[0] + "' is not a number");
-    row.rank = static_cast<int>(rank);
+    row.line = line;
+    const auto [ptr, ec] = std::from_chars(f[0].data(), f[0].data() + f[0].size(), row.rank);
+    if (ec != std::errc() || ptr != f[0].data() + f[0].size() || row.rank < 1)
+      throw ConfigError(path, line, "rank", "expected a whole number >= 1, got " + QuoteExcerpt(f[0]));
     for (std::size_t g = 0; g < t.gain_names.size(); ++g) {
       double v = kNaN;
       if (!f[1 + g].empty() && !ParseNumber(f[1 + g], &v))
-        throw std::runtime_error(where + ": " + t.gain_names[g] + " '" + f[1 + g] + "' is not a number");
+        throw ConfigError(path, line, t.gain_names[g], "expected a number, got " + QuoteExcerpt(f[1 + g]));
       row.gains.push_back(v);
     }
     for (std::size_t m = 0; m < metric_cols.size(); ++m) {
       double v = kNaN;
       const std::string& cell = f[metric_cols[m]];
-      if (cell != "nan" && !ParseNumber(cell, &v))
-        throw std::runtime_error(where + ": " + t.metric_names[m] + " '" + cell + "' is not a number");
+      if (!ParseNumber(cell, &v))
+        throw ConfigError(path, line, t.metric_names[m], "expected a number, got " + QuoteExcerpt(cell));
+      // The sampled_ metrics of a nominal point whose sampled runs failed are nan.
+      if (!std::isfinite(v) && row.unusable.empty() && t.metric_names[m].rfind("sampled_", 0) != 0)
+        row.unusable = t.metric_names[m] + " is " + cell;
       row.metrics.push_back(v);
     }
     std::stringstream bs(f[bounds_col]);
@@ -169,15 +183,26 @@ const FrontRow& PickRow(const FrontTable& table, const PickRule& rule) {
   if (table.rows.empty()) throw ConfigError("", 0, "--controller", "the front is empty: nothing to pick");
   switch (rule.kind) {
     case PickRule::Kind::kKnee:
-      for (const FrontRow& r : table.rows)
-        if (r.knee) return r;
+      for (const FrontRow& r : table.rows) {
+        if (!r.knee) continue;
+        if (!r.unusable.empty())
+          throw ConfigError(table.path, r.line, "--knee",
+                            "the knee (front row " + std::to_string(r.rank) + ") cannot be picked: " + r.unusable +
+                                "; pick another row with --rank or --minimise");
+        return r;
+      }
       throw ConfigError("", 0, "--knee", "the front has no knee (fewer than 3 points?); pick one with --rank");
-    case PickRule::Kind::kRank:
+    case PickRule::Kind::kRank: {
       if (rule.rank < 1 || rule.rank > static_cast<int>(table.rows.size()))
         throw ConfigError("", 0, "--rank",
                           "must be in 1.." + std::to_string(table.rows.size()) + " (the front's rows), got " +
                               std::to_string(rule.rank));
-      return table.rows[static_cast<std::size_t>(rule.rank - 1)];
+      const FrontRow& r = table.rows[static_cast<std::size_t>(rule.rank - 1)];
+      if (!r.unusable.empty())
+        throw ConfigError(table.path, r.line, "--rank",
+                          "front row " + std::to_string(rule.rank) + " cannot be picked: " + r.unusable);
+      return r;
+    }
     case PickRule::Kind::kWhere: {
       if (std::find(MetricNames().begin(), MetricNames().end(), rule.minimise) == MetricNames().end())
         throw ConfigError("", 0, "--minimise",
@@ -185,6 +210,7 @@ const FrontRow& PickRow(const FrontTable& table, const PickRule& rule) {
       const FrontRow* best = nullptr;
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const FrontRow& r : table.rows) {
+        if (!r.unusable.empty()) continue;  // counted by PickFromResults
         if (rule.where) {
           const double v = table.Metric(r, rule.where->metric);
           lo = std::min(lo, v);
@@ -194,6 +220,9 @@ const FrontRow& PickRow(const FrontTable& table, const PickRule& rule) {
         const double f = table.Metric(r, rule.minimise);
         if (!best || f < table.Metric(*best, rule.minimise)) best = &r;  // ties: the lower rank
       }
+      if (!best && !rule.where)
+        throw ConfigError(table.path, 0, "--minimise", "no row of the front can be picked (every row has a value "
+                                                      "that is not a finite number)");
       if (!best)
         throw ConfigError("", 0, "--where",
                           "no front row has " + rule.where->Text() + " (on this front " + rule.where->metric +
@@ -206,14 +235,46 @@ const FrontRow& PickRow(const FrontTable& table, const PickRule& rule) {
 
 namespace {
 
+// The study's controller `name`, whose type's gains a front row must give.
+const ControllerConfig& ControllerNamed(const StudyConfig& study, const std::string& name) {
+  return *std::find_if(study.controllers.begin(), study.controllers.end(),
+                       [&](const ControllerConfig& c) { return c.name == name; });
+}
+
+// Marks the rows whose gains of `c`'s type are not finite numbers (an empty
+// cell is one too: the row does not say the gain): they cannot be picked.
+// Returns their lines, with the rows already unusable for their metrics.
+std::vector<int> MarkUnusableRows(const ControllerConfig& c, FrontTable* t) {
+  std::vector<int> lines;
+  for (FrontRow& row : t->rows) {
+    for (std::size_t g = 0; g < t->gain_names.size() && row.unusable.empty(); ++g) {
+      if (c.HasKey(t->gain_names[g]) && !std::isfinite(row.gains[g]))
+        row.unusable = t->gain_names[g] + " is " + (std::isnan(row.gains[g]) ? "empty or nan" : "infinite");
+    }
+    if (!row.unusable.empty()) lines.push_back(row.line);
+  }
+  return lines;
+}
+
+// The controller `name` with `row`'s gains, each checked against its type's
+// spec before it is set, then the type's rules (IsValid): what `simulate`
+// accepts, and nothing else reaches a study or a ROS 2 parameter file.
 ControllerConfig WithGains(const StudyConfig& study, const std::string& name, const FrontTable& t,
                            const FrontRow& row) {
-  const auto it = std::find_if(study.controllers.begin(), study.controllers.end(),
-                               [&](const ControllerConfig& c) { return c.name == name; });
-  ControllerConfig c = *it;
+  ControllerConfig c = ControllerNamed(study, name);
   for (std::size_t g = 0; g < t.gain_names.size() && g < row.gains.size(); ++g) {
-    if (c.HasKey(t.gain_names[g]) && !std::isnan(row.gains[g])) c.Set(t.gain_names[g], row.gains[g]);
+    const std::string& key = t.gain_names[g];
+    if (!c.HasKey(key)) continue;
+    std::string why;
+    if (!AcceptsGainValue(c, key, row.gains[g], &why))
+      throw ConfigError(t.path, row.line, key,
+                        "front row " + std::to_string(row.rank) + " cannot be used: " + why + " (a " + c.type +
+                            " controller does not accept it; simulate would refuse it too)");
+    c.Set(key, row.gains[g]);
   }
+  std::string why;
+  if (!c.IsValid(&why))
+    throw ConfigError(t.path, row.line, "", "front row " + std::to_string(row.rank) + " cannot be used: " + why);
   return c;
 }
 
@@ -227,54 +288,62 @@ Pick PickFromResults(const std::string& dir, const std::string& controller, cons
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw ConfigError(dir, 0, "", "not a directory (give a results directory of `cleggtune tune`)");
   const std::string study_path = dir + "/study.yaml";
-  if (!fs::exists(study_path, ec))
+  if (!ExistsInside(dir, "study.yaml"))
     throw ConfigError(dir, 0, "", "has no study.yaml: not a results directory of `cleggtune tune`");
-  p.study = LoadStudyConfig(study_path);
+  p.study = LoadResultsStudy(dir);
   std::vector<std::string> names;
   for (const ControllerConfig& c : p.study.controllers) names.push_back(c.name);
   if (std::find(names.begin(), names.end(), controller) == names.end())
-    throw ConfigError("", 0, "--controller", "'" + controller + "' is not a controller of " + study_path + " (" +
+    throw ConfigError("", 0, "--controller", QuoteExcerpt(controller) + " is not a controller of " + study_path + " (" +
                                                  JoinNames(names) + ")");
-  const std::string front_path = dir + "/front_" + SafeFileName(controller) + ".csv";
-  if (!fs::exists(front_path, ec))
+  const ControllerConfig& base = ControllerNamed(p.study, controller);
+  const std::string front_name = "front_" + SafeFileName(controller) + ".csv";
+  const std::string front_path = dir + "/" + front_name;
+  if (!ExistsInside(dir, front_name))
     throw ConfigError("", 0, "--controller", "'" + controller + "' was not tuned in " + dir + " (no " + front_path + ")");
-  try {
-    p.front = ReadFrontTable(front_path);
-  } catch (const std::runtime_error& e) {
-    throw ConfigError(front_path, 0, "", e.what());
+  {
+    InputFile file = InputFile::OpenInside(dir, front_name, "front", kMaxResultsCsvBytes);
+    p.front = ReadFrontTable(file);
   }
+  p.skipped_lines = MarkUnusableRows(base, &p.front);
   p.row = PickRow(p.front, rule);
   p.controller = WithGains(p.study, controller, p.front, p.row);
 
   const std::string summary_path = dir + "/summary.json";
-  if (fs::exists(summary_path, ec)) {
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(InputFile::Open(summary_path, "summary").ReadAll());
-    } catch (const nlohmann::json::exception& e) {
-      throw ConfigError(summary_path, 0, "", std::string("not JSON: ") + e.what());
+  if (ExistsInside(dir, "summary.json")) {
+    const nlohmann::json j = ReadResultsJson(dir, "summary.json");
+    if (const nlohmann::json* o = JsonMember(j, "objectives", summary_path, ""); o && !o->is_null()) {
+      if (!o->is_array()) throw ConfigError(summary_path, 0, "objectives", "expected a list of 2 metric names");
+      std::vector<std::string> objectives;
+      for (std::size_t i = 0; i < o->size(); ++i)
+        objectives.push_back(JsonString((*o)[i], summary_path, "objectives[" + std::to_string(i) + "]"));
+      const auto checked = CheckObjectives(objectives, summary_path, 0, "objectives");
+      p.objectives = {checked[0], checked[1]};
     }
-    if (j.contains("objectives") && j["objectives"].is_array())
-      for (const auto& o : j["objectives"]) p.objectives.push_back(o.get<std::string>());
-    if (j.contains("robust") && j["robust"].is_object()) {
+    if (const nlohmann::json* robust = JsonMember(j, "robust", summary_path, ""); robust && robust->is_object()) {
       RobustSummary r;
-      r.samples = j["robust"].value("samples", 0);
-      r.statistic = j["robust"].value("statistic", "");
-      r.alpha = j["robust"].value("alpha", 0.0);
+      if (const auto* v = JsonMember(*robust, "samples", summary_path, "robust"))
+        r.samples = JsonInt(*v, summary_path, "robust.samples");
+      if (const auto* v = JsonMember(*robust, "statistic", summary_path, "robust"))
+        r.statistic = JsonString(*v, summary_path, "robust.statistic");
+      if (const auto* v = JsonMember(*robust, "alpha", summary_path, "robust"))
+        r.alpha = JsonNumber(*v, summary_path, "robust.alpha");
       p.robust = r;
     }
   }
-  const std::string nominal_path = dir + "/front_" + SafeFileName(controller) + "_nominal.csv";
-  if (p.robust && fs::exists(nominal_path, ec)) {
+  const std::string nominal_name = "front_" + SafeFileName(controller) + "_nominal.csv";
+  if (p.robust && ExistsInside(dir, nominal_name)) {
+    InputFile file = InputFile::OpenInside(dir, nominal_name, "front", kMaxResultsCsvBytes);
+    FrontTable nominal = ReadFrontTable(file);
+    MarkUnusableRows(base, &nominal);
     try {
-      FrontTable nominal = ReadFrontTable(nominal_path);
       p.nominal_row = PickRow(nominal, rule);
-      p.nominal_controller = WithGains(p.study, controller, nominal, *p.nominal_row);
-      p.nominal_front = std::move(nominal);
     } catch (const ConfigError&) {
       // The rule picks nothing on the nominal front: no comparison.
-    } catch (const std::runtime_error& e) {
-      throw ConfigError(nominal_path, 0, "", e.what());
+    }
+    if (p.nominal_row) {
+      p.nominal_controller = WithGains(p.study, controller, nominal, *p.nominal_row);
+      p.nominal_front = std::move(nominal);
     }
   }
   return p;
@@ -285,9 +354,11 @@ std::string PickStudyYaml(const Pick& pick, const std::string& command_line) {
   s.scenario.name = pick.study.scenario.name + "_pick";
   s.controllers = {pick.controller};
   std::ostringstream out;
-  out << "# " << pick.controller_name << " picked from " << pick.results_dir << " (" << pick.rule.Text()
-      << "): front row " << pick.row.rank << " of " << pick.front.rows.size() << ".\n"
-      << "# Written by: " << command_line << "\n"
+  // Comments hold text from the command line: one line each, escaped.
+  out << "# " << CommentText(pick.controller_name) << " picked from " << CommentText(pick.results_dir) << " ("
+      << CommentText(pick.rule.Text()) << "): front row " << pick.row.rank << " of " << pick.front.rows.size()
+      << ".\n"
+      << "# Written by: " << CommentText(command_line) << "\n"
       << "# Run: cleggtune simulate <this file>\n";
   return out.str() + ToYaml(s);
 }
@@ -317,8 +388,9 @@ std::string Ros2ParamsYaml(const Pick& pick, const std::string& node) {
   const ControllerTypeInfo* type = FindControllerType(c.type);
   if (!type) throw std::invalid_argument("unknown controller type '" + c.type + "'");
   std::ostringstream y;
-  y << "# ROS 2 parameters of a " << c.type << " controller node: " << pick.controller_name << " picked from "
-    << pick.results_dir << " (" << pick.rule.Text() << ", front row " << pick.row.rank << ").\n"
+  y << "# ROS 2 parameters of a " << c.type << " controller node: " << CommentText(pick.controller_name)
+    << " picked from " << CommentText(pick.results_dir) << " (" << CommentText(pick.rule.Text()) << ", front row "
+    << pick.row.rank << ").\n"
     << "# Units: lambda1 1/s, kD m/s, delta m, sample_time s (the controller's period Ts).\n"
     << "# Load with: ros2 run <package> <executable> --ros-args --params-file <this file>\n"
     << (node == "/**" || node.find_first_of("/") != std::string::npos ? yaml::QuoteString(node) : node) << ":\n"
@@ -340,7 +412,16 @@ std::string Ros2ParamsYaml(const Pick& pick, const std::string& node) {
 std::string PickSummaryText(const Pick& pick) {
   std::ostringstream out;
   out << pick.controller_name << ": picked " << pick.rule.Text() << ", front row " << pick.row.rank << " of "
-      << pick.front.rows.size() << "\n  gains:";
+      << pick.front.rows.size() << "\n";
+  if (!pick.skipped_lines.empty()) {
+    out << "  skipped " << pick.skipped_lines.size() << " front row(s) with a value that is not a finite number ("
+        << pick.front.path << " line";
+    for (std::size_t i = 0; i < pick.skipped_lines.size() && i < 5; ++i)
+      out << (i ? ", " : " ") << pick.skipped_lines[i];
+    if (pick.skipped_lines.size() > 5) out << ", ...";
+    out << ")\n";
+  }
+  out << "  gains:";
   bool first = true;
   for (std::size_t g = 0; g < pick.front.gain_names.size(); ++g) {
     const std::string& name = pick.front.gain_names[g];

@@ -30,6 +30,7 @@ struct TunedResults {
   std::string scenario_key;  // study.yaml without name and controllers: the grouping key
   std::string platform;      // plant.platform of the scenario
   std::vector<ComparedFront> fronts;
+  std::vector<std::string> notes;  // e.g. front rows skipped for values that are not finite
 };
 
 // Reads DIR/summary.json (the controllers, their types, the objectives, the
@@ -37,7 +38,12 @@ struct TunedResults {
 // (points and gains). Without a summary.json (results committed without
 // it), the objectives come from DIR/recipe.yaml and the controllers are
 // those of study.yaml that have a front file. Throws ConfigError naming the
-// file (and line) for a missing or malformed file.
+// file (and line, key) for a missing or malformed file: a value of the wrong
+// type in summary.json, objectives that are not two distinct metric names,
+// a controller type that is not registered. Every file is read inside DIR
+// (a link out of it is refused) with the CSV caps. Front rows whose
+// objectives or gains (of the controller's type) are not finite are
+// skipped and counted in `notes`.
 TunedResults LoadTunedResults(const std::string& dir);
 
 struct CompareOptions {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/input_file.h"
 #include "cleggtune/config/study_config.h"
 
 namespace cleggtune::tuning {
@@ -44,6 +45,10 @@ struct PickRule {
 // One row of a front_<controller>.csv.
 struct FrontRow {
   int rank = 0;
+  int line = 0;  // its line in the file
+  // Why the row cannot be picked ("" when it can): a metric (or, once the
+  // controller is known, a gain of its type) that is not a finite number.
+  std::string unusable;
   std::vector<double> gains;   // FrontTable::gain_names order (NaN where empty)
   std::vector<double> metrics;  // FrontTable::metric_names order
   std::vector<std::string> on_bound;  // "lambda1=min", ...
@@ -51,19 +56,24 @@ struct FrontRow {
 };
 
 struct FrontTable {
+  std::string path;
   std::vector<std::string> gain_names, metric_names;
   std::vector<FrontRow> rows;
   double Metric(const FrontRow& row, const std::string& name) const;  // NaN when absent
 };
 
 // Reads a front CSV (front_<controller>.csv or _nominal.csv: the gains
-// between `rank` and the metric columns). Throws std::runtime_error naming
-// the file and line.
+// between `rank` and the metric columns) with the CSV line and cell caps
+// and the results-file size cap (common/csv.h). Throws ConfigError naming
+// the file, line and column. A row whose metrics (IAE.., not the sampled_
+// columns of a nominal front) are not all finite is kept, marked unusable.
 FrontTable ReadFrontTable(const std::string& path);
+FrontTable ReadFrontTable(InputFile& file);
 
-// The row of `table` that `rule` picks. Throws ConfigError (key = the
-// option) when nothing qualifies: a rank outside 1..rows, no row satisfying
-// the condition, no knee.
+// The row of `table` that `rule` picks among its usable rows (an unusable
+// row named by --rank, or an unusable knee, is refused with the reason).
+// Throws ConfigError (key = the option) when nothing qualifies: a rank
+// outside 1..rows, no row satisfying the condition, no knee.
 const FrontRow& PickRow(const FrontTable& table, const PickRule& rule);
 
 struct RobustSummary {
@@ -79,6 +89,7 @@ struct Pick {
   StudyConfig study;             // the results directory's study.yaml
   FrontTable front;              // front_<controller>.csv
   FrontRow row;                  // the picked row
+  std::vector<int> skipped_lines;  // lines of the front's unusable rows (not considered)
   ControllerConfig controller;   // the study's controller with the row's gains
   std::optional<RobustSummary> robust;   // summary.json's, when the study was robust
   std::vector<std::string> objectives;   // summary.json's
@@ -89,8 +100,12 @@ struct Pick {
 };
 
 // Throws ConfigError for a missing or foreign directory (no study.yaml, no
-// front CSV for the controller, an unknown controller name) and for rules
-// that pick nothing.
+// front CSV for the controller, an unknown controller name), for rules
+// that pick nothing, and for a picked row whose gains the controller type
+// does not accept (its key ranges and rules, as `simulate` checks them):
+// the message names the front file, the row's line and the key. Rows with
+// a gain or metric that is not finite are skipped (Pick::skipped_lines).
+// Every file is read inside the directory (results_inputs.h).
 Pick PickFromResults(const std::string& results_dir, const std::string& controller, const PickRule& rule);
 
 // A study for `cleggtune simulate`: the study's scenario with the picked
