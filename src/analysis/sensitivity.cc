@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "cleggtune/common/thread_pool.h"
+#include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/search_space.h"
 
@@ -72,6 +73,20 @@ SensitivityResult RunSensitivity(const StudyConfig& study, const SensitivityOpti
     throw std::invalid_argument("sensitivity: no controller named '" + options.controller + "' in the study");
   res.controller = *it;
   const ControllerConfig& c = res.controller;
+  // The centre and every box plot's controller as the type's rules accept
+  // them (a config built in code or edited after loading gets no further).
+  if (!c.IsValid(&error)) throw std::invalid_argument("sensitivity: " + error);
+  for (const ControllerConfig& b : options.box_controllers)
+    if (!b.IsValid(&error)) throw std::invalid_argument("sensitivity: box plots: " + error);
+  for (std::size_t i = 0; i < options.plant_samples.size(); ++i) {
+    const PlatformB& b = options.plant_samples[i];
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      if (!std::isfinite(b[k]) || (k < 2 && !(b[k] > 0)))
+        throw std::invalid_argument("sensitivity: plant sample " + std::to_string(i + 1) + ": B" +
+                                    std::to_string(k + 1) + " = " + std::to_string(b[k]) +
+                                    (k < 2 ? " (must be a finite number > 0)" : " (must be a finite number)"));
+    }
+  }
 
   std::vector<std::string> gains = options.gains;
   if (gains.empty()) {
@@ -99,7 +114,14 @@ SensitivityResult RunSensitivity(const StudyConfig& study, const SensitivityOpti
     for (std::size_t k = 0; k < options.steps.size(); ++k) {
       const double v = s.value * (1.0 + options.steps[k]);
       s.values.push_back(v);
-      const bool ok = domain.Contains(v) && s.value != 0.0;
+      // Within the search domain and what the controller type accepts
+      // (its key's range, then its rules between keys).
+      ControllerConfig stepped = c;
+      bool ok = domain.Contains(v) && s.value != 0.0 && AcceptsGainValue(c, gains[g], v, nullptr);
+      if (ok) {
+        stepped.Set(gains[g], v);
+        ok = stepped.IsValid(nullptr);
+      }
       s.in_domain.push_back(ok);
       if (ok) jobs.push_back({g, static_cast<int>(k)});
     }

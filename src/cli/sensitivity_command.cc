@@ -51,6 +51,8 @@ int RunSensitivityCommand(const SensitivityArgs& args) {
   if (!args.plant_samples.empty()) {
     try {
       options.plant_samples = tuning::ReadPlantSamplesCsv(args.plant_samples);
+    } catch (const ConfigError&) {
+      throw;  // names the file, line and column itself
     } catch (const std::runtime_error& e) {
       throw ConfigError(args.plant_samples, 0, "--plant-samples", e.what());
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -12,7 +13,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
+#include "cleggtune/common/excerpt.h"
+#include "cleggtune/common/input_file.h"
 #include "cleggtune/common/document.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/gnuplot.h"
@@ -703,24 +707,29 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
 
 std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
                                          const std::string& objective2) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open '" + path + "'");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  SplitCsvRecord(line, &header);
+  // The CSV caps and the results-file size cap (common/csv.h); a cell that is
+  // not a number is a ConfigError with the file, line and column.
+  InputFile file = InputFile::Open(path, "front", kMaxResultsCsvBytes);
+  const CsvTable csv = ReadCsvTable(file);
   const auto col = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw std::runtime_error("'" + path + "' has no column '" + name + "'");
-    return static_cast<std::size_t>(it - header.begin());
+    const auto it = std::find(csv.header.begin(), csv.header.end(), name);
+    if (it == csv.header.end()) throw ConfigError(path, 1, "", "has no column '" + name + "'");
+    return static_cast<std::size_t>(it - csv.header.begin());
   };
   const std::size_t c1 = col(objective1), c2 = col(objective2);
+  const auto number = [&](const std::vector<std::string>& cells, std::size_t c, int line) {
+    double v = 0;
+    const std::string& cell = cells[c];
+    const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+    if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size())
+      throw ConfigError(path, line, csv.header[c], "expected a number, got " + QuoteExcerpt(cell));
+    return v;
+  };
   std::vector<ObjectivePoint> points;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    SplitCsvRecord(line, &cells);
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const std::vector<std::string>& cells = csv.rows[r];
     if (cells.size() <= std::max(c1, c2)) continue;
-    points.push_back({std::stod(cells[c1]), std::stod(cells[c2])});
+    points.push_back({number(cells, c1, csv.lines[r]), number(cells, c2, csv.lines[r])});
   }
   return points;
 }

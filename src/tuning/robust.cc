@@ -1,6 +1,7 @@
 #include "cleggtune/tuning/robust.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +13,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
+#include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/rng.h"
@@ -122,10 +125,9 @@ CLEGGTUNE_SERIALIZE(PlantUncertainty);
 
 template <typename Archive>
 void RobustOptions::Serialize(Archive* a) {
-  a->Visit("samples", &samples, Key().In(Range::AtLeast(1)).Doc("plant samples S per candidate (one batched run)"));
-  a->Check({"samples"}, [this]() -> std::string {
-    return samples > 4096 ? "must be <= 4096, got " + std::to_string(samples) : "";
-  });
+  // The batched run holds S plants in lockstep: 4096 is its bound, stated
+  // in the range so that `cleggtune keys` documents it.
+  a->Visit("samples", &samples, Key().In(Range::Closed(1, 4096)).Doc("plant samples S per candidate (one batched run)"));
   a->Visit("seed", &seed, Key().Doc("seed of the plant samples (drawn once: every candidate sees the same plants)"));
   a->Visit("plant_uncertainty", &plant_uncertainty, Key().Doc("the normal distribution the samples of B are drawn from"));
   a->Visit("statistic", &statistic, Key().Doc("what every metric of a candidate becomes over its samples"));
@@ -226,31 +228,34 @@ std::string PlantSamplesCsv(const std::vector<PlatformB>& samples) {
 }
 
 std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path) {
-  std::istringstream in(InputFile::Open(path, "plant samples").ReadAll());
-  std::string line;
-  int line_no = 1;
-  if (!std::getline(in, line) || line.rfind("sample,B1,B2,B3,B4,B5,B6", 0) != 0)
-    throw std::runtime_error(path + ":1: expected the header sample,B1,B2,B3,B4,B5,B6");
+  // The CSV caps and the results-file size cap (common/csv.h); every B a
+  // finite number, B1 and B2 > 0 (they divide eq. 9).
+  InputFile file = InputFile::Open(path, "plant samples", kMaxResultsCsvBytes);
+  const CsvTable csv = ReadCsvTable(file);
+  const std::vector<std::string> expected = {"sample", "B1", "B2", "B3", "B4", "B5", "B6"};
+  if (csv.header.size() < expected.size() || !std::equal(expected.begin(), expected.end(), csv.header.begin()))
+    throw ConfigError(path, 1, "", "expected the header sample,B1,B2,B3,B4,B5,B6");
   std::vector<PlatformB> out;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
-    std::vector<double> v;
-    for (const std::string& cell : SplitCsvLine(line)) {
-      char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || *end != '\0')
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": not a number: '" + cell + "'");
-      v.push_back(x);
-    }
-    if (v.size() != 7)
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected 7 fields, got " +
-                               std::to_string(v.size()));
+  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
+    const std::vector<std::string>& cells = csv.rows[r];
+    const int line = csv.lines[r];
+    if (cells.size() != 7)
+      throw ConfigError(path, line, "", "expected 7 fields, got " + std::to_string(cells.size()));
     PlatformB b{};
-    std::copy(v.begin() + 1, v.end(), b.begin());
+    for (std::size_t k = 0; k < 7; ++k) {
+      const std::string& cell = cells[k];
+      double x = 0;
+      const char* begin = cell.data() + (!cell.empty() && cell[0] == '+' ? 1 : 0);
+      const auto [ptr, ec] = std::from_chars(begin, cell.data() + cell.size(), x);
+      if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size() || !std::isfinite(x))
+        throw ConfigError(path, line, expected[k], "expected a finite number, got " + QuoteExcerpt(cell));
+      if ((k == 1 || k == 2) && !(x > 0))
+        throw ConfigError(path, line, expected[k], "must be > 0 (it divides eq. 9), got " + cell);
+      if (k > 0) b[k - 1] = x;
+    }
     out.push_back(b);
   }
-  if (out.empty()) throw std::runtime_error(path + ": no plant sample");
+  if (out.empty()) throw ConfigError(path, 0, "", "no plant sample");
   return out;
 }
 

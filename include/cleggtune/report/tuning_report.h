@@ -33,7 +33,8 @@ std::vector<std::string> TuningResultFiles(const TuningStudy& study);
 void WriteTuningResults(TuningStudyResult& result, bool draw_figure, OutputDirectory::Transaction& files);
 
 // Front points (objective columns `objective1`, `objective2`) read back from
-// a front_<controller>.csv. Throws std::runtime_error.
+// a front_<controller>.csv (with the CSV caps of common/csv.h). Throws
+// ConfigError naming the file, line and column.
 std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
                                          const std::string& objective2);
 
