@@ -16,6 +16,7 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/file_name.h"
+#include "cleggtune/config/names.h"
 #include "config/archives.h"
 #include "config/yaml_reader.h"
 
@@ -24,25 +25,12 @@ namespace {
 
 using yaml::ConfigNode;
 
-// A NUL, newline or other control character in a name reaches file names,
-// CSV cells and terminal output; refuse it where the name is read.
 void CheckPrintable(const ConfigNode& node, const std::string& name) {
-  for (unsigned char c : name) {
-    if (c < 0x20 || c == 0x7f) {
-      char code[8];
-      std::snprintf(code, sizeof code, "0x%02x", c);
-      node.Fail(std::string("must not contain control characters (found ") + code + ")");
-    }
-  }
+  if (const std::string problem = PrintableNameProblem(name); !problem.empty()) node.Fail(problem);
 }
 
-// Results go to results/<name>/, so a name must be one path component.
 void CheckName(const ConfigNode& node, const std::string& name) {
-  CheckPrintable(node, name);
-  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos ||
-      name.find('\\') != std::string::npos)
-    node.Fail("must be a non-empty name without '/' (it names the results directory), got '" +
-              name + "'");
+  if (const std::string problem = StudyNameProblem(name); !problem.empty()) node.Fail(problem);
 }
 
 // Rules between the items of `controllers:` (the keys of each item are the
@@ -86,6 +74,28 @@ void CheckControllers(const ConfigNode& list, const StudyConfig& study) {
 }
 
 }  // namespace
+
+// A NUL, newline or other control character in a name reaches file names,
+// CSV cells and terminal output; refuse it where the name is read.
+std::string PrintableNameProblem(const std::string& name) {
+  for (unsigned char c : name) {
+    if (c < 0x20 || c == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "0x%02x", c);
+      return std::string("must not contain control characters (found ") + code + ")";
+    }
+  }
+  return "";
+}
+
+// Results go to results/<name>/, so a name must be one path component.
+std::string StudyNameProblem(const std::string& name) {
+  if (std::string problem = PrintableNameProblem(name); !problem.empty()) return problem;
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos ||
+      name.find('\\') != std::string::npos)
+    return "must be a non-empty name without '/' (it names the results directory), got '" + name + "'";
+  return "";
+}
 
 std::vector<ControllerConfig> DefaultControllers() {
   ControllerConfig smc;

@@ -9,13 +9,19 @@
 // once both are read, with the reader's own wording).
 #include "cleggtune/ident/ident_study.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <type_traits>
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/common/excerpt.h"
+#include "cleggtune/config/names.h"
+#include "cleggtune/sim/simulation_study.h"
 #include "config/archives.h"
 #include "config/yaml_reader.h"
 
@@ -294,8 +300,9 @@ struct ExciteKeys {
   std::string directory;  // writing: `output` relative to it
   template <typename Archive>
   void Serialize(Archive* a) {
-    a->Visit("name", &s->name, Key().Doc("a label"));
-    Rule(a, "name", [&]() -> std::string { return s->name.empty() ? "must not be empty" : ""; });
+    a->Visit("name", &s->name, Key().Doc("a label; the default output is results/<name>/excitation.csv"));
+    // Checked like every study's name: it names a directory under results/.
+    Rule(a, "name", [&]() -> std::string { return StudyNameProblem(s->name); });
     std::string output = directory.empty() ? s->output : Relative(s->output, directory);
     a->Visit("output", &output, Key().Doc("the CSV to write, relative to the study file"));
     if constexpr (kReads<Archive>) {
@@ -527,6 +534,36 @@ struct TopicsKeys {
   }
 };
 
+// Why `path` is not a field path (name.name[3].name: names of letters,
+// digits and '_', array indices of at most 9 digits), "" when it is. The
+// bag reader looks the names up in the message type; this checks the form
+// where the file and line are known (an index beyond 64 bits once ended in
+// a bare "stoll" and exit 1).
+std::string FieldPathProblem(const std::string& path) {
+  if (path.empty()) return "a field path must not be empty";
+  const std::string shown = QuoteExcerpt(path);
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = path.find('.', start);
+    const std::string piece = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::size_t bracket = piece.find('[');
+    const std::string name = piece.substr(0, bracket);
+    if (name.empty()) return "field path " + shown + " has an empty field name";
+    for (char c : name)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
+        return "field path " + shown + ": a field name has letters, digits and '_' only";
+    if (bracket != std::string::npos) {
+      const std::string index = piece.substr(bracket + 1);
+      if (index.size() < 2 || index.back() != ']' ||
+          index.find_first_not_of("0123456789") != index.size() - 1)
+        return "field path " + shown + ": bad array index (use name[3])";
+      if (index.size() - 1 > 9) return "field path " + shown + ": the array index has more than 9 digits";
+    }
+    if (dot == std::string::npos) return "";
+    start = dot + 1;
+  }
+}
+
 // `fields:` of a bag; an unset field takes the message type's default.
 struct FieldsValues {
   std::array<std::optional<std::string>, 4> field;
@@ -540,9 +577,7 @@ struct FieldsValues {
     for (std::size_t i = 0; i < 4; ++i) {
       RefuseNull(a, kNames[i], "a string");
       a->Visit(kNames[i], &field[i], Key().OmitDefault().Doc(kDocs[i]));
-      Rule(a, kNames[i], [&, i]() -> std::string {
-        return field[i] && field[i]->empty() ? "a field path must not be empty" : "";
-      });
+      Rule(a, kNames[i], [&, i]() -> std::string { return field[i] ? FieldPathProblem(*field[i]) : ""; });
     }
   }
 };
@@ -633,7 +668,7 @@ struct IdentifyKeys {
   template <typename Archive>
   void Serialize(Archive* a) {
     a->Visit("name", &s->name, Key().Doc("a label; results go to results/<name>/ unless --out"));
-    Rule(a, "name", [&]() -> std::string { return s->name.empty() ? "must not be empty" : ""; });
+    Rule(a, "name", [&]() -> std::string { return StudyNameProblem(s->name); });
     if constexpr (kReads<Archive>) {
       ReadLogs(a->node(), s);
     } else if constexpr (!std::is_same_v<Archive, config::WriteArchive>) {  // (written by IdentifyStudyYaml)
@@ -745,7 +780,33 @@ std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study,
   return logs;
 }
 
+std::uint64_t EstimateExciteBytes(const ExciteStudy& study) {
+  const ExcitationConfig& c = study.excitation;
+  const double n = std::max(0.0, std::round(c.duration / c.sample_time));
+  // A CSV row: t with at least 9 significant digits, four velocities with
+  // `precision`; each with sign, point, exponent and delimiter (8 bytes).
+  const double row_text = (std::max(study.precision, 9) + 8) + 4.0 * (study.precision + 8) + 1;
+  const double bytes = n * (10.0 * sizeof(double) + row_text);
+  return bytes >= 1.8e19 ? UINT64_MAX : static_cast<std::uint64_t>(bytes);
+}
+
+void CheckExciteMemory(const ExciteStudy& study, std::uint64_t limit) {
+  const std::uint64_t need = EstimateExciteBytes(study);
+  if (need <= limit) return;
+  const auto gib = [](std::uint64_t b) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.2f GiB", static_cast<double>(b) / (1024.0 * 1024.0 * 1024.0));
+    return std::string(text);
+  };
+  throw ConfigError(study.path, 0, "excitation.duration",
+                    "an excitation log of " + yaml::FormatNumber(std::round(study.excitation.duration /
+                                                                             study.excitation.sample_time)) +
+                        " samples needs about " + gib(need) + " of memory, more than the " + gib(limit) +
+                        " allowed (half of this machine's memory); shorten the duration or lengthen sample_time");
+}
+
 ExciteResult RunExcite(const ExciteStudy& study) {
+  CheckExciteMemory(study, LogMemoryLimit());
   ExciteResult result;
   result.study = study;
   try {

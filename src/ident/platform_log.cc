@@ -21,6 +21,7 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
+#include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
 #include "config/yaml_reader.h"
 
@@ -46,8 +47,10 @@ bool IsBlankOrComment(std::string_view line) {
 // text comes from a file descriptor in blocks, or from memory.
 class RecordReader {
  public:
-  RecordReader(int fd, std::uint64_t total) : fd_(fd), total_(total) {}
-  explicit RecordReader(std::string_view text) : text_(text), total_(text.size()), eof_(true) {}
+  RecordReader(int fd, std::uint64_t total, std::size_t max_record)
+      : fd_(fd), total_(total), max_record_(max_record) {}
+  RecordReader(std::string_view text, std::size_t max_record)
+      : text_(text), total_(text.size()), eof_(true), max_record_(max_record) {}
 
   // The next record without its line break; false at the end. `line` is the
   // 1-based line the record starts on.
@@ -61,6 +64,8 @@ class RecordReader {
       const std::size_t size = Size();
       const void* nl = std::memchr(data + scan, '\n', size - scan);
       const std::size_t end = nl ? static_cast<const char*>(nl) - data : size;
+      // A record over the cap is refused before more of it is buffered.
+      if (end - pos_ > max_record_) TooLong(first_line, data + pos_, end - pos_);
       for (std::size_t k = scan; k < end; ++k) quotes += data[k] == '"';
       if (nl) {
         ++line_;
@@ -96,6 +101,15 @@ class RecordReader {
   void set_path(std::string p) { path_ = std::move(p); }
 
  private:
+  [[noreturn]] void TooLong(int first_line, const char* start, std::size_t have) const {
+    throw ConfigError(path_, first_line, "",
+                      "line " + std::to_string(first_line) + " (at byte offset " +
+                          std::to_string(consumed_ + pos_) + ") is longer than the " + CsvSizeText(max_record_) +
+                          " a record may have (" + std::to_string(have) +
+                          " bytes without its end were read; the rest of the file was not): " +
+                          QuoteExcerpt(std::string_view(start, have)));
+  }
+
   const char* Data() const { return fd_ >= 0 ? buffer_.data() : text_.data(); }
   std::size_t Size() const { return fd_ >= 0 ? buffer_.size() : text_.size(); }
 
@@ -136,6 +150,7 @@ class RecordReader {
   std::uint64_t total_ = 0;
   bool eof_ = false;
   int line_ = 0;
+  std::size_t max_record_ = kMaxCsvLineBytes;
   std::string path_;
 };
 
@@ -230,9 +245,14 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
   std::deque<std::string> scratch;
   std::vector<std::string_view> header_views;
   SplitCsvRecord(record, dialect, &header_views, &scratch);
+  CheckCsvCells(header_views, {}, source, line_number, options.max_cell_bytes);
   const std::vector<std::string> header(header_views.begin(), header_views.end());
   std::string have;
-  for (std::size_t j = 0; j < header.size(); ++j) have += (j ? ", " : "") + header[j];
+  // The columns as a message lists them: at most 20, each a bounded excerpt.
+  constexpr std::size_t kListedColumns = 20;
+  for (std::size_t j = 0; j < header.size() && j < kListedColumns; ++j)
+    have += (j ? ", " : "") + EscapeForMessage(header[j]);
+  if (header.size() > kListedColumns) have += ", ... (" + std::to_string(header.size()) + " columns)";
 
   const bool per_topic_time = !columns.t_command.empty();
   const int wanted_columns = per_topic_time ? kColumns : kTCommand;
@@ -266,10 +286,10 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
         const std::size_t d = yaml::EditDistance(h, name);
         if (d < best) {
           best = d;
-          hint = " (did you mean '" + h + "'?)";
+          hint = " (did you mean '" + EscapeForMessage(h) + "'?)";
         }
         if (prefix_hint.empty() && h.size() > name.size() && h.substr(0, name.size()) == name) {
-          prefix_hint = " (did you mean '" + h + "'?)";
+          prefix_hint = " (did you mean '" + EscapeForMessage(h) + "'?)";
         }
       }
       if (hint.empty()) hint = prefix_hint;
@@ -297,11 +317,11 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
     if (!cell.empty() && *begin == '+') ++begin;
     const auto [ptr, ec] = std::from_chars(begin, end, *value);
     if (cell.empty() || ec != std::errc() || ptr != end) {
-      throw ConfigError(source, line_number, column_key, what + ": '" + std::string(cell) + "' is not a number");
+      throw ConfigError(source, line_number, column_key, what + ": " + QuoteExcerpt(cell) + " is not a number");
     }
     if (!std::isfinite(*value)) {
       throw ConfigError(source, line_number, column_key,
-                        what + ": '" + std::string(cell) + "' (NaN or infinite) is not allowed; drop or fill the sample");
+                        what + ": " + QuoteExcerpt(cell) + " (NaN or infinite) is not allowed; drop or fill the sample");
     }
   };
   auto stamp = [&](int c, std::string_view cell, double* value) {
@@ -309,7 +329,7 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
       double ignored;
       number(c, cell, &ignored);  // throws with the reason
       throw ConfigError(source, line_number, key + ".columns." + kColumnKeys[c],
-                        "column '" + NameOf(columns, c) + "': '" + std::string(cell) + "' is not a time stamp");
+                        "column '" + NameOf(columns, c) + "': " + QuoteExcerpt(cell) + " is not a time stamp");
     }
   };
   auto increasing = [&](const std::vector<double>& t, const std::vector<int>& lines, int c, const char* topic) {
@@ -346,6 +366,7 @@ PlatformLog ParseRecords(RecordReader& reader, const std::string& source, const 
     }
     scratch.clear();  // before the split: the cells may point into it
     SplitCsvRecord(record, dialect, &cells, &scratch);
+    CheckCsvCells(cells, header, source, line_number, options.max_cell_bytes);
     if (static_cast<int>(cells.size()) < needed) {
       for (int c = 0; c < wanted_columns; ++c) {
         if (index[c] >= static_cast<int>(cells.size())) {
@@ -604,14 +625,14 @@ PlatformLog ReadPlatformLog(const std::string& path, const LogReadOptions& optio
       throw ConfigError(path, 0, key + ".path", why);
     }
   }();
-  RecordReader reader(file.fd(), file.size());
+  RecordReader reader(file.fd(), file.size(), options.max_line_bytes);
   reader.set_path(path);
   return ParseRecords(reader, path, options, key);
 }
 
 PlatformLog ParsePlatformLog(const std::string& text, const std::string& source, const LogReadOptions& options,
                              const std::string& key) {
-  RecordReader reader{std::string_view(text)};
+  RecordReader reader(std::string_view(text), options.max_line_bytes);
   reader.set_path(source);
   return ParseRecords(reader, source, options, key);
 }
@@ -637,7 +658,9 @@ std::string ColumnNameProblem(const std::string& name) {
 std::string FormatPlatformLog(const PlatformLog& log, const LogColumns& columns, int precision,
                               const std::vector<std::string>& comments) {
   std::string out;
-  for (const std::string& c : comments) out += "# " + c + "\n";
+  // A comment is one line: a path or name with a line break in it must not
+  // start a data row.
+  for (const std::string& c : comments) out += "# " + EscapeForMessage(c, 4096) + "\n";
   out += columns.t + "," + columns.u_ref + "," + columns.omega_ref + "," + columns.u + "," + columns.omega + "\n";
   char buffer[64];
   auto append = [&](double v, int digits) {

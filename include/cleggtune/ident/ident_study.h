@@ -15,6 +15,8 @@
 // functions write each file atomically.
 #pragma once
 
+#include <cstdint>
+
 #include <array>
 #include <cstddef>
 #include <functional>
@@ -70,7 +72,18 @@ struct ExciteResult {
 // An excitation the simulation cannot follow (the state overflows: B and the
 // inputs do not fit) or that GenerateExcitation refuses becomes ConfigError
 // naming the study file.
+// Before anything is allocated, the memory the log needs is estimated
+// (EstimateExciteBytes) and checked against the limit `simulate --out`
+// uses (half of this machine's memory, sim/simulation_study.h).
 ExciteResult RunExcite(const ExciteStudy& study);
+
+// Bytes the excite workflow holds at its peak: the log's columns, the
+// noise-free outputs and the work arrays (10 doubles a sample) and the CSV
+// text (about 90 bytes a row at precision 10).
+std::uint64_t EstimateExciteBytes(const ExciteStudy& study);
+// Throws ConfigError(study file, "excitation.duration") when the estimate is
+// above `limit` bytes, with both numbers.
+void CheckExciteMemory(const ExciteStudy& study, std::uint64_t limit);
 
 // Writes ExciteLogCsv atomically to `output` (the study's `output`, or the
 // CLI's --out), creating its directory; returns the bytes written.

@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "cleggtune/common/csv.h"
 #include "cleggtune/common/enum_table.h"
 
 namespace cleggtune {
@@ -138,6 +139,11 @@ struct LogReadOptions {
   // and the commands that hold there (including the one active at t0).
   std::optional<std::array<double, 2>> window;
   LogProgressCallback progress;  // every ~4 MiB on long reads
+  // A record (a line, or the lines a quoted cell spans) longer than this is
+  // refused as soon as that many bytes are buffered, without reading the
+  // rest of the file; so is a cell longer than max_cell_bytes (common/csv.h).
+  std::size_t max_line_bytes = kMaxCsvLineBytes;
+  std::size_t max_cell_bytes = kMaxCsvCellBytes;
 };
 
 // Reads a CSV log, streaming (the file is never held in memory; cells become
