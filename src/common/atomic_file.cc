@@ -171,7 +171,20 @@ void EnsureDirectory(const std::string& path) {
                                       ", not a directory");
   }
   std::filesystem::create_directories(path, error);
-  if (error) throw std::runtime_error("cannot create directory '" + path + "': " + error.message());
+  if (error) {
+    // A component that exists and is not a directory (--out file/x) is the
+    // user's naming mistake, exit 2, not a failure of the machine.
+    for (std::filesystem::path p = std::filesystem::path(path).parent_path(); !p.empty(); p = p.parent_path()) {
+      struct stat st = {};
+      if (::lstat(p.c_str(), &st) == 0) {
+        if (!S_ISDIR(st.st_mode))
+          throw UnsafeOutputError(path, p.string() + " is " + FileKindName(st.st_mode) + ", not a directory");
+        break;
+      }
+      if (p == p.parent_path()) break;
+    }
+    throw std::runtime_error("cannot create directory '" + path + "': " + error.message());
+  }
   if (!std::filesystem::is_directory(path, error))
     throw std::runtime_error("cannot create directory '" + path + "': a file of that name exists");
 }

@@ -4,7 +4,9 @@
 
 namespace cleggtune {
 
-std::string EscapeForMessage(std::string_view text, std::size_t max_bytes) {
+namespace {
+
+std::string Escape(std::string_view text, std::size_t max_bytes, bool quotes) {
   std::string out;
   const std::size_t n = text.size() < max_bytes ? text.size() : max_bytes;
   out.reserve(n + 8);
@@ -36,8 +38,8 @@ std::string EscapeForMessage(std::string_view text, std::size_t max_bytes) {
       case '\n': out += "\\n"; break;
       case '\r': out += "\\r"; break;
       case '\t': out += "\\t"; break;
-      case '\\': out += "\\\\"; break;
-      case '\'': out += "\\'"; break;
+      case '\\': out += quotes ? "\\\\" : "\\"; break;
+      case '\'': out += quotes ? "\\'" : "'"; break;
       default:
         if (c < 0x20 || c == 0x7f) hex(c);
         else out += static_cast<char>(c);
@@ -48,8 +50,17 @@ std::string EscapeForMessage(std::string_view text, std::size_t max_bytes) {
   return out;
 }
 
+}  // namespace
+
+std::string EscapeForMessage(std::string_view text, std::size_t max_bytes) { return Escape(text, max_bytes, true); }
+
+std::string EscapeControlCharacters(std::string_view text) { return Escape(text, text.size(), false); }
+
 std::string QuoteExcerpt(std::string_view text, std::size_t max_bytes) {
-  std::string out = "'" + EscapeForMessage(text, max_bytes) + "'";
+  // Appended piece by piece ("'" + string trips GCC 12's -Wrestrict at -O3).
+  std::string out(1, '\'');
+  out.append(EscapeForMessage(text, max_bytes));
+  out.push_back('\'');
   if (text.size() > max_bytes) out += " (" + std::to_string(text.size()) + " bytes)";
   return out;
 }

@@ -1,5 +1,6 @@
 #include "config/yaml_reader.h"
 
+#include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
 
 #include <algorithm>
@@ -69,11 +70,14 @@ std::string Join(const std::vector<std::string>& items, const std::string& separ
   return out;
 }
 
-// A scalar as messages quote it, shortened so a pasted blob stays readable.
+// A scalar as messages quote it, shortened so a pasted blob stays readable
+// and escaped so that a control character in it cannot reach the terminal
+// (common/excerpt.h).
 std::string QuoteForMessage(const std::string& s) {
-  constexpr std::size_t kMax = 60;
-  if (s.size() <= kMax) return "'" + s + "'";
-  return "'" + s.substr(0, kMax) + "...'";
+  std::string quoted(1, '\'');
+  quoted.append(EscapeForMessage(s, kMessageExcerptBytes));
+  quoted.push_back('\'');
+  return quoted;
 }
 
 // Plain (unquoted, untagged) scalars and those explicitly tagged as numbers

@@ -660,7 +660,7 @@ std::string FormatPlatformLog(const PlatformLog& log, const LogColumns& columns,
   std::string out;
   // A comment is one line: a path or name with a line break in it must not
   // start a data row.
-  for (const std::string& c : comments) out += "# " + EscapeForMessage(c, 4096) + "\n";
+  for (const std::string& c : comments) out += "# " + EscapeControlCharacters(c) + "\n";
   out += columns.t + "," + columns.u_ref + "," + columns.omega_ref + "," + columns.u + "," + columns.omega + "\n";
   char buffer[64];
   auto append = [&](double v, int digits) {

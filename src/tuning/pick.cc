@@ -39,7 +39,7 @@ bool ParseNumber(const std::string& s, double* out) {
 }
 
 // Text from a file inside a YAML comment: one line, control bytes escaped.
-std::string CommentText(const std::string& s) { return EscapeForMessage(s, 4096); }
+std::string CommentText(const std::string& s) { return EscapeControlCharacters(s); }
 
 std::string Trim(const std::string& s) {
   const std::size_t a = s.find_first_not_of(" \t");

@@ -140,6 +140,10 @@ TEST_F(BoundedInput, OutNamingARegularFileSaysSo) {
   Write("file", "not a directory\n");
   ExpectRefused("simulate '" + std::string(CLEGGTUNE_SOURCE_DIR) + "/studies/paper.yaml' --out '" + Path("file") + "'",
                 {"it exists and is a regular file, not a directory"});
+  // A parent that is a regular file is the same mistake (it was exit 1).
+  ExpectRefused("simulate '" + std::string(CLEGGTUNE_SOURCE_DIR) + "/studies/paper.yaml' --out '" + Path("file") +
+                    "/x/y'",
+                {Path("file/x/y") + ": not written: " + Path("file") + " is a regular file, not a directory"});
 }
 
 TEST_F(BoundedInput, RobustSamplesDocumentsItsRealBound) {

@@ -23,4 +23,9 @@ std::string QuoteExcerpt(std::string_view text, std::size_t max_bytes = kMessage
 // (for names printed inside other text).
 std::string EscapeForMessage(std::string_view text, std::size_t max_bytes = kMessageExcerptBytes);
 
+// Only the control characters and bytes that are not UTF-8 escaped (quotes
+// and backslashes kept), uncut: text from a user that a file keeps on one
+// line, e.g. a path in a YAML or CSV comment.
+std::string EscapeControlCharacters(std::string_view text);
+
 }  // namespace cleggtune
