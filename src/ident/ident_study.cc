@@ -799,8 +799,8 @@ void CheckExciteMemory(const ExciteStudy& study, std::uint64_t limit) {
     return std::string(text);
   };
   throw ConfigError(study.path, 0, "excitation.duration",
-                    "an excitation log of " + yaml::FormatNumber(std::round(study.excitation.duration /
-                                                                             study.excitation.sample_time)) +
+                    "an excitation log of " +
+                        std::to_string(std::llround(study.excitation.duration / study.excitation.sample_time)) +
                         " samples needs about " + gib(need) + " of memory, more than the " + gib(limit) +
                         " allowed (half of this machine's memory); shorten the duration or lengthen sample_time");
 }

@@ -239,20 +239,22 @@ std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path) {
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     const std::vector<std::string>& cells = csv.rows[r];
     const int line = csv.lines[r];
-    if (cells.size() != 7)
-      throw ConfigError(path, line, "", "expected 7 fields, got " + std::to_string(cells.size()));
     PlatformB b{};
-    for (std::size_t k = 0; k < 7; ++k) {
+    for (std::size_t k = 0; k < cells.size(); ++k) {
       const std::string& cell = cells[k];
+      const std::string key = k < expected.size() ? expected[k] : "";
       double x = 0;
       const char* begin = cell.data() + (!cell.empty() && cell[0] == '+' ? 1 : 0);
       const auto [ptr, ec] = std::from_chars(begin, cell.data() + cell.size(), x);
-      if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size() || !std::isfinite(x))
-        throw ConfigError(path, line, expected[k], "expected a finite number, got " + QuoteExcerpt(cell));
+      if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size())
+        throw ConfigError(path, line, key, "not a number: " + QuoteExcerpt(cell));
+      if (!std::isfinite(x)) throw ConfigError(path, line, key, "not a finite number: " + QuoteExcerpt(cell));
       if ((k == 1 || k == 2) && !(x > 0))
-        throw ConfigError(path, line, expected[k], "must be > 0 (it divides eq. 9), got " + cell);
-      if (k > 0) b[k - 1] = x;
+        throw ConfigError(path, line, key, "must be > 0 (it divides eq. 9), got " + cell);
+      if (k > 0 && k < 7) b[k - 1] = x;
     }
+    if (cells.size() != 7)
+      throw ConfigError(path, line, "", "expected 7 fields, got " + std::to_string(cells.size()));
     out.push_back(b);
   }
   if (out.empty()) throw ConfigError(path, 0, "", "no plant sample");

@@ -75,8 +75,8 @@ TEST(SensitivityValidation, PlantSamplesMustBeFiniteWithPositiveB1AndB2) {
   struct Case {
     std::string row, message;
   } cases[] = {
-      {"1,0.26,0.25,nan,1.0,0.003,1.08\n", ":3: B3: expected a finite number, got 'nan'"},
-      {"1,0.26,0.25,-5e-4,inf,0.003,1.08\n", ":3: B4: expected a finite number, got 'inf'"},
+      {"1,0.26,0.25,nan,1.0,0.003,1.08\n", ":3: B3: not a finite number: 'nan'"},
+      {"1,0.26,0.25,-5e-4,inf,0.003,1.08\n", ":3: B4: not a finite number: 'inf'"},
       {"1,0,0.25,-5e-4,1.0,0.003,1.08\n", ":3: B1: must be > 0 (it divides eq. 9), got 0"},
       {"1,0.26,0.25,-5e-4,1.0,0.003\n", ":3: expected 7 fields, got 6"},
   };

@@ -40,12 +40,14 @@ std::map<std::string, std::string> Snapshot(const fs::path& root) {
 
 class BoundedInput : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-bounded-input"); }
+  void SetUp() override {
+    dir_ = cleggtune::testing_util::FreshTestDirectory("cleggtune-bounded-input");
+    fs::create_directories(dir_ / "work");
+  }
   void TearDown() override { fs::remove_all(dir_); }
   // The binary run in the test's directory, so that a default output
   // (results/<name>/) that escaped would land beside it, not in the tree.
   Output Run(const std::string& args) {
-    fs::create_directories(dir_ / "work");
     return cleggtune::testing_util::RunCommand(
         "cd '" + (dir_ / "work").string() + "' && '" + CLEGGTUNE_CLI + "' " + args, dir_);
   }
@@ -114,7 +116,7 @@ TEST_F(BoundedInput, AFieldIndexBeyondSixtyFourBitsIsAnInputErrorWithTheKey) {
   const std::string bag = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/long_zstd.mcap";
   Write("s.yaml", "name: bag\nlogs:\n  - path: " + bag +
                       "\n    topics: {command: /cmd_vel, odometry: /odom}\n"
-                      "    fields: {u: twist.twist.linear[99999999999999999999999]}\nplots: false\n");
+                      "    fields: {u: \"twist.twist.linear[99999999999999999999999]\"}\nplots: false\n");
   ExpectRefused("identify '" + Path("s.yaml") + "' --out '" + Path("res") + "'",
                 {Path("s.yaml") + ":5: logs[0].fields.u: field path 'twist.twist.linear[99999999999999999999999]': "
                                   "the array index has more than 9 digits"});

@@ -27,7 +27,7 @@ TEST(Excerpt, QuotesAtMostSixtyBytesWithControlCharactersEscaped) {
   EXPECT_EQ(QuoteExcerpt("abc"), "'abc'");
   EXPECT_EQ(QuoteExcerpt("a\nb\rc\td\x1b[2J\x7f'\\"), "'a\\nb\\rc\\td\\x1b[2J\\x7f\\'\\\\'");
   EXPECT_EQ(QuoteExcerpt(std::string(268435456 / 4096, 'x')),
-            "'" + std::string(60, 'x') + "...' (65536 bytes)");
+            std::string(1, '\'') + std::string(60, 'x') + "...' (65536 bytes)");
   // UTF-8 is kept, except C1 controls; a byte that is not UTF-8 is escaped.
   EXPECT_EQ(QuoteExcerpt("\xc2\xb5s \xc2\x9b \xff"), "'\xc2\xb5s \\xc2\\x9b \\xff'");
   EXPECT_EQ(EscapeControlCharacters("it's a\\b\nc"), "it's a\\b\\nc");
@@ -65,7 +65,7 @@ TEST_F(CsvTableRead, ALineOverTheCapIsRefusedWithItsByteOffset) {
   limits.max_line_bytes = 32;
   const std::string e = Error("a,b\n1,2\n" + std::string(100, 'z') + "\n3,4\n", limits);
   EXPECT_CONTAINS(e, "t.csv:3: line 3 (at byte offset 8) is longer than the 32 bytes a line may have");
-  EXPECT_CONTAINS(e, "'" + std::string(60, 'z') + "...'");
+  EXPECT_CONTAINS(e, std::string(1, '\'') + std::string(60, 'z') + "...'");
   // The last line, without a line break, too.
   EXPECT_CONTAINS(Error("a,b\n" + std::string(100, 'z'), limits), "t.csv:2: line 2 (at byte offset 4)");
   limits.max_line_bytes = 100;

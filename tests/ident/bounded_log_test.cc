@@ -36,7 +36,7 @@ TEST(BoundedLog, ALineOverTheCapIsRefusedWithItsLineAndByteOffset) {
   const std::string text = kHeader + "0,0,0,0,0\n" + std::string(100, '1') + "\n0.02,0,0,0,0\n";
   const std::string e = ErrorOf(text, 64);
   EXPECT_CONTAINS(e, "log.csv:3: line 3 (at byte offset 36) is longer than the 64 bytes a record may have");
-  EXPECT_CONTAINS(e, "'" + std::string(60, '1') + "...' (100 bytes)");
+  EXPECT_CONTAINS(e, std::string(1, '\'') + std::string(60, '1') + "...' (100 bytes)");
   // At the cap exactly it is read (and then fails as a row, not as a line).
   EXPECT_CONTAINS(ErrorOf(kHeader + "0,0,0,0,0\n" + std::string(64, '1') + "\n", 64), "has 1 cells");
 }

@@ -271,7 +271,7 @@ TEST(EarlyStop, TheRecipeKeysAreDocumented) {
   bool early = false, samples = false, from = false;
   for (const KeyDoc& k : RecipeKeysDoc()) {
     early = early || (k.path == "early_stop" && k.default_value == "true");
-    samples = samples || (k.path == "robust.samples" && k.default_value == "16" && k.allowed == ">= 1");
+    samples = samples || (k.path == "robust.samples" && k.default_value == "16" && k.allowed == "in [1, 4096]");
     from = from || k.path == "robust.plant_uncertainty.from";
   }
   EXPECT_TRUE(early);

@@ -474,7 +474,7 @@ TEST(RobustRecipe, BadKeysExitWithCode2AndFileLine) {
     std::string robust, message;
   } cases[] = {
       {"  robust: {samples: 0, plant_uncertainty: {B_std: [0.01, 0.01, 0, 0, 0, 0]}}",
-       "study.yaml:5: tuning.robust.samples: must be >= 1"},
+       "study.yaml:5: tuning.robust.samples: must be in [1, 4096], got 0"},
       {"  robust: {alpha: 1.5, plant_uncertainty: {B_std: [0.01, 0.01, 0, 0, 0, 0]}}",
        "study.yaml:5: tuning.robust.alpha: must be in (0, 1], got 1.5"},
       {"  robust: {plant_uncertainty: {from: old_identified.yaml}}",
