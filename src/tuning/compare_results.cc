@@ -153,8 +153,7 @@ TunedResults LoadTunedResults(const std::string& dir) {
     // objectives from recipe.yaml, the tuned controllers are those of
     // study.yaml that have a front file.
     r.study = study.scenario.name;
-    InputFile::OpenInside(dir, "recipe.yaml", "recipe", kMaxConfigFileBytes);  // inside the directory, or refused
-    r.objectives = LoadTuningRecipe(dir + "/recipe.yaml").objectives;
+    r.objectives = LoadResultsRecipe(dir).objectives;
     for (const ControllerConfig& c : study.controllers) {
       if (!ExistsInside(dir, "front_" + SafeFileName(c.name) + ".csv")) continue;
       ComparedFront f;

@@ -40,6 +40,16 @@ StudyConfig LoadResultsStudy(const std::string& dir) {
   return ReadStudyConfig(root);
 }
 
+TuningRecipe LoadResultsRecipe(const std::string& dir) {
+  const std::string path = dir + "/recipe.yaml";
+  const std::string text = InputFile::OpenInside(dir, "recipe.yaml", "recipe", kMaxConfigFileBytes).ReadAll();
+  const yaml::ConfigNode root = yaml::LoadString(text, path);
+  if (root.IsMap() && root.Has("include"))
+    root["include"].Fail("a results directory's recipe.yaml is resolved and names no other file (tune writes it so); "
+                         "this one does: not read");
+  return ParseTuningRecipe(text, path);
+}
+
 json ReadResultsJson(const std::string& dir, const std::string& name) {
   const std::string path = dir + "/" + name;
   const std::string text = InputFile::OpenInside(dir, name, "results file", kMaxResultsJsonBytes).ReadAll();

@@ -16,6 +16,7 @@
 
 #include "cleggtune/common/csv.h"
 #include "cleggtune/config/study_config.h"
+#include "cleggtune/tuning/recipe.h"
 
 namespace cleggtune::tuning {
 
@@ -29,6 +30,9 @@ CsvTable ReadResultsCsv(const std::string& dir, const std::string& name, const s
 // (a `scenario:` or a plant include there is refused), so that nothing
 // outside the directory is read on its behalf.
 StudyConfig LoadResultsStudy(const std::string& dir);
+
+// DIR/recipe.yaml: resolved too (an `include:` there is refused).
+TuningRecipe LoadResultsRecipe(const std::string& dir);
 
 // DIR/name parsed as JSON; a parse error is a ConfigError with the file.
 nlohmann::json ReadResultsJson(const std::string& dir, const std::string& name);

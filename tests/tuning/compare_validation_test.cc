@@ -81,6 +81,9 @@ TEST_F(CompareValidation, DuplicateOrUnknownObjectivesAreRefused) {
   text.replace(text.find("objectives: [IAE, TVu]"), 22, "objectives: [IAE, IAE]");
   WriteText(recipe, text);
   ExpectRefused("family", {recipe.string() + ":6: objectives[1]: the two objectives must differ"});
+  // A recipe there names no other file.
+  WriteText(recipe, "include: " + (root_ / "secret.yaml").string() + "\n" + text);
+  ExpectRefused("family", {recipe.string() + ":1: include: a results directory's recipe.yaml is resolved"});
 }
 
 TEST_F(CompareValidation, SummaryJsonOfTheWrongTypesNamesTheFileAndTheKey) {
