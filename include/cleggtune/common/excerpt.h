@@ -1,8 +1,8 @@
 // Quoting text that came from a file in a message: bounded and printable.
 // An error about a 256 MiB line, a binary cell or a hostile name quotes at
 // most the first `max_bytes` bytes of it, with control characters (C0, DEL,
-// C1) and bytes that are not UTF-8 escaped, so that a message is one short line that cannot
-// move the terminal's cursor or inject lines into a log.
+// C1) and bytes that are not UTF-8 escaped, so that a message is one short
+// line that cannot move the terminal's cursor or inject lines into a log.
 #pragma once
 
 #include <cstddef>
@@ -15,8 +15,9 @@ namespace cleggtune {
 inline constexpr std::size_t kMessageExcerptBytes = 60;
 
 // `text` in single quotes, escaped (\n, \r, \t, \\, \', and \xNN for the
-// other control bytes and bytes that are not valid UTF-8), cut after `max_bytes` bytes of the input with
-// "..." and the total size: 'abc...' (268435456 bytes).
+// other control bytes and bytes that are not valid UTF-8), cut after
+// `max_bytes` bytes of the input with "..." and the total size:
+// 'abc...' (268435456 bytes).
 std::string QuoteExcerpt(std::string_view text, std::size_t max_bytes = kMessageExcerptBytes);
 
 // The same without quotes and without the size note: the escaped bytes only
