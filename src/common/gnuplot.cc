@@ -1,16 +1,14 @@
 #include "cleggtune/common/gnuplot.h"
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
-#include <sys/wait.h>
-
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/subprocess.h"
 
 namespace cleggtune {
 namespace fs = std::filesystem;
@@ -57,11 +55,27 @@ std::string PolishSvg(std::string svg, int width, int height) {
 
 }  // namespace
 
-bool GnuplotAvailable() {
-  return std::system("command -v gnuplot > /dev/null 2>&1") == 0;
+bool GnuplotAvailable() { return !FindExecutable("gnuplot").empty(); }
+
+std::string GnuplotVersion() {
+  if (!GnuplotAvailable()) return "";
+  std::string out;
+  ChildOptions options;
+  options.captured = &out;
+  try {
+    const ChildResult r = RunChild({"gnuplot", "--version"}, options);
+    if (!r.exited || r.exit_code != 0) return "";
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::runtime_error&) {
+    return "";  // found but not runnable: as if not there
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
 }
 
 void DrawFigure(const Figure& figure) {
+  ThrowIfCancelled();
   std::random_device rd;
   const fs::path dir = fs::temp_directory_path() /
                        ("cleggtune-plot-" + std::to_string(rd()) + std::to_string(rd()));
@@ -100,10 +114,19 @@ void DrawFigure(const Figure& figure) {
   text.replace(text.rfind(replot), replot.size(), figure.body + "\n");
   std::ofstream(dir / "figure.gp") << text;
 
-  const std::string cmd = "gnuplot " + Quote((dir / "figure.gp").string()) + " > " +
-                          Quote((dir / "gnuplot.log").string()) + " 2>&1";
-  const int status = std::system(cmd.c_str());
-  if (status != 0 || !fs::exists(svg) || !fs::exists(png) || fs::file_size(png) == 0) {
+  // No shell; in our process group, so that a Ctrl-C stops gnuplot and us
+  // (RunChild throws Cancelled then, and the targets stay untouched).
+  ChildOptions options;
+  options.output_path = (dir / "gnuplot.log").string();
+  ChildResult result;
+  try {
+    result = RunChild({"gnuplot", (dir / "figure.gp").string()}, options);
+  } catch (const Cancelled&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("gnuplot failed for " + figure.stem + ": " + e.what());
+  }
+  if (!result.exited || result.exit_code != 0 || !fs::exists(svg) || !fs::exists(png) || fs::file_size(png) == 0) {
     throw std::runtime_error("gnuplot failed for " + figure.stem + ": " +
                              ReadAll(dir / "gnuplot.log"));
   }

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sundials/sundials_config.h>
 
+#include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "common/json_output.h"
 
@@ -159,16 +160,6 @@ json MonteCarloJson(const MonteCarloResult& mc, const MonteCarloOptions& o, bool
   return j;
 }
 
-std::string Run(const char* cmd) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd, "r"), pclose);
-  if (!pipe) return "";
-  std::string out;
-  std::array<char, 256> buf;
-  while (fgets(buf.data(), static_cast<int>(buf.size()), pipe.get())) out += buf.data();
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
-}
-
 // ---- comparison ----
 
 // "versions": tables.json carries them since the run_info moved out; a
@@ -237,7 +228,7 @@ std::vector<std::pair<std::string, std::string>> Versions() {
 #elif defined(__GNUC__)
   v.emplace_back("compiler", std::string("g++ ") + __VERSION__);
 #endif
-  const std::string gp = Run("gnuplot --version 2>/dev/null");
+  const std::string gp = GnuplotVersion();
   v.emplace_back("gnuplot", gp.empty() ? "not found" : gp);
   return v;
 }

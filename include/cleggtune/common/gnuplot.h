@@ -18,12 +18,19 @@ struct Figure {
   std::vector<std::pair<std::string, std::string>> data;
 };
 
-// True when a gnuplot executable is on PATH.
+// True when a gnuplot executable is on PATH (searched directly: no shell).
 bool GnuplotAvailable();
 
-// Draws the figure to stem.svg and stem.png. Throws std::runtime_error with
-// gnuplot's stderr when gnuplot fails or is missing; the targets are then
-// untouched.
+// `gnuplot --version` ("gnuplot 5.4 patchlevel 4"), or "" when there is no
+// gnuplot or it fails. Throws Cancelled on Ctrl-C.
+std::string GnuplotVersion();
+
+// Draws the figure to stem.svg and stem.png (gnuplot run through RunChild,
+// common/subprocess.h). Throws std::runtime_error with gnuplot's stderr when
+// gnuplot fails or is missing, and Cancelled when the cancellation flag is
+// set before or while gnuplot runs or gnuplot died of SIGINT: the targets
+// are then untouched. Callers that turn a failed figure into a note must let
+// Cancelled through.
 void DrawFigure(const Figure& figure);
 
 }  // namespace cleggtune
