@@ -148,8 +148,14 @@ int RunMain(int argc, char** argv, cleggtune::DistributedSession* session, std::
           }
         }
         const int code = action();
-        // A command that finished its work although Ctrl-C came still says so.
-        if (code == 0 && cleggtune::CancellationRequested()) return CancelledExitCode();
+        // A command that finished its work although Ctrl-C came (after its
+        // last check, just before its commit) still says so.
+        if (code == 0 && cleggtune::CancellationRequested()) {
+          EndProgress();
+          std::cerr << "interrupted: after the command had finished (its results are whole)\n";
+          *error = "interrupted";
+          return CancelledExitCode();
+        }
         return code;
       }
     }

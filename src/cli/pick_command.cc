@@ -4,10 +4,12 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cleggtune/report/sensitivity_report.h"
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/tuning/pick.h"
@@ -76,12 +78,10 @@ int RunPick(const PickArgs& args) {
     sens_dir.emplace(OutputDirectory::Open(sens_out, "pick --sensitivity"));
     sens_dir->CheckTargets(SensitivityResultFiles());
   }
-  WriteFileAtomic(args.out, PickStudyYaml(pick, args.command_line));
-  if (!args.ros2_node.empty()) WriteFileAtomic(ros2_path, Ros2ParamsYaml(pick, args.ros2_node));
-
-  std::cout << PickSummaryText(pick) << "wrote " << args.out;
-  if (!args.ros2_node.empty()) std::cout << " and " << ros2_path << " (node " << args.ros2_node << ")";
-  std::cout << "\n";
+  // The sensitivity study (long) runs before anything is written: a Ctrl-C
+  // during it, or during its figures, leaves every target as it was.
+  std::optional<SensitivityResult> sensitivity;
+  std::optional<OutputDirectory::Transaction> files;
 
   if (sens_dir) {
     SensitivityOptions options;
@@ -102,11 +102,20 @@ int RunPick(const PickArgs& args) {
     StudyConfig study = pick.study;
     study.scenario.name = pick.study.scenario.name + "_pick";
     study.controllers = {pick.controller};
-    SensitivityResult result = RunSensitivity(study, options);
-    OutputDirectory::Transaction files = sens_dir->Begin();
-    WriteSensitivity(result, files);
-    files.Commit();
-    std::cout << SensitivityTable(result) << "wrote " << sens_out << "/ (" << result.figures << ")\n";
+    sensitivity = RunSensitivity(study, options);
+    files.emplace(sens_dir->Begin());
+    WriteSensitivity(*sensitivity, *files);
+  }
+  ThrowIfCancelled();
+  WriteFileAtomic(args.out, PickStudyYaml(pick, args.command_line));
+  if (!args.ros2_node.empty()) WriteFileAtomic(ros2_path, Ros2ParamsYaml(pick, args.ros2_node));
+
+  std::cout << PickSummaryText(pick) << "wrote " << args.out;
+  if (!args.ros2_node.empty()) std::cout << " and " << ros2_path << " (node " << args.ros2_node << ")";
+  std::cout << "\n";
+  if (files) {
+    files->Commit();
+    std::cout << SensitivityTable(*sensitivity) << "wrote " << sens_out << "/ (" << sensitivity->figures << ")\n";
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/config/study_config.h"
@@ -62,6 +63,7 @@ int RunSensitivityCommand(const SensitivityArgs& args) {
   SensitivityResult result = RunSensitivity(study, options);
   OutputDirectory::Transaction files = dir.Begin();
   WriteSensitivity(result, files, !args.no_figure);
+  ThrowIfCancelled();  // Ctrl-C: nothing is committed
   files.Commit();
   std::cout << "study " << study.scenario.name << " (" << args.study << ")\n"
             << SensitivityTable(result) << "wrote " << out_dir << "/ (report.md, sensitivity.csv, sensitivity.json; "

@@ -6,10 +6,16 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/ident/platform_simulation.h"
 
 namespace cleggtune {
 namespace {
+
+// The loops over the samples (up to 1e8 of them) poll the flag every 4096.
+inline void PollCancellation(std::size_t k) {
+  if ((k & 4095u) == 0) ThrowIfCancelled();
+}
 
 // Feedback taps (1-based bit positions) of maximum-length Fibonacci LFSRs,
 // orders 2..20 (primitive polynomials; the period is checked in the tests).
@@ -138,6 +144,7 @@ std::vector<double> SampleSignal(const ExcitationSignal& s, const std::vector<do
       std::vector<double> raw(t.size(), 0.0);
       double peak = 0.0;
       for (std::size_t k = 0; k < t.size(); ++k) {
+        PollCancellation(k);
         double v = 0.0;
         for (int i = 0; i < K; ++i) {
           const double phi = -std::numbers::pi * (i + 1) * i / K;
@@ -214,6 +221,7 @@ ExcitationResult GenerateExcitation(const ExcitationConfig& c) {
   const bool finite = SimulatePlatform<double, double>(
       c.B.data(), c.u0, c.omega0, log, n, InputHold::kZeroOrderHold, max_step,
       [&](std::size_t k, double u, double omega) {
+        PollCancellation(k);
         r.u_true[k] = u;
         r.omega_true[k] = omega;
       });

@@ -542,6 +542,7 @@ std::size_t WriteExcite(const ExciteResult& result, const std::string& output) {
   const std::filesystem::path parent = std::filesystem::path(output).parent_path();
   if (!parent.empty()) EnsureDirectory(parent.string());
   const std::string csv = ExciteLogCsv(result.study, result.excitation);
+  ThrowIfCancelled();  // a Ctrl-C while the log was formatted: the previous log stays
   WriteFileAtomic(output, csv);
   return csv.size();
 }
@@ -571,6 +572,8 @@ std::vector<std::string> WriteIdentify(OutputDirectory& out, const IdentifyResul
       if (result.residual_analysis.computed) {
         DrawFigure(ResidualFigure(run.StagedPath("resid"), result.residual_analysis));
       }
+    } catch (const Cancelled&) {
+      throw;  // Ctrl-C while gnuplot ran: nothing is committed
     } catch (const std::exception& e) {
       figure_note = "(figure failed: gnuplot reported an error)";
       notes.push_back(std::string("fit figure not written: ") + e.what());

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/plot_data.h"
@@ -283,6 +284,8 @@ void WriteSensitivity(SensitivityResult& r, OutputDirectory::Transaction& files,
         DrawFigure(BoxFigure(r, files.StagedPath("boxplot")));
         r.figures += ", boxplot.svg, boxplot.png";
       }
+    } catch (const Cancelled&) {
+      throw;  // Ctrl-C while gnuplot ran: nothing is committed
     } catch (const std::exception& e) {
       r.figures = std::string("not drawn: ") + e.what();
     }

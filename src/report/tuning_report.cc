@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/csv.h"
 #include "cleggtune/common/document.h"
 #include "cleggtune/common/file_name.h"
@@ -683,6 +684,10 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
   if (any_nominal) files.Write("evaluations_nominal.csv", NominalEvaluationsCsv(res));
   if (!draw_figure) {
     res.figure = "not drawn (disabled)";
+  } else if (res.status == SearchStatus::kInterrupted && CancellationRequested()) {
+    // The set of a study stopped by Ctrl-C is committed at once, without
+    // running gnuplot (which would see the flag and end the workflow).
+    res.figure = "not drawn (interrupted: --resume draws it)";
   } else if (!GnuplotAvailable()) {
     res.figure = "not drawn: gnuplot not found on PATH";
   } else {
@@ -693,6 +698,8 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
         DrawFigure(RobustFigure(res, files.StagedPath("robust")));
         res.figure += ", robust.svg, robust.png";
       }
+    } catch (const Cancelled&) {
+      throw;  // Ctrl-C while gnuplot ran: nothing is committed
     } catch (const std::exception& e) {
       res.figure = std::string("not drawn: ") + e.what();
     }

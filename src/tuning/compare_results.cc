@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
 #include "cleggtune/common/file_name.h"
@@ -317,12 +318,15 @@ void WriteComparison(ComparisonResult& r, const CompareOptions& options) {
     try {
       DrawFigure(ComparisonFigure(comparisons, titles, set.StagedPath("fronts")));
       r.figure = "fronts.svg, fronts.png";
+    } catch (const Cancelled&) {
+      throw;  // Ctrl-C while gnuplot ran: nothing is committed
     } catch (const std::exception& e) {
       r.figure = std::string("not drawn: ") + e.what();
     }
   }
   set.Write("report.md", ComparisonReport(r));
   set.Write("comparison.json", ComparisonJson(r) + "\n");
+  ThrowIfCancelled();  // Ctrl-C: nothing is committed
   set.Commit();
 }
 
