@@ -62,8 +62,22 @@ int RunTune(const TuneArgs& args) {
   std::string current;
   std::size_t index = 0;
   double offset = 0.0, last_queries = 0.0, controller_start = 0.0;
+  std::string last_phase;
   options.on_progress = [&](const std::string& controller, const SearchProgress& p) {
     const double t = printer.Now();
+    // A robust study's nominal comparison (after its controller's search):
+    // its own evaluations, outside the study's budget and time estimate.
+    if (p.phase.rfind("nominal comparison", 0) == 0) {
+      std::ostringstream line;
+      line << controller << " (" << index + 1 << "/" << std::max(controllers, index + 1) << "): " << p.phase;
+      if (p.budget > 0) line << ", " << p.queries << "/" << p.budget << " evaluations";
+      line << ", front " << p.front_size << " points";
+      if (p.phase != last_phase) printer.Flush();
+      printer.Print(line.str(), p.phase != last_phase);  // each step's first line is always shown
+      last_phase = p.phase;
+      return;
+    }
+    last_phase = p.phase;
     const bool first_of_controller = controller != current;
     if (first_of_controller) {
       printer.Flush();  // the previous controller's last state
@@ -90,9 +104,18 @@ int RunTune(const TuneArgs& args) {
     printer.Print(line.str(), first_of_controller);
   };
 
+  const std::string resume_hint =
+      "cleggtune tune " + args.study + " --resume" + (args.out.empty() ? "" : " --out " + args.out);
   TuningStudyResult result;
   try {
     result = RunTuningStudy(study, options);
+  } catch (const Cancelled&) {
+    // Stopped while the results were written: the previous set is whole,
+    // and evaluations.csv holds every evaluation made.
+    printer.Flush();
+    cli::EndProgress();
+    std::cerr << "note: every evaluation made is in evaluations.csv: continue with `" << resume_hint << "`\n";
+    throw;
   } catch (...) {
     cli::EndProgress();
     throw;
@@ -114,8 +137,7 @@ int RunTune(const TuneArgs& args) {
               << "summary.json, report.md, report.html, knee.yaml; figure: " << result.figure << ")\n";
   }
   if (result.status == SearchStatus::kInterrupted) {
-    std::cerr << "interrupted: continue with `cleggtune tune " << args.study << " --resume"
-              << (args.out.empty() ? "" : " --out " + args.out) << "`\n";
+    std::cerr << "interrupted: continue with `" << resume_hint << "`\n";
     if (CancellationRequested()) return 130;
   }
   return 0;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -16,6 +17,7 @@
 
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/byte_codec.h"
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/input_file.h"
@@ -86,13 +88,28 @@ SampledPoint Sampled(const RobustClosedLoopProblem& problem, const ControllerCon
 // The nominal front of a robust study's controller (the same recipe on the
 // scenario's B, its own cache: not in evaluations.csv's archive) and its
 // points under the plant samples.
+//
+// Ctrl-C in either step ends it with nominal_search.status kInterrupted
+// (the caller then drops the comparison and commits the interrupted set, as
+// for an interruption of the main search; --resume computes it again).
 RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const RobustClosedLoopProblem& robust,
                                     const FrontSearchOptions& options, const ControllerTuning& c,
-                                    const std::vector<std::string>& metric_names) {
+                                    const std::vector<std::string>& metric_names,
+                                    const std::function<void(const SearchProgress&)>& on_progress) {
   RobustComparison out;
   FrontSearchOptions so = options;
   so.max_new_evaluations = -1;  // --stop-after counts the robust evaluations
-  out.nominal_search = SearchFront(nominal, so);
+  FrontSearchCallbacks callbacks;
+  const auto progress = [&](SearchProgress p, const std::string& step) {
+    if (!on_progress) return;
+    p.phase = "nominal comparison: " + step;
+    on_progress(p);
+  };
+  // A line before the first round: the phase is visible as soon as it starts.
+  progress(SearchProgress{"", 0, so.max_evaluations, 0, 0}, "search");
+  callbacks.on_progress = [&](const SearchProgress& p) { progress(p, p.phase); };
+  out.nominal_search = SearchFront(nominal, so, nullptr, callbacks);
+  if (out.nominal_search.status == SearchStatus::kInterrupted) return out;
   for (std::size_t k : out.nominal_search.front) {
     out.nominal_front.push_back(MakePoint(nominal, out.nominal_search, k));
     if (out.nominal_search.knee && *out.nominal_search.knee == k) out.nominal_knee = out.nominal_front.size() - 1;
@@ -106,14 +123,24 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
     SampledPoint& point = out.nominal_sampled[k];
     jobs[k].cost = 1.0;
     jobs[k].run = [&, k](TaskContext&) {
+      if (CancellationRequested()) return;  // the comparison is dropped (below)
       out.nominal_sampled[k] = Sampled(robust, out.nominal_front[k].controller, so.constraints, metric_names);
     };
     jobs[k].result = [&point](ByteCodec& c) { CodeAll(c, point.evaluation, point.feasible); };
   }
+  SearchProgress sampling;  // no budget: a step of its own
+  sampling.front_size = out.nominal_front.size();
+  progress(sampling, "the front under the " + std::to_string(robust.batch().size()) + " plant samples");
   RunSpec spec;
   spec.threads = so.threads;
-  spec.stop_on_cancel = true;  // Ctrl-C: Cancelled once the running points return, as ParallelFor
+  // Ctrl-C: the points not yet started return at once, and the study ends
+  // as interrupted (not with Cancelled, which would commit nothing).
+  spec.stop_on_cancel = false;
   (so.executor ? *so.executor : ProcessExecutor()).Run(jobs, spec);
+  if (CancellationRequested()) {
+    out.nominal_search.status = SearchStatus::kInterrupted;
+    return out;
+  }
   // Both fronts in the statistic's units, on the normalisation of their union.
   const auto objective = [&](const Evaluation& e, int i) { return MetricOf(metric_names, e.metrics, so.objectives[static_cast<std::size_t>(i)]); };
   std::vector<ObjectivePoint> sampled;
@@ -483,8 +510,14 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
       const auto& robust_problem = static_cast<const RobustClosedLoopProblem&>(problem);
       c.configured_sampled = Sampled(robust_problem, c.configured, base.constraints, res.metric_names);
       if (t.recipe.robust->nominal_front && c.search.status != SearchStatus::kInterrupted) {
-        c.robust = CompareWithNominal(*nominal_problems[i], robust_problem, so, c, res.metric_names);
-        if (c.robust->nominal_search.status == SearchStatus::kInterrupted) res.status = SearchStatus::kInterrupted;
+        std::function<void(const SearchProgress&)> nominal_progress;
+        if (opt.on_progress) nominal_progress = [&](const SearchProgress& p) { opt.on_progress(name, p); };
+        c.robust = CompareWithNominal(*nominal_problems[i], robust_problem, so, c, res.metric_names, nominal_progress);
+        if (c.robust->nominal_search.status == SearchStatus::kInterrupted) {
+          // As when the main search is interrupted: no comparison in the set.
+          c.robust.reset();
+          res.status = SearchStatus::kInterrupted;
+        }
       }
     }
     c.wall_ms = NowMs() - c0;
@@ -493,6 +526,10 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
       res.status = SearchStatus::kTimeLimit;
     res.controllers.push_back(std::move(c));
   }
+
+  // A Ctrl-C after the last search (during a configured run or a nominal
+  // comparison) leaves cancelled runs in the result: an interrupted study.
+  if (CancellationRequested()) res.status = SearchStatus::kInterrupted;
 
   // Comparison on the common reference point.
   std::vector<std::vector<ObjectivePoint>> fronts;
@@ -560,6 +597,10 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   WriteTuningResults(res, opt.draw_figure, final_set);
   res.wall_ms = NowMs() - t0;
   final_set.Write("summary.json", TuningJson(res) + "\n");
+  // An interrupted study is committed as such (the flag is set then); a
+  // Ctrl-C while the results of a completed one were written commits
+  // nothing (evaluations.csv keeps every evaluation for --resume).
+  if (res.status != SearchStatus::kInterrupted) ThrowIfCancelled();
   final_set.Commit();
   return res;
 }
