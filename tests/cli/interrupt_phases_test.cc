@@ -121,13 +121,13 @@ void CtrlC(const Job& job) { ::kill(-job.pid, SIGINT); }
 
 bool Alive(pid_t pid) { return pid > 0 && ::kill(pid, 0) == 0; }
 
-// Every entry under `dir` (but the lock, which holds the pid of its holder):
+// Every entry under `dir` (but the locks, which hold the pid of their holder):
 // files with their bytes, links with their targets, directories.
 std::map<std::string, std::string> Snapshot(const fs::path& dir) {
   std::map<std::string, std::string> out;
   for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator(); ++it) {
     const std::string name = fs::relative(it->path(), dir).string();
-    if (name == ".cleggtune.lock") continue;
+    if (it->path().filename() == ".cleggtune.lock") continue;
     if (it->is_symlink()) out[name] = "link to " + fs::read_symlink(it->path()).string();
     else if (it->is_directory()) out[name] = "directory";
     else out[name] = ReadText(it->path());
@@ -180,7 +180,13 @@ class InterruptPhases : public ::testing::Test {
     if (!also_on_stderr.empty()) {
       EXPECT_CONTAINS(job.err_text, also_on_stderr);
     }
-    EXPECT_EQ(Snapshot(out), before) << "the previous set changed";
+    const std::map<std::string, std::string> after = Snapshot(out);
+    for (const auto& [name, text] : before) {
+      const auto it = after.find(name);
+      if (it == after.end()) ADD_FAILURE() << name << " was removed";
+      else EXPECT_TRUE(it->second == text) << name << " changed";
+    }
+    for (const auto& [name, text] : after) EXPECT_TRUE(before.count(name)) << name << " is new";
     EXPECT_FALSE(Alive(gnuplot)) << "gnuplot (pid " << gnuplot << ") was left running";
     if (Alive(gnuplot)) ::kill(gnuplot, SIGKILL);
   }
@@ -223,6 +229,56 @@ TEST_F(InterruptPhases, SensitivityDuringGnuplotExits130AndKeepsThePreviousSet) 
   const Output first = Cli("sensitivity '" + study.string() + "' --no-figure --out '" + out.string() + "'");
   ASSERT_EQ(first.code, 0) << first.err;
   ExpectCtrlCDuringGnuplotKeepsThePreviousSet({"sensitivity", study.string(), "--out", out.string()}, out);
+}
+
+TEST_F(InterruptPhases, CompareDuringGnuplotExits130AndKeepsThePreviousSet) {
+  const std::string study = kSource + "/studies/pareto_ci.yaml";
+  const fs::path tuned = dir_ / "tuned", out = dir_ / "out";
+  ASSERT_EQ(Cli("tune " + study + " --evaluations 20 --no-figure --out '" + tuned.string() + "'").code, 0);
+  const Output first = Cli("compare '" + tuned.string() + "' --no-figure --out '" + out.string() + "'");
+  ASSERT_EQ(first.code, 0) << first.err;
+  ExpectCtrlCDuringGnuplotKeepsThePreviousSet({"compare", tuned.string(), "--out", out.string()}, out);
+}
+
+TEST_F(InterruptPhases, PickSensitivityDuringGnuplotExits130AndWritesNeitherThePickNorItsStudy) {
+  const std::string study = kSource + "/studies/pareto_ci.yaml";
+  const fs::path tuned = dir_ / "tuned", picks = dir_ / "picks";
+  ASSERT_EQ(Cli("tune " + study + " --evaluations 20 --no-figure --out '" + tuned.string() + "'").code, 0);
+  const std::string pick = "pick '" + tuned.string() + "' --controller SMC --out '" + (picks / "smc.yaml").string() +
+                           "' --ros2-params smc_node --sensitivity";
+  const Output first = Cli(pick + " --rank 1");
+  ASSERT_EQ(first.code, 0) << first.err;
+  // Another row: a pick that finished would change both files.
+  ExpectCtrlCDuringGnuplotKeepsThePreviousSet({"pick", tuned.string(), "--controller", "SMC", "--out",
+                                               (picks / "smc.yaml").string(), "--ros2-params", "smc_node",
+                                               "--sensitivity", "--rank", "2"},
+                                              picks);
+}
+
+TEST_F(InterruptPhases, ReproduceDuringGnuplotExits130AndKeepsThePreviousSet) {
+  // A short reproduction (tests/report's short study): seconds of work.
+  const fs::path study = Write("short.yaml", R"(name: short_repro
+simulation: {sample_time: 0.01, duration: 4, integrator: {method: erk, rtol: 1.0e-8, atol: 1.0e-10}}
+reference: {type: inclined_square, side: 0.2, tilt_deg: 20, edge_time: 1}
+disturbances:
+  - {start: 1.5, end: 1.7, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
+controllers:
+  - {name: SMC, type: smc, lambda1: 10, kD: 1, delta: 0.2}
+  - {name: SMC+Clegg, type: smc_clegg, lambda1: 10, kD: 1, delta: 0.2, K_Cl: 0.5}
+reproduce:
+  integrator: study
+  tail_window: 1
+  stability_map: {lambda1: {min: 1, max: 100, points: 4}, kD: {min: 0.1, max: 10, points: 3}}
+  k_cl: [0, 0.5, 1]
+  sample_times: [0.01, 0.02]
+  noise_levels: [0, 1.0e-3]
+  saturation: {levels: [0, 0.5]}
+  monte_carlo: {runs: 4, band: 0.2, seed: 3}
+)");
+  const fs::path out = dir_ / "out";
+  const Output first = Cli("reproduce '" + study.string() + "' --no-figures --out '" + out.string() + "'");
+  ASSERT_EQ(first.code, 0) << first.err;
+  ExpectCtrlCDuringGnuplotKeepsThePreviousSet({"reproduce", study.string(), "--out", out.string()}, out);
 }
 
 // ---- a robust study interrupted in its nominal comparison -------------------
