@@ -136,8 +136,13 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
   // Ctrl-C: the points not yet started return at once, and the study ends
   // as interrupted (not with Cancelled, which would commit nothing).
   spec.stop_on_cancel = false;
-  (so.executor ? *so.executor : ProcessExecutor()).Run(jobs, spec);
-  if (CancellationRequested()) {
+  TaskExecutor& executor = so.executor ? *so.executor : ProcessExecutor();
+  executor.Run(jobs, spec);
+  // Every rank of a distributed study decides alike (the flag reaches the
+  // ranks at different times): stopped if it was seen anywhere.
+  bool stopped = CancellationRequested();
+  for (const std::string& f : executor.AllGather(std::string(1, stopped ? '1' : '0'))) stopped = stopped || f == "1";
+  if (stopped) {
     out.nominal_search.status = SearchStatus::kInterrupted;
     return out;
   }
