@@ -161,6 +161,27 @@ class InterruptPhases : public ::testing::Test {
     return dir_ / name;
   }
   Output Cli(const std::string& args) { return RunCli(args, dir_); }
+  // A short reproduction (tests/report's short study): seconds of work.
+  fs::path ShortReproduceStudy() {
+    return Write("short.yaml", R"(name: short_repro
+simulation: {sample_time: 0.01, duration: 4, integrator: {method: erk, rtol: 1.0e-8, atol: 1.0e-10}}
+reference: {type: inclined_square, side: 0.2, tilt_deg: 20, edge_time: 1}
+disturbances:
+  - {start: 1.5, end: 1.7, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
+controllers:
+  - {name: SMC, type: smc, lambda1: 10, kD: 1, delta: 0.2}
+  - {name: SMC+Clegg, type: smc_clegg, lambda1: 10, kD: 1, delta: 0.2, K_Cl: 0.5}
+reproduce:
+  integrator: study
+  tail_window: 1
+  stability_map: {lambda1: {min: 1, max: 100, points: 4}, kD: {min: 0.1, max: 10, points: 3}}
+  k_cl: [0, 0.5, 1]
+  sample_times: [0.01, 0.02]
+  noise_levels: [0, 1.0e-3]
+  saturation: {levels: [0, 0.5]}
+  monte_carlo: {runs: 4, band: 0.2, seed: 3}
+)");
+  }
 
   // Runs ARGS with the fake gnuplot first on PATH, sends Ctrl-C once it
   // runs, and checks: exit code 130, `out` exactly as before, no gnuplot left.
@@ -189,6 +210,27 @@ class InterruptPhases : public ::testing::Test {
     for (const auto& [name, text] : after) EXPECT_TRUE(before.count(name)) << name << " is new";
     EXPECT_FALSE(Alive(gnuplot)) << "gnuplot (pid " << gnuplot << ") was left running";
     if (Alive(gnuplot)) ::kill(gnuplot, SIGKILL);
+  }
+  // Runs ARGS and sends Ctrl-C when `line` appears on its stderr, with the
+  // fake gnuplot first on PATH as a barrier: whichever later phase the
+  // signal reaches (the rest of the computation, the figures), it is one
+  // before the commit. Checks exit 130 and `out` exactly as before.
+  void ExpectCtrlCOnProgressKeepsThePreviousSet(const std::vector<std::string>& args, const fs::path& out,
+                                                const std::string& line) {
+    const std::map<std::string, std::string> before = Snapshot(out);
+    ASSERT_FALSE(before.empty());
+    Job job = Start(args, dir_ / "bin", dir_ / "stdout.txt");
+    ASSERT_GT(job.pid, 0);
+    const bool seen = WaitFor(job, [&](const Job& j) { return j.err_text.find(line) != std::string::npos; });
+    if (seen) CtrlC(job);
+    const int code = Finish(job);
+    ASSERT_TRUE(seen) << "no '" << line << "'; exit " << code << ": " << job.err_text;
+    EXPECT_EQ(code, 130) << job.err_text;
+    EXPECT_CONTAINS(job.err_text, "interrupted");
+    EXPECT_TRUE(Snapshot(out) == before) << "the previous set changed";
+    if (!job.gnuplot_text.empty()) {
+      EXPECT_FALSE(Alive(static_cast<pid_t>(std::stol(job.gnuplot_text)))) << "gnuplot was left running";
+    }
   }
   fs::path dir_;
 };
@@ -256,29 +298,30 @@ TEST_F(InterruptPhases, PickSensitivityDuringGnuplotExits130AndWritesNeitherTheP
 }
 
 TEST_F(InterruptPhases, ReproduceDuringGnuplotExits130AndKeepsThePreviousSet) {
-  // A short reproduction (tests/report's short study): seconds of work.
-  const fs::path study = Write("short.yaml", R"(name: short_repro
-simulation: {sample_time: 0.01, duration: 4, integrator: {method: erk, rtol: 1.0e-8, atol: 1.0e-10}}
-reference: {type: inclined_square, side: 0.2, tilt_deg: 20, edge_time: 1}
-disturbances:
-  - {start: 1.5, end: 1.7, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
-controllers:
-  - {name: SMC, type: smc, lambda1: 10, kD: 1, delta: 0.2}
-  - {name: SMC+Clegg, type: smc_clegg, lambda1: 10, kD: 1, delta: 0.2, K_Cl: 0.5}
-reproduce:
-  integrator: study
-  tail_window: 1
-  stability_map: {lambda1: {min: 1, max: 100, points: 4}, kD: {min: 0.1, max: 10, points: 3}}
-  k_cl: [0, 0.5, 1]
-  sample_times: [0.01, 0.02]
-  noise_levels: [0, 1.0e-3]
-  saturation: {levels: [0, 0.5]}
-  monte_carlo: {runs: 4, band: 0.2, seed: 3}
-)");
+  const fs::path study = ShortReproduceStudy();
   const fs::path out = dir_ / "out";
   const Output first = Cli("reproduce '" + study.string() + "' --no-figures --out '" + out.string() + "'");
   ASSERT_EQ(first.code, 0) << first.err;
   ExpectCtrlCDuringGnuplotKeepsThePreviousSet({"reproduce", study.string(), "--out", out.string()}, out);
+}
+
+// ---- Ctrl-C in the computation, on a progress line -------------------------
+
+TEST_F(InterruptPhases, IdentifyDuringItsFitExits130AndKeepsThePreviousSet) {
+  const std::string study = kSource + "/studies/identify_platform.yaml";
+  const fs::path out = dir_ / "out";
+  const Output first = Cli("identify " + study + " --out '" + out.string() + "'");
+  ASSERT_EQ(first.code, 0) << first.err;
+  ExpectCtrlCOnProgressKeepsThePreviousSet({"identify", study, "--out", out.string()}, out, "output error (pass 1)");
+}
+
+TEST_F(InterruptPhases, ReproduceDuringItsRunsExits130AndKeepsThePreviousSet) {
+  const fs::path study = ShortReproduceStudy();
+  const fs::path out = dir_ / "out";
+  const Output first = Cli("reproduce '" + study.string() + "' --no-figures --out '" + out.string() + "'");
+  ASSERT_EQ(first.code, 0) << first.err;
+  ExpectCtrlCOnProgressKeepsThePreviousSet({"reproduce", study.string(), "--out", out.string()}, out,
+                                           "reproduce short_repro (");
 }
 
 // ---- a robust study interrupted in its nominal comparison -------------------
