@@ -2,11 +2,8 @@
 
 #include <sys/utsname.h>
 
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <iomanip>
-#include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
