@@ -326,6 +326,26 @@ TEST_F(InterruptPhases, ReproduceDuringItsRunsExits130AndKeepsThePreviousSet) {
 
 // ---- a robust study interrupted in its nominal comparison -------------------
 
+TEST_F(InterruptPhases, TuneStoppedInItsSearchCommitsAnInterruptedSetWithTheResumeHint) {
+  const std::string study = kSource + "/studies/pareto_ci.yaml";
+  const fs::path out = dir_ / "out";
+  // Figures on, the fake gnuplot on PATH: the interrupted set is committed
+  // without running it.
+  Job job = Start({"tune", study, "--out", out.string()}, dir_ / "bin", dir_ / "stdout.txt");
+  ASSERT_GT(job.pid, 0);
+  // The first round's line: the search (1000 evaluations) has just begun.
+  const bool started = WaitFor(job, [](const Job& j) { return j.err_text.find("SMC (1/2): design") != std::string::npos; });
+  if (started) CtrlC(job);
+  const int code = Finish(job);
+  ASSERT_TRUE(started) << "exit " << code << ": " << job.err_text;
+  EXPECT_EQ(code, 130) << job.err_text;
+  EXPECT_CONTAINS(job.err_text, "interrupted: continue with `cleggtune tune " + study + " --resume --out " +
+                                    out.string() + "`");
+  EXPECT_EQ(nlohmann::json::parse(ReadText(out / "summary.json"))["status"], "interrupted");
+  EXPECT_CONTAINS(ReadText(out / "summary.json"), "not drawn (interrupted");
+  EXPECT_EQ(job.gnuplot_text, "") << "gnuplot ran";
+}
+
 TEST_F(InterruptPhases, RobustStudyStoppedInItsNominalComparisonCommitsAnInterruptedSetThatResumeCompletes) {
   const std::string study = kSource + "/studies/robust_ci.yaml";
   const fs::path whole = dir_ / "whole", cut = dir_ / "cut";
