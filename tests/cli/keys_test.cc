@@ -10,14 +10,26 @@
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"
 #include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace {
 namespace fs = std::filesystem;
 using cleggtune::testing_util::ReadText;
 using cleggtune::testing_util::RunCli;
 
+// Each test's own directory for the CLI's captured stderr: tests that
+// shared the temp directory itself raced on one stderr.txt under ctest -j.
+struct ScratchDir {
+  fs::path path = cleggtune::testing_util::FreshTestDirectory("cleggtune-keys");
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 TEST(Keys, DocsKeysMdIsTheGeneratedReference) {
-  const fs::path dir = fs::temp_directory_path();
+  const ScratchDir scratch;
+  const fs::path& dir = scratch.path;
   const auto o = RunCli("keys --markdown", dir);
   ASSERT_EQ(o.code, 0) << o.err;
   const std::string committed = ReadText(fs::path(CLEGGTUNE_SOURCE_DIR) / "docs/keys.md");
@@ -33,7 +45,8 @@ TEST(Keys, EveryKeyHasADoc) {
 }
 
 TEST(Keys, ASectionAloneAndAnUnknownSectionWithASuggestion) {
-  const fs::path dir = fs::temp_directory_path();
+  const ScratchDir scratch;
+  const fs::path& dir = scratch.path;
   auto o = RunCli("keys recipe", dir);
   EXPECT_EQ(o.code, 0) << o.err;
   EXPECT_NE(o.out.find("budget.evaluations"), std::string::npos);
@@ -46,7 +59,8 @@ TEST(Keys, ASectionAloneAndAnUnknownSectionWithASuggestion) {
 // The identification and excitation study keys come from their schema
 // declarations (ident_study.cc), each section alone.
 TEST(Keys, IdentifyAndExciteSections) {
-  const fs::path dir = fs::temp_directory_path();
+  const ScratchDir scratch;
+  const fs::path& dir = scratch.path;
   auto o = RunCli("keys identify", dir);
   ASSERT_EQ(o.code, 0) << o.err;
   for (const char* key : {"logs", "logs[].path", "logs[].columns.t_command", "logs[].topics.odometry",
