@@ -286,6 +286,7 @@ TEST_F(InterruptPhases, PickSensitivityDuringGnuplotExits130AndWritesNeitherTheP
   const std::string study = kSource + "/studies/pareto_ci.yaml";
   const fs::path tuned = dir_ / "tuned", picks = dir_ / "picks";
   ASSERT_EQ(Cli("tune " + study + " --evaluations 20 --no-figure --out '" + tuned.string() + "'").code, 0);
+  fs::create_directories(picks);  // pick writes into an existing directory (a missing one is exit 2)
   const std::string pick = "pick '" + tuned.string() + "' --controller SMC --out '" + (picks / "smc.yaml").string() +
                            "' --ros2-params smc_node --sensitivity";
   const Output first = Cli(pick + " --rank 1");
