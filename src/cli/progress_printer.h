@@ -4,9 +4,11 @@
 // one a second, so that a long run does not flood the log.
 #pragma once
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <string>
 
 #include "cli/command.h"
@@ -26,6 +28,14 @@ class ProgressPrinter {
   // Draws `line` unless one was drawn less than the interval ago; `force`
   // (the last line of a phase) always draws.
   void Print(const std::string& line, bool force = false) {
+    if (StopsAt(line)) {
+      // The test hook below: the line is shown, then the process stops.
+      last_ = Now();
+      pending_.clear();
+      PrintProgress(line);
+      ::raise(SIGSTOP);
+      return;
+    }
     const double t = Now();
     if (!force && last_ >= 0 && t - last_ < interval_) {
       pending_ = line;
@@ -45,6 +55,19 @@ class ProgressPrinter {
   }
 
  private:
+  // A hook for the tests of interruptions: with CLEGGTUNE_STOP_ON_PROGRESS=TEXT
+  // in the environment, the first progress line that contains TEXT is drawn
+  // and the process then stops itself (SIGSTOP), so that a test can send its
+  // signal at exactly that point of the work and let it go on (SIGCONT),
+  // however loaded the machine. Unset (always, outside tests): no effect.
+  static bool StopsAt(const std::string& line) {
+    static const char* const text = std::getenv("CLEGGTUNE_STOP_ON_PROGRESS");
+    static bool stopped = false;
+    if (text == nullptr || *text == '\0' || stopped || line.find(text) == std::string::npos) return false;
+    stopped = true;
+    return true;
+  }
+
   std::string pending_;
   std::chrono::steady_clock::time_point start_;
   double interval_;

@@ -52,7 +52,8 @@ struct Job {
   std::string err_text, gnuplot_text;
 };
 
-Job Start(const std::vector<std::string>& args, const fs::path& bin_dir, const fs::path& stdout_path) {
+Job Start(const std::vector<std::string>& args, const fs::path& bin_dir, const fs::path& stdout_path,
+          const std::string& stop_on_progress = "") {
   int err[2], gp[2];
   if (::pipe2(err, O_CLOEXEC) != 0 || ::pipe2(gp, O_CLOEXEC) != 0) return {};
   const std::string path = bin_dir.string() + ":" + (std::getenv("PATH") ? std::getenv("PATH") : "/bin:/usr/bin");
@@ -69,6 +70,7 @@ Job Start(const std::vector<std::string>& args, const fs::path& bin_dir, const f
     ::dup2(err[1], 2);
     ::dup2(gp[1], kGnuplotFd);  // dup2 clears O_CLOEXEC: cleggtune and its children inherit it
     ::setenv("PATH", path.c_str(), 1);
+    if (!stop_on_progress.empty()) ::setenv("CLEGGTUNE_STOP_ON_PROGRESS", stop_on_progress.c_str(), 1);
     ::execv(cli.c_str(), argv.data());
     ::_exit(127);
   }
@@ -118,6 +120,20 @@ int Finish(Job& job) {
 }
 
 void CtrlC(const Job& job) { ::kill(-job.pid, SIGINT); }
+
+// For a job started with `stop_on_progress`: waits until it has stopped
+// itself at that progress line (false: it ended instead), then sends Ctrl-C
+// and lets it go on. The signal is handled before any more of its work.
+bool CtrlCWhereItStopped(const Job& job) {
+  int status = 0;
+  pid_t r;
+  while ((r = ::waitpid(job.pid, &status, WUNTRACED)) < 0 && errno == EINTR) {
+  }
+  if (r != job.pid || !WIFSTOPPED(status)) return false;
+  CtrlC(job);
+  ::kill(-job.pid, SIGCONT);
+  return true;
+}
 
 bool Alive(pid_t pid) { return pid > 0 && ::kill(pid, 0) == 0; }
 
@@ -332,11 +348,11 @@ TEST_F(InterruptPhases, TuneStoppedInItsSearchCommitsAnInterruptedSetWithTheResu
   const fs::path out = dir_ / "out";
   // Figures on, the fake gnuplot on PATH: the interrupted set is committed
   // without running it.
-  Job job = Start({"tune", study, "--out", out.string()}, dir_ / "bin", dir_ / "stdout.txt");
+  // The first round's line: the search (1000 evaluations) has just begun;
+  // the command stops itself there until the test has sent Ctrl-C.
+  Job job = Start({"tune", study, "--out", out.string()}, dir_ / "bin", dir_ / "stdout.txt", "SMC (1/2): design");
   ASSERT_GT(job.pid, 0);
-  // The first round's line: the search (1000 evaluations) has just begun.
-  const bool started = WaitFor(job, [](const Job& j) { return j.err_text.find("SMC (1/2): design") != std::string::npos; });
-  if (started) CtrlC(job);
+  const bool started = CtrlCWhereItStopped(job);
   const int code = Finish(job);
   ASSERT_TRUE(started) << "exit " << code << ": " << job.err_text;
   EXPECT_EQ(code, 130) << job.err_text;
@@ -354,11 +370,10 @@ TEST_F(InterruptPhases, RobustStudyStoppedInItsNominalComparisonCommitsAnInterru
   ASSERT_EQ(reference.code, 0) << reference.err;
 
   // Ctrl-C as soon as the first controller's nominal comparison starts.
-  Job job = Start({"tune", study, "--no-figure", "--out", cut.string()}, dir_ / "no-bin", dir_ / "stdout.txt");
+  Job job = Start({"tune", study, "--no-figure", "--out", cut.string()}, dir_ / "no-bin", dir_ / "stdout.txt",
+                  "nominal comparison");
   ASSERT_GT(job.pid, 0);
-  const bool started =
-      WaitFor(job, [](const Job& j) { return j.err_text.find("nominal comparison") != std::string::npos; });
-  if (started) CtrlC(job);
+  const bool started = CtrlCWhereItStopped(job);
   const int code = Finish(job);
   ASSERT_TRUE(started) << "no nominal comparison; exit " << code << ": " << job.err_text;
   EXPECT_EQ(code, 130) << job.err_text;
