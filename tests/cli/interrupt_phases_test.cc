@@ -28,6 +28,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "report/report_test_util.h"
 #include "test_util/cli_runner.h"
 #include "test_util/test_dir.h"
 
@@ -178,26 +179,7 @@ class InterruptPhases : public ::testing::Test {
   }
   Output Cli(const std::string& args) { return RunCli(args, dir_); }
   // A short reproduction (tests/report's short study): seconds of work.
-  fs::path ShortReproduceStudy() {
-    return Write("short.yaml", R"(name: short_repro
-simulation: {sample_time: 0.01, duration: 4, integrator: {method: erk, rtol: 1.0e-8, atol: 1.0e-10}}
-reference: {type: inclined_square, side: 0.2, tilt_deg: 20, edge_time: 1}
-disturbances:
-  - {start: 1.5, end: 1.7, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
-controllers:
-  - {name: SMC, type: smc, lambda1: 10, kD: 1, delta: 0.2}
-  - {name: SMC+Clegg, type: smc_clegg, lambda1: 10, kD: 1, delta: 0.2, K_Cl: 0.5}
-reproduce:
-  integrator: study
-  tail_window: 1
-  stability_map: {lambda1: {min: 1, max: 100, points: 4}, kD: {min: 0.1, max: 10, points: 3}}
-  k_cl: [0, 0.5, 1]
-  sample_times: [0.01, 0.02]
-  noise_levels: [0, 1.0e-3]
-  saturation: {levels: [0, 0.5]}
-  monte_carlo: {runs: 4, band: 0.2, seed: 3}
-)");
-  }
+  fs::path ShortReproduceStudy() { return Write("short.yaml", cleggtune::testing_util::kShortReproduceStudy); }
 
   // Runs ARGS with the fake gnuplot first on PATH, sends Ctrl-C once it
   // runs, and checks: exit code 130, `out` exactly as before, no gnuplot left.

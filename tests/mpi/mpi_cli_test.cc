@@ -27,6 +27,7 @@
 #include "mpi/mpi_util.h"
 #include "report/report_test_util.h"
 #include "test_util/cli_runner.h"
+#include "test_util/process_state.h"
 
 namespace cleggtune {
 namespace {
@@ -36,6 +37,8 @@ using testing_util::Background;
 using testing_util::Output;
 using testing_util::ReadText;
 using testing_util::RunCommand;
+using testing_util::ProcState;
+using testing_util::PendingOrRunning;
 
 const std::string kSource = CLEGGTUNE_SOURCE_DIR;
 const std::string kCi = kSource + "/studies/pareto_ci.yaml";
@@ -149,29 +152,6 @@ class MpiCli : public ::testing::Test {
       ASSERT_TRUE(state == 'T' || state == 0) << "rank " << r << " did not stop (state " << state << ")";
     }
     ASSERT_LT(DataRows(out / "evaluations.csv"), total) << "the study ended before it was frozen";
-  }
-
-  // /proc/PID/stat's state letter ('R', 'S', 'T', ...), 0 when PID is gone.
-  static char ProcState(pid_t pid) {
-    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-    std::string line;
-    if (!std::getline(stat, line)) return 0;
-    const std::size_t close = line.rfind(')');
-    return close == std::string::npos || close + 2 >= line.size() ? 0 : line[close + 2];
-  }
-
-  // Whether `signal` is pending for PID (thread or process-wide), or PID
-  // is no longer stopped (someone sent it SIGCONT) or gone.
-  static bool PendingOrRunning(pid_t pid, int signal) {
-    if (ProcState(pid) != 'T') return true;
-    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-    const unsigned long long bit = 1ULL << (signal - 1);
-    for (std::string line; std::getline(status, line);) {
-      if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0) {
-        if (std::stoull(line.substr(7), nullptr, 16) & bit) return true;
-      }
-    }
-    return false;
   }
 
   // The ranks' processes (the children of mpirun), by rank.

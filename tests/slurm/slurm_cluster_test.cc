@@ -31,6 +31,7 @@
 
 #include "mpi/mpi_util.h"
 #include "test_util/cli_runner.h"
+#include "test_util/process_state.h"
 
 namespace cleggtune {
 namespace {
@@ -39,6 +40,8 @@ using nlohmann::json;
 using testing_util::Output;
 using testing_util::ReadText;
 using testing_util::RunCommand;
+using testing_util::PendingOrRunning;
+using testing_util::ProcState;
 
 const std::string kSource = CLEGGTUNE_SOURCE_DIR;
 
@@ -75,14 +78,6 @@ std::string Tail(const fs::path& file, std::size_t bytes = 1500) {
          (text.size() > bytes ? text.substr(text.size() - bytes) : text) + "\n";
 }
 
-// /proc/PID/stat's state letter, 0 when PID is gone.
-char ProcState(pid_t pid) {
-  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!std::getline(stat, line)) return 0;
-  const std::size_t close = line.rfind(')');
-  return close == std::string::npos || close + 2 >= line.size() ? 0 : line[close + 2];
-}
 bool Gone(pid_t pid) {
   const char s = ProcState(pid);
   return s == 0 || s == 'Z' || s == 'X';  // a zombie nobody reaps has ended too
@@ -107,18 +102,6 @@ std::vector<pid_t> AllPids() {
   return pids;
 }
 
-// Whether `signal` is pending for PID, or PID is no longer stopped or gone.
-bool PendingOrRunning(pid_t pid, int signal) {
-  if (ProcState(pid) != 'T') return true;
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  const unsigned long long bit = 1ULL << (signal - 1);
-  for (std::string line; std::getline(status, line);) {
-    if (line.rfind("SigPnd:", 0) == 0 || line.rfind("ShdPnd:", 0) == 0) {
-      if (std::stoull(line.substr(7), nullptr, 16) & bit) return true;
-    }
-  }
-  return false;
-}
 
 // A program on the PATH or in /usr/sbin (daemons), "" when there is none.
 std::string Which(const std::string& name) {
