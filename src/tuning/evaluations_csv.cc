@@ -1,7 +1,9 @@
 #include "tuning/evaluations_csv.h"
 
 #include "cleggtune/common/atomic_file.h"
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
+#include "cleggtune/common/input_file.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/common/number_format.h"
 
@@ -9,6 +11,8 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -99,19 +103,33 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
                                               const std::vector<std::string>& parameter_names,
                                               const std::vector<std::string>& metric_names,
                                               const std::vector<std::string>& bound_labels) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open '" + path + "': " + std::strerror(errno));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Streamed a line at a time with the CSV line cap (docs/failure.md): a
+  // file of a million-character line is refused at that line, not read whole.
+  InputFile file = InputFile::Open(path, "evaluations file");
+  std::FILE* stream = file.stream();
   std::vector<EvaluationRow> rows;
-  std::size_t pos = 0;
   std::vector<std::string> fields;
   std::map<std::string, std::size_t> column;
   bool have_header = false;
-  while (pos < text.size()) {
-    const std::size_t eol = text.find('\n', pos);
-    if (eol == std::string::npos) break;  // a torn last line: not a record
-    const std::string line = text.substr(pos, eol - pos);
-    pos = eol + 1;
+  std::string line;
+  std::uint64_t offset = 0;  // of the line being read
+  for (int line_number = 1;; ++line_number) {
+    line.clear();
+    int c = 0;
+    while ((c = std::getc(stream)) != EOF && c != '\n') {
+      if (line.size() >= kMaxCsvLineBytes) {
+        throw ConfigError(path, line_number, "",
+                          "line " + std::to_string(line_number) + " (at byte offset " + std::to_string(offset) +
+                              ") is longer than " + CsvSizeText(kMaxCsvLineBytes) +
+                              ": not an evaluations file written by cleggtune");
+      }
+      line.push_back(static_cast<char>(c));
+    }
+    if (c == EOF) {
+      if (std::ferror(stream)) throw std::runtime_error("cannot read '" + path + "': " + std::strerror(errno));
+      break;  // end of file; a torn last line (no line break) is not a record
+    }
+    offset += line.size() + 1;
     if (line.empty()) continue;
     if (!SplitCsvRecord(line, &fields)) continue;  // an unbalanced quote: not a record
     if (!have_header) {
