@@ -132,6 +132,8 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
     offset += line.size() + 1;
     if (line.empty()) continue;
     if (!SplitCsvRecord(line, &fields)) continue;  // an unbalanced quote: not a record
+    CheckCsvCells(std::vector<std::string_view>(fields.begin(), fields.end()), {}, path, line_number,
+                  kMaxCsvCellBytes);
     if (!have_header) {
       for (std::size_t i = 0; i < fields.size(); ++i) column[fields[i]] = i;
       std::vector<std::string> needed = {"controller", "subproblem", "status", "progress", "message"};

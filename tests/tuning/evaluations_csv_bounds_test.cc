@@ -61,6 +61,17 @@ TEST_F(EvaluationsCsvBounds, ALineOverTheCapIsRefusedWithItsLineAndByteOffset) {
   }
 }
 
+TEST_F(EvaluationsCsvBounds, ACellOverTheCapIsRefusedWithItsLine) {
+  const std::string path = Write(kHeader + "SMC,0,ok,1," + std::string(kMaxCsvCellBytes + 1, 'm') + ",10,0.2\n");
+  try {
+    Read(path);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":2:"), std::string::npos) << e.what();
+    EXPECT_LT(std::string(e.what()).size(), 1000u);
+  }
+}
+
 TEST_F(EvaluationsCsvBounds, AFifoIsRefusedWithoutBlocking) {
   const fs::path fifo = dir_ / "fifo.csv";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0666), 0);
