@@ -127,3 +127,10 @@ if(CLEGGTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- fuzzing (docs/fuzzing.md) -------------------------------------------------
+# Every build with tests replays the fuzz targets' seeds and regression
+# inputs under ctest; CLEGGTUNE_FUZZ=ON (clang, scripts/fuzz) builds the
+# libFuzzer targets and the sanitizer build of the reader tests instead.
+option(CLEGGTUNE_FUZZ "Build the libFuzzer targets and sanitized reader tests (clang; see scripts/fuzz)" OFF)
+add_subdirectory(fuzz)
