@@ -2,6 +2,8 @@
 
 #include "cleggtune/common/input_file.h"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -657,23 +659,84 @@ std::optional<std::string> ConfigNode::OptionalString(const std::string& key) co
 // ---------------------------------------------------------------------------
 // Loading and composition
 
+namespace {
+
+// Where each document of a YAML stream starts, and its first node (the
+// parser's events, nothing built).
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;  // of each document
+  std::vector<int> node_lines;     // 1-based line of each document's first node; 0 if none
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    starts.push_back(mark);
+    node_lines.push_back(0);
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { Node(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+    Node(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    Node(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void Node(const YAML::Mark& mark) {
+    if (!node_lines.empty() && node_lines.back() == 0 && !mark.is_null()) node_lines.back() = mark.line + 1;
+  }
+};
+
+// The documents of `text` are counted on the parser's events before the
+// first is built: yaml-cpp's LoadAll never returns on some malformed text
+// (a ',' outside a flow collection is an endless run of empty documents that
+// do not advance, each one kept: a two-byte study file took all memory).
+// Each document must start after the previous one, so the count is bounded
+// by the length of the text.
+void CheckOneDocument(const std::string& text, const std::string& file_label) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts documents;
+  while (parser.HandleNextDocument(documents)) {
+    const std::size_t n = documents.starts.size();
+    if (n >= 2 && documents.starts[n - 1].pos <= documents.starts[n - 2].pos) {
+      const YAML::Mark& at = documents.starts[n - 1];
+      const std::size_t pos = static_cast<std::size_t>(std::max(at.pos, 0));
+      std::string found = pos < text.size() ? "'" + text.substr(pos, 1) + "'" : "the end";
+      if (pos < text.size() && static_cast<unsigned char>(text[pos]) < 0x20) found = "a control character";
+      throw ConfigError(file_label, at.line + 1, "",
+                        "invalid YAML: unexpected " + found + " at column " + std::to_string(at.column + 1) +
+                            " (outside any list or map)");
+    }
+  }
+  if (documents.starts.size() > 1) {
+    const int line = documents.node_lines[1] ? documents.node_lines[1] : documents.starts[1].line + 1;
+    throw ConfigError(file_label, line, "",
+                      "contains " + std::to_string(documents.starts.size()) +
+                          " YAML documents ('---'); expected one");
+  }
+}
+
+}  // namespace
+
 ConfigNode LoadString(const std::string& text, const std::string& file_label) {
   auto origin = std::make_shared<NodeOrigin>();
   origin->file = file_label;
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    CheckOneDocument(text, file_label);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     const int line = e.mark.is_null() ? 0 : e.mark.line + 1;
     throw ConfigError(file_label, line, "", "invalid YAML: " + e.msg);
   }
-  if (documents.size() > 1) {
-    const int line = LineOf(documents[1]);
-    throw ConfigError(
-        file_label, line, "",
-        "contains " + std::to_string(documents.size()) + " YAML documents ('---'); expected one");
-  }
-  const YAML::Node root = documents.empty() ? YAML::Node(YAML::NodeType::Null) : documents[0];
+  if (!root.IsDefined()) root = YAML::Node(YAML::NodeType::Null);
   return ConfigNodeAccess::Root(root, std::move(origin), root.IsNull() ? 0 : LineOf(root));
 }
 
