@@ -10,7 +10,9 @@ where they are by fuzz/CMakeLists.txt):
                           with 512-byte pages (a few KB instead of 104 KB), as
                           Humble writes it and as Iron does (with the
                           message_definitions table, filled from the MCAP
-                          schemas)
+                          schemas), and one whose columns hold other types
+                          than rosbag2 writes (TEXT, REAL and NULL stamps and
+                          data, a cut message, an unknown topic id)
 
 Run from the repository root: python3 fuzz/make_seeds.py"""
 import json
@@ -101,6 +103,24 @@ def main():
         db.commit()
         db.execute("VACUUM")
         db.close()
+    # SQLite's columns hold any type whatever the table says: stamps as TEXT,
+    # REAL and NULL, data as TEXT and NULL, a topic id that names no topic.
+    out = os.path.join(OUT, "sqlite", "odd_column_types.db3")
+    if os.path.exists(out):
+        os.remove(out)
+    db = sqlite3.connect(out)
+    db.execute("PRAGMA page_size = 512")
+    db.execute("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT, type TEXT, serialization_format TEXT, "
+               "offered_qos_profiles TEXT)")
+    db.execute("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER, timestamp INTEGER, data BLOB)")
+    db.executemany("INSERT INTO topics VALUES (?, ?, ?, ?, ?)", topics)
+    twist = messages[0][2]
+    db.executemany("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)",
+                   [(1, "1700000000000000000", twist), (1, 1.7e18, twist), (1, None, twist),
+                    (1, 1700000000100000000, "text"), (1, 1700000000200000000, None), (7, 1700000000300000000, twist),
+                    (2, 1700000000400000000, messages[-1][2][:100])])
+    db.commit()
+    db.close()
 
 
 if __name__ == "__main__":
