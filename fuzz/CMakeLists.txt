@@ -112,10 +112,21 @@ file(GLOB sanitized_test_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/tests/ident/sqlite*_test.cc ${PROJECT_SOURCE_DIR}/tests/ident/platform_log*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/ident/log_reader*_test.cc ${PROJECT_SOURCE_DIR}/tests/config/*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/common/csv*_test.cc)
+# What those tests reach beyond the readers (a bag test reads an identify
+# study: the identification, the simulator, the model), for the tests only.
+file(GLOB sanitized_extra_sources CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/ident/*.cc ${PROJECT_SOURCE_DIR}/src/metrics/*.cc
+     ${PROJECT_SOURCE_DIR}/src/model/*.cc ${PROJECT_SOURCE_DIR}/src/sim/*.cc)
+list(REMOVE_ITEM sanitized_extra_sources ${fuzz_core_sources})
+list(FILTER sanitized_extra_sources EXCLUDE REGEX "/src/ident/ident_report\\.cc$")
+add_library(cleggtune_sanitized_extra STATIC ${sanitized_extra_sources})
+target_compile_options(cleggtune_sanitized_extra PRIVATE ${fuzz_sanitizers})
+target_link_libraries(cleggtune_sanitized_extra PUBLIC cleggtune_fuzz_core
+  SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial Ceres::ceres)
 add_executable(cleggtune_sanitized_tests ${sanitized_test_sources})
 target_include_directories(cleggtune_sanitized_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_options(cleggtune_sanitized_tests PRIVATE ${fuzz_sanitizers})
-target_link_libraries(cleggtune_sanitized_tests PRIVATE cleggtune_fuzz_core GTest::gtest_main)
+target_link_libraries(cleggtune_sanitized_tests PRIVATE cleggtune_sanitized_extra cleggtune_fuzz_core GTest::gtest_main)
 target_compile_definitions(cleggtune_sanitized_tests PRIVATE
   CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CLEGGTUNE_CLI="${CLEGGTUNE_FUZZ_CLI}")
 add_test(NAME Sanitized.BagCdrLogAndConfigTests COMMAND cleggtune_sanitized_tests
