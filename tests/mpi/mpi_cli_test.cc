@@ -38,7 +38,6 @@ using testing_util::Output;
 using testing_util::ReadText;
 using testing_util::RunCommand;
 using testing_util::ProcState;
-using testing_util::PendingOrRunning;
 
 const std::string kSource = CLEGGTUNE_SOURCE_DIR;
 const std::string kCi = kSource + "/studies/pareto_ci.yaml";
@@ -372,13 +371,18 @@ TEST_F(MpiCli, ALostRankEndsTheRunWithExitCode1AndEveryEvaluationOnDiskForResume
 }
 
 TEST_F(MpiCli, CtrlCToMpirunKeepsEveryEvaluationOnDisk) {
-  // mpirun answers SIGINT with SIGCONT and SIGTERM to the ranks a second
-  // later (and SIGKILL a second after that), and exits with 1 itself; the
-  // ranks stop as for Ctrl-C. Whether the final set is committed before
-  // the SIGKILL depends on the machine: the evaluations are on disk either
-  // way. The ranks are frozen from before the Ctrl-C until mpirun's SIGTERM
-  // has reached them, so the study (500 evaluations per controller, 30 on
-  // disk) cannot complete first, however fast or loaded the machine is.
+  // Open MPI 4.1's mpirun answers SIGINT at once with SIGCONT to the ranks,
+  // then SIGTERM a second later (and SIGKILL a second after that), and exits
+  // with 1 itself (seen with a rank that logs the signals it gets). In that
+  // second the ranks go on: a quick machine finishes the study (summary
+  // "completed"), a slower one is stopped by the SIGTERM and commits the
+  // interrupted set, or is killed before it commits. Which one happens is
+  // the machine's, not ours: an earlier version of this test expected the
+  // interrupted set and failed on a fresh clone. What holds in every case
+  // is checked: the study was unfinished when the Ctrl-C came (the ranks are
+  // frozen while that is checked and the signal sent), evaluations.csv
+  // holds whole rows, a committed summary is either outcome, and --resume
+  // ends with the same files as one process.
   const std::string args = "tune " + kCi + " --threads 1 --no-figure";
   const fs::path out = dir_ / "cut";
   auto p = StartAndWaitForRows(2, args + " --out '" + out.string() + "'", out, 30);
@@ -387,17 +391,18 @@ TEST_F(MpiCli, CtrlCToMpirunKeepsEveryEvaluationOnDisk) {
   ASSERT_GT(ranks[1], 0);
   ASSERT_NO_FATAL_FAILURE(FreezeUnfinished(ranks, out, 2 * 500));
   kill(p->pid(), SIGINT);
-  for (pid_t r : ranks) {
-    const auto t0 = std::chrono::steady_clock::now();
-    while (!PendingOrRunning(r, SIGTERM) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  for (pid_t r : ranks) kill(r, SIGCONT);
+  for (pid_t r : ranks) kill(r, SIGCONT);  // what mpirun does itself, at once
   const int code = p->Wait(60);
   ASSERT_NE(code, -2) << "mpirun did not end within 60 s of Ctrl-C";
-  EXPECT_NE(code, 0);
+  const std::string csv = ReadText(out / "evaluations.csv");
+  ASSERT_FALSE(csv.empty());
+  EXPECT_EQ(csv.back(), '\n') << "a torn row";
   if (fs::exists(out / "summary.json")) {
-    EXPECT_EQ(json::parse(ReadText(out / "summary.json"))["status"], "interrupted");
+    const std::string status = json::parse(ReadText(out / "summary.json"))["status"];
+    EXPECT_TRUE(status == "interrupted" || status == "completed") << status;
+    if (status == "interrupted") {
+      EXPECT_NE(code, 0);
+    }
   }
   ASSERT_EQ(RunInto(0, args, "single").code, 0);
   const Output rest = Run(0, args + " --out '" + out.string() + "' --resume");
