@@ -15,15 +15,13 @@
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/robust.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
 
 namespace fs = std::filesystem;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 StudyConfig ShortStudy(const std::string& controller) {
   return ParseStudyConfig("name: s\nsimulation: {duration: 0.5}\ncontrollers:\n  - " + controller + "\n", "s.yaml");

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
@@ -23,9 +24,6 @@ namespace {
 namespace fs = std::filesystem;
 using cleggtune::testing_util::Output;
 using cleggtune::testing_util::ReadText;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 std::map<std::string, std::string> Snapshot(const fs::path& root) {
   std::map<std::string, std::string> files;

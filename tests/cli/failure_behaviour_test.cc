@@ -22,6 +22,7 @@
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/output_directory.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
@@ -29,9 +30,6 @@ namespace fs = std::filesystem;
 using cleggtune::testing_util::Output;
 using cleggtune::testing_util::ReadText;
 using cleggtune::testing_util::RunCli;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 const std::string kSource = CLEGGTUNE_SOURCE_DIR;
 const std::string kCheckStudy = kSource + "/studies/check_value.yaml";

@@ -30,6 +30,7 @@
 
 #include "report/report_test_util.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
@@ -37,9 +38,6 @@ namespace fs = std::filesystem;
 using cleggtune::testing_util::Output;
 using cleggtune::testing_util::ReadText;
 using cleggtune::testing_util::RunCli;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 const std::string kSource = CLEGGTUNE_SOURCE_DIR;
 constexpr int kHangGuardMs = 300000;

@@ -15,6 +15,7 @@
 
 #include "cleggtune/common/output_directory.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
@@ -22,9 +23,6 @@ namespace fs = std::filesystem;
 using cleggtune::testing_util::Output;
 using cleggtune::testing_util::ReadText;
 using cleggtune::testing_util::RunCli;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 const std::string kSource = CLEGGTUNE_SOURCE_DIR;
 const std::string kCheckStudy = kSource + "/studies/check_value.yaml";

@@ -13,15 +13,13 @@
 #include "cleggtune/common/csv.h"
 #include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
 
 namespace fs = std::filesystem;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 TEST(Excerpt, QuotesAtMostSixtyBytesWithControlCharactersEscaped) {
   EXPECT_EQ(QuoteExcerpt("abc"), "'abc'");

@@ -28,6 +28,7 @@
 
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/config_error.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
@@ -35,9 +36,6 @@ namespace fs = std::filesystem;
 using cleggtune::ConfigError;
 using cleggtune::OutputDirectory;
 using cleggtune::UnsafeOutputError;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 std::string ReadText(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

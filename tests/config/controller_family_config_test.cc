@@ -12,6 +12,7 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/config/study_config.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune {
@@ -48,9 +49,6 @@ class FamilyFiles : public ::testing::Test {
   }
   fs::path dir_;
 };
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 TEST_F(FamilyFiles, EveryKeyOfTheNewTypesIsReadAndWrittenBack) {
   const StudyConfig s = LoadStudyConfig(Write(R"(controllers:

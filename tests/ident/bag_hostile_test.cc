@@ -26,15 +26,13 @@
 #include "ident/bag/ros2_message.h"
 #include "ident/bag/storage.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
 
 namespace fs = std::filesystem;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 const std::string kData = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/";
 

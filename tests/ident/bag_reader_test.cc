@@ -18,15 +18,13 @@
 
 #include "cleggtune/common/config_error.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 const std::string kData = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/";
 

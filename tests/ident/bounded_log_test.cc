@@ -11,12 +11,10 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/ident/ident_study.h"
 #include "cleggtune/ident/platform_log.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune {
 namespace {
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 std::string ErrorOf(const std::string& text, std::size_t max_line, std::size_t max_cell = kMaxCsvCellBytes) {
   LogReadOptions options;

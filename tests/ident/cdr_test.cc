@@ -12,12 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "ident/bag/ros2_message.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune::bag {
 namespace {
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 const std::string kData = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/";
 

@@ -16,15 +16,13 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/recipe.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 constexpr std::array<double, 6> kPaperB{0.2604, 0.2509, -4.99e-4, 0.9965, 0.00263, 1.0768};
 

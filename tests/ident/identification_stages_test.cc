@@ -9,12 +9,10 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/ident/excitation.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune::internal {
 namespace {
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 // t = 0, 1, ..., n - 1 s; inputs and outputs that vary (CheckLog only needs
 // finite values and increasing stamps).

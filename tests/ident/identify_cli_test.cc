@@ -13,15 +13,13 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 struct Output {
   int code = -1;

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace {
@@ -20,9 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 using cleggtune::testing_util::Output;
 using nlohmann::json;
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 const std::string kData = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/";
 

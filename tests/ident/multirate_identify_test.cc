@@ -18,12 +18,10 @@
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/identification.h"
 #include "cleggtune/ident/platform_simulation.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune {
 namespace {
-
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
 
 const std::string kData = std::string(CLEGGTUNE_SOURCE_DIR) + "/tests/data/bags/";
 constexpr std::array<double, 6> kTrueB = {0.2604, 0.2509, -4.99e-4, 0.9965, 0.00263, 1.0768};

@@ -8,14 +8,12 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/common/config_error.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune {
 namespace {
 
 // Substring check with the whole text in the failure message.
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "text: " << (text)
-
 std::string ErrorOf(const std::string& text, const LogColumns& columns = {}) {
   try {
     ParsePlatformLog(text, "log.csv", columns, "logs[0]");

@@ -17,6 +17,7 @@
 #include "cleggtune/tuning/compare_results.h"
 #include "cleggtune/tuning/tuning_study.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune::tuning {
 namespace {
@@ -25,9 +26,6 @@ using nlohmann::json;
 using testing_util::Output;
 using testing_util::ReadText;
 using testing_util::RunCli;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 // A 5-s scenario (disturbance inside it) and a tiny budget: seconds of work.
 const char* kStudy = R"(name: family_mix

@@ -18,6 +18,7 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/compare_results.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune::tuning {
@@ -27,9 +28,6 @@ namespace fs = std::filesystem;
 using testing_util::Output;
 using testing_util::ReadText;
 using testing_util::RunCli;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 void WriteText(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 

@@ -7,12 +7,10 @@
 #include <vector>
 
 #include "cleggtune/tuning/front_comparison.h"
+#include "test_util/expect_contains.h"
 
 namespace cleggtune::tuning {
 namespace {
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 ComparedFront Front(const std::string& name, const std::string& type, std::vector<ObjectivePoint> points) {
   ComparedFront f;

@@ -24,6 +24,7 @@
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/pick.h"
 #include "test_util/cli_runner.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune::tuning {
@@ -33,9 +34,6 @@ namespace fs = std::filesystem;
 using testing_util::Output;
 using testing_util::ReadText;
 using testing_util::RunCli;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 // Every file under `root` with its content: what a refused command must leave as it was.
 std::map<std::string, std::string> Snapshot(const fs::path& root) {

@@ -14,6 +14,7 @@
 #include "test_util/cli_runner.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/recipe.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune::tuning {
@@ -51,9 +52,6 @@ class RecipeFiles : public ::testing::Test {
   }
   fs::path dir_;
 };
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 TEST_F(RecipeFiles, TheShippedRecipeHasSpecSevensValues) {
   const TuningRecipe r = LoadTuningRecipe(std::string(CLEGGTUNE_SOURCE_DIR) + "/tuning/iae_tvu.yaml");
@@ -213,7 +211,6 @@ TEST_F(RecipeFiles, StudyErrorsPointAtTheirFileAndLine) {
 
 using testing_util::Output;
 using testing_util::RunCli;
-
 
 TEST_F(RecipeFiles, TheCliExitsWithTwoOnABadRecipeAndWritesNothing) {
   Write("bad_recipe.yaml", "name: r\nbudget: {evaluations: -3}\n");

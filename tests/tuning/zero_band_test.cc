@@ -16,14 +16,12 @@
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/recipe.h"
 #include "cleggtune/tuning/search_space.h"
+#include "test_util/expect_contains.h"
 #include "test_util/test_dir.h"
 
 namespace cleggtune::tuning {
 namespace {
 namespace fs = std::filesystem;
-
-#define EXPECT_CONTAINS(haystack, needle) \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "in: " << (haystack)
 
 GainRange Pole() { return GainRange{"pole", 0.05, 50.0, GainScale::kLog, true}; }
 
