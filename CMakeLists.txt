@@ -38,7 +38,7 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 # MPI is optional (docs/distributed.md): with it, `mpirun -n K cleggtune tune`
 # spreads a study over K processes; without it the binary is the same
-# single-process program. Only src/common/mpi_executor.cc includes <mpi.h>.
+# single-process program. Only src/exec/mpi_executor.cc includes <mpi.h>.
 set(CLEGGTUNE_MPI OFF)
 if(CLEGGTUNE_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
@@ -54,9 +54,9 @@ file(GLOB_RECURSE CLEGGTUNE_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
 if(CLEGGTUNE_MPI)
-  list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/common/mpi_stub\\.cc$")
+  list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/exec/mpi_stub\\.cc$")
 else()
-  list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/common/mpi_executor\\.cc$")
+  list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/exec/mpi_executor\\.cc$")
 endif()
 
 add_library(cleggtune ${CLEGGTUNE_LIB_SOURCES})

@@ -59,9 +59,10 @@ set(fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined
 # The readers and what they call (not the whole library: simulation,
 # tuning, identification and reports stay out, which keeps this build short).
 file(GLOB fuzz_core_sources CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/src/common/*.cc ${PROJECT_SOURCE_DIR}/src/config/*.cc
+     ${PROJECT_SOURCE_DIR}/src/common/*.cc ${PROJECT_SOURCE_DIR}/src/exec/*.cc ${PROJECT_SOURCE_DIR}/src/render/*.cc
+     ${PROJECT_SOURCE_DIR}/src/schema/*.cc ${PROJECT_SOURCE_DIR}/src/study/study_config.cc
      ${PROJECT_SOURCE_DIR}/src/control/*.cc ${PROJECT_SOURCE_DIR}/src/ident/bag/*.cc)
-list(FILTER fuzz_core_sources EXCLUDE REGEX "/src/common/mpi_executor\\.cc$")
+list(FILTER fuzz_core_sources EXCLUDE REGEX "/src/exec/mpi_executor\\.cc$")
 list(APPEND fuzz_core_sources ${PROJECT_SOURCE_DIR}/src/ident/platform_log.cc ${PROJECT_SOURCE_DIR}/src/sim/scenario.cc
      ${PROJECT_SOURCE_DIR}/src/model/parameters.cc)
 add_library(cleggtune_fuzz_core STATIC ${fuzz_core_sources})
@@ -110,13 +111,14 @@ file(GLOB sanitized_test_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/tests/ident/bag*_test.cc ${PROJECT_SOURCE_DIR}/tests/ident/cdr*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/ident/ros2msg*_test.cc ${PROJECT_SOURCE_DIR}/tests/ident/mcap*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/ident/sqlite*_test.cc ${PROJECT_SOURCE_DIR}/tests/ident/platform_log*_test.cc
-     ${PROJECT_SOURCE_DIR}/tests/ident/log_reader*_test.cc ${PROJECT_SOURCE_DIR}/tests/config/*_test.cc
+     ${PROJECT_SOURCE_DIR}/tests/ident/log_reader*_test.cc ${PROJECT_SOURCE_DIR}/tests/study/*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/common/csv*_test.cc)
 # What those tests reach beyond the readers (a bag test reads an identify
 # study: the identification, the simulator, the model), for the tests only.
 file(GLOB sanitized_extra_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/ident/*.cc ${PROJECT_SOURCE_DIR}/src/metrics/*.cc
-     ${PROJECT_SOURCE_DIR}/src/model/*.cc ${PROJECT_SOURCE_DIR}/src/sim/*.cc)
+     ${PROJECT_SOURCE_DIR}/src/model/*.cc ${PROJECT_SOURCE_DIR}/src/sim/*.cc
+     ${PROJECT_SOURCE_DIR}/src/study/*.cc)
 list(REMOVE_ITEM sanitized_extra_sources ${fuzz_core_sources})
 list(FILTER sanitized_extra_sources EXCLUDE REGEX "/src/ident/ident_report\\.cc$")
 add_library(cleggtune_sanitized_extra STATIC ${sanitized_extra_sources})

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
-#include "config/yaml_reader.h"
+#include "cleggtune/study/study_config.h"
+#include "schema/yaml_reader.h"
 #include "fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 // Private: the exact serialisation (common/byte_codec.h) of closed-loop
 // results and the analyses' records, for the jobs of a task list that run
-// on another rank of a distributed reproduction (common/task_list.h).
+// on another rank of a distributed reproduction (exec/task_list.h).
 // Every field is coded: a field added to one of these structs must be added
 // here too, or the ranks that did not run a job would see its default.
 #pragma once

@@ -6,7 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "cleggtune/common/thread_pool.h"
+#include "cleggtune/exec/thread_pool.h"
 #include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/search_space.h"

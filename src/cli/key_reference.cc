@@ -2,12 +2,12 @@
 
 #include <sstream>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/ident/ident_study.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"
-#include "config/yaml_reader.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune::cli {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/schema.h"
+#include "cleggtune/schema/schema.h"
 
 namespace cleggtune::cli {
 

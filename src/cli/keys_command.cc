@@ -1,7 +1,7 @@
 // cleggtune keys [SECTION] [--markdown]
 //
 // Every key of every config file, from the structs' one declaration
-// (config/schema.h): type, default, unit, allowed values and a one-line doc.
+// (schema/schema.h): type, default, unit, allowed values and a one-line doc.
 // docs/keys.md is this command's --markdown output (a test fails when they
 // drift).
 #include <iomanip>
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"

@@ -20,8 +20,8 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
-#include "cleggtune/common/mpi_session.h"
-#include "cleggtune/common/task_executor.h"
+#include "cleggtune/exec/mpi_session.h"
+#include "cleggtune/exec/task_executor.h"
 #include "cleggtune/common/versions.h"
 #include "cli/command.h"
 #include "cli/suggest.h"

@@ -19,7 +19,7 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/output_directory.h"
-#include "cleggtune/common/task_executor.h"
+#include "cleggtune/exec/task_executor.h"
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
@@ -63,7 +63,7 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     committed = InputFile::Open(path, "tables file (--check)").ReadAll();
   }
 
-  // Under MPI every rank runs the reproduction's jobs (common/task_list.h);
+  // Under MPI every rank runs the reproduction's jobs (exec/task_list.h);
   // rank 0 alone writes (the others' output goes nowhere).
   const bool root = ProcessExecutor().is_root();
 

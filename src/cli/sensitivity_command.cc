@@ -9,7 +9,7 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/output_directory.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/report/sensitivity_report.h"
 #include "cleggtune/tuning/robust.h"

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/output_directory.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/report/run_output.h"
-#include "cleggtune/sim/simulation_study.h"
+#include "cleggtune/study/simulation_study.h"
 #include "cli/command.h"
 #include "cli/overwrite_flag.h"
 

@@ -3,7 +3,7 @@
 #include <cctype>
 #include <vector>
 
-#include "config/yaml_reader.h"
+#include "cleggtune/common/did_you_mean.h"
 
 namespace cleggtune::cli {
 namespace {
@@ -52,7 +52,7 @@ std::string UnknownWordMessage(CLI::App& app, int argc, const char* const* argv)
       if (LooksLikeOption(word)) {
         if (app.get_option_no_throw(OptionName(word)) == nullptr) {
           const std::vector<std::string> options = OptionWords(app);
-          return "unknown option '" + word + "'" + yaml::DidYouMean(OptionName(word), options) +
+          return "unknown option '" + word + "'" + DidYouMean(OptionName(word), options) +
                  "; give a command first (" + Join(commands) + "), or see cleggtune --help";
         }
         continue;
@@ -60,7 +60,7 @@ std::string UnknownWordMessage(CLI::App& app, int argc, const char* const* argv)
       for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
         if (sub->check_name(word)) command = sub;
       if (!command)
-        return "unknown command '" + word + "'" + yaml::DidYouMean(word, commands) + "; the commands are " +
+        return "unknown command '" + word + "'" + DidYouMean(word, commands) + "; the commands are " +
                Join(commands);
       continue;
     }
@@ -68,7 +68,7 @@ std::string UnknownWordMessage(CLI::App& app, int argc, const char* const* argv)
     const std::string name = OptionName(word);
     if (command->get_option_no_throw(name) != nullptr) continue;
     const std::vector<std::string> options = OptionWords(*command);
-    const std::string guess = yaml::DidYouMean(name, options);
+    const std::string guess = DidYouMean(name, options);
     return "unknown option '" + name + "' for '" + command->get_name() + "'" + guess +
            (guess.empty() ? "; its options are " + Join(options) : std::string());
   }

@@ -1,7 +1,7 @@
 // What a mistyped command line most likely meant: `cleggtune simualte`
 // -> "unknown command 'simualte' (did you mean 'simulate'?)", `cleggtune
 // simulate --jsn` -> "unknown option '--jsn' for 'simulate' (did you mean
-// '--json'?)". The edit distance is the config reader's (config/yaml_reader.h),
+// '--json'?)". The edit distance is the config reader's (schema/yaml_reader.h),
 // so the CLI and the YAML files suggest alike.
 #pragma once
 

@@ -5,7 +5,7 @@
 
 #include "cleggtune/control/smc.h"
 #include "cleggtune/control/super_twisting_smc.h"
-#include "config/archives.h"
+#include "schema/archives.h"
 
 namespace cleggtune {
 namespace {

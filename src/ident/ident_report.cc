@@ -13,8 +13,8 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/atomic_file.h"
-#include "cleggtune/common/gnuplot.h"
-#include "config/yaml_reader.h"
+#include "cleggtune/render/gnuplot.h"
+#include "schema/yaml_reader.h"
 
 #ifndef CLEGGTUNE_VERSION
 #define CLEGGTUNE_VERSION "unknown"

@@ -1,7 +1,7 @@
-// The excite and identify study files, declared once (config/schema.h):
+// The excite and identify study files, declared once (schema/schema.h):
 // the proxies below list each file's keys in their layout, and the strict
 // reader, config.yaml's writer and `cleggtune keys` walk them
-// (config/archives.h). Keys: docs/identification.md.
+// (schema/archives.h). Keys: docs/identification.md.
 //
 // Rules between keys are written with three helpers that report where the
 // files' messages always have: Rule (at a key, written or not), MapRule (at
@@ -20,10 +20,10 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/excerpt.h"
-#include "cleggtune/config/names.h"
-#include "cleggtune/sim/simulation_study.h"
-#include "config/archives.h"
-#include "config/yaml_reader.h"
+#include "cleggtune/schema/names.h"
+#include "cleggtune/study/simulation_study.h"
+#include "schema/archives.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

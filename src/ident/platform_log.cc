@@ -23,7 +23,7 @@
 #include "cleggtune/common/csv.h"
 #include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
-#include "config/yaml_reader.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

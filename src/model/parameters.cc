@@ -3,7 +3,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "config/archives.h"
+#include "schema/archives.h"
 
 namespace cleggtune {
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "cleggtune/common/number_format.h"
-#include "cleggtune/common/plot_data.h"
+#include "cleggtune/render/plot_data.h"
 
 namespace cleggtune {
 namespace {

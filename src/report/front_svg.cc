@@ -6,7 +6,7 @@
 #include <limits>
 #include <sstream>
 
-#include "cleggtune/common/plot_data.h"
+#include "cleggtune/render/plot_data.h"
 
 namespace cleggtune {
 namespace {

@@ -8,10 +8,10 @@
 #include <stdexcept>
 
 #include "cleggtune/common/atomic_file.h"
-#include "cleggtune/common/document.h"
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/document.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
-#include "cleggtune/common/thread_pool.h"
+#include "cleggtune/exec/thread_pool.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/report/tables.h"
 

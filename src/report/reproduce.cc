@@ -8,13 +8,13 @@
 
 #include "analysis/analysis_codec.h"
 #include "cleggtune/common/number_format.h"
-#include "cleggtune/common/task_executor.h"
-#include "cleggtune/common/thread_pool.h"
-#include "config/yaml_reader.h"
+#include "cleggtune/exec/task_executor.h"
+#include "cleggtune/exec/thread_pool.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune {
 
-// A job's result, for a distributed reproduction (common/task_list.h); in
+// A job's result, for a distributed reproduction (exec/task_list.h); in
 // this namespace so that the codec templates find them by argument lookup.
 void Code(ByteCodec& c, RunEvidence& e) {
   CodeAll(c, e.available, e.tail_start, e.tail_max_error, e.tail_rms_error, e.dominant_hz, e.dominant_amplitude,

@@ -2,8 +2,8 @@
 
 #include <sstream>
 
-#include "config/archives.h"
-#include "config/yaml_reader.h"
+#include "schema/archives.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune {
 namespace {

@@ -10,10 +10,10 @@
 #include <stdexcept>
 
 #include "cleggtune/common/cancellation.h"
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/report/simulation_figures.h"
-#include "common/json_output.h"
+#include "report/json_output.h"
 
 namespace cleggtune {
 

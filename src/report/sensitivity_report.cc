@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/common/cancellation.h"
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
-#include "cleggtune/common/plot_data.h"
+#include "cleggtune/render/plot_data.h"
 #include "cleggtune/metrics/metrics.h"
-#include "common/json_output.h"
+#include "report/json_output.h"
 
 namespace cleggtune {
 namespace {
@@ -24,7 +24,7 @@ double MetricOf(const RunRecord& r, const std::string& name) {
   return v;
 }
 
-// The unit of a metric, for axis labels: common/plot_data.h's (U mixes m/s
+// The unit of a metric, for axis labels: render/plot_data.h's (U mixes m/s
 // and rad/s: TVu sums the changes of all five inputs in their own units),
 // "count" for the resets.
 std::string UnitOf(const std::string& m) {

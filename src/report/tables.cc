@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <sundials/sundials_config.h>
 
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
-#include "common/json_output.h"
+#include "report/json_output.h"
 
 #ifndef CLEGGTUNE_VERSION
 #define CLEGGTUNE_VERSION "unknown"

@@ -1,6 +1,6 @@
 // Private: the exact serialisation (common/byte_codec.h) of evaluations and
 // archive entries, for the results of a front search's tasks that run on
-// another rank of a distributed study (common/task_executor.h).
+// another rank of a distributed study (exec/task_executor.h).
 #pragma once
 
 #include "cleggtune/common/byte_codec.h"

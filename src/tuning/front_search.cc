@@ -14,8 +14,8 @@
 
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/rng.h"
-#include "cleggtune/common/task_executor.h"
-#include "cleggtune/common/thread_pool.h"
+#include "cleggtune/exec/task_executor.h"
+#include "cleggtune/exec/thread_pool.h"
 #include "cleggtune/tuning/design.h"
 #include "cleggtune/tuning/surrogate.h"
 #include "tuning/archive_codec.h"
@@ -268,7 +268,7 @@ struct Task {
   long queries = 0;
   std::vector<std::string> nlopt_results;
   std::exception_ptr error;
-  TaskContext* context = nullptr;  // while the task runs (common/task_executor.h)
+  TaskContext* context = nullptr;  // while the task runs (exec/task_executor.h)
 };
 
 class Search {
@@ -668,7 +668,7 @@ void Search::RunTask(Task& task) {
 void Search::RunRound(std::vector<Task>& tasks, const std::string& phase) {
   if (tasks.empty()) return;
   ++rounds_;
-  // The executor (common/task_executor.h) runs the tasks on this process's
+  // The executor (exec/task_executor.h) runs the tasks on this process's
   // threads or on the ranks of an MPI run, largest budgets first (LPT
   // scheduling, so that no thread is left with a long task at the end); each
   // task's result (its evaluations, queries and NLopt outcomes) comes back

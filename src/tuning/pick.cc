@@ -19,7 +19,7 @@
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metrics.h"
-#include "config/yaml_reader.h"
+#include "schema/yaml_reader.h"
 #include "tuning/results_inputs.h"
 
 namespace cleggtune::tuning {

@@ -1,5 +1,5 @@
-// Tuning recipes and studies, declared once (config/schema.h) and read,
-// written and documented through config/archives.h.
+// Tuning recipes and studies, declared once (schema/schema.h) and read,
+// written and documented through schema/archives.h.
 #include "cleggtune/tuning/recipe.h"
 
 #include <algorithm>
@@ -11,8 +11,8 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
-#include "config/archives.h"
-#include "config/yaml_reader.h"
+#include "schema/archives.h"
+#include "schema/yaml_reader.h"
 #include "tuning/robust_file.h"
 
 namespace cleggtune::tuning {

@@ -8,7 +8,7 @@
 #include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/metrics/metrics.h"
-#include "config/yaml_reader.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune::tuning {
 

@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/common/csv.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/tuning/recipe.h"
 
 namespace cleggtune::tuning {

@@ -19,7 +19,7 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/rng.h"
-#include "config/archives.h"
+#include "schema/archives.h"
 #include "tuning/robust_file.h"
 
 namespace cleggtune::tuning {

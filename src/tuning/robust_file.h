@@ -2,7 +2,7 @@
 #pragma once
 
 #include "cleggtune/tuning/robust.h"
-#include "config/yaml_reader.h"
+#include "schema/yaml_reader.h"
 
 namespace cleggtune::tuning {
 

@@ -6,7 +6,7 @@
 #include <cstdlib>
 
 #include "cleggtune/control/controller.h"
-#include "config/archives.h"
+#include "schema/archives.h"
 
 namespace cleggtune::tuning {
 namespace {

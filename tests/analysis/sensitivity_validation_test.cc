@@ -12,7 +12,7 @@
 
 #include "cleggtune/analysis/sensitivity.h"
 #include "cleggtune/common/config_error.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/tuning/robust.h"
 #include "test_util/cli_runner.h"
 #include "test_util/expect_contains.h"

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/common/thread_pool.h"
+#include "cleggtune/exec/thread_pool.h"
 #include "cleggtune/tuning/design.h"
 #include "front_quality.h"
 

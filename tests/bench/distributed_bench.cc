@@ -30,8 +30,8 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/common/task_executor.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/exec/task_executor.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/report/reproduce.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/sim/closed_loop.h"
 
 namespace cleggtune {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/ident/ident_study.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"

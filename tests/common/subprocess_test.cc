@@ -19,7 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/common/cancellation.h"
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/subprocess.h"
 #include "test_util/cli_runner.h"
 #include "test_util/test_dir.h"

@@ -14,7 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cleggtune/common/config_error.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/tuning/recipe.h"
 #include "test_util/expect_contains.h"
 

@@ -24,8 +24,8 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/common/cancellation.h"
-#include "cleggtune/common/mpi_session.h"
-#include "cleggtune/common/task_executor.h"
+#include "cleggtune/exec/mpi_session.h"
+#include "cleggtune/exec/task_executor.h"
 #include "test_util/cli_runner.h"
 #include "mpi/mpi_util.h"
 

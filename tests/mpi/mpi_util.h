@@ -19,7 +19,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cleggtune/common/mpi_session.h"
+#include "cleggtune/exec/mpi_session.h"
 
 extern char** environ;
 

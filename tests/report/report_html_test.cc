@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/report/report.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "report_test_util.h"

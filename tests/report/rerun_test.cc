@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "report_test_util.h"
 
 namespace {

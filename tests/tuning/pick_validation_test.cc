@@ -21,7 +21,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cleggtune/common/config_error.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/tuning/pick.h"
 #include "test_util/cli_runner.h"
 #include "test_util/expect_contains.h"

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "cleggtune/analysis/run_record.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/sim/batched_closed_loop.h"
 
 namespace cleggtune {

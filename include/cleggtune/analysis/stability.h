@@ -31,7 +31,7 @@
 #include <Eigen/Core>
 
 #include "cleggtune/common/grid.h"
-#include "cleggtune/common/task_list.h"
+#include "cleggtune/exec/task_list.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/sim/scenario.h"
 

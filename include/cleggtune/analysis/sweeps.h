@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "cleggtune/analysis/run_record.h"
-#include "cleggtune/common/task_list.h"
+#include "cleggtune/exec/task_list.h"
 #include "cleggtune/sim/scenario.h"
 
 namespace cleggtune {

@@ -1,5 +1,5 @@
 // Exact binary serialisation of results that travel between processes (the
-// ranks of a distributed run, common/task_executor.h). One function per type
+// ranks of a distributed run, exec/task_executor.h). One function per type
 // codes it in both directions, so the writer and the reader cannot disagree:
 //
 //   void Code(ByteCodec& c, RunRecord& r) { CodeAll(c, r.platform, r.status, r.metrics); }

@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-#include "cleggtune/config/schema.h"
+#include "cleggtune/schema/schema.h"
 #include "cleggtune/control/pseudoinverse.h"
 #include "cleggtune/control/reset_element.h"
 #include "cleggtune/control/super_twisting.h"
@@ -59,7 +59,7 @@ struct ControllerConfig {
   // controller and each bad key otherwise.
   bool IsValid(std::string* error) const;
 
-  // The key declaration (config/schema.h): name, type, then the keys of the
+  // The key declaration (schema/schema.h): name, type, then the keys of the
   // type in a fixed order.
   template <typename Archive>
   void Serialize(Archive* a);

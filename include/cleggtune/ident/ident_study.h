@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "cleggtune/common/output_directory.h"
-#include "cleggtune/config/schema.h"
+#include "cleggtune/schema/schema.h"
 #include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/identification.h"
@@ -74,7 +74,7 @@ struct ExciteResult {
 // naming the study file.
 // Before anything is allocated, the memory the log needs is estimated
 // (EstimateExciteBytes) and checked against the limit `simulate --out`
-// uses (half of this machine's memory, sim/simulation_study.h).
+// uses (half of this machine's memory, study/simulation_study.h).
 ExciteResult RunExcite(const ExciteStudy& study);
 
 // Bytes the excite workflow holds at its peak: the log's columns, the

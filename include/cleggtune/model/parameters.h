@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 
 #include "cleggtune/common/enum_table.h"
-#include "cleggtune/config/schema.h"
+#include "cleggtune/schema/schema.h"
 
 namespace cleggtune {
 
@@ -67,7 +67,7 @@ struct ManipulatorParameters {
   // Ceres-style validation: false with a reason when a value cannot be simulated.
   bool IsValid(std::string* error) const;
 
-  // The keys of a study's `plant:` block (config/schema.h).
+  // The keys of a study's `plant:` block (schema/schema.h).
   template <typename Archive>
   void Serialize(Archive* a);
 };

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/report/reproduce.h"
 
 namespace cleggtune {

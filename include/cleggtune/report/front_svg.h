@@ -1,7 +1,7 @@
 // A Pareto-front figure as standalone SVG markup, written without gnuplot,
 // for inline use in an HTML page: every point is a <circle> whose <title>
 // (the gains and the objective values) a browser shows on hover, with no
-// JavaScript. The axes are fitted to the data (common/plot_data.h
+// JavaScript. The axes are fitted to the data (render/plot_data.h
 // FitLogAxis when every value is > 0, else a linear axis), so a front that
 // spans 0.0055-0.0105 fills the plot rather than a sliver of 0.001-0.1.
 #pragma once

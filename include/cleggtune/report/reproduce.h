@@ -29,8 +29,8 @@
 #include "cleggtune/analysis/run_record.h"
 #include "cleggtune/analysis/stability.h"
 #include "cleggtune/analysis/sweeps.h"
-#include "cleggtune/common/task_list.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/exec/task_list.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/sim/settling.h"
 

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/report/reproduce.h"
 
 namespace cleggtune {

@@ -9,7 +9,7 @@
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/sim/closed_loop.h"
-#include "cleggtune/sim/simulation_study.h"
+#include "cleggtune/study/simulation_study.h"
 
 namespace cleggtune {
 

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/common/gnuplot.h"
-#include "cleggtune/sim/simulation_study.h"
+#include "cleggtune/render/gnuplot.h"
+#include "cleggtune/study/simulation_study.h"
 
 namespace cleggtune {
 

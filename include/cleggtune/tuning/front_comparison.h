@@ -44,7 +44,7 @@
 #include <utility>
 #include <vector>
 
-#include "cleggtune/common/gnuplot.h"
+#include "cleggtune/render/gnuplot.h"
 #include "cleggtune/tuning/pareto.h"
 
 namespace cleggtune::tuning {

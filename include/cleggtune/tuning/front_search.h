@@ -53,7 +53,7 @@
 // nondeterminism is the wall-time budget: when it stops a search, the
 // result's status says so.
 //
-// The tasks of a round go to a TaskExecutor (common/task_executor.h): this
+// The tasks of a round go to a TaskExecutor (exec/task_executor.h): this
 // process's threads, or the ranks of an MPI run, each of which runs the same
 // search and merges every task's results (docs/distributed.md); the result
 // is the same bit for bit.

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "cleggtune/common/input_file.h"
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 
 namespace cleggtune::tuning {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/tuning/front_search.h"
 #include "cleggtune/tuning/robust.h"
 #include "cleggtune/tuning/search_space.h"

@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "cleggtune/common/enum_table.h"
-#include "cleggtune/config/schema.h"
+#include "cleggtune/schema/schema.h"
 #include "cleggtune/sim/batched_closed_loop.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "cleggtune/common/enum_table.h"
-#include "cleggtune/config/schema.h"
+#include "cleggtune/schema/schema.h"
 
 namespace cleggtune::tuning {
 
