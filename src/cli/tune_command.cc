@@ -10,7 +10,7 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/tuning/recipe.h"
 #include "cleggtune/report/tuning_report.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 #include "cleggtune/common/progress.h"
 #include "cli/command.h"
 #include "cli/overwrite_flag.h"

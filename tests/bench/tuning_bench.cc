@@ -15,12 +15,12 @@
 #include <thread>
 #include <vector>
 
-#include "cleggtune/config/study_config.h"
+#include "cleggtune/study/study_config.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/design.h"
 #include "cleggtune/tuning/front_search.h"
 #include "cleggtune/tuning/recipe.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 
 namespace cleggtune::tuning {
 namespace {

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/tuning/recipe.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 
 namespace cleggtune::tuning {
 namespace {

@@ -19,7 +19,7 @@
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/pick.h"
 #include "cleggtune/tuning/robust.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 #include "test_util/cli_runner.h"
 #include "test_util/short_scenario.h"
 

@@ -23,7 +23,7 @@
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/report/tuning_report.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 
 namespace cleggtune::tuning {
 namespace {

@@ -46,7 +46,7 @@ struct TuneOptions {
   long stop_after = -1;
   const std::atomic<bool>* stop = nullptr;
   bool draw_figure = true;  // pareto.svg/png (needs gnuplot; skipped with a note otherwise)
-  // Where the searches' rounds run (common/task_executor.h); null:
+  // Where the searches' rounds run (exec/task_executor.h); null:
   // ProcessExecutor(). In a distributed study every rank calls
   // RunTuningStudy; only the root touches the results directory.
   TaskExecutor* executor = nullptr;
@@ -152,13 +152,9 @@ struct TuningSession {
 // Throws std::invalid_argument / ConfigError for invalid options.
 TuningStudyResult RunTuning(const TuningStudy& study, const TuneOptions& options, const TuningSession& session);
 
-// RunTuning with the results directory: the lock, the --resume and
-// --overwrite rules, evaluations appended as they come, and the final set of
-// files written together. Throws ConfigError for a --resume whose study.yaml
-// differs from the study's (and the other refusals), std::runtime_error for I/O.
-// On a rank other than the root of a distributed study: RunTuning from the
-// evaluations the root read for --resume, and nothing written.
-TuningStudyResult RunTuningStudy(const TuningStudy& study, const TuneOptions& options = {});
+// The tuned controllers of the study, in `tune` order; throws
+// std::invalid_argument for a name the study lacks or an empty list.
+std::vector<ControllerConfig> TunedControllers(const TuningStudy& study);
 
 // Whether an evaluation satisfies the recipe's constraints (and completed).
 bool SatisfiesConstraints(const Evaluation& e, const std::vector<MetricConstraint>& constraints,
