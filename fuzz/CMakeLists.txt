@@ -63,6 +63,8 @@ file(GLOB fuzz_core_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/control/*.cc ${PROJECT_SOURCE_DIR}/src/ident/bag/*.cc)
 list(FILTER fuzz_core_sources EXCLUDE REGEX "/src/common/mpi_executor\\.cc$")
 list(APPEND fuzz_core_sources ${PROJECT_SOURCE_DIR}/src/ident/platform_log.cc ${PROJECT_SOURCE_DIR}/src/sim/scenario.cc
+     ${PROJECT_SOURCE_DIR}/src/ident/csv_log_reader.cc ${PROJECT_SOURCE_DIR}/src/ident/csv_log_writer.cc
+     ${PROJECT_SOURCE_DIR}/src/ident/log_time_base.cc
      ${PROJECT_SOURCE_DIR}/src/model/parameters.cc)
 add_library(cleggtune_fuzz_core STATIC ${fuzz_core_sources})
 target_include_directories(cleggtune_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
