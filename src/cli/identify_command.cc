@@ -47,7 +47,7 @@ int RunIdentifyCommand(const IdentifyArgs& args) {
         bytes->Update(printer.Now(), p.bytes_done / kMiB);
         std::ostringstream line;
         line << "reading " << study.logs[l].path << ": " << bytes->Line() << " (" << p.rows
-             << (study.logs[l].bag ? " messages)" : " rows)");
+             << " " << study.logs[l].type->records << ")";
         printer.Print(line.str(), p.bytes_done == p.bytes_total);
         progressed = true;
       });

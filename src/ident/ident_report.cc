@@ -62,8 +62,8 @@ json ColumnsJson(const LogColumns& c) {
 
 json LogSourceJson(const LogSource& s) {
   json j = {{"path", s.path}};
-  if (s.bag) {
-    const BagLogOptions& b = s.bag_options;
+  if (const BagLogOptions* bag = s.Options<BagLogOptions>()) {
+    const BagLogOptions& b = *bag;
     j["topics"] = {{"command", b.command_topic}, {"odometry", b.odometry_topic}};
     json fields = json::object();
     const char* names[4] = {"u_ref", "omega_ref", "u", "omega"};
@@ -72,9 +72,9 @@ json LogSourceJson(const LogSource& s) {
     }
     j["fields"] = fields;
     j["stamps"] = ToString(b.stamps);
-  } else {
-    j["columns"] = ColumnsJson(s.columns);
-    j["time_unit"] = ToString(s.time_unit);
+  } else if (const LogReadOptions* csv = s.Options<LogReadOptions>()) {
+    j["columns"] = ColumnsJson(csv->columns);
+    j["time_unit"] = ToString(csv->time_unit);
   }
   if (s.window) j["window"] = {(*s.window)[0], (*s.window)[1]};
   return j;

@@ -57,7 +57,8 @@ TEST(Keys, ASectionAloneAndAnUnknownSectionWithASuggestion) {
 }
 
 // The identification and excitation study keys come from their schema
-// declarations (ident_study.cc), each section alone.
+// declarations (ident/identify_study_keys.cc, ident/excite_study_keys.cc),
+// each section alone.
 TEST(Keys, IdentifyAndExciteSections) {
   const ScratchDir scratch;
   const fs::path& dir = scratch.path;

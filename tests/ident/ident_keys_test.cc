@@ -139,19 +139,25 @@ void ExpectSameLogs(const IdentifyStudy& a, const IdentifyStudy& b) {
     const LogSource &x = a.logs[l], &y = b.logs[l];
     EXPECT_EQ(x.path, y.path);
     EXPECT_EQ(x.key, y.key);
-    EXPECT_EQ(x.bag, y.bag);
-    EXPECT_EQ(x.columns.t, y.columns.t);
-    EXPECT_EQ(x.columns.u_ref, y.columns.u_ref);
-    EXPECT_EQ(x.columns.omega_ref, y.columns.omega_ref);
-    EXPECT_EQ(x.columns.u, y.columns.u);
-    EXPECT_EQ(x.columns.omega, y.columns.omega);
-    EXPECT_EQ(x.columns.t_command, y.columns.t_command);
-    EXPECT_EQ(x.time_unit, y.time_unit);
-    EXPECT_EQ(x.bag_options.command_topic, y.bag_options.command_topic);
-    EXPECT_EQ(x.bag_options.odometry_topic, y.bag_options.odometry_topic);
-    EXPECT_EQ(x.bag_options.fields, y.bag_options.fields);
-    EXPECT_EQ(x.bag_options.stamps, y.bag_options.stamps);
-    EXPECT_EQ(x.bag_options.window, y.bag_options.window);
+    EXPECT_EQ(x.type, y.type);
+    ASSERT_EQ(x.options.index(), y.options.index());
+    if (const LogReadOptions* c = x.Options<LogReadOptions>()) {
+      const LogReadOptions* d = y.Options<LogReadOptions>();
+      EXPECT_EQ(c->columns.t, d->columns.t);
+      EXPECT_EQ(c->columns.u_ref, d->columns.u_ref);
+      EXPECT_EQ(c->columns.omega_ref, d->columns.omega_ref);
+      EXPECT_EQ(c->columns.u, d->columns.u);
+      EXPECT_EQ(c->columns.omega, d->columns.omega);
+      EXPECT_EQ(c->columns.t_command, d->columns.t_command);
+      EXPECT_EQ(c->time_unit, d->time_unit);
+    }
+    if (const BagLogOptions* c = x.Options<BagLogOptions>()) {
+      const BagLogOptions* d = y.Options<BagLogOptions>();
+      EXPECT_EQ(c->command_topic, d->command_topic);
+      EXPECT_EQ(c->odometry_topic, d->odometry_topic);
+      EXPECT_EQ(c->fields, d->fields);
+      EXPECT_EQ(c->stamps, d->stamps);
+    }
     EXPECT_EQ(x.window, y.window);
   }
 }
@@ -187,9 +193,12 @@ TEST_F(StudyRoundTrip, AnIdentifyStudyWritesWhatItReads) {
                            "plots: false\n";
   const IdentifyStudy s = ParseIdentifyStudy(text, (dir_ / "study.yaml").string());
   ASSERT_EQ(s.logs.size(), 3u);
-  EXPECT_TRUE(s.logs[2].bag);
-  EXPECT_EQ(s.logs[2].bag_options.fields[3], "twist.angular.z");
-  EXPECT_EQ(s.logs[1].columns.u, "odom u");
+  EXPECT_EQ(s.logs[0].type->name, "csv");  // (a.csv does not exist: read as CSV, which says so)
+  EXPECT_EQ(s.logs[2].type->name, "mcap");
+  ASSERT_NE(s.logs[2].Options<BagLogOptions>(), nullptr);
+  EXPECT_EQ(s.logs[2].Options<BagLogOptions>()->fields[3], "twist.angular.z");
+  ASSERT_NE(s.logs[1].Options<LogReadOptions>(), nullptr);
+  EXPECT_EQ(s.logs[1].Options<LogReadOptions>()->columns.u, "odom u");
 
   const std::string written = IdentifyStudyYaml(s, (dir_ / "out").string());
   const IdentifyStudy back = ParseIdentifyStudy(written, (dir_ / "out" / "config.yaml").string());

@@ -77,8 +77,9 @@ identification:
   EXPECT_EQ(s.name, "identify_platform");
   ASSERT_EQ(s.logs.size(), 1u);
   EXPECT_EQ(s.logs[0].path, "/some/dir/data/platform.csv");
-  EXPECT_EQ(s.logs[0].columns.omega_ref, "cmd_vel.angular.z");
-  EXPECT_EQ(s.logs[0].columns.u, "odom.twist.linear.x");
+  ASSERT_NE(s.logs[0].Options<LogReadOptions>(), nullptr);
+  EXPECT_EQ(s.logs[0].Options<LogReadOptions>()->columns.omega_ref, "cmd_vel.angular.z");
+  EXPECT_EQ(s.logs[0].Options<LogReadOptions>()->columns.u, "odom.twist.linear.x");
   EXPECT_TRUE(s.options.initial_from_equation_error);
   EXPECT_EQ(s.options.loss, LossType::kHuber);
   ASSERT_TRUE(s.options.loss_scale.has_value());

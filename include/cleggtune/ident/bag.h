@@ -67,6 +67,10 @@ struct BagInfo {
 // True when `path` is a directory or a file whose first bytes are the MCAP
 // magic or the SQLite header (whatever its extension).
 bool IsBag(const std::string& path);
+// What `path` is as a bag, by content (whatever its extension): "directory",
+// "mcap", "sqlite3", "zstd" (a file that rosbag2 compressed whole), or ""
+// when it is none of these (or cannot be opened).
+std::string DetectBagKind(const std::string& path);
 
 struct BagReadProgress {
   std::uint64_t bytes_done = 0, bytes_total = 0;

@@ -29,6 +29,7 @@
 #include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/excitation.h"
 #include "cleggtune/ident/identification.h"
+#include "cleggtune/ident/log_source.h"
 #include "cleggtune/ident/platform_log.h"
 
 namespace cleggtune {
@@ -91,19 +92,6 @@ std::size_t WriteExcite(const ExciteResult& result, const std::string& output);
 
 // ---- identify --------------------------------------------------------------
 
-struct LogSource {
-  std::string path;  // resolved against the study file
-  std::string key;   // "logs[0]", for messages
-  bool bag = false;  // a ROS 2 bag (MCAP, .db3, bag directory), found by content
-  // CSV logs:
-  LogColumns columns;
-  TimeUnit time_unit = TimeUnit::kAuto;
-  // Bags (topics, fields, stamps):
-  BagLogOptions bag_options;
-  // Both: [t0, t1] in s from the first command.
-  std::optional<std::array<double, 2>> window;
-};
-
 struct IdentifyStudy {
   std::string path;  // the study file
   std::string name = "identify";
@@ -120,12 +108,13 @@ struct IdentifyStudy {
 IdentifyStudy LoadIdentifyStudy(const std::string& path);
 IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& file_label);
 // Every key of an identification study file: logs[] (each a path, or a map
-// whose CSV keys or bag keys apply as the file is one or the other) and
+// whose keys are those of the file's kind, ident/log_source.h) and
 // identification.*.
 std::vector<KeyDoc> IdentifyKeysDoc();
 
-// Reads every log of the study (ConfigError on a bad file, column, cell,
-// topic or field; Cancelled on Ctrl-C). `progress` gets (log index, bytes
+// Reads every log of the study with its kind's reader (ident/log_source.h;
+// ConfigError on a bad file, column, cell, topic or field; Cancelled on
+// Ctrl-C). `progress` gets (log index, bytes
 // done / total) on long reads.
 std::vector<PlatformLog> ReadStudyLogs(const IdentifyStudy& study,
                                        const std::function<void(std::size_t, const LogReadProgress&)>& progress = {});

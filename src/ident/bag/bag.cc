@@ -279,17 +279,21 @@ std::string BagInfo::TopicList() const {
   return s.str();
 }
 
-bool IsBag(const std::string& path) {
+std::string DetectBagKind(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) return true;
-  if (!fs::is_regular_file(path, ec)) return false;
+  if (fs::is_directory(path, ec)) return "directory";
+  if (!fs::is_regular_file(path, ec)) return "";
   try {
     const Head h = Sniff(path);
-    return h.storage != Storage::kUnknown || h.zstd;
+    if (h.storage == Storage::kMcap) return "mcap";
+    if (h.storage == Storage::kSqlite) return "sqlite3";
+    return h.zstd ? "zstd" : "";
   } catch (const ConfigError&) {
-    return false;
+    return "";
   }
 }
+
+bool IsBag(const std::string& path) { return !DetectBagKind(path).empty(); }
 
 BagInfo ReadBagInfo(const std::string& path, const std::string& key, const BagProgressCallback& progress) {
   BagInfo info;
