@@ -15,6 +15,7 @@
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/gnuplot.h"
 #include "config/yaml_reader.h"
+#include "ident/identify_study_keys.h"
 
 #ifndef CLEGGTUNE_VERSION
 #define CLEGGTUNE_VERSION "unknown"
@@ -54,32 +55,6 @@ std::string Today() {
   return buffer;
 }
 
-json ColumnsJson(const LogColumns& c) {
-  json j = {{"t", c.t}, {"u_ref", c.u_ref}, {"omega_ref", c.omega_ref}, {"u", c.u}, {"omega", c.omega}};
-  if (!c.t_command.empty()) j["t_command"] = c.t_command;
-  return j;
-}
-
-json LogSourceJson(const LogSource& s) {
-  json j = {{"path", s.path}};
-  if (const BagLogOptions* bag = s.Options<BagLogOptions>()) {
-    const BagLogOptions& b = *bag;
-    j["topics"] = {{"command", b.command_topic}, {"odometry", b.odometry_topic}};
-    json fields = json::object();
-    const char* names[4] = {"u_ref", "omega_ref", "u", "omega"};
-    for (int i = 0; i < 4; ++i) {
-      if (!b.fields[i].empty()) fields[names[i]] = b.fields[i];
-    }
-    j["fields"] = fields;
-    j["stamps"] = ToString(b.stamps);
-  } else if (const LogReadOptions* csv = s.Options<LogReadOptions>()) {
-    j["columns"] = ColumnsJson(csv->columns);
-    j["time_unit"] = ToString(csv->time_unit);
-  }
-  if (s.window) j["window"] = {(*s.window)[0], (*s.window)[1]};
-  return j;
-}
-
 json CurveJson(const CorrelationCurve& c) {
   return {{"name", c.name}, {"lags", c.lags}, {"r", c.r}, {"bound", c.bound}, {"outside", c.outside},
           {"statistic", c.statistic}, {"limit", c.limit}, {"pass", c.pass}};
@@ -95,38 +70,6 @@ json ResidualJson(const ResidualAnalysis& a) {
     for (int y = 0; y < 2; ++y)
       for (int u = 0; u < 2; ++u) j["cross_correlation"].push_back(CurveJson(a.cross[y][u]));
   }
-  return j;
-}
-
-json OptionsJson(const IdentifyStudy& study) {
-  const IdentificationOptions& o = study.options;
-  json j;
-  j["initial"] = o.initial_from_equation_error ? json("equation_error") : Array(o.initial);
-  j["loss"] = ToString(o.loss);
-  j["loss_scale"] = o.loss_scale ? json(*o.loss_scale) : json("auto");
-  j["weights"] = o.weights ? json({(*o.weights)[0], (*o.weights)[1]}) : json("auto");
-  j["validation_fraction"] = o.validation_fraction;
-  j["input_hold"] = ToString(o.input_hold);
-  j["initial_state"] = o.estimate_initial_state ? "estimate" : "measured";
-  json bounds, fixed = json::object();
-  for (int i = 0; i < 6; ++i) {
-    bounds[kParameterNames[i]] = {{"min", o.lower[i] > -1e300 ? json(o.lower[i]) : json("none")},
-                                  {"max", o.upper[i] < 1e300 ? json(o.upper[i]) : json("none")}};
-    if (o.fixed[i]) fixed[kParameterNames[i]] = o.fixed_value[i];
-  }
-  j["bounds"] = bounds;
-  j["fixed"] = fixed;
-  j["derivative"] = {{"window", o.derivative.window}, {"order", o.derivative.order}};
-  j["max_step"] = o.max_step;
-  j["max_iterations"] = o.max_iterations;
-  j["function_tolerance"] = o.function_tolerance;
-  j["gradient_tolerance"] = o.gradient_tolerance;
-  j["parameter_tolerance"] = o.parameter_tolerance;
-  j["max_condition"] = o.max_condition;
-  if (study.reference_B) j["reference_B"] = Array(*study.reference_B);
-  j["fail_if_unidentifiable"] = study.fail_if_unidentifiable;
-  j["min_fit_percent"] = o.min_fit_percent;
-  j["residual_max_lag"] = o.residual_max_lag;
   return j;
 }
 
@@ -281,12 +224,7 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
   j["logs"] = logs;
   j["notes"] = r.notes;
   j["cleggtune_version"] = CLEGGTUNE_VERSION;
-  json config;
-  config["name"] = study.name;
-  config["logs"] = json::array();
-  for (const LogSource& s : study.logs) config["logs"].push_back(LogSourceJson(s));
-  config["identification"] = OptionsJson(study);
-  j["config"] = config;
+  j["config"] = internal::IdentifyConfigJson(study);  // from the study's key declarations
   return j.dump(indent) + "\n";
 }
 

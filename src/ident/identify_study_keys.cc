@@ -11,7 +11,9 @@
 #include "cleggtune/config/names.h"
 #include "cleggtune/ident/ident_study.h"
 #include "config/archives.h"
+#include "config/json_archive.h"
 #include "config/yaml_reader.h"
+#include "ident/identify_study_keys.h"
 #include "ident/log_source_keys.h"
 #include "ident/study_keys.h"
 
@@ -297,4 +299,14 @@ IdentifyStudy LoadIdentifyStudy(const std::string& path) {
 IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& file_label) {
   return ReadIdentifyStudy(yaml::LoadString(text, file_label));
 }
+nlohmann::json internal::IdentifyConfigJson(const IdentifyStudy& study) {
+  nlohmann::json config;
+  config["name"] = study.name;
+  config["logs"] = nlohmann::json::array();
+  for (const LogSource& s : study.logs) config["logs"].push_back(config::ToJson(LogKeys{s, s.path}));
+  IdentifyStudy copy = study;
+  config["identification"] = config::ToJson(IdentificationKeys{&copy});
+  return config;
+}
+
 }  // namespace cleggtune
