@@ -15,18 +15,16 @@ namespace {
 using internal::AcceptKeys;
 using internal::CheckRange;
 using internal::ColumnsKeys;
-using internal::kAllKeys;
 using internal::kReads;
 using internal::kWrites;
-using internal::MapRule;
 using internal::Relative;
-using internal::RefuseNull;
 using internal::Rule;
 using yaml::ConfigNode;
 
 std::string NyquistProblem(double f, double nyquist) {
   return f < nyquist ? "" : "must be below the Nyquist frequency 1 / (2 sample_time) = " + yaml::FormatNumber(nyquist) + " Hz";
 }
+
 // ---- excite --------------------------------------------------------------------
 
 // `plant:`: B. The other keys of a study's plant block are accepted (so that
@@ -223,6 +221,7 @@ std::string ExciteStudyYaml(const ExciteStudy& study, const std::string& directo
   return "# Resolved excite study (every default written out); paths relative to this file.\n" +
          config::WriteYaml(keys);
 }
+
 std::vector<KeyDoc> ExciteKeysDoc() {
   ExciteStudy study;
   ExciteKeys keys{&study, ""};

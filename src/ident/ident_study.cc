@@ -1,7 +1,8 @@
 // The excite and identify workflows' pure steps (ident_study.h): the logs
 // of a study read, the excitation simulated, the platform identified. The
 // study files are read in ident/excite_study_keys.cc and
-// ident/identify_study_keys.cc; the outputs are written in ident_report.cc.
+// ident/identify_study_keys.cc; the outputs are written in excite_output.cc,
+// identify_summary.cc and ident_report.cc.
 #include "cleggtune/ident/ident_study.h"
 
 #include <algorithm>

@@ -1,13 +1,10 @@
 // The identify study file (keys: docs/identification.md), declared once in
 // the proxies below (ident/study_keys.h).
-#include <cctype>
-#include <filesystem>
 #include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
 
-#include "cleggtune/common/excerpt.h"
 #include "cleggtune/config/names.h"
 #include "cleggtune/ident/ident_study.h"
 #include "config/archives.h"
@@ -20,12 +17,8 @@
 namespace cleggtune {
 namespace {
 
-using internal::AcceptKeys;
 using internal::CheckRange;
-using internal::ColumnsKeys;
-using internal::kAllKeys;
 using internal::kReads;
-using internal::kWrites;
 using internal::LogKeys;
 using internal::MapRule;
 using internal::Relative;
@@ -34,6 +27,7 @@ using internal::Rule;
 using yaml::ConfigNode;
 
 constexpr double kUnbounded = 1e300;  // |bound| at or beyond it: none
+
 // ---- identify ------------------------------------------------------------------
 
 // One parameter's bounds; `none` (or a bound at +-1e300) for none.
@@ -266,6 +260,7 @@ IdentifyStudy ReadIdentifyStudy(const ConfigNode& root) {
 }
 
 }  // namespace
+
 std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& directory) {
   IdentifyStudy copy = study;
   IdentifyKeys keys{&copy};
@@ -283,6 +278,7 @@ std::string IdentifyStudyYaml(const IdentifyStudy& study, const std::string& dir
   return "# Resolved identification study (every default written out); paths relative to this file.\n" +
          body.substr(0, after_name) + logs + body.substr(after_name);
 }
+
 std::vector<KeyDoc> IdentifyKeysDoc() {
   IdentifyStudy study;
   IdentifyKeys keys{&study};
@@ -292,6 +288,7 @@ std::vector<KeyDoc> IdentifyKeysDoc() {
   }
   return rows;
 }
+
 IdentifyStudy LoadIdentifyStudy(const std::string& path) {
   return ReadIdentifyStudy(yaml::LoadFile(path, "identification study"));
 }
@@ -299,6 +296,7 @@ IdentifyStudy LoadIdentifyStudy(const std::string& path) {
 IdentifyStudy ParseIdentifyStudy(const std::string& text, const std::string& file_label) {
   return ReadIdentifyStudy(yaml::LoadString(text, file_label));
 }
+
 nlohmann::json internal::IdentifyConfigJson(const IdentifyStudy& study) {
   nlohmann::json config;
   config["name"] = study.name;

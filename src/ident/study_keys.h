@@ -98,7 +98,6 @@ inline std::string Relative(const std::string& path, const std::string& director
   return rel.empty() ? path : rel.generic_string();
 }
 
-
 // ---- both files --------------------------------------------------------------
 
 // `columns:` of a CSV log. For the excite file (`for_writing`) the names
