@@ -93,7 +93,7 @@ struct FrontKeys {
     std::string search = ToString(r->search);
     a->Visit("search", &search,
              Key()
-                 .Choices({ToString(SearchKind::kSurrogate), ToString(SearchKind::kClassic)})
+                 .Choices(SearchKindNames())
                  .Doc("surrogate (Gaussian-process models, batches by expected hypervolume improvement) or classic"));
     ParseSearchKind(search, &r->search);
     std::string method = ToString(r->method);

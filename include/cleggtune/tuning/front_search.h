@@ -57,20 +57,26 @@
 // process's threads, or the ranks of an MPI run, each of which runs the same
 // search and merges every task's results (docs/distributed.md); the result
 // is the same bit for bit.
+//
+// Where it lives: the archive (src/tuning/front_archive.h), the subproblems
+// and their scores (front_subproblem.h), the rounds, their tasks, the
+// budgets and the result (front_rounds.h), and one file per strategy behind
+// one interface (front_strategy.h: surrogate_strategy.cc,
+// classic_strategy.cc); the evaluation cache is evaluation_cache.h.
 #pragma once
 
 #include <array>
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "cleggtune/tuning/evaluation_cache.h"
 #include "cleggtune/tuning/pareto.h"
 #include "cleggtune/tuning/problem.h"
 
@@ -84,11 +90,33 @@ enum class FrontMethod { kEpsilonConstraint, kTchebycheff };
 const char* ToString(FrontMethod method);  // "epsilon_constraint", "tchebycheff"
 bool ParseFrontMethod(const std::string& name, FrontMethod* method);
 
-// How the budget is spent (docs/tuning.md): kClassic is the fixed schedule
-// above; kSurrogate learns from the archive (surrogate.h).
-enum class SearchKind { kSurrogate, kClassic };
-const char* ToString(SearchKind kind);  // "surrogate", "classic"
+// How the budget is spent (docs/tuning.md): the search strategy by its
+// registered name. kClassic is the fixed schedule above; kSurrogate learns
+// from the archive (surrogate.h); others may be registered (see
+// src/tuning/front_strategy.h: a strategy is one file and one registration).
+class SearchKind {
+ public:
+  constexpr SearchKind() = default;  // kSurrogate
+  static const SearchKind kSurrogate;
+  static const SearchKind kClassic;
+  constexpr const char* name() const { return name_; }
+  friend constexpr bool operator==(SearchKind a, SearchKind b) {
+    return std::string_view(a.name_) == std::string_view(b.name_);
+  }
+
+ private:
+  friend bool ParseSearchKind(const std::string& name, SearchKind* kind);
+  // `name` outlives every SearchKind: a literal or a registered name.
+  explicit constexpr SearchKind(const char* name) : name_(name) {}
+  const char* name_ = "surrogate";
+};
+inline constexpr SearchKind SearchKind::kSurrogate{"surrogate"};
+inline constexpr SearchKind SearchKind::kClassic{"classic"};
+inline const char* ToString(SearchKind kind) { return kind.name(); }  // "surrogate", "classic", ...
+// False when no strategy of that name is registered.
 bool ParseSearchKind(const std::string& name, SearchKind* kind);
+// Every registered name, the built-in ones first ("surrogate", "classic").
+std::vector<std::string> SearchKindNames();
 
 // metric <= max and/or metric >= min, checked on every evaluation.
 struct MetricConstraint {
@@ -145,38 +173,6 @@ std::vector<std::string> MaxBoundLabels(const std::vector<MetricConstraint>& con
 // on to the end look the same. A problem that does not watch the bounds
 // (empty `exceeded`) keeps the graded violation of its final metrics.
 double FailureProgress(const Evaluation& e);
-
-// Evaluations by the exact bit patterns of Problem::Parameters(x), shared by
-// the tasks of a search and, for --resume, filled from evaluations.csv.
-// Thread-safe; a key is computed by one thread only: the others wait for it.
-class EvaluationCache {
- public:
-  using Key = std::vector<std::uint64_t>;
-  static Key MakeKey(const std::vector<double>& parameters);
-
-  // `preloaded`: the entry comes from an earlier session (Preload).
-  bool Find(const Key& key, Evaluation* out, bool* preloaded = nullptr) const;
-  // Found: *out holds the entry (after waiting while another thread computes
-  // it) and true is returned. Otherwise false: the caller now computes the
-  // key and must call Fulfil, or Release if it does not.
-  bool FindOrReserve(const Key& key, Evaluation* out, bool* preloaded = nullptr);
-  void Fulfil(const Key& key, const Evaluation& evaluation);
-  void Release(const Key& key);
-  // False (and nothing changes) when the key is present.
-  bool Insert(const Key& key, const Evaluation& evaluation);
-  void Preload(const Key& key, const Evaluation& evaluation);
-  std::size_t size() const;
-
- private:
-  struct Entry {
-    Evaluation evaluation;
-    bool preloaded = false;
-  };
-  mutable std::mutex mutex_;
-  std::condition_variable computed_;
-  std::map<Key, Entry> entries_;
-  std::set<Key> in_flight_;
-};
 
 struct ArchiveEntry {
   std::vector<double> x;           // in [0, 1]^d
