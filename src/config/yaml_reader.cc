@@ -2,6 +2,7 @@
 
 #include "cleggtune/common/excerpt.h"
 #include "cleggtune/common/input_file.h"
+#include "cleggtune/common/number_format.h"
 
 #include <yaml-cpp/eventhandler.h>
 
@@ -289,9 +290,7 @@ class Composer {
 // Free helpers
 
 std::string FormatNumber(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  std::string s(buffer, result.ptr);
+  std::string s = ShortestRoundTrip(value);
   if (s == "inf") return ".inf";
   if (s == "-inf") return "-.inf";
   if (s == "nan" || s == "-nan") return ".nan";

@@ -1,13 +1,13 @@
 #include "cleggtune/tuning/front_comparison.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning {
@@ -64,13 +64,6 @@ std::string Number(double v, int digits = 4) {
   std::ostringstream s;
   s << std::setprecision(digits) << v;
   return s.str();
-}
-
-// The shortest text that reads back to v (figure data).
-std::string ShortestText(double v) {
-  char buffer[64];
-  const auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, r.ptr);
 }
 
 std::string Gnu(const std::string& s) {
@@ -333,7 +326,7 @@ std::string LogTics(double lo, double hi) {
   for (int e = static_cast<int>(std::floor(std::log10(lo))); e <= static_cast<int>(std::ceil(std::log10(hi))); ++e) {
     for (double m : {1.0, 2.0, 5.0}) {
       const double v = m * std::pow(10.0, e);
-      if (v >= lo && v <= hi) out += (out.empty() ? "(" : ", ") + ShortestText(std::stod(Number(v, 3)));
+      if (v >= lo && v <= hi) out += (out.empty() ? "(" : ", ") + ShortestRoundTrip(std::stod(Number(v, 3)));
     }
   }
   return out.empty() ? "" : out + ")";
@@ -394,7 +387,7 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       const std::vector<ObjectivePoint> front = FrontOf(Positive(c.fronts[i].points));
       std::ostringstream data, knee, rel;
       for (std::size_t k : DecimateFront(front, max_points))
-        data << ShortestText(front[k][0]) << " " << ShortestText(front[k][1]) << "\n";
+        data << ShortestRoundTrip(front[k][0]) << " " << ShortestRoundTrip(front[k][1]) << "\n";
       for (const ObjectivePoint& p : front) {
         x_lo = std::min(x_lo, p[0]);
         x_hi = std::max(x_hi, p[0]);
@@ -405,10 +398,10 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
         std::vector<ObjectivePoint> logs;
         for (const ObjectivePoint& p : front) logs.push_back({std::log(p[0]), std::log(p[1])});
         const ObjectivePoint& kp = front[KneeIndex(logs)];
-        knee << ShortestText(kp[0]) << " " << ShortestText(kp[1]) << "\n";
+        knee << ShortestRoundTrip(kp[0]) << " " << ShortestRoundTrip(kp[1]) << "\n";
       }
       for (const auto& [x, r] : RelativeAttainment(front, all, max_points)) {
-        rel << ShortestText(x) << " " << ShortestText(r) << "\n";
+        rel << ShortestRoundTrip(x) << " " << ShortestRoundTrip(r) << "\n";
         r_hi = std::max(r_hi, r);
       }
       const std::string tag = std::to_string(g) + "_" + std::to_string(i);
@@ -424,20 +417,20 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
     if (!(x_hi > 0)) x_lo = 0.1, x_hi = 1, y_lo = 0.1, y_hi = 1;
     const std::string o1 = Gnu(c.objectives[0]) + " (" + ObjectiveUnit(c.objectives[0]) + ")";
     const std::string o2 = Gnu(c.objectives[1]) + " (" + ObjectiveUnit(c.objectives[1]) + ")";
-    const std::string xrange = "[" + ShortestText(x_lo / 1.15) + ":" + ShortestText(x_hi * 1.15) + "]";
+    const std::string xrange = "[" + ShortestRoundTrip(x_lo / 1.15) + ":" + ShortestRoundTrip(x_hi * 1.15) + "]";
     const std::string xtics = LogTics(x_lo / 1.15, x_hi * 1.15), ytics = LogTics(y_lo / 1.15, y_hi * 1.15);
     std::ostringstream t;
     t << "unset logscale\nset logscale xy\nset grid\nset key top right font ',9'\n"
       << (xtics.empty() ? "set xtics auto\n" : "set xtics " + xtics + "\n")
       << (ytics.empty() ? "set ytics auto\n" : "set ytics " + ytics + "\n")
-      << "set xrange " << xrange << "\nset yrange [" << ShortestText(y_lo / 1.15) << ":" << ShortestText(y_hi * 1.15)
+      << "set xrange " << xrange << "\nset yrange [" << ShortestRoundTrip(y_lo / 1.15) << ":" << ShortestRoundTrip(y_hi * 1.15)
       << "]\nset xlabel '" << o1 << "' noenhanced\nset ylabel '" << o2 << "' noenhanced\n"
       << "set title '" << Gnu(g < titles.size() ? titles[g] : "") << ": fronts (dots: knees)' noenhanced\n"
       << "plot " << plot.str() << "\n";
     top.push_back(t.str());
     std::ostringstream b;
     b << "unset logscale\nset logscale x\nset grid\nset key top left font ',9'\nset ytics auto\n"
-      << "set xrange " << xrange << "\nset yrange [0.95:" << ShortestText(std::min(r_hi * 1.05, 3.0)) << "]\n"
+      << "set xrange " << xrange << "\nset yrange [0.95:" << ShortestRoundTrip(std::min(r_hi * 1.05, 3.0)) << "]\n"
       << "set xlabel '" << o1 << "' noenhanced\nset ylabel '" << Gnu(c.objectives[1])
       << " / best " << Gnu(c.objectives[1]) << " at equal " << Gnu(c.objectives[0]) << "' noenhanced\n"
       << "set title '" << Gnu(g < titles.size() ? titles[g] : "") << ": 1 = on the best front' noenhanced\n"
