@@ -22,13 +22,13 @@ std::string ReadAll(const fs::path& p) {
   return os.str();
 }
 
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
+void AppendEscaped(std::string& q, std::string_view text) {
+  for (char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
     if (c == '\'') q += "''";
+    else if ((u < 0x20 && c != '\t') || u == 0x7f) q += ' ';
     else q += c;
   }
-  return q + "'";
 }
 
 // gnuplot's SVG, made to display the same everywhere it is opened (a
@@ -54,6 +54,22 @@ std::string PolishSvg(std::string svg, int width, int height) {
 }
 
 }  // namespace
+
+std::string GnuplotEscape(std::string_view text) {
+  std::string q;
+  q.reserve(text.size());
+  AppendEscaped(q, text);
+  return q;
+}
+
+std::string GnuplotQuote(std::string_view text) {
+  std::string q;
+  q.reserve(text.size() + 2);
+  q += '\'';
+  AppendEscaped(q, text);
+  q += '\'';
+  return q;
+}
 
 bool GnuplotAvailable() { return !FindExecutable("gnuplot").empty(); }
 
@@ -96,15 +112,15 @@ void DrawFigure(const Figure& figure) {
   std::ostringstream script;
   // utf8: the units' "m·s", "m²·s" in labels.
   script << "set encoding utf8\n"
-         << "datadir = " << Quote(dir.string()) << "\n"
+         << "datadir = " << GnuplotQuote(dir.string()) << "\n"
          << "set terminal svg size " << figure.width << "," << figure.height
          << " dynamic enhanced font 'Sans,11' background rgb 'white'\n"
-         << "set output " << Quote(svg.string()) << "\n"
+         << "set output " << GnuplotQuote(svg.string()) << "\n"
          << figure.body << "\n"
          << "unset output\n"
          << "set terminal pngcairo size " << figure.width << "," << figure.height
          << " enhanced font 'Sans,10' background rgb 'white'\n"
-         << "set output " << Quote(png.string()) << "\n"
+         << "set output " << GnuplotQuote(png.string()) << "\n"
          << "replot\n"
          << "unset output\n";
   // `replot` would repeat only the last plot command; multiplot figures need

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/plot_data.h"
 
@@ -26,11 +27,7 @@ constexpr const char* kDisturbanceFill = "#f6c4c4";
 std::string G(double v) { return Significant(v, 7, "NaN"); }
 
 // gnuplot string literal (single quotes, '' escapes a quote).
-std::string Q(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
+std::string Q(const std::string& s) { return GnuplotQuote(s); }
 
 std::string D(const std::string& name) { return "datadir.'/" + name + "'"; }
 

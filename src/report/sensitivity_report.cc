@@ -32,11 +32,7 @@ std::string UnitOf(const std::string& m) {
   return u.empty() ? "count" : u;
 }
 
-std::string Gnu(const std::string& s) {
-  std::string q;
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q;
-}
+std::string Gnu(const std::string& s) { return GnuplotEscape(s); }
 
 std::string Pct(double h) { return (h > 0 ? "+" : "") + Significant(100 * h, 3) + " %"; }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 
 namespace cleggtune {
@@ -13,11 +14,7 @@ const char* const kColours[] = {"#0072B2", "#000000", "#D55E00", "#009E73", "#CC
 
 std::string G(double v) { return Significant(v, 7, "NaN"); }
 
-std::string Q(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
+std::string Q(const std::string& s) { return GnuplotQuote(s); }
 
 std::string D(const std::string& name) { return "datadir.'/" + name + "'"; }
 

@@ -131,11 +131,7 @@ std::string KneeStudyYaml(const TuningStudyResult& r) {
   return out.str() + ToYaml(s);
 }
 
-std::string Gnu(const std::string& s) {
-  std::string q;
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q;
-}
+std::string Gnu(const std::string& s) { return GnuplotEscape(s); }
 
 // gnuplot log axes fitted to the positive values v[0] (x) and v[1] (y).
 std::string FittedLogAxes(const std::array<std::vector<double>, 2>& v) {

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/tuning/tuning_study.h"
 
@@ -66,11 +67,7 @@ std::string Number(double v, int digits = 4) {
   return s.str();
 }
 
-std::string Gnu(const std::string& s) {
-  std::string q;
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q;
-}
+std::string Gnu(const std::string& s) { return GnuplotEscape(s); }
 
 bool IsResetType(const std::string& type) {
   return type == "smc_clegg" || type == "smc_reset" || type == "sta_reset";

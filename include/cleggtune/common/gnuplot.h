@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace cleggtune {
@@ -17,6 +18,17 @@ struct Figure {
   // use as '$DIR/<name>' via the gnuplot variable `datadir` ("plot datadir.'/a.dat'").
   std::vector<std::pair<std::string, std::string>> data;
 };
+
+// The text of a gnuplot single-quoted string literal ('...'), for every
+// string that reaches a script (names, titles, labels, paths): a quote is
+// doubled (the one escape gnuplot knows there; backslashes are literal), and
+// every control character but tab becomes a space (a line break would end
+// the string, and gnuplot would run the rest of the text as commands).
+// Enhanced-text markup (^ _ { } @ &) is not escaped: print such text with
+// `noenhanced`.
+std::string GnuplotEscape(std::string_view text);
+// GnuplotEscape(text) between single quotes: "it's" -> 'it''s'.
+std::string GnuplotQuote(std::string_view text);
 
 // True when a gnuplot executable is on PATH (searched directly: no shell).
 bool GnuplotAvailable();
