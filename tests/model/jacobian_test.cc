@@ -6,6 +6,7 @@
 
 #include "cleggtune/model/kinematics.h"
 #include "cleggtune/model/mobile_manipulator.h"
+#include "cleggtune/model/platform_rhs.h"
 
 namespace cleggtune {
 namespace {
@@ -17,7 +18,11 @@ TaskVector FiniteDifferenceRate(const ManipulatorParameters& p, const State& q, 
                                 double tau) {
   auto advance = [&](double dt) {
     State qs = q;
-    const Eigen::Vector3d platform = PlatformKinematics<double>(p, q[kPsi], v[0], v[1]);
+    // Eqs. 4-6 for the velocities v[0], v[1]: the kinematic platform's rate.
+    PlatformCoefficients kinematic = PlatformCoefficients::Of(p);
+    kinematic.mode = PlatformMode::kKinematic;
+    double platform[kPlatformSize];
+    PlatformDerivative(kinematic, q.data(), v[0], v[1], platform);
     qs[kX] += platform[0] * dt;
     qs[kY] += platform[1] * dt;
     qs[kPsi] += platform[2] * dt;

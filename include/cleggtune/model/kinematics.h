@@ -1,5 +1,6 @@
-// Forward kinematics, platform kinematics and the end-effector Jacobian
-// (paper eqs. 1-8, with the third row of eq. 8 corrected as in SPEC §1).
+// Forward kinematics and the end-effector Jacobian (paper eqs. 1-3 and 7-8,
+// with the third row of eq. 8 corrected as in SPEC §1); the platform's
+// eqs. 4-6 and 9 are in model/platform_rhs.h.
 //
 // Everything is templated on the scalar so that Ceres (ceres::Jet) and
 // finite-difference tests can use the same code as the simulator.
@@ -10,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "cleggtune/model/parameters.h"
+#include "cleggtune/model/platform_rhs.h"
 
 namespace cleggtune {
 
@@ -78,30 +80,15 @@ Eigen::Matrix<T, 3, 5> EndEffectorJacobian(const ManipulatorParameters& p,
   return J;
 }
 
-// Platform kinematics (eqs. 4-6): d/dt [x, y, psi] for the point at distance a
-// ahead of the wheel axle.
-template <typename T>
-Eigen::Matrix<T, 3, 1> PlatformKinematics(const ManipulatorParameters& p, const T& psi,
-                                          const T& u, const T& omega) {
-  using std::cos;
-  using std::sin;
-  Eigen::Matrix<T, 3, 1> d;
-  d[0] = u * cos(psi) - T(p.a) * omega * sin(psi);
-  d[1] = u * sin(psi) + T(p.a) * omega * cos(psi);
-  d[2] = omega;
-  return d;
-}
-
-// Platform dynamics (eq. 9, Martins et al. 2008), templated on the parameters
-// too so that identification can differentiate with respect to B:
-//   udot     =  (B3/B1) omega^2 - (B4/B1) u + u_r / B1
-//   omegadot = -(B5/B2) u omega - (B6/B2) omega + omega_r / B2
+// Platform dynamics (eq. 9, Martins et al. 2008) as a vector: the
+// identification's form of PlatformAccelerations (model/platform_rhs.h, the
+// one copy of the equation), templated on the parameters too so that
+// identification can differentiate with respect to B.
 template <typename T, typename TB>
 Eigen::Matrix<T, 2, 1> PlatformDynamics(const TB* B, const T& u, const T& omega,
                                         const T& u_r, const T& omega_r) {
   Eigen::Matrix<T, 2, 1> d;
-  d[0] = (B[2] * omega * omega - B[3] * u + u_r) / B[0];
-  d[1] = (-B[4] * u * omega - B[5] * omega + omega_r) / B[1];
+  PlatformAccelerations<T, TB>(B, u, omega, u_r, omega_r, &d[0], &d[1]);
   return d;
 }
 

@@ -7,6 +7,7 @@
 
 #include "cleggtune/model/kinematics.h"
 #include "cleggtune/model/parameters.h"
+#include "cleggtune/model/platform_rhs.h"
 
 namespace cleggtune {
 
@@ -20,10 +21,8 @@ class MobileManipulator {
   TaskVector EndEffector(const State& q) const { return ForwardKinematics<double>(params_, q); }
   TaskJacobian Jacobian(const State& q) const { return EndEffectorJacobian<double>(params_, q); }
 
-  // The platform's velocity references [u_r, omega_r] of eq. 9 for the applied
-  // command U (SPEC §1, `plant.platform`): the command itself (`dynamic`), or
-  // the inner velocity loop's output (`compensated`). Not used for `kinematic`.
-  Eigen::Vector2d VelocityReferences(double u, double omega, const Input& U) const;
+  // The platform's right-hand side's coefficients (model/platform_rhs.h).
+  const PlatformCoefficients& platform() const { return platform_; }
 
   // Full state derivative qdot for a held input U (the applied input, i.e.
   // after disturbances and limits). For `kinematic`, u and omega are taken
@@ -31,14 +30,16 @@ class MobileManipulator {
   // simulator at every sample).
   State Derivative(const State& q, const Input& U) const;
 
-  // The platform part only: d/dt [x, y, psi, u, omega]. The arm joints have
-  // the exact solution theta(t) = theta0 + dtheta t under a held input, so the
-  // simulator integrates just these five states.
+  // The platform part only: d/dt [x, y, psi, u, omega] (PlatformDerivative of
+  // model/platform_rhs.h). The arm joints have the exact solution theta(t) =
+  // theta0 + dtheta t under a held input, so the simulator integrates just
+  // these five states.
   Eigen::Matrix<double, 5, 1> PlatformDerivative(const double* platform_state,
                                                  const Input& U) const;
 
  private:
   ManipulatorParameters params_;
+  PlatformCoefficients platform_;
 };
 
 }  // namespace cleggtune
