@@ -1,7 +1,8 @@
 // Private: integrates the platform states [x, y, psi, u, omega] over one
 // sample interval with a held input, for one plant (PlantIntegrator) or for S
-// plant variants in lockstep (BatchedPlantIntegrator). The only place SUNDIALS
-// is called (src/sim/plant_integrator.cc); no SUNDIALS type leaks out of it.
+// plant variants in lockstep (BatchedPlantIntegrator). SUNDIALS is called
+// only behind this header (sim/sundials_solver.h and the plumbing it uses);
+// no SUNDIALS type leaks out of it.
 #pragma once
 
 #include <array>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "cleggtune/model/mobile_manipulator.h"
+#include "cleggtune/model/platform_rhs.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/sim/scenario.h"
 
@@ -17,7 +19,7 @@ namespace cleggtune {
 
 class PlantIntegrator {
  public:
-  static constexpr int kSize = 5;
+  static constexpr int kSize = kPlatformSize;
 
   // Throws std::runtime_error naming the SUNDIALS call if set-up fails.
   PlantIntegrator(const MobileManipulator& model, const IntegratorOptions& options, double t0,
@@ -44,7 +46,7 @@ class PlantIntegrator {
 // states: member m's [x, y, psi, u, omega] are state()[5 m .. 5 m + 4] (the
 // standalone layout, member after member). Same method, rtol, atol and
 // max_steps as the single-plant integrator; BDF's Newton matrix is block diagonal (one 5 x 5
-// block per member, the analytic PlatformJacobian).
+// block per member, the model's analytic PlatformJacobian).
 //
 // The error norm is the largest of the members' own weighted RMS norms
 // (max_m sqrt(sum_{i<5} (v_{5m+i} w_{5m+i})^2 / 5)), not the RMS over all 5 S
@@ -56,18 +58,10 @@ class PlantIntegrator {
 // An inactive member has a zero derivative, hence a zero error estimate: it
 // neither moves nor constrains the step of the others.
 //
-// The right-hand side is the model's (MobileManipulator::PlatformDerivative)
-// arithmetic, except that cos psi and sin psi come from their values at the
-// interval's start by the angle-addition formulas (within 2.2e-16): a member
-// agrees with a standalone integration to rounding, not bit for bit.
-// d f / d z (5 x 5, column-major: J[5 col + row]) of one platform's
-// derivative f(z) = d/dt [x, y, psi, u, omega] under the held command
-// [u_c, omega_c], for the given mode, a (m), kv (1/s) and B: the block of
-// the batch's BDF Jacobian.
-// `nominal_B`: the `compensated` inner loop's B (nullptr: B itself).
-void PlatformJacobian(PlatformMode mode, double a, double kv, const double* B, const double* z,
-                      double u_c, double omega_c, double* J, const double* nominal_B = nullptr);
-
+// The right-hand side is the model's (PlatformRhs, model/platform_rhs.h),
+// with cos psi and sin psi from their values at the interval's start by the
+// angle-addition formulas (within 2.2e-16): a member agrees with a standalone
+// integration to rounding, not bit for bit.
 class BatchedPlantIntegrator {
  public:
   static constexpr int kMemberSize = PlantIntegrator::kSize;
