@@ -48,7 +48,9 @@ MapVector Step(const ClosedLoop& loop, const ControllerConfig& smc_law, double k
   const TaskVector I_all = x.segment<kTaskSize>(kStateSize);
   const TaskVector I_reset = x.segment<kTaskSize>(kStateSize + kTaskSize);
   run.state() = q;
-  run.controller_state().integral_all = (1.0 - k_cl) * I_all + k_cl * I_reset;
+  TaskVector* integral = run.controller().SurfaceIntegral(run.controller_state());
+  if (!integral) throw std::invalid_argument("one-step map: controller type " + smc_law.type + " has no surface integral");
+  *integral = (1.0 - k_cl) * I_all + k_cl * I_reset;
   const TaskVector e = loop.reference().start() - loop.model().EndEffector(q);
   run.Step();
   if (run.finished()) {

@@ -55,6 +55,11 @@ std::vector<std::string> ControllerTypeNames() {
   return names;
 }
 
+bool IsResetType(std::string_view name) {
+  const ControllerTypeInfo* t = FindControllerType(name);
+  return t && t->resets;
+}
+
 double ControllerConfig::EffectiveKcl() const { return HasKey("K_Cl") ? k_cl : 0.0; }
 
 bool ControllerConfig::HasKey(std::string_view key) const {

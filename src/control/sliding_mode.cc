@@ -2,7 +2,9 @@
 
 #include <bit>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
+#include <utility>
 
 #include "cleggtune/control/sliding_surface.h"
 
@@ -29,20 +31,26 @@ SlidingModeController::SlidingModeController(const ControllerConfig& config, con
 }
 
 ControllerState SlidingModeController::MakeState() const {
-  ControllerState state;
-  state.reset = reset_.MakeState();
-  state.twisting = twisting_.MakeState();
-  return state;
+  auto memory = std::make_unique<SlidingModeMemory>();
+  memory->reset = reset_.MakeState();
+  memory->twisting = twisting_.MakeState();
+  return ControllerState(std::move(memory));
 }
 
-ControlOutput SlidingModeController::Step(ControllerState& st, const TaskVector& e, const TaskVector& hd_dot,
+TaskVector* SlidingModeController::SurfaceIntegral(ControllerState& state) const {
+  return &state.memory<SlidingModeMemory>().integral_all;
+}
+
+ControlOutput SlidingModeController::Step(ControllerState& state, const TaskVector& e, const TaskVector& hd_dot,
                                           const TaskJacobian& J) const {
+  SlidingModeMemory& st = state.memory<SlidingModeMemory>();
   ControlOutput out;
   // The reset element advances for every law (its resets count only where
   // K_Cl is a key of the type); with K_Cl = 0 its weight is exactly zero, so
   // SMC+Clegg with K_Cl = 0 reproduces SMC bit for bit.
   const unsigned fired = reset_.Step(st.reset, e);
   if (reports_resets_) out.resets = std::popcount(fired);
+  out.dbar = st.reset.dbar;
 
   // eq. 27 (weights as in the paper's text):
   //   s_Cl = e + lambda1 ((1 - K_Cl) I_all + K_Cl R);  K_Cl = 0 gives eq. 13.
@@ -52,7 +60,6 @@ ControlOutput SlidingModeController::Step(ControllerState& st, const TaskVector&
   const Pseudoinverse pinv = ComputePseudoinverse(J, law_.sigma_min, law_.damping);
   out.damped = pinv.damped;
   out.sigma_min = pinv.sigma_min;
-  if (pinv.damped) ++st.damped_samples;
 
   // eq. 18 (typo fixed: hd_dot) and eq. 22, or super-twisting's w.
   out.U_C = pinv.matrix * (hd_dot + l1 * e);

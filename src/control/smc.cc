@@ -42,6 +42,8 @@ std::vector<ControllerTypeInfo> SmcTypes() {
   smc.keys = {Lambda1Key(), KdKey(), DeltaKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
   smc.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds()};
   smc.make = MakeSmc;
+  smc.baselines = {};  // the base law
+  smc.resets = false;
 
   ControllerTypeInfo clegg;
   clegg.name = "smc_clegg";
@@ -49,6 +51,8 @@ std::vector<ControllerTypeInfo> SmcTypes() {
   clegg.keys = {Lambda1Key(), KdKey(), DeltaKey(), KclKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
   clegg.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds()};
   clegg.make = MakeSmc;
+  clegg.baselines = {"smc"};
+  clegg.resets = true;
 
   ControllerTypeInfo reset;
   reset.name = "smc_reset";
@@ -58,6 +62,8 @@ std::vector<ControllerTypeInfo> SmcTypes() {
                 GammaKey(),   ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
   reset.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds(), PoleBounds(), GammaBounds()};
   reset.make = MakeSmcReset;
+  reset.baselines = {"smc", "smc_clegg"};  // the base law, then the Clegg integrator it generalises
+  reset.resets = true;
   return {smc, clegg, reset};
 }
 

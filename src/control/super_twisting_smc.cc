@@ -65,6 +65,8 @@ std::vector<ControllerTypeInfo> SuperTwistingTypes() {
   sta.keys = {Lambda1Key(), K1Key(), K2Key(), StaDeltaKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
   sta.tunable = {Lambda1Bounds(), K1Bounds(), K2Bounds(), DeltaBounds()};
   sta.make = MakeSta;
+  sta.baselines = {"smc"};  // the other switching term on the same surface
+  sta.resets = false;
 
   ControllerTypeInfo reset;
   reset.name = "sta_reset";
@@ -73,6 +75,8 @@ std::vector<ControllerTypeInfo> SuperTwistingTypes() {
                 PoleKey(),    GammaKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
   reset.tunable = {Lambda1Bounds(), K1Bounds(), K2Bounds(), DeltaBounds(), KclBounds(), PoleBounds(), GammaBounds()};
   reset.make = MakeStaReset;
+  reset.baselines = {"sta"};
+  reset.resets = true;
   return {sta, reset};
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "sim/plant_integrator.h"
+#include "sim/sample_step.h"
 
 namespace cleggtune {
 namespace {
@@ -42,6 +44,7 @@ struct Member {
   Member(const Controller& controller, double sample_time, const State& q0)
       : controller_state(controller.MakeState()), metrics(sample_time), q(q0) {}
   ControllerState controller_state;
+  long damped_samples = 0;
   MetricsAccumulator metrics;
   State q;
   Input U_applied = Input::Zero();
@@ -116,7 +119,6 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
 
   std::mt19937_64 rng(sc.noise.seed);  // the standalone runs' noise sequence
   std::normal_distribution<double> normal(0.0, 1.0);
-  const double noise_std = sc.noise.position_std;
   std::vector<const Disturbance*> disturbances;
   disturbances.reserve(sc.disturbances.size());
   std::vector<double> z_start(kMember * Su);  // states at t_k, for retries
@@ -135,16 +137,8 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
     const ReferenceSample ref = loop_.reference().At(t);
     // Noise on the measured position: every member's standalone run draws
     // the same three normals at sample k, so they are drawn once here.
-    TaskVector noise = TaskVector::Zero();
-    if (noise_std > 0) {
-      for (int i = 0; i < kTaskSize; ++i) noise[i] = noise_std * normal(rng);
-    }
-    // Disturbances act on the applied input on [start, end) (see ClosedLoopRun).
-    disturbances.clear();
-    const double tol = 1e-9 * Ts;
-    for (const Disturbance& d : sc.disturbances) {
-      if (t >= d.start - tol && t < d.end - tol) disturbances.push_back(&d);
-    }
+    const TaskVector noise = DrawNoise(sc.noise, rng, normal);
+    ActiveDisturbances(sc, t, &disturbances);
 
     double* z = integrator->state();
     for (int m = 0; m < S; ++m) {
@@ -152,50 +146,27 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
       if (!mb.running) continue;
       try {
         for (int i = 0; i < kMember; ++i) mb.q[i] = z[kMember * m + i];
-        if (!mb.q.allFinite()) {
-          stop(m, RunStatus::kNonFinite, "non-finite plant state");
+        if (const std::optional<RunStop> halt = CheckState(mb.q)) {
+          stop(m, halt->status, halt->why);
           continue;
         }
-        TaskVector h;
-        TaskJacobian J;
-        EndEffectorKinematics<double>(sc.plant, mb.q, &h, &J);
-        const TaskVector e = ref.position - h;
-        TaskVector e_measured = e;
-        if (noise_std > 0) {
-          for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= noise[i];
-        }
-        const ControlOutput output =
-            controller.Step(mb.controller_state, e_measured, ref.velocity, J);
-        Input U = output.U;
-        if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
-        mb.metrics.Add(e, U, output.U_D, output.resets);
+        const SampleOutcome sample =
+            TakeSample(sc, controller, mb.controller_state, mb.q, ref, noise, disturbances, &mb.metrics);
+        if (sample.output.damped) ++mb.damped_samples;
         if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
-        Input U_applied = U;
-        for (const Disturbance* d : disturbances) U_applied += d->input;
         ++mb.k;
 
-        const double err = e.norm();
-        if (!(err <= sc.simulation.divergence_error)) {
-          stop(m, RunStatus::kDiverged,
-               "tracking error " + std::to_string(err) + " m exceeds divergence_error at t = " +
-                   std::to_string(t) + " s");
-          continue;
-        }
-        if (!U.allFinite()) {
-          stop(m, RunStatus::kNonFinite,
-               "non-finite control output at t = " + std::to_string(t) + " s");
+        if (std::optional<RunStop> halt = CheckSample(sc, sample, t)) {
+          stop(m, halt->status, std::move(halt->why));
           continue;
         }
         if (mb.k >= n) {
           stop(m, RunStatus::kOk, "");
           continue;
         }
-        if (sc.plant.platform == PlatformMode::kKinematic) {
-          z[kMember * m + kU] = U_applied[0];
-          z[kMember * m + kOmega] = U_applied[1];
-        }
-        integrator->SetInput(m, U_applied);
-        mb.U_applied = U_applied;
+        HoldPlatformVelocities(sc, sample.U_applied, z + kMember * m);
+        integrator->SetInput(m, sample.U_applied);
+        mb.U_applied = sample.U_applied;
       } catch (const std::exception& ex) {
         stop(m, RunStatus::kIntegratorFailure, std::string("exception during the run: ") + ex.what());
       }
@@ -262,11 +233,9 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
         if (running == 0) break;
       }
     }
-    // The arm joints exactly: theta' = dtheta is constant over the interval.
-    const double dt = t_next - t;
+    // The arm joints exactly.
     for (Member& mb : members) {
-      if (!mb.running) continue;
-      for (int i = 0; i < 3; ++i) mb.q[kTheta1 + i] += mb.U_applied[2 + i] * dt;
+      if (mb.running) AdvanceArm(mb.U_applied, t_next - t, &mb.q);
     }
   }
 
@@ -276,7 +245,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
     r.metrics = mb.metrics.metrics();
     r.samples = mb.k;
     r.stop_time = mb.k > 0 ? static_cast<double>(mb.k - 1) * Ts : 0.0;
-    r.damped_samples = mb.controller_state.damped_samples;
+    r.damped_samples = mb.damped_samples;
     out.members.push_back(std::move(r));
   }
   if (integrator) out.integrator = integrator->stats();

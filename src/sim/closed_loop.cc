@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "sim/plant_integrator.h"
+#include "sim/sample_step.h"
 
 namespace cleggtune {
 namespace {
@@ -95,7 +96,6 @@ void ClosedLoopRun::Diverge(const std::string& why, RunStatus status) {
 bool ClosedLoopRun::Step() {
   if (finished_) return false;
   const Scenario& sc = loop_.scenario();
-  const double Ts = sc.simulation.sample_time;
   const double t = time();
   if (options_.cancel && options_.cancel->load(std::memory_order_relaxed)) {
     result_.status = RunStatus::kCancelled;
@@ -104,8 +104,8 @@ bool ClosedLoopRun::Step() {
     return false;
   }
   try {
-    if (!q_.allFinite()) {
-      Diverge("non-finite plant state", RunStatus::kNonFinite);
+    if (const std::optional<RunStop> stop = CheckState(q_)) {
+      Diverge(stop->why, stop->status);
       return false;
     }
     ReferenceSample ref;
@@ -115,37 +115,25 @@ bool ClosedLoopRun::Step() {
     } else {
       ref = loop_.reference().At(t);
     }
-    TaskVector h;
-    TaskJacobian J;
-    EndEffectorKinematics<double>(loop_.scenario().plant, q_, &h, &J);
-    const TaskVector e = ref.position - h;
-    TaskVector e_measured = e;
-    if (sc.noise.position_std > 0) {
-      for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= sc.noise.position_std * normal_(rng_);
-    }
-    last_output_ = controller_->Step(controller_state_, e_measured, ref.velocity, J);
-    Input U = last_output_.U;
-    if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
-    last_output_.U = U;
-    metrics_.Add(e, U, last_output_.U_D, last_output_.resets);
-
-    // Disturbances act on the applied input on [start, end); the tolerance
-    // makes a window edge that is a sample instant count as that sample.
-    Input U_applied = U;
-    const double tol = 1e-9 * Ts;
-    for (const Disturbance& d : sc.disturbances) {
-      if (t >= d.start - tol && t < d.end - tol) U_applied += d.input;
-    }
+    const TaskVector noise = DrawNoise(sc.noise, rng_, normal_);
+    ActiveDisturbances(sc, t, &disturbances_);
+    const SampleOutcome sample =
+        TakeSample(sc, *controller_, controller_state_, q_, ref, noise, disturbances_, &metrics_);
+    last_output_ = sample.output;
+    if (last_output_.damped) ++damped_samples_;
+    const TaskVector& e = sample.e;
+    const Input& U = last_output_.U;
+    const Input& U_applied = sample.U_applied;
 
     if (result_.log) {
       RunLog& log = *result_.log;
       log.t.push_back(t);
       log.hd.push_back(ref.position);
       log.hd_dot.push_back(ref.velocity);
-      log.h.push_back(h);
+      log.h.push_back(sample.h);
       log.e.push_back(e);
       log.s.push_back(last_output_.s);
-      log.dbar.push_back(controller_state_.reset.dbar);
+      log.dbar.push_back(last_output_.dbar);
       log.U.push_back(U);
       log.U_D.push_back(last_output_.U_D);
       log.U_applied.push_back(U_applied);
@@ -166,14 +154,8 @@ bool ClosedLoopRun::Step() {
         return false;
       }
     }
-    const double err = e.norm();
-    if (!(err <= sc.simulation.divergence_error)) {
-      Diverge("tracking error " + std::to_string(err) + " m exceeds divergence_error at t = " +
-              std::to_string(t) + " s");
-      return false;
-    }
-    if (!U.allFinite()) {
-      Diverge("non-finite control output at t = " + std::to_string(t) + " s", RunStatus::kNonFinite);
+    if (const std::optional<RunStop> stop = CheckSample(sc, sample, t)) {
+      Diverge(stop->why, stop->status);
       return false;
     }
     if (k_ >= n_) {
@@ -186,19 +168,15 @@ bool ClosedLoopRun::Step() {
     }
 
     // Zero-order hold on [t_k, t_{k+1}): the platform by SUNDIALS, the arm
-    // joints exactly (theta' = dtheta is constant over the interval).
+    // joints exactly.
     const double t_next = time();
-    if (sc.plant.platform == PlatformMode::kKinematic) {
-      q_[kU] = U_applied[0];
-      q_[kOmega] = U_applied[1];
-    }
+    HoldPlatformVelocities(sc, U_applied, q_.data());
     std::string error;
     if (!integrator_->Advance(t, t_next, U_applied, q_.data(), &error)) {
       Diverge(error, RunStatus::kIntegratorFailure);
       return false;
     }
-    const double dt = t_next - t;
-    for (int i = 0; i < 3; ++i) q_[kTheta1 + i] += U_applied[2 + i] * dt;
+    AdvanceArm(U_applied, t_next - t, &q_);
     return true;
   } catch (const std::exception& ex) {
     Diverge(std::string("exception during the run: ") + ex.what(), RunStatus::kIntegratorFailure);
@@ -211,7 +189,7 @@ RunResult ClosedLoopRun::Result() const {
   r.metrics = metrics_.metrics();
   r.samples = k_;
   r.stop_time = k_ > 0 ? static_cast<double>(k_ - 1) * loop_.scenario().simulation.sample_time : 0.0;
-  r.damped_samples = controller_state_.damped_samples;
+  r.damped_samples = damped_samples_;
   if (integrator_) r.integrator = integrator_->stats();
   r.wall_ms = NowMs() - wall_start_;
   return r;

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/control/controller.h"
 #include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning {
@@ -79,10 +80,6 @@ std::string Gnu(const std::string& s) {
   return q;
 }
 
-bool IsResetType(const std::string& type) {
-  return type == "smc_clegg" || type == "smc_reset" || type == "sta_reset";
-}
-
 // The sentence on one region of a pair: "at the knee B needs 12 % more IAE
 // and TVu to match A".
 std::string RegionSentence(const PairVerdict& v, const FrontComparison& c, FrontRegion region) {
@@ -150,17 +147,16 @@ std::vector<std::pair<std::size_t, std::size_t>> DefaultPairs(const std::vector<
       if (fronts[i].type == type) return static_cast<std::ptrdiff_t>(i);
     return -1;
   };
-  const std::ptrdiff_t smc = first_of("smc"), clegg = first_of("smc_clegg"), sta = first_of("sta");
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
-  const auto add = [&](std::size_t a, std::ptrdiff_t b) {
-    if (b >= 0 && static_cast<std::size_t>(b) != a) pairs.emplace_back(a, static_cast<std::size_t>(b));
-  };
+  // Each front against the first front of each of its type's baselines
+  // (ControllerTypeInfo::baselines), in the catalogue's order.
   for (std::size_t i = 0; i < fronts.size(); ++i) {
-    const std::string& t = fronts[i].type;
-    if (t == "smc_clegg" || t == "smc_reset") add(i, smc);
-    if (t == "smc_reset") add(i, clegg);
-    if (t == "sta_reset") add(i, sta);
-    if (t == "sta") add(i, smc);
+    const ControllerTypeInfo* type = FindControllerType(fronts[i].type);
+    if (!type) continue;
+    for (const std::string& baseline : type->baselines) {
+      const std::ptrdiff_t b = first_of(baseline);
+      if (b >= 0 && static_cast<std::size_t>(b) != i) pairs.emplace_back(i, static_cast<std::size_t>(b));
+    }
   }
   return pairs;
 }

@@ -151,12 +151,14 @@ TEST(LocalStability, OneStepMapIsTheRealSmcCleggStep) {
   options.hold_reference = true;
   ClosedLoopRun run(loop, clegg, options);
   run.state() = x.head<kStateSize>();
-  run.controller_state().integral_all = x.segment<kTaskSize>(kStateSize);
+  TaskVector* integral = run.controller().SurfaceIntegral(run.controller_state());
+  ASSERT_NE(integral, nullptr);
+  *integral = x.segment<kTaskSize>(kStateSize);
   ASSERT_TRUE(run.Step());
   for (int i = 0; i < kStateSize; ++i) EXPECT_NEAR(y[i], run.state()[i], 1e-13) << i;
   // I_all_{k+1} = I_all_k + Ts e_k, as the controller keeps it.
   for (int i = 0; i < kTaskSize; ++i)
-    EXPECT_NEAR(y[kStateSize + i], run.controller_state().integral_all[i], 1e-15) << i;
+    EXPECT_NEAR(y[kStateSize + i], (*integral)[i], 1e-15) << i;
 }
 
 TEST(LocalStability, PaperGainsOnTheDynamicPlatformGrowAsAnOscillation) {

@@ -7,6 +7,7 @@
 
 #include "cleggtune/control/controller.h"
 #include "cleggtune/control/pseudoinverse.h"
+#include "cleggtune/control/sliding_mode.h"
 #include "cleggtune/control/sliding_surface.h"
 
 namespace cleggtune {
@@ -60,10 +61,11 @@ TEST(SlidingSurface, ReproducesTheSlidingModeControllerBitForBit) {
       TaskJacobian J = TaskJacobian::Random();
       J.leftCols<3>() += TaskJacobian::Identity().leftCols<3>();
       const TaskVector hd_dot(0.1 * normal(rng), 0.1 * normal(rng), 0.0);
-      const TaskVector integral_all = st.integral_all;  // I_all_k, before the step
+      const SlidingModeMemory& memory = st.memory<SlidingModeMemory>();
+      const TaskVector integral_all = memory.integral_all;  // I_all_k, before the step
       const ControlOutput out = ctrl.Step(st, walk, hd_dot, J);
       resets += out.resets;
-      const TaskVector s = SlidingSurface(walk, integral_all, st.reset.value, cfg.lambda1,
+      const TaskVector s = SlidingSurface(walk, integral_all, memory.reset.value, cfg.lambda1,
                                           cfg.EffectiveKcl());
       const Pseudoinverse pinv = ComputePseudoinverse(J, cfg.sigma_min, cfg.damping);
       const Input U_D = pinv.matrix * BoundaryLayer(s, cfg.k_d, cfg.delta);

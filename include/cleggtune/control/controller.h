@@ -5,14 +5,20 @@
 // law; listing it in BuiltInControllerTypes() (controller.cc) makes
 // it available to simulate, tune, the reports and `cleggtune keys`.
 //
+// A type also declares its baselines (the types it is judged against by
+// default) and whether it resets, so that comparison code names no type.
+//
 // The law is const (Controller); everything that changes during a run lives
-// in ControllerState, so one controller serves many concurrent runs.
+// in its ControllerState, whose content (ControllerMemory) belongs to the
+// type: the loop only holds it, so one controller serves many concurrent
+// runs and a new type edits neither the loop nor the analyses.
 #pragma once
 
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -68,11 +74,31 @@ struct ControllerConfig {
   std::string ExplainUnknownKey(const std::string& key) const;
 };
 
-struct ControllerState {
-  TaskVector integral_all = TaskVector::Zero();  // I_all_k = Ts sum_{j<k} e_j
-  ResetElementState reset;      // I_reset / FORE state, filter and reset rule
-  SuperTwistingState twisting;  // v of the super-twisting term
-  long damped_samples = 0;
+// What a controller type keeps between samples of one run: each type derives
+// its own (e.g. SlidingModeMemory) and only its Controller reads it.
+struct ControllerMemory {
+  virtual ~ControllerMemory() = default;
+};
+
+// One run's controller state: the type's memory, created by
+// Controller::MakeState and handed back to every Controller::Step. Move-only.
+class ControllerState {
+ public:
+  ControllerState() = default;
+  explicit ControllerState(std::unique_ptr<ControllerMemory> memory) : memory_(std::move(memory)) {}
+
+  // The memory as the type that made it (T: what its MakeState created).
+  template <typename T>
+  T& memory() {
+    return static_cast<T&>(*memory_);
+  }
+  template <typename T>
+  const T& memory() const {
+    return static_cast<const T&>(*memory_);
+  }
+
+ private:
+  std::unique_ptr<ControllerMemory> memory_;
 };
 
 struct ControlOutput {
@@ -81,7 +107,10 @@ struct ControlOutput {
   Input U_D;  // the discontinuous term through J+
   TaskVector s;  // sliding surface (s or s_Cl)
   int resets = 0;  // axis resets fired at this sample
-  bool damped = false;
+  // The reset element's filtered error derivative after this sample (the
+  // run log's dbar); zero for a type without one.
+  TaskVector dbar = TaskVector::Zero();
+  bool damped = false;  // J+ was the damped pseudoinverse (counted by the loop)
   double sigma_min = 0.0;
 };
 
@@ -97,6 +126,10 @@ class Controller {
   // accumulates e_k for the next sample.
   virtual ControlOutput Step(ControllerState& state, const TaskVector& e, const TaskVector& hd_dot,
                              const TaskJacobian& J) const = 0;
+  // The integral memory the stability analysis's one-step map sets (the
+  // sliding surface's I_all for the sliding-mode family), or nullptr for a
+  // type without one.
+  virtual TaskVector* SurfaceIntegral(ControllerState& /*state*/) const { return nullptr; }
 
  protected:
   Controller(const ControllerConfig& config, double sample_time)
@@ -133,6 +166,10 @@ struct ControllerTypeInfo {
   std::string doc;   // one line
   std::vector<ControllerKey> keys;  // besides name and type, in writing order
   std::vector<TunableGain> tunable;  // the default search space
+  // The types this one is judged against by default (`compare`'s pairs), in
+  // order: e.g. smc_clegg against smc; none for a base law.
+  std::vector<std::string> baselines;
+  bool resets = false;  // it has a reset element (its resets are counted and reported)
   // Builds the law; throws std::invalid_argument for an invalid config.
   std::function<std::unique_ptr<Controller>(const ControllerConfig&, double sample_time)> make;
 
@@ -144,6 +181,8 @@ const std::vector<ControllerTypeInfo>& ControllerTypes();
 // The type named `name`, or nullptr.
 const ControllerTypeInfo* FindControllerType(std::string_view name);
 std::vector<std::string> ControllerTypeNames();
+// Whether `name` is a registered type that resets (ControllerTypeInfo::resets).
+bool IsResetType(std::string_view name);
 
 // The law of `config` (throws std::invalid_argument when the config is
 // invalid, its type unknown, or Ts <= 0).

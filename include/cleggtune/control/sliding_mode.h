@@ -31,6 +31,13 @@ struct SlidingModeLaw {
   double damping = 1e-2;
 };
 
+// The family's memory between samples.
+struct SlidingModeMemory : ControllerMemory {
+  TaskVector integral_all = TaskVector::Zero();  // I_all_k = Ts sum_{j<k} e_j
+  ResetElementState reset;      // I_reset / FORE state, filter and reset rule
+  SuperTwistingState twisting;  // v of the super-twisting term
+};
+
 class SlidingModeController : public Controller {
  public:
   // Throws std::invalid_argument when the config is invalid or Ts <= 0.
@@ -39,6 +46,8 @@ class SlidingModeController : public Controller {
   ControllerState MakeState() const override;
   ControlOutput Step(ControllerState& state, const TaskVector& e, const TaskVector& hd_dot,
                      const TaskJacobian& J) const override;
+  // I_all of the memory.
+  TaskVector* SurfaceIntegral(ControllerState& state) const override;
   const SlidingModeLaw& law() const { return law_; }
 
  private:

@@ -179,6 +179,8 @@ class ClosedLoopRun {
   std::unique_ptr<PlantIntegrator> integrator_;
   std::mt19937_64 rng_;  // measurement noise, seeded from noise.seed
   std::normal_distribution<double> normal_{0.0, 1.0};
+  std::vector<const Disturbance*> disturbances_;  // those acting at the current sample
+  long damped_samples_ = 0;
   long k_ = 0;
   long n_ = 0;
   double tail_start_ = 0.0;  // s, first sample time kept in result_.tail

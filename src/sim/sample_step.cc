@@ -1,0 +1,71 @@
+#include "sim/sample_step.h"
+
+#include "cleggtune/model/kinematics.h"
+
+namespace cleggtune {
+
+void ActiveDisturbances(const Scenario& scenario, double t, std::vector<const Disturbance*>* active) {
+  active->clear();
+  const double tol = 1e-9 * scenario.simulation.sample_time;
+  for (const Disturbance& d : scenario.disturbances) {
+    if (t >= d.start - tol && t < d.end - tol) active->push_back(&d);
+  }
+}
+
+TaskVector DrawNoise(const NoiseOptions& noise, std::mt19937_64& rng, std::normal_distribution<double>& normal) {
+  TaskVector n = TaskVector::Zero();
+  if (noise.position_std > 0) {
+    for (int i = 0; i < kTaskSize; ++i) n[i] = noise.position_std * normal(rng);
+  }
+  return n;
+}
+
+std::optional<RunStop> CheckState(const State& q) {
+  if (!q.allFinite()) return RunStop{RunStatus::kNonFinite, "non-finite plant state"};
+  return std::nullopt;
+}
+
+SampleOutcome TakeSample(const Scenario& sc, const Controller& controller, ControllerState& state,
+                         const State& q, const ReferenceSample& ref, const TaskVector& noise,
+                         const std::vector<const Disturbance*>& disturbances, MetricsAccumulator* metrics) {
+  SampleOutcome out;
+  TaskJacobian J;
+  EndEffectorKinematics<double>(sc.plant, q, &out.h, &J);
+  out.e = ref.position - out.h;
+  TaskVector e_measured = out.e;
+  if (sc.noise.position_std > 0) {
+    for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= noise[i];
+  }
+  out.output = controller.Step(state, e_measured, ref.velocity, J);
+  Input& U = out.output.U;
+  if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
+  metrics->Add(out.e, U, out.output.U_D, out.output.resets);
+  out.U_applied = U;
+  for (const Disturbance* d : disturbances) out.U_applied += d->input;
+  return out;
+}
+
+std::optional<RunStop> CheckSample(const Scenario& sc, const SampleOutcome& sample, double t) {
+  const double err = sample.e.norm();
+  if (!(err <= sc.simulation.divergence_error)) {
+    return RunStop{RunStatus::kDiverged, "tracking error " + std::to_string(err) +
+                                             " m exceeds divergence_error at t = " + std::to_string(t) + " s"};
+  }
+  if (!sample.output.U.allFinite()) {
+    return RunStop{RunStatus::kNonFinite, "non-finite control output at t = " + std::to_string(t) + " s"};
+  }
+  return std::nullopt;
+}
+
+void HoldPlatformVelocities(const Scenario& sc, const Input& U_applied, double* platform) {
+  if (sc.plant.platform == PlatformMode::kKinematic) {
+    platform[kU] = U_applied[0];
+    platform[kOmega] = U_applied[1];
+  }
+}
+
+void AdvanceArm(const Input& U_applied, double dt, State* q) {
+  for (int i = 0; i < 3; ++i) (*q)[kTheta1 + i] += U_applied[2 + i] * dt;
+}
+
+}  // namespace cleggtune
