@@ -20,11 +20,6 @@ TaskVector DrawNoise(const NoiseOptions& noise, std::mt19937_64& rng, std::norma
   return n;
 }
 
-std::optional<RunStop> CheckState(const State& q) {
-  if (!q.allFinite()) return RunStop{RunStatus::kNonFinite, "non-finite plant state"};
-  return std::nullopt;
-}
-
 SampleOutcome TakeSample(const Scenario& sc, const Controller& controller, ControllerState& state,
                          const State& q, const ReferenceSample& ref, const TaskVector& noise,
                          const std::vector<const Disturbance*>& disturbances, MetricsAccumulator* metrics) {
@@ -45,27 +40,13 @@ SampleOutcome TakeSample(const Scenario& sc, const Controller& controller, Contr
   return out;
 }
 
-std::optional<RunStop> CheckSample(const Scenario& sc, const SampleOutcome& sample, double t) {
-  const double err = sample.e.norm();
-  if (!(err <= sc.simulation.divergence_error)) {
+RunStop SampleStop(double err, double t, double divergence_error) {
+  if (!(err <= divergence_error)) {
     return RunStop{RunStatus::kDiverged, "tracking error " + std::to_string(err) +
                                              " m exceeds divergence_error at t = " + std::to_string(t) + " s"};
   }
-  if (!sample.output.U.allFinite()) {
-    return RunStop{RunStatus::kNonFinite, "non-finite control output at t = " + std::to_string(t) + " s"};
-  }
-  return std::nullopt;
-}
-
-void HoldPlatformVelocities(const Scenario& sc, const Input& U_applied, double* platform) {
-  if (sc.plant.platform == PlatformMode::kKinematic) {
-    platform[kU] = U_applied[0];
-    platform[kOmega] = U_applied[1];
-  }
-}
-
-void AdvanceArm(const Input& U_applied, double dt, State* q) {
-  for (int i = 0; i < 3; ++i) (*q)[kTheta1 + i] += U_applied[2 + i] * dt;
+  // Otherwise U was not finite: the only other way here.
+  return RunStop{RunStatus::kNonFinite, "non-finite control output at t = " + std::to_string(t) + " s"};
 }
 
 }  // namespace cleggtune

@@ -43,7 +43,10 @@ void ActiveDisturbances(const Scenario& scenario, double t, std::vector<const Di
 TaskVector DrawNoise(const NoiseOptions& noise, std::mt19937_64& rng, std::normal_distribution<double>& normal);
 
 // A non-finite plant state at the start of a sample ends the run.
-std::optional<RunStop> CheckState(const State& q);
+inline std::optional<RunStop> CheckState(const State& q) {
+  if (q.allFinite()) [[likely]] return std::nullopt;
+  return RunStop{RunStatus::kNonFinite, "non-finite plant state"};
+}
 
 // One sample at q: e = hd - h(q), the controller's step on the measured e -
 // noise, U limited, the metrics, the disturbances added.
@@ -51,15 +54,30 @@ SampleOutcome TakeSample(const Scenario& scenario, const Controller& controller,
                          const State& q, const ReferenceSample& ref, const TaskVector& noise,
                          const std::vector<const Disturbance*>& disturbances, MetricsAccumulator* metrics);
 
+// Why the run ends after sample t (the messages of CheckSample).
+RunStop SampleStop(double error_norm, double t, double divergence_error);
+
 // The end of a run after sample t: the tracking error beyond
-// divergence_error, or a non-finite U.
-std::optional<RunStop> CheckSample(const Scenario& scenario, const SampleOutcome& sample, double t);
+// divergence_error, or a non-finite U. Inline: called once per sample.
+inline std::optional<RunStop> CheckSample(const Scenario& scenario, const SampleOutcome& sample, double t) {
+  const double err = sample.e.norm();
+  const double limit = scenario.simulation.divergence_error;
+  if ((err <= limit) && sample.output.U.allFinite()) [[likely]] return std::nullopt;
+  return SampleStop(err, t, limit);
+}
 
 // The zero-order hold's start on [t_k, t_{k+1}): the kinematic platform's
 // velocities are the applied command (platform: its 5 states).
-void HoldPlatformVelocities(const Scenario& scenario, const Input& U_applied, double* platform);
+inline void HoldPlatformVelocities(const Scenario& scenario, const Input& U_applied, double* platform) {
+  if (scenario.plant.platform == PlatformMode::kKinematic) {
+    platform[kU] = U_applied[0];
+    platform[kOmega] = U_applied[1];
+  }
+}
 
 // The arm joints over the interval, exactly: theta' = dtheta is constant.
-void AdvanceArm(const Input& U_applied, double dt, State* q);
+inline void AdvanceArm(const Input& U_applied, double dt, State* q) {
+  for (int i = 0; i < 3; ++i) (*q)[kTheta1 + i] += U_applied[2 + i] * dt;
+}
 
 }  // namespace cleggtune
