@@ -2,7 +2,11 @@
 
 namespace cleggtune {
 
-void Code(ByteCodec& c, Metrics& m) { CodeAll(c, m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, m.resets, m.samples); }
+// Every catalogue entry travels: a metric added to the catalogue reaches the other ranks.
+void Code(ByteCodec& c, Metrics& m) {
+  for (double& v : m.values) CodeAll(c, v);
+  CodeAll(c, m.samples);
+}
 
 void Code(ByteCodec& c, IntegratorStats& s) { CodeAll(c, s.steps, s.rhs_evals, s.error_test_failures); }
 

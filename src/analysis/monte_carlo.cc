@@ -18,21 +18,21 @@ void Finish(MonteCarloResult* mc) {
     const bool a_ok = d.smc.status == RunStatus::kOk;
     const bool b_ok = d.smc_clegg.status == RunStatus::kOk;
     if (a_ok) {
-      a_iae.push_back(d.smc.metrics.IAE);
-      a_tvu.push_back(d.smc.metrics.TVu);
+      a_iae.push_back(d.smc.metrics[Metric::kIAE]);
+      a_tvu.push_back(d.smc.metrics[Metric::kTVu]);
     } else {
       ++mc->diverged_smc;
     }
     if (b_ok) {
-      b_iae.push_back(d.smc_clegg.metrics.IAE);
-      b_tvu.push_back(d.smc_clegg.metrics.TVu);
+      b_iae.push_back(d.smc_clegg.metrics[Metric::kIAE]);
+      b_tvu.push_back(d.smc_clegg.metrics[Metric::kTVu]);
     } else {
       ++mc->diverged_clegg;
     }
     if (a_ok && b_ok) {
       ++both;
-      const bool i = d.smc_clegg.metrics.IAE < d.smc.metrics.IAE;
-      const bool t = d.smc_clegg.metrics.TVu < d.smc.metrics.TVu;
+      const bool i = d.smc_clegg.metrics[Metric::kIAE] < d.smc.metrics[Metric::kIAE];
+      const bool t = d.smc_clegg.metrics[Metric::kTVu] < d.smc.metrics[Metric::kTVu];
       better_iae += i;
       better_tvu += t;
       better_both += i && t;

@@ -245,19 +245,4 @@ std::string GnuplotLogAxis(const std::string& axis, const LogAxis& a) {
   return s;
 }
 
-std::string MetricUnit(const std::string& metric) {
-  if (metric == "IAE") return "m·s";
-  if (metric == "ISE") return "m²·s";
-  // U stacks u (m/s) and omega and the joint rates (rad/s): the total
-  // variation sums both kinds of terms.
-  if (metric == "TVu" || metric == "TVu_D") return "m/s + rad/s";
-  if (metric == "max_error") return "m";
-  return "";
-}
-
-std::string MetricLabel(const std::string& metric) {
-  const std::string unit = MetricUnit(metric);
-  return unit.empty() ? metric : metric + " (" + unit + ")";
-}
-
 }  // namespace cleggtune

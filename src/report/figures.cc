@@ -8,6 +8,7 @@
 
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 
 namespace cleggtune {
 namespace {
@@ -230,12 +231,9 @@ std::string SweepYAxis(const std::vector<double>& values) {
 
 double SweepMetric(const SweepPoint& pt, const std::string& metric) {
   if (pt.run.status != RunStatus::kOk) return std::nan("");
-  const Metrics& m = pt.run.metrics;
-  if (metric == "IAE") return m.IAE;
-  if (metric == "ISE") return m.ISE;
-  if (metric == "TVu") return m.TVu;
-  if (metric == "TVu_D") return m.TVu_D;
-  return m.max_error;
+  double v = std::nan("");
+  MetricByName(pt.run.metrics, metric, &v);
+  return v;
 }
 
 // ---- the stability map -----------------------------------------------------
@@ -550,8 +548,8 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       for (const SweepPoint& pt : rep.platforms[p].k_cl.points) {
         const bool ok = pt.run.status == RunStatus::kOk;
         const Metrics& m = pt.run.metrics;
-        text += G(pt.value) + " " + (ok ? G(m.IAE / ref.IAE) : "NaN") + " " +
-                (ok ? G(m.TVu / ref.TVu) : "NaN") + " " + (ok ? G(m.TVu_D / ref.TVu_D) : "NaN") + "\n";
+        text += G(pt.value) + " " + (ok ? G(m[Metric::kIAE] / ref[Metric::kIAE]) : "NaN") + " " +
+                (ok ? G(m[Metric::kTVu] / ref[Metric::kTVu]) : "NaN") + " " + (ok ? G(m[Metric::kTVuD] / ref[Metric::kTVuD]) : "NaN") + "\n";
       }
       data.emplace_back("k_" + std::to_string(p) + ".dat", text);
     }
@@ -615,8 +613,8 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     for (const MonteCarloDraw& d : mc.draws) {
       const bool ok = d.smc.status == RunStatus::kOk && d.smc_clegg.status == RunStatus::kOk;
       if (!ok) continue;
-      text += G(d.smc.metrics.IAE) + " " + G(d.smc_clegg.metrics.IAE) + " " + G(d.smc.metrics.TVu) + " " +
-              G(d.smc_clegg.metrics.TVu) + "\n";
+      text += G(d.smc.metrics[Metric::kIAE]) + " " + G(d.smc_clegg.metrics[Metric::kIAE]) + " " + G(d.smc.metrics[Metric::kTVu]) + " " +
+              G(d.smc_clegg.metrics[Metric::kTVu]) + "\n";
     }
     const int W = 1100, H = 560;
     // Square panels of equal size (both axes of a panel in the same unit).

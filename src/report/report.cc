@@ -86,13 +86,13 @@ void SweepTable(Document& doc, const Reproduction& rep, SweepOf sweep,
       const SweepPoint& a = both.smc.points[v];
       const SweepPoint& b = both.smc_clegg.points[v];
       const bool ok = a.run.status == RunStatus::kOk && b.run.status == RunStatus::kOk;
-      std::string lower = ok ? std::string(b.run.metrics.IAE < a.run.metrics.IAE ? "yes" : "no") + " / " +
-                                   (b.run.metrics.TVu < a.run.metrics.TVu ? "yes" : "no")
+      std::string lower = ok ? std::string(b.run.metrics[Metric::kIAE] < a.run.metrics[Metric::kIAE] ? "yes" : "no") + " / " +
+                                   (b.run.metrics[Metric::kTVu] < a.run.metrics[Metric::kTVu] ? "yes" : "no")
                              : "n/a";
-      rows.push_back({a.run.platform, label(a.value), cell(a, a.run.metrics.IAE), cell(b, b.run.metrics.IAE),
-                      cell(a, a.run.metrics.TVu), cell(b, b.run.metrics.TVu), cell(a, a.run.metrics.TVu_D),
-                      cell(b, b.run.metrics.TVu_D), F(a.run.metrics.max_error, 4),
-                      F(b.run.metrics.max_error, 4), lower});
+      rows.push_back({a.run.platform, label(a.value), cell(a, a.run.metrics[Metric::kIAE]), cell(b, b.run.metrics[Metric::kIAE]),
+                      cell(a, a.run.metrics[Metric::kTVu]), cell(b, b.run.metrics[Metric::kTVu]), cell(a, a.run.metrics[Metric::kTVuD]),
+                      cell(b, b.run.metrics[Metric::kTVuD]), F(a.run.metrics[Metric::kMaxError], 4),
+                      F(b.run.metrics[Metric::kMaxError], 4), lower});
     }
   }
   doc.Table(rows);
@@ -113,7 +113,7 @@ std::string SweepFinding(const Reproduction& rep, SweepOf sweep, const std::stri
         const SweepPoint& b = both.smc_clegg.points[v];
         if (a.run.status != RunStatus::kOk || b.run.status != RunStatus::kOk) continue;
         const bool lower =
-            metric == 0 ? b.run.metrics.IAE < a.run.metrics.IAE : b.run.metrics.TVu < a.run.metrics.TVu;
+            metric == 0 ? b.run.metrics[Metric::kIAE] < a.run.metrics[Metric::kIAE] : b.run.metrics[Metric::kTVu] < a.run.metrics[Metric::kTVu];
         if (lower) values += (values.empty() ? "" : ", ") + label(a.value);
       }
       out += std::string(p ? "; " : "") + "`" + ToString(rep.platforms[p].platform) + "` " +
@@ -175,15 +175,15 @@ std::string PlatformFinding(const Reproduction& rep, const PlatformReproduction&
   if (a.run.status != RunStatus::kOk || b.run.status != RunStatus::kOk) {
     s += "a run diverged (" + a.run.message + b.run.message + "). ";
   } else if (!a.evidence.tracks || !b.evidence.tracks) {
-    s += "the study's gains do not settle: max ||e|| " + F(a.run.metrics.max_error, 3) + " m (" + smc + ") and " +
-         F(b.run.metrics.max_error, 3) + " m (" + clegg + "), still " + F(a.evidence.tail_max_error, 3) + " / " +
+    s += "the study's gains do not settle: max ||e|| " + F(a.run.metrics[Metric::kMaxError], 3) + " m (" + smc + ") and " +
+         F(b.run.metrics[Metric::kMaxError], 3) + " m (" + clegg + "), still " + F(a.evidence.tail_max_error, 3) + " / " +
          F(b.evidence.tail_max_error, 3) + " m in the last " + F(o.tail_window, 3) + " s, oscillating at " +
          F(a.evidence.dominant_hz, 3) + " / " + F(b.evidence.dominant_hz, 3) +
          " Hz; the linearised loop at rest is " + ToString(stab.verdict) + " with |z| = " +
          F(stab.radius_excluding_neutral, 5) + " at " + F(stab.dominant.frequency_hz, 3) + " Hz. ";
   } else {
-    s += "both controllers track (max ||e|| " + F(a.run.metrics.max_error, 3) + " / " +
-         F(b.run.metrics.max_error, 3) + " m; linearised |z| = " + F(stab.radius_excluding_neutral, 5) +
+    s += "both controllers track (max ||e|| " + F(a.run.metrics[Metric::kMaxError], 3) + " / " +
+         F(b.run.metrics[Metric::kMaxError], 3) + " m; linearised |z| = " + F(stab.radius_excluding_neutral, 5) +
          " apart from the neutral z = 1). ";
   }
   return s + "Claims that hold (reduction by " + clegg + "): " + (holds.empty() ? "none" : holds) +
@@ -199,12 +199,12 @@ std::string KclFinding(const Reproduction& rep) {
     if (points.empty()) break;
     std::size_t best = 0;
     for (std::size_t v = 0; v < points.size(); ++v) {
-      if (points[v].run.status == RunStatus::kOk && points[v].run.metrics.IAE < points[best].run.metrics.IAE)
+      if (points[v].run.status == RunStatus::kOk && points[v].run.metrics[Metric::kIAE] < points[best].run.metrics[Metric::kIAE])
         best = v;
     }
     const SweepPoint& pt = points[best];
     k += std::string(p ? "; " : "") + "`" + ToString(pl.platform) + "` " + F(pt.value) + " (IAE " +
-         F(pt.run.metrics.IAE, 4) + " against " + F(pl.table1.smc.run.metrics.IAE, 4) + " for SMC)";
+         F(pt.run.metrics[Metric::kIAE], 4) + " against " + F(pl.table1.smc.run.metrics[Metric::kIAE], 4) + " for SMC)";
   }
   return k + ".";
 }
@@ -271,6 +271,7 @@ void Table1Section(Document& doc, const Reproduction& rep) {
     header.push_back(name + " Δ %");
   }
   std::vector<std::vector<std::string>> rows = {header};
+  // The paper's Table 1 (its four claimed metrics first), not the whole catalogue.
   const std::vector<std::string> metrics = {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets"};
   for (std::size_t m = 0; m < metrics.size(); ++m) {
     const bool claimed = m < kClaimMetrics.size();  // the metrics of the paper's Table 1
@@ -341,11 +342,11 @@ void EvidenceSection(Document& doc, const Reproduction& rep) {
     for (const Table1Row* r : {&pl.table1.smc, &pl.table1.smc_clegg}) {
       rows.push_back({r->run.platform, r->run.controller,
                       std::string(ToString(r->run.status)) + (r->run.message.empty() ? "" : ": " + r->run.message),
-                      F(r->run.metrics.max_error, 4), F(r->evidence.tail_max_error, 4),
+                      F(r->run.metrics[Metric::kMaxError], 4), F(r->evidence.tail_max_error, 4),
                       F(r->evidence.tail_rms_error, 4),
                       // Below 10 um the "strongest frequency" is numerical dust.
                       r->evidence.dominant_amplitude < 1e-5 ? "-" : F(r->evidence.dominant_hz, 3),
-                      F(r->evidence.dominant_amplitude, 3), std::to_string(r->run.metrics.resets),
+                      F(r->evidence.dominant_amplitude, 3), std::to_string(r->run.metrics.resets()),
                       r->evidence.tracks ? "yes" : "**no**"});
     }
   doc.Table(rows);
@@ -362,8 +363,8 @@ void IntegratorCheckSection(Document& doc, const Reproduction& rep) {
       {"platform", "controller", "status", "IAE", "ISE", "TVu", "TVu_D", "resets", "max rel. diff"}};
   for (const PlatformReproduction& pl : rep.platforms)
     for (const IntegratorCheckRow* r : {&pl.integrator_check->smc, &pl.integrator_check->smc_clegg})
-      rows.push_back({r->platform, r->controller, ToString(r->status), F(r->metrics.IAE), F(r->metrics.ISE),
-                      F(r->metrics.TVu), F(r->metrics.TVu_D), std::to_string(r->metrics.resets),
+      rows.push_back({r->platform, r->controller, ToString(r->status), F(r->metrics[Metric::kIAE]), F(r->metrics[Metric::kISE]),
+                      F(r->metrics[Metric::kTVu]), F(r->metrics[Metric::kTVuD]), std::to_string(r->metrics.resets()),
                       F(r->max_rel_diff, 3)});
   doc.Table(rows);
 }
@@ -459,10 +460,10 @@ void KclSweepSection(Document& doc, const Reproduction& rep, const std::vector<R
         row.insert(row.end(), {"diverged", "", "", ""});
         continue;
       }
-      row.push_back(F(pt.run.metrics.IAE));
-      row.push_back(F(pt.run.metrics.TVu));
-      row.push_back(F(pt.run.metrics.TVu_D));
-      row.push_back(std::to_string(pt.run.metrics.resets));
+      row.push_back(F(pt.run.metrics[Metric::kIAE]));
+      row.push_back(F(pt.run.metrics[Metric::kTVu]));
+      row.push_back(F(pt.run.metrics[Metric::kTVuD]));
+      row.push_back(std::to_string(pt.run.metrics.resets()));
     }
     rows.push_back(row);
   }

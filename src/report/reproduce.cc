@@ -10,6 +10,7 @@
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/task_executor.h"
 #include "cleggtune/common/thread_pool.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "config/yaml_reader.h"
 
 namespace cleggtune {
@@ -39,8 +40,12 @@ double RelDiff(double a, double b) {
 }
 
 double MaxRelDiff(const Metrics& a, const Metrics& b) {
-  return std::max({RelDiff(a.IAE, b.IAE), RelDiff(a.ISE, b.ISE), RelDiff(a.TVu, b.TVu),
-                   RelDiff(a.TVu_D, b.TVu_D), RelDiff(a.max_error, b.max_error)});
+  // The paper's Table 1 metrics but the reset count (whose integrator
+  // check has its own tolerance).
+  double d = 0.0;
+  for (Metric m : {Metric::kIAE, Metric::kISE, Metric::kTVu, Metric::kTVuD, Metric::kMaxError})
+    d = std::max(d, RelDiff(a[m], b[m]));
+  return d;
 }
 
 double MetricValue(const Metrics& m, const std::string& name) {

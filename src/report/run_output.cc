@@ -12,14 +12,21 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/report/simulation_figures.h"
 #include "common/json_output.h"
 
 namespace cleggtune {
 
 nlohmann::json MetricsJson(const Metrics& m) {
-  return {{"IAE", m.IAE},     {"ISE", m.ISE},           {"TVu", m.TVu},
-          {"TVu_D", m.TVu_D}, {"max_error", m.max_error}, {"resets", m.resets}};
+  nlohmann::json j = nlohmann::json::object();
+  for (const MetricInfo& info : MetricCatalogue()) {
+    if (info.whole)
+      j[info.name] = static_cast<long>(m[info.id]);  // a count stays an integer in JSON
+    else
+      j[info.name] = m[info.id];
+  }
+  return j;
 }
 
 nlohmann::json RunResultJson(const RunResult& r) {
@@ -151,15 +158,17 @@ std::string SimulationTable(const SimulationResult& result) {
 
 std::string SimulationTable(const std::vector<RunResult>& runs) {
   std::ostringstream os;
-  os << std::left << std::setw(14) << "controller" << std::right << std::setw(12) << "IAE"
-     << std::setw(13) << "ISE" << std::setw(12) << "TVu" << std::setw(12) << "TVu_D"
-     << std::setw(11) << "max_error" << std::setw(8) << "resets" << "  status\n";
+  os << std::left << std::setw(14) << "controller" << std::right;
+  for (const MetricInfo& info : MetricCatalogue()) os << std::setw(info.width) << info.name;
+  os << "  status\n";
   for (const auto& r : runs) {
     const Metrics& m = r.metrics;
-    os << std::left << std::setw(14) << r.controller << std::right << std::setw(12) << Fixed(m.IAE, 5)
-       << " " << std::setw(12) << Fixed(m.ISE, 7) << " " << std::setw(11) << Fixed(m.TVu, 4) << " "
-       << std::setw(11) << Fixed(m.TVu_D, 4) << std::setw(11) << Fixed(m.max_error, 5) << std::setw(8)
-       << m.resets << "  " << ToString(r.status);
+    os << std::left << std::setw(14) << r.controller << std::right;
+    for (const MetricInfo& info : MetricCatalogue()) {
+      const std::string cell = info.whole ? std::to_string(static_cast<long>(m[info.id])) : Fixed(m[info.id], info.decimals);
+      os << std::setw(info.width) << cell;
+    }
+    os << "  " << ToString(r.status);
     if (r.status != RunStatus::kOk)
       os << " at t = " << Fixed(r.stop_time, 2) << " s (" << r.message << ")";
     if (r.damped_samples > 0) os << " [" << r.damped_samples << " damped samples]";

@@ -10,6 +10,7 @@
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/metrics/metrics.h"
 #include "common/json_output.h"
 

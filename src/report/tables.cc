@@ -14,6 +14,7 @@
 
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "common/json_output.h"
 
 #ifndef CLEGGTUNE_VERSION
@@ -145,12 +146,12 @@ json MonteCarloJson(const MonteCarloResult& mc, const MonteCarloOptions& o, bool
     for (const MonteCarloDraw& d : mc.draws) {
       draws.push_back({{"index", d.index},
                        {"B", d.B},
-                       {"SMC", {{"status", ToString(d.smc.status)}, {"IAE", d.smc.metrics.IAE},
-                                {"TVu", d.smc.metrics.TVu}, {"max_error", d.smc.metrics.max_error}}},
+                       {"SMC", {{"status", ToString(d.smc.status)}, {"IAE", d.smc.metrics[Metric::kIAE]},
+                                {"TVu", d.smc.metrics[Metric::kTVu]}, {"max_error", d.smc.metrics[Metric::kMaxError]}}},
                        {"SMC+Clegg", {{"status", ToString(d.smc_clegg.status)},
-                                      {"IAE", d.smc_clegg.metrics.IAE},
-                                      {"TVu", d.smc_clegg.metrics.TVu},
-                                      {"max_error", d.smc_clegg.metrics.max_error}}}});
+                                      {"IAE", d.smc_clegg.metrics[Metric::kIAE]},
+                                      {"TVu", d.smc_clegg.metrics[Metric::kTVu]},
+                                      {"max_error", d.smc_clegg.metrics[Metric::kMaxError]}}}});
     }
     j["draws"] = draws;
   }
@@ -168,7 +169,8 @@ void Compare(const json& a, const json& b, const std::string& path, const std::s
   auto where = [&] { return path.empty() ? std::string("(root)") : path; };
   if (a.is_number() && b.is_number()) {
     const double x = a.get<double>(), y = b.get<double>();
-    const bool resets = key == "resets";
+    const MetricInfo* metric = FindMetric(key);
+    const bool resets = metric && metric->whole;  // a count: the reset tolerance
     const double rtol = resets ? tol.resets_rtol : tol.rtol;
     const double atol = resets ? tol.resets_atol : tol.atol;
     if (!(std::abs(x - y) <= atol + rtol * std::max(std::abs(x), std::abs(y)))) {
@@ -386,11 +388,11 @@ std::string Table1Text(const Reproduction& rep) {
   for (const PlatformReproduction& pl : rep.platforms)
     for (const Table1Row* r : {&pl.table1.smc, &pl.table1.smc_clegg}) {
       os << "  " << std::left << std::setw(12) << r->run.platform << std::setw(11) << r->run.controller
-         << ToString(r->run.status) << ", max ||e|| " << Significant(r->run.metrics.max_error, 4) << " m, last "
+         << ToString(r->run.status) << ", max ||e|| " << Significant(r->run.metrics[Metric::kMaxError], 4) << " m, last "
          << Significant(rep.options.tail_window, 3) << " s: max " << Significant(r->evidence.tail_max_error, 3)
          << " m, rms " << Significant(r->evidence.tail_rms_error, 3) << " m, strongest "
          << Significant(r->evidence.dominant_hz, 3) << " Hz (" << Significant(r->evidence.dominant_amplitude, 3)
-         << " m), resets " << r->run.metrics.resets << (r->evidence.tracks ? "" : "  DOES NOT SETTLE") << "\n";
+         << " m), resets " << r->run.metrics.resets() << (r->evidence.tracks ? "" : "  DOES NOT SETTLE") << "\n";
     }
   return os.str();
 }

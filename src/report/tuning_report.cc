@@ -23,6 +23,7 @@
 #include "cleggtune/common/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/report/front_svg.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
@@ -40,12 +41,12 @@ using nlohmann::json;
 
 namespace {
 
-// The six run metrics of SPEC §4 (the problem also reports samples and
+// The catalogue's run metrics (the problem also reports samples and
 // stop_time, which stay in evaluations.csv).
-const std::vector<std::string>& PointMetrics() {
-  static const std::vector<std::string> names = {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets"};
-  return names;
-}
+const std::vector<std::string>& PointMetrics() { return MetricNames(); }
+
+// A run's metrics in PointMetrics() order.
+std::vector<double> ValuesOf(const Metrics& m) { return {m.values.begin(), m.values.end()}; }
 
 double MetricValue(const std::vector<std::string>& names, const std::vector<double>& values,
                    const std::string& name) {
@@ -71,7 +72,7 @@ json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_na
   for (std::size_t i = 0; i < parameter_names.size() && i < p.gains.size(); ++i) j[parameter_names[i]] = p.gains[i];
   for (const std::string& m : PointMetrics()) {
     const double v = MetricValue(metric_names, p.metrics, m);
-    if (m == "resets") j[m] = static_cast<long>(v);
+    if (FindMetric(m)->whole) j[m] = static_cast<long>(v);  // a count stays an integer
     else j[m] = v;
   }
   j["on_bound"] = !p.on_bound.empty();
@@ -171,16 +172,8 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
       if (!p.on_bound.empty()) bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
     }
     if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
-    const double c1 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
-                                                   c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
-                                                   c.configured_run.metrics.max_error,
-                                                   static_cast<double>(c.configured_run.metrics.resets)},
-                                  obj[0]);
-    const double c2 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
-                                                   c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
-                                                   c.configured_run.metrics.max_error,
-                                                   static_cast<double>(c.configured_run.metrics.resets)},
-                                  obj[1]);
+    const double c1 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[0]);
+    const double c2 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[1]);
     const bool conf_plottable = std::isfinite(c1) && std::isfinite(c2) && c1 > 0 && c2 > 0;
     if (conf_plottable) {
       conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
@@ -197,7 +190,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     conf_title << name << " configured gains";
     if (c.configured_run.status != RunStatus::kOk) conf_title << " (diverged)";
     else if (!c.configured_feasible) conf_title << " (infeasible, max error "
-                                                << Significant(c.configured_run.metrics.max_error, 3) << " m)";
+                                                << Significant(c.configured_run.metrics[Metric::kMaxError], 3) << " m)";
     std::string sep = i ? ", " : "";
     // The attained region of a front is a staircase: steps, then the points.
     plots_front << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.2" << lc << " t '" << name
@@ -365,7 +358,7 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
           << ", datadir.'/nominal_" << tag << ".dat' u 1:2 w steps dt 2 lw 1" << lc << " t '" << name
           << ": nominal front on the nominal plant' noenhanced";
   }
-  // TVu sums the changes of all five inputs, each in its own unit (plot_data.h MetricUnit).
+  // TVu sums the changes of all five inputs, each in its own unit (metric_catalogue.h MetricUnit).
   const auto unit = [](const std::string& m) -> std::string {
     const std::string u = MetricUnit(m);
     return u.empty() ? "" : " (" + u + ")";
@@ -503,11 +496,11 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
      << " | max_error | feasible |\n|---|---|---|---|---|---|---|\n";
   for (const ControllerTuning& c : r.controllers) {
     const Metrics& m = c.configured_run.metrics;
-    const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
+    const std::vector<double> vals = ValuesOf(m);
     md << "| " << c.configured.name << " | " << GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names, c.configured)
        << " | "
        << ToString(c.configured_run.status) << " | " << Significant(MetricValue(PointMetrics(), vals, o1), 4) << " | "
-       << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m.max_error, 4) << " | "
+       << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m[Metric::kMaxError], 4) << " | "
        << (c.configured_feasible ? "yes" : "**no**") << " |\n";
   }
   md << "\n";
@@ -615,7 +608,7 @@ std::string TuningHtml(const TuningStudyResult& r) {
                               value_text(obj[1], p.objectives[1])});
     }
     const Metrics& m = c.configured_run.metrics;
-    const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
+    const std::vector<double> vals = ValuesOf(m);
     const double x = MetricValue(PointMetrics(), vals, obj[0]), y = MetricValue(PointMetrics(), vals, obj[1]);
     if (c.configured_run.status == RunStatus::kOk)
       f.extra.push_back({x, y, c.configured.name + " configured" + (c.configured_feasible ? "" : " (infeasible)") +
@@ -913,7 +906,7 @@ std::string TuningTable(const TuningStudyResult& r) {
           << ", " << o[1] << " " << Significant(c.knee->objectives[1], 4) << "\n";
     }
     out << c.configured.name << " configured gains: " << ToString(c.configured_run.status) << ", " << "max_error "
-        << Significant(c.configured_run.metrics.max_error, 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
+        << Significant(c.configured_run.metrics[Metric::kMaxError], 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
   }
   out << "common reference point (" << Significant(r.common.reference[0], 4) << ", " << Significant(r.common.reference[1], 4) << ") in ("
       << o[0] << ", " << o[1] << ")\n";

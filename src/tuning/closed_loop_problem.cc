@@ -89,21 +89,24 @@ std::vector<double> ClosedLoopProblem::ScaledOf(const ControllerConfig& controll
 }
 
 std::vector<std::string> ClosedLoopProblem::RunMetricNames() {
-  return {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets", "samples", "stop_time"};
+  std::vector<std::string> names = cleggtune::MetricNames();
+  names.push_back("samples");
+  names.push_back("stop_time");
+  return names;
 }
 
 double ClosedLoopProblem::RunMetric(const Metrics& m, int index, double sample_time) {
-  switch (index) {
-    case 0: return m.IAE;
-    case 1: return m.ISE;
-    case 2: return m.TVu;
-    case 3: return m.TVu_D;
-    case 4: return m.max_error;
-    case 5: return static_cast<double>(m.resets);
-    case 6: return static_cast<double>(m.samples);
-    case 7: return m.samples > 0 ? static_cast<double>(m.samples - 1) * sample_time : 0.0;
-    default: return std::nan("");
-  }
+  if (index >= 0 && index < kSamplesIndex) return m.values[static_cast<std::size_t>(index)];
+  if (index == kSamplesIndex) return static_cast<double>(m.samples);
+  if (index == kStopTimeIndex) return m.samples > 0 ? static_cast<double>(m.samples - 1) * sample_time : 0.0;
+  return std::nan("");
+}
+
+std::vector<double> ClosedLoopProblem::RunMetricValues(const Metrics& m, long samples, double stop_time) {
+  std::vector<double> values(m.values.begin(), m.values.end());
+  values.push_back(static_cast<double>(samples));
+  values.push_back(stop_time);
+  return values;
 }
 
 Evaluation ClosedLoopProblem::Evaluate(const std::vector<double>& x) const {
@@ -130,8 +133,7 @@ Evaluation ClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const
   if (e.completed) e.progress = 1.0;
   e.message = r.message;
   const Metrics& m = r.metrics;
-  e.metrics = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets),
-               static_cast<double>(r.samples), r.stop_time};
+  e.metrics = RunMetricValues(m, r.samples, r.stop_time);
   if (!limits.max_bounds.empty()) e.exceeded = watch.exceeded();
   return e;
 }

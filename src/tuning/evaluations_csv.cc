@@ -6,6 +6,7 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -196,11 +197,10 @@ bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_nam
     const double v = row.evaluation.metrics[i];
     const std::string& name = metric_names[i];
     if (!std::isfinite(v)) return false;
-    if ((name == "IAE" || name == "ISE" || name == "TVu" || name == "TVu_D" || name == "max_error" ||
-         name == "resets" || name == "stop_time") &&
-        v < 0)
-      return false;
-    if (name == "resets" && whole_resets && v != std::floor(v)) return false;
+    const MetricInfo* metric = FindMetric(name);
+    if (((metric && metric->nonnegative) || name == "stop_time") && v < 0) return false;
+    // A robust mean or cvar of a count need not be whole.
+    if (metric && metric->whole && whole_resets && v != std::floor(v)) return false;
     if (name == "samples") {
       if (v != std::floor(v) || v < 0) return false;
       if (row.evaluation.completed && v != static_cast<double>(samples)) return false;

@@ -60,9 +60,9 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
                                               const std::vector<std::string>& bound_labels = {});
 
 // Whether a row read back for --resume can be trusted: a completed run took
-// exactly `samples` samples, its metrics are finite, and IAE, ISE, TVu,
-// TVu_D, max_error and resets are >= 0 (resets a whole number unless
-// !whole_resets: a robust mean or cvar); a run that
+// exactly `samples` samples, its metrics are finite, the catalogue's
+// nonnegative metrics and stop_time are >= 0 (its whole ones, the resets,
+// whole numbers unless !whole_resets: a robust mean or cvar); a run that
 // stopped early took fewer. `metric_names` gives the row's metric order.
 // Rows recorded against other `max` bounds than `bounds` (an earlier recipe
 // or version) are kept only where the record is provably the same: a

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning {
@@ -231,14 +232,6 @@ FrontComparison CompareFronts(std::vector<ComparedFront> fronts,
   return c;
 }
 
-std::string ObjectiveUnit(const std::string& metric) {
-  if (metric == "IAE") return "m·s";
-  if (metric == "ISE") return "m²·s";
-  if (metric == "TVu" || metric == "TVu_D") return "m/s + rad/s";
-  if (metric == "max_error") return "m";
-  return "";
-}
-
 std::string RegionName(FrontRegion region, const std::array<std::string, 2>& objectives) {
   switch (region) {
     case FrontRegion::kLowObjective1End:
@@ -258,8 +251,8 @@ std::string ComparisonMarkdown(const FrontComparison& c, const std::string& titl
   md << "### Fronts on one normalisation\n\n";
   md << "Normalisation of the union of all fronts: ideal (" << Number(c.common.normalisation.ideal[0], 6) << ", "
      << Number(c.common.normalisation.ideal[1], 6) << "), nadir (" << Number(c.common.normalisation.nadir[0], 6)
-     << ", " << Number(c.common.normalisation.nadir[1], 6) << ") in " << o1 << " (" << ObjectiveUnit(o1) << "), "
-     << o2 << " (" << ObjectiveUnit(o2) << "); reference point (1.1, 1.1) in normalised units.\n\n";
+     << ", " << Number(c.common.normalisation.nadir[1], 6) << ") in " << o1 << " (" << MetricUnit(o1) << "), "
+     << o2 << " (" << MetricUnit(o2) << "); reference point (1.1, 1.1) in normalised units.\n\n";
   double best = 0.0;
   for (double h : c.hypervolume) best = std::max(best, h);
   md << "| controller | type | front points | common hypervolume | vs the best |";
@@ -422,8 +415,8 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       ratios << (i ? ", " : "") << "datadir.'/rel_" << tag << ".dat' u 1:2 w l lw 1.8" << lc << title;
     }
     if (!(x_hi > 0)) x_lo = 0.1, x_hi = 1, y_lo = 0.1, y_hi = 1;
-    const std::string o1 = Gnu(c.objectives[0]) + " (" + ObjectiveUnit(c.objectives[0]) + ")";
-    const std::string o2 = Gnu(c.objectives[1]) + " (" + ObjectiveUnit(c.objectives[1]) + ")";
+    const std::string o1 = Gnu(c.objectives[0]) + " (" + MetricUnit(c.objectives[0]) + ")";
+    const std::string o2 = Gnu(c.objectives[1]) + " (" + MetricUnit(c.objectives[1]) + ")";
     const std::string xrange = "[" + ShortestText(x_lo / 1.15) + ":" + ShortestText(x_hi * 1.15) + "]";
     const std::string xtics = LogTics(x_lo / 1.15, x_hi * 1.15), ytics = LogTics(y_lo / 1.15, y_hi * 1.15);
     std::ostringstream t;

@@ -18,6 +18,7 @@
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/control/gain_value.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/metrics/metrics.h"
 #include "config/yaml_reader.h"
 #include "tuning/results_inputs.h"
@@ -436,7 +437,7 @@ std::string PickSummaryText(const Pick& pick) {
     out << "yes, " << JoinNames(pick.row.on_bound)
         << " (there the bound, not the plant, limits the point: widen it in the recipe to see past it)\n";
   }
-  const std::vector<std::string> shown = {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets"};
+  const std::vector<std::string>& shown = MetricNames();
   if (pick.robust) {
     out << "  robust statistics (" << pick.robust->statistic;
     if (pick.robust->statistic == "cvar") out << ", alpha " << Significant(pick.robust->alpha, 4);

@@ -349,14 +349,14 @@ Evaluation RobustClosedLoopProblem::Summarise(const BatchRunResult& runs) const 
   const std::vector<std::string> names = RunMetricNames();
   e.metrics.assign(names.size(), 0.0);
   std::vector<double> values(runs.members.size());
-  for (int i = 0; i < 6; ++i) {  // IAE .. resets: the statistic
+  for (int i = 0; i < kSamplesIndex; ++i) {  // the catalogue's metrics: the statistic
     for (std::size_t m = 0; m < runs.members.size(); ++m) values[m] = RunMetric(runs.members[m].metrics, i, Ts);
     e.metrics[static_cast<std::size_t>(i)] = RobustStatisticOf(values, statistic_, alpha_);
   }
   double min_stop = std::numeric_limits<double>::infinity();
   for (const RunResult& r : runs.members) min_stop = std::min(min_stop, r.stop_time);
-  e.metrics[6] = static_cast<double>(min_samples);
-  e.metrics[7] = runs.members.empty() ? 0.0 : min_stop;
+  e.metrics[kSamplesIndex] = static_cast<double>(min_samples);
+  e.metrics[kStopTimeIndex] = runs.members.empty() ? 0.0 : min_stop;
   return e;
 }
 

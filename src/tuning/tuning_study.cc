@@ -504,8 +504,8 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     c.configured_run = loop.Run(c.configured);
     {
       const Metrics& m = c.configured_run.metrics;
-      const std::vector<double> values = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets),
-                                          static_cast<double>(c.configured_run.samples), c.configured_run.stop_time};
+      const std::vector<double> values =
+          ClosedLoopProblem::RunMetricValues(m, c.configured_run.samples, c.configured_run.stop_time);
       Evaluation e;
       e.completed = c.configured_run.status == RunStatus::kOk;
       e.metrics = values;

@@ -41,7 +41,7 @@ TEST(MonteCarlo, ReproducibleForASeedAndIndependentOfThreads) {
   EXPECT_EQ(one.smc_IAE.median, three.smc_IAE.median);
   // The draws differ from each other and the plant's B changes the result.
   EXPECT_NE(one.draws[0].B, one.draws[1].B);
-  EXPECT_NE(one.draws[0].smc.metrics.IAE, one.draws[1].smc.metrics.IAE);
+  EXPECT_NE(one.draws[0].smc.metrics[Metric::kIAE], one.draws[1].smc.metrics[Metric::kIAE]);
   // Another seed, other draws.
   o.seed = 43;
   EXPECT_NE(RunMonteCarlo(s, smc, clegg, o, 2).draws[0].B, one.draws[0].B);
@@ -63,14 +63,14 @@ TEST(MonteCarlo, EachDrawIsTheRunOnThePlantWithThatBAndTheSummaryCountsThem) {
     ExpectSameMetrics(d.smc_clegg.metrics, ClosedLoop(drawn).Run(clegg).metrics);
     ASSERT_EQ(d.smc.status, RunStatus::kOk);
     ASSERT_EQ(d.smc_clegg.status, RunStatus::kOk);
-    better_iae += d.smc_clegg.metrics.IAE < d.smc.metrics.IAE;
+    better_iae += d.smc_clegg.metrics[Metric::kIAE] < d.smc.metrics[Metric::kIAE];
   }
   EXPECT_EQ(mc.diverged_smc, 0);
   EXPECT_EQ(mc.diverged_clegg, 0);
   EXPECT_EQ(mc.smc_IAE.count, 3);
   EXPECT_DOUBLE_EQ(mc.share_clegg_better_IAE, better_iae / 3.0);
   EXPECT_DOUBLE_EQ(mc.smc_IAE.mean,
-                   (mc.draws[0].smc.metrics.IAE + mc.draws[1].smc.metrics.IAE + mc.draws[2].smc.metrics.IAE) / 3);
+                   (mc.draws[0].smc.metrics[Metric::kIAE] + mc.draws[1].smc.metrics[Metric::kIAE] + mc.draws[2].smc.metrics[Metric::kIAE]) / 3);
 }
 
 // On `compensated` the inner loop keeps the scenario's B (plant.nominal_B)
@@ -93,15 +93,15 @@ TEST(MonteCarlo, OnCompensatedTheInnerLoopKeepsTheNominalBAndTheDrawsDiffer) {
     ExpectSameMetrics(d.smc.metrics, ClosedLoop(drawn).Run(smc).metrics);
     Scenario own = s;
     own.plant.B = d.B;  // the inner loop with the drawn B: cancels it exactly
-    EXPECT_NE(d.smc.metrics.IAE, ClosedLoop(own).Run(smc).metrics.IAE);
+    EXPECT_NE(d.smc.metrics[Metric::kIAE], ClosedLoop(own).Run(smc).metrics[Metric::kIAE]);
   }
-  EXPECT_NE(mc.draws[0].smc.metrics.IAE, mc.draws[1].smc.metrics.IAE);
+  EXPECT_NE(mc.draws[0].smc.metrics[Metric::kIAE], mc.draws[1].smc.metrics[Metric::kIAE]);
   // With the plant's own B the compensated loop does not see B: two plants,
   // one run (to the rounding of the cancellation).
   Scenario a = s, b = s;
   b.plant.B = mc.draws[0].B;
-  EXPECT_NEAR(ClosedLoop(a).Run(smc).metrics.IAE, ClosedLoop(b).Run(smc).metrics.IAE,
-              1e-6 * ClosedLoop(a).Run(smc).metrics.IAE);
+  EXPECT_NEAR(ClosedLoop(a).Run(smc).metrics[Metric::kIAE], ClosedLoop(b).Run(smc).metrics[Metric::kIAE],
+              1e-6 * ClosedLoop(a).Run(smc).metrics[Metric::kIAE]);
 }
 
 TEST(MonteCarlo, OnASharedTaskListItEqualsTheMonteCarloRunAlone) {

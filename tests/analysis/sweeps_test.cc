@@ -32,7 +32,7 @@ TEST(KclSweep, KclZeroPointEqualsTheSmcRun) {
     // K_Cl = 0 weights the reset integral by exactly zero.
     ExpectSameMetrics(sweep.points[0].run.metrics, smc.metrics);
     // ... and K_Cl = 0.5 is a different law.
-    EXPECT_NE(sweep.points[1].run.metrics.IAE, smc.metrics.IAE);
+    EXPECT_NE(sweep.points[1].run.metrics[Metric::kIAE], smc.metrics[Metric::kIAE]);
     // Point 1 is the controller at K_Cl = 0.5, the study's own.
     ExpectSameMetrics(sweep.points[1].run.metrics,
                       ClosedLoop(s).Run(ShortController("smc_clegg")).metrics);
@@ -48,7 +48,7 @@ TEST(KclSweep, IndependentOfTheThreadCount) {
   for (std::size_t v = 0; v < values.size(); ++v) {
     EXPECT_EQ(one.points[v].value, values[v]);
     ExpectSameMetrics(one.points[v].run.metrics, three.points[v].run.metrics);
-    EXPECT_EQ(one.points[v].run.metrics.resets, three.points[v].run.metrics.resets);
+    EXPECT_EQ(one.points[v].run.metrics.resets(), three.points[v].run.metrics.resets());
   }
 }
 
@@ -65,9 +65,9 @@ TEST(SampleTimeSweep, EachPointIsTheRunAtThatSampleTime) {
   fine.simulation.sample_time = 0.005;
   const RunResult direct = ClosedLoop(fine).Run(c);
   ExpectSameMetrics(sweep.points[0].run.metrics, direct.metrics);
-  EXPECT_EQ(sweep.points[0].run.metrics.resets, direct.metrics.resets);
+  EXPECT_EQ(sweep.points[0].run.metrics.resets(), direct.metrics.resets());
   // Another Ts is another discretisation.
-  EXPECT_NE(sweep.points[0].run.metrics.IAE, sweep.points[2].run.metrics.IAE);
+  EXPECT_NE(sweep.points[0].run.metrics[Metric::kIAE], sweep.points[2].run.metrics[Metric::kIAE]);
   for (const SweepPoint& p : sweep.points) EXPECT_EQ(p.run.status, RunStatus::kOk) << p.value;
 }
 
@@ -81,7 +81,7 @@ TEST(NoiseSweep, ZeroNoiseIsTheNoiselessRunAndNoiseChangesTheLoop) {
   Scenario quiet = s;
   quiet.noise.position_std = 0.0;
   ExpectSameMetrics(sweep.points[0].run.metrics, ClosedLoop(quiet).Run(c).metrics);
-  EXPECT_NE(sweep.points[1].run.metrics.TVu, sweep.points[0].run.metrics.TVu);
+  EXPECT_NE(sweep.points[1].run.metrics[Metric::kTVu], sweep.points[0].run.metrics[Metric::kTVu]);
   Scenario noisy = s;
   noisy.noise.position_std = 1e-3;
   ExpectSameMetrics(sweep.points[1].run.metrics, ClosedLoop(noisy).Run(c).metrics);
@@ -105,7 +105,7 @@ TEST(SaturationSweep, LevelZeroRemovesTheLimitsAndALimitThatNeverBindsChangesNot
   Scenario limited = s;
   limited.limits = (Input() << 0.1, 0.2, 0.1, 0.1, 0.1).finished();
   ExpectSameMetrics(tight.points[0].run.metrics, ClosedLoop(limited).Run(c).metrics);
-  EXPECT_NE(tight.points[0].run.metrics.IAE, unsaturated.metrics.IAE);
+  EXPECT_NE(tight.points[0].run.metrics[Metric::kIAE], unsaturated.metrics[Metric::kIAE]);
 }
 
 TEST(Sweeps, OnASharedTaskListTheyEqualTheSweepsRunAlone) {

@@ -77,7 +77,7 @@ void BM_Batched(benchmark::State& state) {
   BatchRunResult r;
   for (auto _ : state) {
     r = batch.Run(c);
-    const double iae = r.members[0].metrics.IAE;
+    const double iae = r.members[0].metrics[Metric::kIAE];
     benchmark::DoNotOptimize(iae);
   }
   int ok = 0;
@@ -102,7 +102,7 @@ void BM_Standalone(benchmark::State& state) {
     steps = 0;
     for (const ClosedLoop& loop : loops) {
       const RunResult r = loop.Run(c);
-      const double iae = r.metrics.IAE;
+      const double iae = r.metrics[Metric::kIAE];
       benchmark::DoNotOptimize(iae);
       steps += r.integrator.steps;
     }
@@ -155,7 +155,7 @@ double Rk4Run(const ClosedLoop& loop, const ControllerConfig& config) {
     q.head<5>() = z;
     for (int i = 0; i < 3; ++i) q[kTheta1 + i] += U[2 + i] * Ts;
   }
-  return metrics.metrics().IAE;
+  return metrics.metrics()[Metric::kIAE];
 }
 
 void BM_Rk4Yardstick(benchmark::State& state) {
@@ -168,7 +168,7 @@ void BM_Rk4Yardstick(benchmark::State& state) {
   }
   // Its accuracy against the adaptive run at rtol 1e-10.
   const ClosedLoop ref(MakeScenario(IntegratorMethod::kErk, 1e-10));
-  const double iae_ref = ref.Run(c).metrics.IAE;
+  const double iae_ref = ref.Run(c).metrics[Metric::kIAE];
   state.counters["relerr_IAE"] = std::abs(iae - iae_ref) / iae_ref;
   SetPerMember(state, 1);
 }

@@ -72,12 +72,12 @@ void BM_FamilyRun(benchmark::State& state) {
   RunResult r;
   for (auto _ : state) {
     r = loop.Run(c);
-    const double iae = r.metrics.IAE;
+    const double iae = r.metrics[Metric::kIAE];
     benchmark::DoNotOptimize(iae);
   }
   state.counters["steps"] = static_cast<double>(r.integrator.steps);
   state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
-  state.counters["resets"] = static_cast<double>(r.metrics.resets);
+  state.counters["resets"] = static_cast<double>(r.metrics.resets());
   state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;
   state.SetLabel(c.name + " (" + c.type + ")");
 }
@@ -107,7 +107,7 @@ void BM_KneeRun(benchmark::State& state) {
   RunResult r;
   for (auto _ : state) {
     r = loop.Run(c);
-    const double iae = r.metrics.IAE;
+    const double iae = r.metrics[Metric::kIAE];
     benchmark::DoNotOptimize(iae);
   }
   state.counters["steps"] = static_cast<double>(r.integrator.steps);

@@ -64,12 +64,12 @@ void BM_FullRun(benchmark::State& state) {
     r = loop.Run(c);
     // The const overload: the "+m,r" non-const one lets GCC clobber a double
     // held in a general register (seen here: garbage IAE).
-    const double iae = r.metrics.IAE;
+    const double iae = r.metrics[Metric::kIAE];
     benchmark::DoNotOptimize(iae);
   }
   const Metrics& ref = Reference(clegg, check_gains);
-  state.counters["relerr_IAE"] = std::abs(r.metrics.IAE - ref.IAE) / ref.IAE;
-  state.counters["relerr_TVu"] = std::abs(r.metrics.TVu - ref.TVu) / ref.TVu;
+  state.counters["relerr_IAE"] = std::abs(r.metrics[Metric::kIAE] - ref.IAE) / ref.IAE;
+  state.counters["relerr_TVu"] = std::abs(r.metrics[Metric::kTVu] - ref.TVu) / ref.TVu;
   state.counters["steps"] = static_cast<double>(r.integrator.steps);
   state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
   state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;

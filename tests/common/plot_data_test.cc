@@ -1,6 +1,7 @@
 // The thinning of long series for figures and the fitted log axes
 // (common/plot_data.h): bounded point counts with the true extrema kept.
 #include "cleggtune/common/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 
 #include <algorithm>
 #include <array>

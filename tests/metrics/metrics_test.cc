@@ -16,12 +16,12 @@ TEST(Metrics, HandComputedSequence) {
   d1[0] = 0.5;
   d2[0] = -0.5;
   const Metrics m = ComputeMetrics(Ts, e, {u0, u1, u2}, {d0, d1, d2}, {0, 2, 1});
-  EXPECT_DOUBLE_EQ(m.IAE, 0.1 * (3 + 3 + 3));
-  EXPECT_DOUBLE_EQ(m.ISE, 0.1 * (5 + 9 + 3));
-  EXPECT_DOUBLE_EQ(m.TVu, (1 + 2 + 1) + 0.0);  // |U1 - U0|_1 = 4, |U2 - U1|_1 = 0
-  EXPECT_DOUBLE_EQ(m.TVu_D, 0.5 + 1.0);
-  EXPECT_DOUBLE_EQ(m.max_error, 3.0);
-  EXPECT_EQ(m.resets, 3);
+  EXPECT_DOUBLE_EQ(m[Metric::kIAE], 0.1 * (3 + 3 + 3));
+  EXPECT_DOUBLE_EQ(m[Metric::kISE], 0.1 * (5 + 9 + 3));
+  EXPECT_DOUBLE_EQ(m[Metric::kTVu], (1 + 2 + 1) + 0.0);  // |U1 - U0|_1 = 4, |U2 - U1|_1 = 0
+  EXPECT_DOUBLE_EQ(m[Metric::kTVuD], 0.5 + 1.0);
+  EXPECT_DOUBLE_EQ(m[Metric::kMaxError], 3.0);
+  EXPECT_EQ(m.resets(), 3);
   EXPECT_EQ(m.samples, 3);
   double v = 0;
   ASSERT_TRUE(MetricByName(m, "TVu_D", &v));
@@ -32,8 +32,8 @@ TEST(Metrics, HandComputedSequence) {
 TEST(Metrics, FirstSampleAddsNoVariation) {
   Input big = Input::Constant(100.0);
   const Metrics m = ComputeMetrics(1.0, {TaskVector::Zero()}, {big}, {big}, {0});
-  EXPECT_DOUBLE_EQ(m.TVu, 0.0);
-  EXPECT_DOUBLE_EQ(m.TVu_D, 0.0);
+  EXPECT_DOUBLE_EQ(m[Metric::kTVu], 0.0);
+  EXPECT_DOUBLE_EQ(m[Metric::kTVuD], 0.0);
 }
 
 }  // namespace

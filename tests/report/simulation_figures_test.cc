@@ -73,7 +73,7 @@ TEST(SimulationFigures, OneCurvePerLoggedRunWithUnitsOnEveryAxis) {
   const std::string& resets = figs[2].data[1].second;
   const std::size_t last = resets.rfind('\n', resets.size() - 2);
   const double total = std::stod(resets.substr(resets.find(' ', last + 1) + 1));
-  EXPECT_EQ(total, static_cast<double>(result.runs[1].metrics.resets));
+  EXPECT_EQ(total, static_cast<double>(result.runs[1].metrics.resets()));
   EXPECT_GT(total, 0.0);
   // 100 samples: every one is drawn.
   std::size_t rows = 0;

@@ -27,10 +27,10 @@ Table1Row Row(const std::string& controller, double iae, double ise, double tvu,
   Table1Row r;
   r.run.platform = "dynamic";
   r.run.controller = controller;
-  r.run.metrics.IAE = iae;
-  r.run.metrics.ISE = ise;
-  r.run.metrics.TVu = tvu;
-  r.run.metrics.TVu_D = tvu_d;
+  r.run.metrics[Metric::kIAE] = iae;
+  r.run.metrics[Metric::kISE] = ise;
+  r.run.metrics[Metric::kTVu] = tvu;
+  r.run.metrics[Metric::kTVuD] = tvu_d;
   r.evidence.tracks = tracks;
   r.evidence.tail_max_error = tail_max_error;
   r.evidence.dominant_hz = hz;
@@ -91,7 +91,7 @@ TEST(Table1Row, IsTheRunWithItsLogAndEvidence) {
   EXPECT_EQ(row.run.platform, "kinematic");
   EXPECT_EQ(row.run.controller, "SMC+Clegg");
   ExpectSameMetrics(row.run.metrics, ClosedLoop(s).Run(c).metrics);
-  EXPECT_EQ(row.run.metrics.resets, row.result.metrics.resets);
+  EXPECT_EQ(row.run.metrics.resets(), row.result.metrics.resets());
   const RunEvidence ev = ComputeEvidence(row.result, 1.0, 0.05);
   EXPECT_EQ(row.evidence.tail_max_error, ev.tail_max_error);
   EXPECT_EQ(row.evidence.dominant_hz, ev.dominant_hz);

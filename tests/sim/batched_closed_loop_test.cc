@@ -76,26 +76,26 @@ void ExpectMatchesStandalone(const RunResult& batch, const RunResult& standalone
   EXPECT_EQ(batch.metrics.samples, standalone.metrics.samples) << what;
   EXPECT_EQ(batch.controller, standalone.controller) << what;
   const double rel = MetricsRelTol(standalone);
-  ExpectNear(batch.metrics.IAE, standalone.metrics.IAE, rel, what + " IAE");
-  ExpectNear(batch.metrics.ISE, standalone.metrics.ISE, rel, what + " ISE");
-  ExpectNear(batch.metrics.TVu, standalone.metrics.TVu, rel, what + " TVu");
-  ExpectNear(batch.metrics.TVu_D, standalone.metrics.TVu_D, rel, what + " TVu_D");
-  ExpectNear(batch.metrics.max_error, standalone.metrics.max_error, rel, what + " max_error");
+  ExpectNear(batch.metrics[Metric::kIAE], standalone.metrics[Metric::kIAE], rel, what + " IAE");
+  ExpectNear(batch.metrics[Metric::kISE], standalone.metrics[Metric::kISE], rel, what + " ISE");
+  ExpectNear(batch.metrics[Metric::kTVu], standalone.metrics[Metric::kTVu], rel, what + " TVu");
+  ExpectNear(batch.metrics[Metric::kTVuD], standalone.metrics[Metric::kTVuD], rel, what + " TVu_D");
+  ExpectNear(batch.metrics[Metric::kMaxError], standalone.metrics[Metric::kMaxError], rel, what + " max_error");
   // The loop settles under the check gains, so no reset decision sits on a
   // round-off knife edge.
-  EXPECT_EQ(batch.metrics.resets, standalone.metrics.resets) << what;
+  EXPECT_EQ(batch.metrics.resets(), standalone.metrics.resets()) << what;
   EXPECT_EQ(batch.damped_samples, standalone.damped_samples) << what;
 }
 
 void ExpectBitIdentical(const RunResult& a, const RunResult& b) {
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(a.samples, b.samples);
-  EXPECT_EQ(a.metrics.IAE, b.metrics.IAE);
-  EXPECT_EQ(a.metrics.ISE, b.metrics.ISE);
-  EXPECT_EQ(a.metrics.TVu, b.metrics.TVu);
-  EXPECT_EQ(a.metrics.TVu_D, b.metrics.TVu_D);
-  EXPECT_EQ(a.metrics.max_error, b.metrics.max_error);
-  EXPECT_EQ(a.metrics.resets, b.metrics.resets);
+  EXPECT_EQ(a.metrics[Metric::kIAE], b.metrics[Metric::kIAE]);
+  EXPECT_EQ(a.metrics[Metric::kISE], b.metrics[Metric::kISE]);
+  EXPECT_EQ(a.metrics[Metric::kTVu], b.metrics[Metric::kTVu]);
+  EXPECT_EQ(a.metrics[Metric::kTVuD], b.metrics[Metric::kTVuD]);
+  EXPECT_EQ(a.metrics[Metric::kMaxError], b.metrics[Metric::kMaxError]);
+  EXPECT_EQ(a.metrics.resets(), b.metrics.resets());
 }
 
 class BatchedByMethod : public ::testing::TestWithParam<IntegratorMethod> {};
@@ -134,7 +134,7 @@ TEST_P(BatchedByMethod, MembersMatchTheirStandaloneRunsWithinTheTolerance) {
                               c.name + " member " + std::to_string(m));
     }
     // The members really differ (B matters on the dynamic platform).
-    EXPECT_GT(std::abs(r.members[1].metrics.IAE / r.members[0].metrics.IAE - 1), 1e-2);
+    EXPECT_GT(std::abs(r.members[1].metrics[Metric::kIAE] / r.members[0].metrics[Metric::kIAE] - 1), 1e-2);
     EXPECT_EQ(r.retries, 0);
   }
 }
@@ -169,9 +169,9 @@ TEST_P(BatchedByMethod, DivergingMembersAreFrozenAndTheOthersUnchanged) {
     EXPECT_EQ(member.samples, standalone.samples) << member.message;
     EXPECT_EQ(member.stop_time, standalone.stop_time);
     const double rel = MetricsRelTol(standalone);
-    ExpectNear(member.metrics.IAE, standalone.metrics.IAE, rel, "IAE of diverged member");
-    ExpectNear(member.metrics.TVu, standalone.metrics.TVu, rel, "TVu of diverged member");
-    EXPECT_EQ(member.metrics.resets, standalone.metrics.resets);
+    ExpectNear(member.metrics[Metric::kIAE], standalone.metrics[Metric::kIAE], rel, "IAE of diverged member");
+    ExpectNear(member.metrics[Metric::kTVu], standalone.metrics[Metric::kTVu], rel, "TVu of diverged member");
+    EXPECT_EQ(member.metrics.resets(), standalone.metrics.resets());
     const char* reason = m == 1 ? "exceeds divergence_error" : "mxstep";
     EXPECT_NE(standalone.message.find(reason), std::string::npos) << standalone.message;
     EXPECT_NE(member.message.find(reason), std::string::npos) << member.message;
@@ -271,7 +271,7 @@ TEST(BatchedClosedLoop, NoiseLimitsAndDisturbancesAreTheStandaloneOnes) {
   Scenario quiet = sc;
   quiet.noise.position_std = 0.0;
   const RunResult noiseless = ClosedLoop(quiet).Run(c);
-  EXPECT_GT(std::abs(noiseless.metrics.TVu / r.members[0].metrics.TVu - 1), 1e-2);
+  EXPECT_GT(std::abs(noiseless.metrics[Metric::kTVu] / r.members[0].metrics[Metric::kTVu] - 1), 1e-2);
 }
 
 TEST(BatchedClosedLoop, ConcurrentRunsOfOneBatchAgree) {

@@ -24,11 +24,11 @@ TEST_P(CheckValue, SmcMatchesSpecWithinHalfPercent) {
   const RunResult r = loop.Run(CheckGains("smc"));
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.samples, 4000);
-  ExpectWithin(r.metrics.IAE, 0.21043, "IAE");
-  ExpectWithin(r.metrics.ISE, 0.0024525, "ISE");
-  ExpectWithin(r.metrics.TVu, 28.603, "TVu");
-  ExpectWithin(r.metrics.TVu_D, 12.973, "TVu_D");
-  EXPECT_EQ(r.metrics.resets, 0);
+  ExpectWithin(r.metrics[Metric::kIAE], 0.21043, "IAE");
+  ExpectWithin(r.metrics[Metric::kISE], 0.0024525, "ISE");
+  ExpectWithin(r.metrics[Metric::kTVu], 28.603, "TVu");
+  ExpectWithin(r.metrics[Metric::kTVuD], 12.973, "TVu_D");
+  EXPECT_EQ(r.metrics.resets(), 0);
 }
 
 TEST_P(CheckValue, SmcCleggMatchesSpecWithinHalfPercent) {
@@ -37,11 +37,11 @@ TEST_P(CheckValue, SmcCleggMatchesSpecWithinHalfPercent) {
   ClosedLoop loop(sc);
   const RunResult r = loop.Run(CheckGains("smc_clegg"));
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
-  ExpectWithin(r.metrics.IAE, 0.16917, "IAE");
-  ExpectWithin(r.metrics.ISE, 0.0018497, "ISE");
-  ExpectWithin(r.metrics.TVu, 25.334, "TVu");
-  ExpectWithin(r.metrics.TVu_D, 12.138, "TVu_D");
-  EXPECT_NEAR(static_cast<double>(r.metrics.resets), 246.0, 3.0);
+  ExpectWithin(r.metrics[Metric::kIAE], 0.16917, "IAE");
+  ExpectWithin(r.metrics[Metric::kISE], 0.0018497, "ISE");
+  ExpectWithin(r.metrics[Metric::kTVu], 25.334, "TVu");
+  ExpectWithin(r.metrics[Metric::kTVuD], 12.138, "TVu_D");
+  EXPECT_NEAR(static_cast<double>(r.metrics.resets()), 246.0, 3.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, CheckValue,

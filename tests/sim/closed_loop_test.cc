@@ -30,13 +30,13 @@ TEST(ClosedLoop, CleggWithZeroResetProportionEqualsSmcSampleForSample) {
     ASSERT_EQ(smc.log->U[k], clegg.log->U[k]) << "k = " << k;
     ASSERT_EQ(smc.log->q[k], clegg.log->q[k]) << "k = " << k;
   }
-  EXPECT_EQ(smc.metrics.IAE, clegg.metrics.IAE);
-  EXPECT_EQ(smc.metrics.TVu, clegg.metrics.TVu);
+  EXPECT_EQ(smc.metrics[Metric::kIAE], clegg.metrics[Metric::kIAE]);
+  EXPECT_EQ(smc.metrics[Metric::kTVu], clegg.metrics[Metric::kTVu]);
   // The resets still fire (and are counted) even though they carry no weight.
-  EXPECT_GT(clegg.metrics.resets, 0);
+  EXPECT_GT(clegg.metrics.resets(), 0);
   // ... and with a non-zero weight the runs differ.
   const RunResult half = loop.Run(CheckGains("smc_clegg", 0.5), opt);
-  EXPECT_NE(half.metrics.IAE, smc.metrics.IAE);
+  EXPECT_NE(half.metrics[Metric::kIAE], smc.metrics[Metric::kIAE]);
 }
 
 TEST(ClosedLoop, ArmJointsFollowTheHeldRatesExactly) {
@@ -103,7 +103,7 @@ TEST(ClosedLoop, DivergedRunReturnsAStatusWithPartialMetrics) {
   const RunResult r = loop.Run(c);
   EXPECT_EQ(r.status, RunStatus::kDiverged);
   EXPECT_LT(r.samples, 4000);
-  EXPECT_GT(r.metrics.max_error, 0.05);
+  EXPECT_GT(r.metrics[Metric::kMaxError], 0.05);
   EXPECT_EQ(r.metrics.samples, r.samples);
   EXPECT_NE(r.message.find("divergence_error"), std::string::npos) << r.message;
 }
@@ -142,8 +142,8 @@ TEST(ClosedLoop, RunsAreIndependentAcrossThreads) {
   for (int i = 0; i < 4; ++i) threads.emplace_back([&, i] { parallel[i] = loop.Run(CheckGains("smc_clegg")); });
   for (auto& t : threads) t.join();
   for (const auto& p : parallel) {
-    EXPECT_EQ(p.metrics.IAE, serial.metrics.IAE);
-    EXPECT_EQ(p.metrics.resets, serial.metrics.resets);
+    EXPECT_EQ(p.metrics[Metric::kIAE], serial.metrics[Metric::kIAE]);
+    EXPECT_EQ(p.metrics.resets(), serial.metrics.resets());
   }
 }
 

@@ -68,22 +68,22 @@ TEST_P(FamilyCheckValue, ResetElementMatchesSpecWithinHalfPercent) {
   const RunResult r = ClosedLoop(sc).Run(ForeCheckGains());
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
   EXPECT_EQ(r.samples, 4000);
-  ExpectWithin(r.metrics.IAE, 0.13506, "IAE");
-  ExpectWithin(r.metrics.ISE, 0.0014505, "ISE");
-  ExpectWithin(r.metrics.TVu, 21.378, "TVu");
-  ExpectWithin(r.metrics.TVu_D, 10.150, "TVu_D");
-  EXPECT_NEAR(static_cast<double>(r.metrics.resets), 274.0, 3.0);
+  ExpectWithin(r.metrics[Metric::kIAE], 0.13506, "IAE");
+  ExpectWithin(r.metrics[Metric::kISE], 0.0014505, "ISE");
+  ExpectWithin(r.metrics[Metric::kTVu], 21.378, "TVu");
+  ExpectWithin(r.metrics[Metric::kTVuD], 10.150, "TVu_D");
+  EXPECT_NEAR(static_cast<double>(r.metrics.resets()), 274.0, 3.0);
 }
 
 TEST_P(FamilyCheckValue, SuperTwistingOnTheResetSurfaceMatchesSpecWithinHalfPercent) {
   const Scenario sc = Converged(GetParam());
   const RunResult r = ClosedLoop(sc).Run(StaResetCheckGains());
   ASSERT_EQ(r.status, RunStatus::kOk) << r.message;
-  ExpectWithin(r.metrics.IAE, 0.16219, "IAE");
-  ExpectWithin(r.metrics.ISE, 0.0019899, "ISE");
-  ExpectWithin(r.metrics.TVu, 10.022, "TVu");
-  ExpectWithin(r.metrics.TVu_D, 2.8893, "TVu_D");
-  EXPECT_NEAR(static_cast<double>(r.metrics.resets), 88.0, 3.0);
+  ExpectWithin(r.metrics[Metric::kIAE], 0.16219, "IAE");
+  ExpectWithin(r.metrics[Metric::kISE], 0.0019899, "ISE");
+  ExpectWithin(r.metrics[Metric::kTVu], 10.022, "TVu");
+  ExpectWithin(r.metrics[Metric::kTVuD], 2.8893, "TVu_D");
+  EXPECT_NEAR(static_cast<double>(r.metrics.resets()), 88.0, 3.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, FamilyCheckValue,
@@ -96,12 +96,12 @@ bool SameBits(double a, double b) { return std::bit_cast<std::uint64_t>(a) == st
 void ExpectSameRun(const RunResult& a, const RunResult& b) {
   ASSERT_EQ(a.status, b.status);
   EXPECT_EQ(a.samples, b.samples);
-  EXPECT_EQ(a.metrics.IAE, b.metrics.IAE);
-  EXPECT_EQ(a.metrics.ISE, b.metrics.ISE);
-  EXPECT_EQ(a.metrics.TVu, b.metrics.TVu);
-  EXPECT_EQ(a.metrics.TVu_D, b.metrics.TVu_D);
-  EXPECT_EQ(a.metrics.max_error, b.metrics.max_error);
-  EXPECT_EQ(a.metrics.resets, b.metrics.resets);
+  EXPECT_EQ(a.metrics[Metric::kIAE], b.metrics[Metric::kIAE]);
+  EXPECT_EQ(a.metrics[Metric::kISE], b.metrics[Metric::kISE]);
+  EXPECT_EQ(a.metrics[Metric::kTVu], b.metrics[Metric::kTVu]);
+  EXPECT_EQ(a.metrics[Metric::kTVuD], b.metrics[Metric::kTVuD]);
+  EXPECT_EQ(a.metrics[Metric::kMaxError], b.metrics[Metric::kMaxError]);
+  EXPECT_EQ(a.metrics.resets(), b.metrics.resets());
   EXPECT_EQ(a.damped_samples, b.damped_samples);
   ASSERT_TRUE(a.log && b.log);
   ASSERT_EQ(a.log->U.size(), b.log->U.size());
@@ -134,7 +134,7 @@ TEST(ResetFamily, SmcResetWithPoleAndGammaZeroIsSmcCleggBitForBit) {
     SCOPED_TRACE(paper ? "paper gains" : "check gains");
     const RunResult a = loop.Run(clegg, log), b = loop.Run(reset, log);
     ExpectSameRun(a, b);
-    EXPECT_GT(a.metrics.resets, 100);
+    EXPECT_GT(a.metrics.resets(), 100);
   }
 }
 
@@ -154,13 +154,13 @@ TEST(ResetFamily, StaResetWithoutResetWeightIsStaUpToTheResetCount) {
   sr.gamma = 0.5;
   const RunResult a = loop.Run(sta, log), b = loop.Run(sr, log);
   ASSERT_EQ(a.status, RunStatus::kOk);
-  EXPECT_EQ(a.metrics.IAE, b.metrics.IAE);
-  EXPECT_EQ(a.metrics.TVu, b.metrics.TVu);
-  EXPECT_EQ(a.metrics.TVu_D, b.metrics.TVu_D);
+  EXPECT_EQ(a.metrics[Metric::kIAE], b.metrics[Metric::kIAE]);
+  EXPECT_EQ(a.metrics[Metric::kTVu], b.metrics[Metric::kTVu]);
+  EXPECT_EQ(a.metrics[Metric::kTVuD], b.metrics[Metric::kTVuD]);
   for (std::size_t k = 0; k < a.log->U.size(); ++k)
     for (int i = 0; i < kInputSize; ++i) ASSERT_TRUE(SameBits(a.log->U[k][i], b.log->U[k][i])) << k;
-  EXPECT_EQ(a.metrics.resets, 0);
-  EXPECT_GT(b.metrics.resets, 20);
+  EXPECT_EQ(a.metrics.resets(), 0);
+  EXPECT_GT(b.metrics.resets(), 20);
 }
 
 // The run's logged surface against the reset element rebuilt from the

@@ -31,7 +31,7 @@ TEST(RunTail, HoldsExactlyTheLogsSamplesOfTheLastWindow) {
     EXPECT_EQ(b.tail->t[i], a.log->t[249 + i]);
     EXPECT_EQ(b.tail->e[i], a.log->e[249 + i]);
   }
-  EXPECT_EQ(a.metrics.IAE, b.metrics.IAE);  // keeping the tail changes nothing of the run
+  EXPECT_EQ(a.metrics[Metric::kIAE], b.metrics[Metric::kIAE]);  // keeping the tail changes nothing of the run
 }
 
 TEST(ComputeEvidence, TheTailGivesTheNumbersOfTheLog) {

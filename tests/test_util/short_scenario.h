@@ -37,11 +37,11 @@ inline ControllerConfig ShortController(const std::string& type) {
 // The same trajectory: every metric of the error and the input equal to the
 // bit (not the reset count: SMC+Clegg at K_Cl = 0 still counts its resets).
 inline void ExpectSameMetrics(const Metrics& a, const Metrics& b) {
-  EXPECT_EQ(a.IAE, b.IAE);
-  EXPECT_EQ(a.ISE, b.ISE);
-  EXPECT_EQ(a.TVu, b.TVu);
-  EXPECT_EQ(a.TVu_D, b.TVu_D);
-  EXPECT_EQ(a.max_error, b.max_error);
+  for (const MetricInfo& m : MetricCatalogue()) {
+    if (!m.whole) {
+      EXPECT_EQ(a[m.id], b[m.id]) << m.name;
+    }
+  }
 }
 
 }  // namespace cleggtune::testing_util

@@ -63,7 +63,7 @@ TEST(DefaultRecipe, TheConfiguredOscillatingGainsAreInfeasible) {
   fs::remove_all(dir);
   const TuningStudyResult bounded = Tune("", dir / "a");
   ASSERT_EQ(bounded.controllers.size(), 1u);
-  EXPECT_GT(bounded.controllers[0].configured_run.metrics.max_error, 1.0);
+  EXPECT_GT(bounded.controllers[0].configured_run.metrics[Metric::kMaxError], 1.0);
   EXPECT_EQ(bounded.controllers[0].configured_run.status, RunStatus::kOk);
   EXPECT_FALSE(bounded.controllers[0].configured_feasible);
   const TuningStudyResult free = Tune(", constraints: []", dir / "b");

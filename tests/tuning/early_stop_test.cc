@@ -172,7 +172,7 @@ TEST(EarlyStop, TheClosedLoopStopsAtTheFirstSampleAboveTheBound) {
   log_options.record_log = true;
   const RunResult full = loop.Run(c, log_options);
   ASSERT_EQ(full.status, RunStatus::kOk);
-  const double bound = 0.5 * full.metrics.max_error;  // exceeded somewhere mid-run
+  const double bound = 0.5 * full.metrics[Metric::kMaxError];  // exceeded somewhere mid-run
   long first = -1;
   for (std::size_t k = 0; k < full.log->e.size() && first < 0; ++k)
     if (full.log->e[k].norm() > bound) first = static_cast<long>(k);
@@ -193,7 +193,7 @@ TEST(EarlyStop, TheClosedLoopStopsAtTheFirstSampleAboveTheBound) {
     EXPECT_EQ(FailureProgress(e), static_cast<double>(first + 1) / n);
     if (!stop) {
       EXPECT_TRUE(e.completed);
-      EXPECT_EQ(e.metrics[0], full.metrics.IAE);
+      EXPECT_EQ(e.metrics[0], full.metrics[Metric::kIAE]);
       continue;
     }
     EXPECT_FALSE(e.completed);
@@ -202,9 +202,9 @@ TEST(EarlyStop, TheClosedLoopStopsAtTheFirstSampleAboveTheBound) {
     const auto prefix = [&](const auto& v) { return std::vector(v.begin(), v.begin() + first + 1); };
     const Metrics m = ComputeMetrics(sc.simulation.sample_time, prefix(full.log->e), prefix(full.log->U),
                                      prefix(full.log->U_D), prefix(full.log->resets));
-    EXPECT_EQ(e.metrics[0], m.IAE);
-    EXPECT_EQ(e.metrics[2], m.TVu);
-    EXPECT_EQ(e.metrics[4], m.max_error);
+    EXPECT_EQ(e.metrics[0], m[Metric::kIAE]);
+    EXPECT_EQ(e.metrics[2], m[Metric::kTVu]);
+    EXPECT_EQ(e.metrics[4], m[Metric::kMaxError]);
     EXPECT_GT(e.metrics[4], bound);
   }
 }

@@ -212,8 +212,8 @@ TEST(RobustProblem, ASampleThatDivergesMakesTheCandidateInfeasibleAndStopsTheBat
   const ControllerConfig c = testing_util::ShortController("smc");
   Scenario slow_sc = sc;
   slow_sc.plant.B = slow;
-  const double e_nominal = ClosedLoop(sc).Run(c).metrics.max_error;
-  const double e_slow = ClosedLoop(slow_sc).Run(c).metrics.max_error;
+  const double e_nominal = ClosedLoop(sc).Run(c).metrics[Metric::kMaxError];
+  const double e_slow = ClosedLoop(slow_sc).Run(c).metrics[Metric::kMaxError];
   ASSERT_GT(e_slow, 1.5 * e_nominal);
   sc.simulation.divergence_error = 0.5 * (e_nominal + e_slow);
   const BatchedClosedLoop batch(sc, {sc.plant.B, slow});
@@ -369,7 +369,7 @@ TEST_F(RobustStudy, PickRankReturnsThatFrontRowAndTheRos2FileRoundTrips) {
   // The picked study simulates what the front row says (nominal plant: the
   // robust front's metrics are the max over samples, so at least as large).
   const RunResult r = ClosedLoop(picked.scenario).Run(c);
-  EXPECT_LE(r.metrics.IAE, front.Metric(row, "IAE") * (1 + 1e-6));
+  EXPECT_LE(r.metrics[Metric::kIAE], front.Metric(row, "IAE") * (1 + 1e-6));
 
   const fs::path ros = *dir_ / "picked_ros2_params.yaml";
   const std::string text = ReadText(ros);

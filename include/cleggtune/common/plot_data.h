@@ -65,11 +65,7 @@ std::string GnuplotLogAxis(const std::string& axis, const LogAxis& a);
 // Shortest round-trip text of a tic value ("0.005", "20", "1e-05").
 std::string TicText(double v);
 
-// The unit of a run metric (SPEC's metrics, the controller output U mixing
-// m/s and rad/s): IAE "m·s", ISE "m²·s", TVu and TVu_D "m/s + rad/s",
-// max_error "m", resets "" (a count).
-std::string MetricUnit(const std::string& metric);
-// "IAE (m·s)", "resets".
-std::string MetricLabel(const std::string& metric);
+// The units and labels of the run metrics: metrics/metric_catalogue.h
+// (MetricUnit, MetricLabel).
 
 }  // namespace cleggtune

@@ -1,26 +1,27 @@
-// Performance indices (SPEC §4), sampled at the controller instants k = 0..N-1:
-//   IAE = Ts sum_k ||e_k||_1        ISE = Ts sum_k ||e_k||_2^2
-//   TVu = sum_{k>=1} ||U_k - U_{k-1}||_1,   TVu_D the same on U_D
-//   max_error = max_k ||e_k||_2,     resets = number of axis resets
+// Performance indices of a run (metric_catalogue.h lists them, their units and
+// how each is computed), sampled at the controller instants k = 0..N-1.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/model/parameters.h"
 
 namespace cleggtune {
 
+// One value per catalogue entry, indexed by Metric; fixed size, no allocation.
 struct Metrics {
-  double IAE = 0.0;
-  double ISE = 0.0;
-  double TVu = 0.0;
-  double TVu_D = 0.0;
-  double max_error = 0.0;
-  long resets = 0;
+  std::array<double, kMetricCount> values{};
   long samples = 0;
+
+  double operator[](Metric m) const { return values[static_cast<std::size_t>(m)]; }
+  double& operator[](Metric m) { return values[static_cast<std::size_t>(m)]; }
+  // The reset count as a whole number.
+  long resets() const { return static_cast<long>((*this)[Metric::kResets]); }
 };
 
 // Online accumulation: one Add per controller sample, O(1) memory.
@@ -42,9 +43,8 @@ Metrics ComputeMetrics(double sample_time, const std::vector<TaskVector>& e,
                        const std::vector<Input>& U, const std::vector<Input>& U_D,
                        const std::vector<int>& resets);
 
-// Looks a metric up by its name in the config/JSON ("IAE", "ISE", "TVu",
-// "TVu_D", "max_error", "resets"); false when the name is unknown.
+// Looks a metric up by its catalogue name ("IAE", "resets", ...); false when
+// the name is unknown.
 bool MetricByName(const Metrics& m, const std::string& name, double* value);
-const std::vector<std::string>& MetricNames();
 
 }  // namespace cleggtune

@@ -29,9 +29,14 @@ class ClosedLoopProblem : public Problem {
   // type without a reset element).
   std::vector<std::string> ParameterNames() const override { return parameter_names_; }
   std::vector<double> Parameters(const std::vector<double>& x) const override;
-  // IAE, ISE, TVu, TVu_D, max_error, resets, samples, stop_time.
+  // The catalogue's metrics in order (MetricCatalogue(): IAE, ISE, ...),
+  // then samples and stop_time.
   std::vector<std::string> MetricNames() const override { return RunMetricNames(); }
   static std::vector<std::string> RunMetricNames();
+  // Positions of samples and stop_time in RunMetricNames(); the catalogue's
+  // metric m is at static_cast<int>(m).
+  static constexpr int kSamplesIndex = static_cast<int>(kMetricCount);
+  static constexpr int kStopTimeIndex = kSamplesIndex + 1;
   Evaluation Evaluate(const std::vector<double>& x) const override;
   // The run watches the bounds sample by sample (every run metric only
   // grows with time) and, with limits.early_stop, ends at the first sample
@@ -41,6 +46,8 @@ class ClosedLoopProblem : public Problem {
   // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
   // stop_time from the sample count and Ts).
   static double RunMetric(const Metrics& metrics, int index, double sample_time);
+  // Every RunMetricNames() value of a run, in order.
+  static std::vector<double> RunMetricValues(const Metrics& metrics, long samples, double stop_time);
 
   // The controller that x stands for.
   ControllerConfig Controller(const std::vector<double>& x) const;

@@ -131,8 +131,6 @@ FrontComparison CompareFronts(std::vector<ComparedFront> fronts,
                               const std::array<std::string, 2>& objectives = {"IAE", "TVu"},
                               const FrontComparisonOptions& options = {});
 
-// "m·s" for IAE, "m/s + rad/s" for TVu (the controller output's units), ...
-std::string ObjectiveUnit(const std::string& metric);
 // "low-IAE end", "knee", "low-TVu end".
 std::string RegionName(FrontRegion region, const std::array<std::string, 2>& objectives);
 

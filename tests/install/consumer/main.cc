@@ -12,6 +12,6 @@ int main() {
   smc.delta = 0.2;
   const cleggtune::ClosedLoop loop(scenario);
   const cleggtune::RunResult r = loop.Run(smc);
-  std::printf("%s IAE=%.5f\n", cleggtune::ToString(r.status), r.metrics.IAE);
+  std::printf("%s IAE=%.5f\n", cleggtune::ToString(r.status), r.metrics[cleggtune::Metric::kIAE]);
   return r.status == cleggtune::RunStatus::kOk ? 0 : 1;
 }
