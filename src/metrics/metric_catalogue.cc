@@ -16,6 +16,9 @@ void AddTvuD(double& v, const MetricSample& s) {
 }
 void AddMaxError(double& v, const MetricSample& s) { v = std::max(v, s.e.norm()); }
 void AddResets(double& v, const MetricSample& s) { v += s.resets; }
+void AddItae(double& v, const MetricSample& s) {
+  v += s.sample_time * (static_cast<double>(s.k) * s.sample_time) * s.e.lpNorm<1>();
+}
 
 constexpr std::array<MetricInfo, kMetricCount> kCatalogue{{
     {Metric::kIAE, "IAE", "m·s", "integral of the absolute error, Ts sum_k ||e_k||_1", false, true, true, 5, 12, AddIae},
@@ -25,6 +28,8 @@ constexpr std::array<MetricInfo, kMetricCount> kCatalogue{{
     {Metric::kTVuD, "TVu_D", "m/s + rad/s", "total variation of the disturbed input U_D", false, true, true, 4, 12, AddTvuD},
     {Metric::kMaxError, "max_error", "m", "largest tracking error, max_k ||e_k||_2", false, true, true, 5, 11, AddMaxError},
     {Metric::kResets, "resets", "", "number of axis resets of the reset integrators", true, true, true, 0, 8, AddResets},
+    {Metric::kITAE, "ITAE", "m·s²", "integral of time times the absolute error, Ts sum_k t_k ||e_k||_1 (t_k = k Ts)",
+     false, true, true, 5, 12, AddItae},
 }};
 
 constexpr bool InOrder() {

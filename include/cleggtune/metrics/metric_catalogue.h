@@ -36,6 +36,7 @@ enum class Metric : int {
   kTVuD,      // the same on U_D
   kMaxError,  // max_k ||e_k||_2
   kResets,    // number of axis resets
+  kITAE,      // Ts sum_k t_k ||e_k||_1, t_k = k Ts
   kCount,
 };
 inline constexpr std::size_t kMetricCount = static_cast<std::size_t>(Metric::kCount);
