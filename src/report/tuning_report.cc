@@ -25,6 +25,7 @@
 #include "cleggtune/common/plot_data.h"
 #include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/report/front_svg.h"
+#include "cleggtune/tuning/front_file.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "common/json_output.h"
@@ -62,8 +63,6 @@ std::string JoinStrings(const std::vector<std::string>& items, const std::string
   return s;
 }
 
-// A gain in a CSV cell: empty where the controller's type has no such gain.
-std::string GainCell(double g) { return std::isnan(g) ? std::string() : ShortestRoundTrip(g); }
 
 json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_names,
                const std::vector<std::string>& metric_names) {
@@ -92,21 +91,21 @@ json NormalisationJson(const HypervolumeReport& h) {
 
 std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
                      const std::vector<std::string>& metric_names) {
-  std::ostringstream out;
-  out << "rank";
-  for (const std::string& g : parameter_names) out << "," << g;
-  for (const std::string& m : PointMetrics()) out << "," << m;
-  out << ",on_bound,bounds,knee,subproblem\n";
+  FrontTable t;
+  t.gain_names = parameter_names;
+  t.metric_names = PointMetrics();
   for (std::size_t k = 0; k < c.front.size(); ++k) {
     const TunedPoint& p = c.front[k];
-    out << k + 1;
-    for (double g : p.gains) out << "," << GainCell(g);
-    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
-    out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
-    out << "," << (c.knee && c.knee->archive_index == p.archive_index ? 1 : 0);
-    out << "," << internal::CsvField(c.search.archive[p.archive_index].subproblem) << "\n";
+    FrontRow row;
+    row.rank = static_cast<int>(k + 1);
+    row.gains = p.gains;
+    for (const std::string& m : PointMetrics()) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
+    row.on_bound = p.on_bound;
+    row.knee = c.knee && c.knee->archive_index == p.archive_index;
+    row.subproblem = c.search.archive[p.archive_index].subproblem;
+    t.rows.push_back(std::move(row));
   }
-  return out.str();
+  return FrontTableCsv(t);
 }
 
 std::string KneeStudyYaml(const TuningStudyResult& r) {
@@ -273,27 +272,28 @@ std::string StatisticText(const TuningStudyResult& r) {
 
 std::string NominalFrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
                             const std::vector<std::string>& metric_names) {
-  std::ostringstream out;
-  out << "rank";
-  for (const std::string& g : parameter_names) out << "," << g;
-  for (const std::string& m : PointMetrics()) out << "," << m;
-  out << ",sampled_status,sampled_feasible";
-  for (const std::string& m : PointMetrics()) out << ",sampled_" << m;
-  out << ",on_bound,bounds,knee\n";
+  FrontTable t;
+  t.nominal = true;
+  t.gain_names = parameter_names;
+  t.metric_names = PointMetrics();
+  for (const std::string& m : PointMetrics()) t.metric_names.push_back("sampled_" + m);
   const RobustComparison& rc = *c.robust;
   for (std::size_t k = 0; k < rc.nominal_front.size(); ++k) {
     const TunedPoint& p = rc.nominal_front[k];
     const SampledPoint& q = rc.nominal_sampled[k];
-    out << k + 1;
-    for (double g : p.gains) out << "," << GainCell(g);
-    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
-    out << "," << (q.evaluation.status.empty() ? "ok" : q.evaluation.status) << "," << (q.feasible ? 1 : 0);
+    FrontRow row;
+    row.rank = static_cast<int>(k + 1);
+    row.gains = p.gains;
+    for (const std::string& m : PointMetrics()) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
     for (const std::string& m : PointMetrics())
-      out << "," << ShortestRoundTrip(MetricValue(metric_names, q.evaluation.metrics, m));
-    out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
-    out << "," << (rc.nominal_knee && *rc.nominal_knee == k ? 1 : 0) << "\n";
+      row.metrics.push_back(MetricValue(metric_names, q.evaluation.metrics, m));
+    row.sampled_status = q.evaluation.status.empty() ? "ok" : q.evaluation.status;
+    row.sampled_feasible = q.feasible;
+    row.on_bound = p.on_bound;
+    row.knee = rc.nominal_knee && *rc.nominal_knee == k;
+    t.rows.push_back(std::move(row));
   }
-  return out.str();
+  return FrontTableCsv(t);
 }
 
 std::string NominalEvaluationsCsv(const TuningStudyResult& r) {
@@ -707,30 +707,17 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
 
 std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
                                          const std::string& objective2) {
-  // The CSV caps and the results-file size cap (common/csv.h); a cell that is
-  // not a number is a ConfigError with the file, line and column.
-  InputFile file = InputFile::Open(path, "front", kMaxResultsCsvBytes);
-  const CsvTable csv = ReadCsvTable(file);
+  // front_file.h's reader: the CSV caps and the results-file size cap; a
+  // cell that is not a number is a ConfigError with the file, line and column.
+  const FrontTable t = ReadFrontTable(path);
   const auto col = [&](const std::string& name) {
-    const auto it = std::find(csv.header.begin(), csv.header.end(), name);
-    if (it == csv.header.end()) throw ConfigError(path, 1, "", "has no column '" + name + "'");
-    return static_cast<std::size_t>(it - csv.header.begin());
+    const auto it = std::find(t.metric_names.begin(), t.metric_names.end(), name);
+    if (it == t.metric_names.end()) throw ConfigError(path, 1, "", "has no column '" + name + "'");
+    return static_cast<std::size_t>(it - t.metric_names.begin());
   };
   const std::size_t c1 = col(objective1), c2 = col(objective2);
-  const auto number = [&](const std::vector<std::string>& cells, std::size_t c, int line) {
-    double v = 0;
-    const std::string& cell = cells[c];
-    const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-    if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size())
-      throw ConfigError(path, line, csv.header[c], "expected a number, got " + QuoteExcerpt(cell));
-    return v;
-  };
   std::vector<ObjectivePoint> points;
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::vector<std::string>& cells = csv.rows[r];
-    if (cells.size() <= std::max(c1, c2)) continue;
-    points.push_back({number(cells, c1, csv.lines[r]), number(cells, c2, csv.lines[r])});
-  }
+  for (const FrontRow& row : t.rows) points.push_back({row.metrics[c1], row.metrics[c2]});
   return points;
 }
 

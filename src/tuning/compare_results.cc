@@ -1,7 +1,6 @@
 #include "cleggtune/tuning/compare_results.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -21,6 +20,7 @@
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/config/study_config.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
+#include "cleggtune/tuning/front_file.h"
 #include "cleggtune/tuning/recipe.h"
 #include "tuning/results_inputs.h"
 
@@ -29,64 +29,45 @@ namespace {
 
 using nlohmann::json;
 
-bool ParseNumber(const std::string& s, double* out) {
-  // "" is a gain the point's controller type does not have (front CSVs
-  // leave it empty).
-  if (s.empty()) {
-    *out = std::nan("");
-    return true;
-  }
-  const char* begin = s.data() + (s[0] == '+' ? 1 : 0);
-  const auto r = std::from_chars(begin, s.data() + s.size(), *out);
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
-
-// A front_<controller>.csv: the objective columns and every gain column of
-// ClosedLoopProblem::GainNames() the file has. Rows whose objectives or
-// gains of the front's type are not finite are skipped; returns their count.
+// A front_<controller>.csv (front_file.h): the objective columns and every
+// gain column of ClosedLoopProblem::GainNames() the file has (NaN where the
+// front's type lacks the gain, whatever an older file holds there). Rows
+// whose objectives or gains of the front's type are not finite are skipped;
+// returns their count.
 std::size_t ReadFrontFile(const std::string& dir, const std::string& name, const std::array<std::string, 2>& objectives,
                           ComparedFront* front) {
-  const CsvTable csv = ReadResultsCsv(dir, name, "front");
-  const std::string& path = csv.path;
-  const std::vector<std::string>& header = csv.header;
-  const auto column = [&](const std::string& n) -> std::ptrdiff_t {
-    const auto it = std::find(header.begin(), header.end(), n);
-    return it == header.end() ? -1 : it - header.begin();
+  InputFile file = InputFile::OpenInside(dir, name, "front", kMaxResultsCsvBytes);
+  FrontTable table = ReadFrontTable(file);
+  ClearAbsentGains(front->type, &table);
+  const auto index = [](const std::vector<std::string>& names, const std::string& n) -> std::ptrdiff_t {
+    const auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? -1 : it - names.begin();
   };
-  std::array<std::ptrdiff_t, 2> obj{column(objectives[0]), column(objectives[1])};
+  std::array<std::ptrdiff_t, 2> obj{index(table.metric_names, objectives[0]), index(table.metric_names, objectives[1])};
   for (int i = 0; i < 2; ++i)
-    if (obj[i] < 0) throw ConfigError(path, 1, "", "has no column '" + objectives[i] + "' (an objective of the study)");
+    if (obj[i] < 0)
+      throw ConfigError(table.path, 1, "", "has no column '" + objectives[i] + "' (an objective of the study)");
   const ControllerTypeInfo* type = FindControllerType(front->type);
   std::vector<std::ptrdiff_t> gain_columns;
   std::vector<bool> type_gain;
   for (const std::string& g : ClosedLoopProblem::GainNames()) {
-    if (const std::ptrdiff_t c = column(g); c >= 0) {
+    if (const std::ptrdiff_t c = index(table.gain_names, g); c >= 0) {
       front->gain_names.push_back(g);
       gain_columns.push_back(c);
       type_gain.push_back(type && type->FindKey(g));
     }
   }
   std::size_t skipped = 0;
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::vector<std::string>& cells = csv.rows[r];
-    const int number = csv.lines[r];
-    if (cells.size() != header.size())
-      throw ConfigError(path, number, "",
-                        "expected " + std::to_string(header.size()) + " columns, got " + std::to_string(cells.size()));
+  for (const FrontRow& row : table.rows) {
     ObjectivePoint p;
     bool finite = true;
     for (int i = 0; i < 2; ++i) {
-      const std::string& cell = cells[static_cast<std::size_t>(obj[i])];
-      if (!ParseNumber(cell, &p[i]))
-        throw ConfigError(path, number, objectives[i], "expected a number, got " + QuoteExcerpt(cell));
+      p[i] = row.metrics[static_cast<std::size_t>(obj[i])];
       finite = finite && std::isfinite(p[i]);
     }
     std::vector<double> gains;
     for (std::size_t k = 0; k < gain_columns.size(); ++k) {
-      double v = 0;
-      const std::string& cell = cells[static_cast<std::size_t>(gain_columns[k])];
-      if (!ParseNumber(cell, &v))
-        throw ConfigError(path, number, front->gain_names[k], "expected a number, got " + QuoteExcerpt(cell));
+      const double v = row.gains[static_cast<std::size_t>(gain_columns[k])];
       if (type_gain[k]) finite = finite && std::isfinite(v);
       gains.push_back(v);
     }

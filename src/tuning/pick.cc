@@ -106,80 +106,6 @@ std::string PickRule::Text() const {
   return "";
 }
 
-double FrontTable::Metric(const FrontRow& row, const std::string& name) const {
-  for (std::size_t i = 0; i < metric_names.size() && i < row.metrics.size(); ++i)
-    if (metric_names[i] == name) return row.metrics[i];
-  return kNaN;
-}
-
-FrontTable ReadFrontTable(const std::string& path) {
-  InputFile file = InputFile::Open(path, "front", kMaxResultsCsvBytes);
-  return ReadFrontTable(file);
-}
-
-FrontTable ReadFrontTable(InputFile& file) {
-  const CsvTable csv = ReadCsvTable(file);
-  const std::string& path = csv.path;
-  const std::vector<std::string>& header = csv.header;
-  if (header.empty() || header[0] != "rank")
-    throw ConfigError(path, 1, "", "expected a front CSV (rank, gains, metrics)");
-  FrontTable t;
-  t.path = path;
-  // Gains: from column 1 to the first metric; metrics: the numeric columns
-  // after them (IAE.., and sampled_IAE.. of a nominal front).
-  std::size_t c = 1;
-  const auto is_metric = [](const std::string& name) {
-    return std::find(MetricNames().begin(), MetricNames().end(), name) != MetricNames().end();
-  };
-  for (; c < header.size() && !is_metric(header[c]); ++c) t.gain_names.push_back(header[c]);
-  std::vector<std::size_t> metric_cols;
-  std::size_t bounds_col = 0, knee_col = 0;
-  for (; c < header.size(); ++c) {
-    const std::string& h = header[c];
-    if (h == "bounds") bounds_col = c;
-    else if (h == "knee") knee_col = c;
-    else if (is_metric(h) || (h.rfind("sampled_", 0) == 0 && is_metric(h.substr(8)))) {
-      t.metric_names.push_back(h);
-      metric_cols.push_back(c);
-    }
-  }
-  if (t.metric_names.empty() || !bounds_col || !knee_col)
-    throw ConfigError(path, 1, "", "expected metric, bounds and knee columns");
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::vector<std::string>& f = csv.rows[r];
-    const int line = csv.lines[r];
-    if (f.size() != header.size())
-      throw ConfigError(path, line, "",
-                        "expected " + std::to_string(header.size()) + " fields, got " + std::to_string(f.size()));
-    FrontRow row;
-    row.line = line;
-    const auto [ptr, ec] = std::from_chars(f[0].data(), f[0].data() + f[0].size(), row.rank);
-    if (ec != std::errc() || ptr != f[0].data() + f[0].size() || row.rank < 1)
-      throw ConfigError(path, line, "rank", "expected a whole number >= 1, got " + QuoteExcerpt(f[0]));
-    for (std::size_t g = 0; g < t.gain_names.size(); ++g) {
-      double v = kNaN;
-      if (!f[1 + g].empty() && !ParseNumber(f[1 + g], &v))
-        throw ConfigError(path, line, t.gain_names[g], "expected a number, got " + QuoteExcerpt(f[1 + g]));
-      row.gains.push_back(v);
-    }
-    for (std::size_t m = 0; m < metric_cols.size(); ++m) {
-      double v = kNaN;
-      const std::string& cell = f[metric_cols[m]];
-      if (!ParseNumber(cell, &v))
-        throw ConfigError(path, line, t.metric_names[m], "expected a number, got " + QuoteExcerpt(cell));
-      // The sampled_ metrics of a nominal point whose sampled runs failed are nan.
-      if (!std::isfinite(v) && row.unusable.empty() && t.metric_names[m].rfind("sampled_", 0) != 0)
-        row.unusable = t.metric_names[m] + " is " + cell;
-      row.metrics.push_back(v);
-    }
-    std::stringstream bs(f[bounds_col]);
-    for (std::string b; bs >> b;) row.on_bound.push_back(b);
-    row.knee = f[knee_col] == "1";
-    t.rows.push_back(std::move(row));
-  }
-  return t;
-}
-
 const FrontRow& PickRow(const FrontTable& table, const PickRule& rule) {
   if (table.rows.empty()) throw ConfigError("", 0, "--controller", "the front is empty: nothing to pick");
   switch (rule.kind) {
@@ -306,6 +232,7 @@ Pick PickFromResults(const std::string& dir, const std::string& controller, cons
     InputFile file = InputFile::OpenInside(dir, front_name, "front", kMaxResultsCsvBytes);
     p.front = ReadFrontTable(file);
   }
+  ClearAbsentGains(base.type, &p.front);  // older files hold 0 for K_Cl of a type without a reset
   p.skipped_lines = MarkUnusableRows(base, &p.front);
   p.row = PickRow(p.front, rule);
   p.controller = WithGains(p.study, controller, p.front, p.row);
@@ -336,6 +263,7 @@ Pick PickFromResults(const std::string& dir, const std::string& controller, cons
   if (p.robust && ExistsInside(dir, nominal_name)) {
     InputFile file = InputFile::OpenInside(dir, nominal_name, "front", kMaxResultsCsvBytes);
     FrontTable nominal = ReadFrontTable(file);
+    ClearAbsentGains(base.type, &nominal);
     MarkUnusableRows(base, &nominal);
     try {
       p.nominal_row = PickRow(nominal, rule);
@@ -445,12 +373,20 @@ std::string PickSummaryText(const Pick& pick) {
   } else {
     out << "  metrics (nominal plant):";
   }
-  for (const std::string& m : shown) out << " " << m << " " << Significant(pick.front.Metric(pick.row, m), 5);
+  const auto has = [](const FrontTable& t, const std::string& m) {
+    return std::find(t.metric_names.begin(), t.metric_names.end(), m) != t.metric_names.end();
+  };
+  for (const std::string& m : shown) {
+    if (has(pick.front, m))  // a file older than a metric lacks its column
+      out << " " << m << " " << Significant(pick.front.Metric(pick.row, m), 5);
+  }
   out << "\n";
   if (pick.nominal_row) {
     out << "  the same rule on the nominal front: row " << pick.nominal_row->rank << ", under the samples:";
-    for (const std::string& m : shown)
-      out << " " << m << " " << Significant(pick.nominal_front->Metric(*pick.nominal_row, "sampled_" + m), 5);
+    for (const std::string& m : shown) {
+      if (has(*pick.nominal_front, "sampled_" + m))
+        out << " " << m << " " << Significant(pick.nominal_front->Metric(*pick.nominal_row, "sampled_" + m), 5);
+    }
     out << "\n";
   }
   return out.str();

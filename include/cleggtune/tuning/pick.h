@@ -16,6 +16,7 @@
 
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/config/study_config.h"
+#include "cleggtune/tuning/front_file.h"
 
 namespace cleggtune::tuning {
 
@@ -42,33 +43,7 @@ struct PickRule {
   std::string Text() const;                // "the knee", "rank 3", "min TVu where IAE <= 0.02"
 };
 
-// One row of a front_<controller>.csv.
-struct FrontRow {
-  int rank = 0;
-  int line = 0;  // its line in the file
-  // Why the row cannot be picked ("" when it can): a metric (or, once the
-  // controller is known, a gain of its type) that is not a finite number.
-  std::string unusable;
-  std::vector<double> gains;   // FrontTable::gain_names order (NaN where empty)
-  std::vector<double> metrics;  // FrontTable::metric_names order
-  std::vector<std::string> on_bound;  // "lambda1=min", ...
-  bool knee = false;
-};
-
-struct FrontTable {
-  std::string path;
-  std::vector<std::string> gain_names, metric_names;
-  std::vector<FrontRow> rows;
-  double Metric(const FrontRow& row, const std::string& name) const;  // NaN when absent
-};
-
-// Reads a front CSV (front_<controller>.csv or _nominal.csv: the gains
-// between `rank` and the metric columns) with the CSV line and cell caps
-// and the results-file size cap (common/csv.h). Throws ConfigError naming
-// the file, line and column. A row whose metrics (IAE.., not the sampled_
-// columns of a nominal front) are not all finite is kept, marked unusable.
-FrontTable ReadFrontTable(const std::string& path);
-FrontTable ReadFrontTable(InputFile& file);
+// FrontRow, FrontTable and ReadFrontTable: tuning/front_file.h.
 
 // The row of `table` that `rule` picks among its usable rows (an unusable
 // row named by --rank, or an unusable knee, is refused with the reason).
