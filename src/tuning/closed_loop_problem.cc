@@ -41,8 +41,7 @@ std::string ClosedLoopProblem::GainsText(const ControllerConfig& c, int digits) 
 
 double ClosedLoopProblem::GainOf(const ControllerConfig& c, const std::string& name) {
   if (c.HasKey(name)) return c.Get(name);
-  if (name == "K_Cl") return c.EffectiveKcl();
-  return std::nan("");
+  return std::nan("");  // the type lacks it: an empty cell (K_Cl of a type without a reset too)
 }
 
 ClosedLoopProblem::ClosedLoopProblem(const ClosedLoop& loop, ControllerConfig base, SearchSpace space,

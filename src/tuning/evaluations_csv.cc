@@ -79,7 +79,8 @@ std::string EvaluationRowCsv(const EvaluationRow& row) {
     s += field;
   };
   add(CsvField(row.subproblem));
-  for (double p : row.parameters) add(ShortestRoundTrip(p));
+  // A gain the row's type lacks (NaN) is an empty cell, as in the front files.
+  for (double p : row.parameters) add(std::isnan(p) ? std::string() : ShortestRoundTrip(p));
   add(!row.evaluation.status.empty() ? row.evaluation.status : row.evaluation.completed ? "ok" : "diverged");
   add(row.feasible ? "1" : "0");
   for (double m : row.evaluation.metrics) add(ShortestRoundTrip(m));
@@ -139,7 +140,9 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
       for (std::size_t i = 0; i < fields.size(); ++i) column[fields[i]] = i;
       std::vector<std::string> needed = {"controller", "subproblem", "status", "progress", "message"};
       needed.insert(needed.end(), parameter_names.begin(), parameter_names.end());
-      needed.insert(needed.end(), metric_names.begin(), metric_names.end());
+      // A metric column may be missing (a file written before that metric
+      // existed): its values read as NaN, so PlausibleRow rejects the rows
+      // and they are evaluated again.
       for (const std::string& n : needed) {
         if (!column.count(n)) throw std::runtime_error("'" + path + "' has no column '" + n + "'");
       }
@@ -152,13 +155,15 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
     row.subproblem = fields[column["subproblem"]];
     bool ok = true;
     for (const std::string& p : parameter_names) {
-      double v = 0;
-      ok = ok && ParseDouble(fields[column[p]], &v);
+      // An empty cell (or "nan", as older files wrote it): a gain the row's type lacks.
+      const std::string& cell = fields[column[p]];
+      double v = std::numeric_limits<double>::quiet_NaN();
+      if (!cell.empty()) ok = ok && ParseDouble(cell, &v);
       row.parameters.push_back(v);
     }
     for (const std::string& m : metric_names) {
-      double v = 0;
-      ok = ok && ParseDouble(fields[column[m]], &v);
+      double v = std::numeric_limits<double>::quiet_NaN();
+      if (const auto it = column.find(m); it != column.end()) ok = ok && ParseDouble(fields[it->second], &v);
       row.evaluation.metrics.push_back(v);
     }
     const std::string& status = fields[column["status"]];
@@ -231,9 +236,13 @@ bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_nam
     row.exceeded_known = true;
   }
   for (std::size_t i = 0; i < row.parameters.size(); ++i) {
-    const double x = row.parameters[i];
-    const bool may_be_absent = i < absent.size() && absent[i];
-    if (!std::isfinite(x) && !(std::isnan(x) && may_be_absent)) return false;
+    if (i < absent.size() && absent[i]) {
+      // Absent whatever the cell holds: files written before the empty-cell
+      // convention hold 0 for K_Cl of a type without a reset.
+      row.parameters[i] = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    if (!std::isfinite(row.parameters[i])) return false;
   }
   return true;
 }

@@ -70,8 +70,10 @@ std::vector<EvaluationRow> ReadEvaluationsCsv(const std::string& path,
 // metrics satisfy the new ones (they only grow, so it never exceeded them);
 // its exceeded entries are then set to NaN. Gains are finite, except that a
 // gain the row's controller type does not have (`absent[i]`, indexed like
-// the row's parameters; empty: none) is written as an empty cell and reads
-// back as NaN.
+// the row's parameters; empty: none) is written as an empty cell and is set
+// to NaN whatever the cell holds (older files hold 0 for K_Cl there, or nan).
+// A metric column the file lacks (older than that metric) reads as NaN: the
+// row is not plausible.
 bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_names, long samples,
                   const RecordedBounds& bounds = {}, bool whole_resets = true,
                   const std::vector<bool>& absent = {});

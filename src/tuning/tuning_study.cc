@@ -421,8 +421,8 @@ std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>
       }
     }
   }
-  // K_Cl is reported for every controller (0 where there is no reset), as
-  // the paper compares SMC (K_Cl = 0) with SMC+Clegg.
+  // K_Cl is a column of every study (empty where the type has no reset), as
+  // the paper compares SMC (no reset) with SMC+Clegg.
   if (std::find(names.begin(), names.end(), "K_Cl") == names.end()) {
     for (const GainRange& g : TuningRecipe::DefaultGains()) {
       if (g.name == "K_Cl") names.push_back("K_Cl");

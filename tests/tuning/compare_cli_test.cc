@@ -127,7 +127,7 @@ TEST_F(FamilyTune, OneStudyTunesEveryTypeAndTheFrontsCarryTheirGains) {
     }
     // Each point's gains: the searched ones inside the type's box, the
     // others the configured value, and NaN (an empty cell) for gains the
-    // type does not have; K_Cl is 0 where there is no reset.
+    // type does not have (K_Cl where there is no reset).
     for (const std::vector<double>& g : f.gains) {
       ASSERT_EQ(g.size(), 8u);
       if (f.type == "sta") {
@@ -142,7 +142,7 @@ TEST_F(FamilyTune, OneStudyTunesEveryTypeAndTheFrontsCarryTheirGains) {
         EXPECT_TRUE(g[4] == 0.0 || (g[4] >= 0.05 && g[4] <= 50.0)) << g[4];
         EXPECT_TRUE(std::isnan(g[6]));  // k1: not a gain of smc_reset
       } else {
-        EXPECT_EQ(g[3], 0.0);  // K_Cl of smc: no reset
+        EXPECT_TRUE(std::isnan(g[3]));  // K_Cl: smc has no reset
         EXPECT_TRUE(std::isnan(g[4]));  // pole: not a gain of smc
       }
     }

@@ -305,7 +305,7 @@ TEST_F(CiStudy, JsonHasSpecSevensKeys) {
     EXPECT_TRUE(c["normalisation"].contains("ideal"));
     EXPECT_TRUE(c["nlopt"]["results"].is_object());
   }
-  EXPECT_EQ(j["controllers"][0]["front"][0]["K_Cl"], 0.0);  // SMC
+  EXPECT_TRUE(j["controllers"][0]["front"][0]["K_Cl"].is_null());  // SMC: no reset, no K_Cl
   ASSERT_EQ(j["common"]["reference_point"].size(), 2u);
   EXPECT_TRUE(j["common"]["hypervolume"]["SMC"].is_number());
   EXPECT_TRUE(j["common"]["hypervolume"]["SMC+Clegg"].is_number());

@@ -25,8 +25,8 @@ class ClosedLoopProblem : public Problem {
 
   int Dimension() const override { return space_.Dimension(); }
   // The recorded gains, searched or fixed: a gain the controller's type does
-  // not have is NaN, except K_Cl, which is the effective proportion (0 for a
-  // type without a reset element).
+  // not have is NaN (an empty cell in the files; K_Cl of a type without a
+  // reset element too).
   std::vector<std::string> ParameterNames() const override { return parameter_names_; }
   std::vector<double> Parameters(const std::vector<double>& x) const override;
   // The catalogue's metrics in order (MetricCatalogue(): IAE, ISE, ...),
@@ -60,8 +60,7 @@ class ClosedLoopProblem : public Problem {
   const SearchSpace& space() const { return space_; }
   const ControllerConfig& base() const { return base_; }
 
-  // A recorded gain of `c` (NaN where the type has no such key; K_Cl its
-  // effective proportion).
+  // A recorded gain of `c` (NaN where the type has no such key).
   static double GainOf(const ControllerConfig& c, const std::string& name);
   // Every searchable gain of the registered types, in a fixed order:
   // lambda1, kD, delta, K_Cl, then the reset element's and super-twisting's
