@@ -198,7 +198,7 @@ TEST(EarlyStop, TheClosedLoopStopsAtTheFirstSampleAboveTheBound) {
     }
     EXPECT_FALSE(e.completed);
     EXPECT_EQ(e.status, "constraint");
-    EXPECT_EQ(e.metrics[6], static_cast<double>(first + 1));  // samples
+    EXPECT_EQ(e.metrics[ClosedLoopProblem::kSamplesIndex], static_cast<double>(first + 1));
     const auto prefix = [&](const auto& v) { return std::vector(v.begin(), v.begin() + first + 1); };
     const Metrics m = ComputeMetrics(sc.simulation.sample_time, prefix(full.log->e), prefix(full.log->U),
                                      prefix(full.log->U_D), prefix(full.log->resets));
@@ -241,9 +241,9 @@ TEST(EarlyStop, ResumedRowsOfOtherBoundsAreKeptOnlyWhenProvablyComplete) {
   // Recorded against max_error <= 0.2: a completed run within it, a
   // completed run that exceeded it at 0.3, and a run stopped there.
   std::ofstream(path) << internal::EvaluationsHeader({"lambda1"}, metrics, {"max_error<=0.2"})
-                      << "SMC,design,10,ok,1,0.1,0.01,5,2,0.15,0,1000,9.99,1,,\n"
-                      << "SMC,design,11,ok,0,0.1,0.01,5,2,0.25,0,1000,9.99,1,0.3,\n"
-                      << "SMC,design,12,constraint,0,0.05,0.01,2,1,0.21,0,300,2.99,0.3,0.3,stopped\n";
+                      << "SMC,design,10,ok,1,0.1,0.01,5,2,0.15,0,1.5,1000,9.99,1,,\n"
+                      << "SMC,design,11,ok,0,0.1,0.01,5,2,0.25,0,1.5,1000,9.99,1,0.3,\n"
+                      << "SMC,design,12,constraint,0,0.05,0.01,2,1,0.21,0,0.2,300,2.99,0.3,0.3,stopped\n";
   internal::RecordedBounds same{{"max_error<=0.2"}, {MaxBound{4, 0.2}}};
   std::vector<internal::EvaluationRow> rows = internal::ReadEvaluationsCsv(path.string(), {"lambda1"}, metrics, same.labels);
   ASSERT_EQ(rows.size(), 3u);

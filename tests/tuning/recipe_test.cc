@@ -144,7 +144,7 @@ TEST_F(RecipeFiles, BoundsOutsideTheGainsDomainAndLogScaleOfZero) {
 TEST_F(RecipeFiles, UnknownMetricInObjectivesOrConstraints) {
   EXPECT_CONTAINS(RecipeError("objectives: [IAE, TVU]\n"),
                   "bad.yaml:1: objectives[1]: unknown value 'TVU'; expected one of IAE | ISE | TVu | TVu_D | "
-                  "max_error | resets (did you mean 'TVu'?)");
+                  "max_error | resets | ITAE (did you mean 'TVu'?)");
   EXPECT_CONTAINS(RecipeError("constraints:\n  - {metric: max_eror, max: 0.2}\n"),
                   "bad.yaml:2: constraints[0].metric: unknown value 'max_eror'");
   EXPECT_CONTAINS(RecipeError("objectives: [IAE]\n"), "bad.yaml:1: objectives: expected a list of 2 metrics");

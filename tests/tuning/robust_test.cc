@@ -198,7 +198,7 @@ TEST(RobustProblem, ItsMetricsAreTheStatisticOfStandaloneRunsOnTheSamples) {
       EXPECT_NEAR(e.metrics[i], expected, 1e4 * 1e-9 * std::abs(expected))
           << ToString(stat) << " " << ClosedLoopProblem::RunMetricNames()[i];
     }
-    EXPECT_EQ(e.metrics[6], static_cast<double>(sc.simulation.NumSamples()));
+    EXPECT_EQ(e.metrics[ClosedLoopProblem::kSamplesIndex], static_cast<double>(sc.simulation.NumSamples()));
   }
 }
 

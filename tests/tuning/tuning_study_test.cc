@@ -130,26 +130,28 @@ TEST_F(CiStudy, EveryEvaluationIsInEvaluationsCsvWithFeasibilityCheckedByTheTool
   std::string line;
   std::getline(in, line);
   EXPECT_EQ(line,
-            "controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,ISE,TVu,TVu_D,max_error,resets,samples,"
-            "stop_time,progress,exceeded:max_error<=0.2,message");
+            "controller,subproblem,lambda1,kD,delta,K_Cl,status,feasible,IAE,ISE,TVu,TVu_D,max_error,resets,ITAE,"
+            "samples,stop_time,progress,exceeded:max_error<=0.2,message");
+  // A metric added to the catalogue is a column after resets (ITAE moved these by one).
+  const int progress = 17, exceeded_at = 18;
   long rows = 0, stopped = 0, exceeded = 0;
   while (std::getline(in, line)) {
     ++rows;
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
-    ASSERT_GE(f.size(), 18u) << line;
+    ASSERT_GE(f.size(), 19u) << line;
     const bool ok = f[6] == "ok";
     stopped += ok ? 0 : 1;
     // feasible = the run completed and max_error <= 0.2 (the recipe's constraint).
     EXPECT_EQ(f[7] == "1", ok && std::stod(f[12]) <= 0.2) << line;
     // The first sample above the bound, as a share of the run: recorded
     // exactly when max_error exceeds 0.2 (early stop on: the run ends there).
-    const bool over = !f[17].empty();
+    const bool over = !f[exceeded_at].empty();
     exceeded += over ? 1 : 0;
     EXPECT_EQ(over, std::stod(f[12]) > 0.2) << line;
     if (f[6] == "constraint") {
-      EXPECT_EQ(f[17], f[16]) << "stopped at the exceeding sample: " << line;
+      EXPECT_EQ(f[exceeded_at], f[progress]) << "stopped at the exceeding sample: " << line;
     }
   }
   long archived = 0, not_completed = 0, stopped_early = 0, exceeded_entries = 0;
