@@ -10,6 +10,7 @@
 #include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/render/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/metrics/metrics.h"
 #include "report/json_output.h"
 

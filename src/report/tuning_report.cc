@@ -23,7 +23,9 @@
 #include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/render/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/report/front_svg.h"
+#include "cleggtune/tuning/front_file.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "report/json_output.h"
@@ -40,12 +42,12 @@ using nlohmann::json;
 
 namespace {
 
-// The six run metrics of SPEC §4 (the problem also reports samples and
+// The catalogue's run metrics (the problem also reports samples and
 // stop_time, which stay in evaluations.csv).
-const std::vector<std::string>& PointMetrics() {
-  static const std::vector<std::string> names = {"IAE", "ISE", "TVu", "TVu_D", "max_error", "resets"};
-  return names;
-}
+const std::vector<std::string>& PointMetrics() { return MetricNames(); }
+
+// A run's metrics in PointMetrics() order.
+std::vector<double> ValuesOf(const Metrics& m) { return {m.values.begin(), m.values.end()}; }
 
 double MetricValue(const std::vector<std::string>& names, const std::vector<double>& values,
                    const std::string& name) {
@@ -61,8 +63,6 @@ std::string JoinStrings(const std::vector<std::string>& items, const std::string
   return s;
 }
 
-// A gain in a CSV cell: empty where the controller's type has no such gain.
-std::string GainCell(double g) { return std::isnan(g) ? std::string() : ShortestRoundTrip(g); }
 
 json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_names,
                const std::vector<std::string>& metric_names) {
@@ -71,7 +71,7 @@ json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_na
   for (std::size_t i = 0; i < parameter_names.size() && i < p.gains.size(); ++i) j[parameter_names[i]] = p.gains[i];
   for (const std::string& m : PointMetrics()) {
     const double v = MetricValue(metric_names, p.metrics, m);
-    if (m == "resets") j[m] = static_cast<long>(v);
+    if (FindMetric(m)->whole) j[m] = static_cast<long>(v);  // a count stays an integer
     else j[m] = v;
   }
   j["on_bound"] = !p.on_bound.empty();
@@ -91,21 +91,21 @@ json NormalisationJson(const HypervolumeReport& h) {
 
 std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
                      const std::vector<std::string>& metric_names) {
-  std::ostringstream out;
-  out << "rank";
-  for (const std::string& g : parameter_names) out << "," << g;
-  for (const std::string& m : PointMetrics()) out << "," << m;
-  out << ",on_bound,bounds,knee,subproblem\n";
+  FrontTable t;
+  t.gain_names = parameter_names;
+  t.metric_names = PointMetrics();
   for (std::size_t k = 0; k < c.front.size(); ++k) {
     const TunedPoint& p = c.front[k];
-    out << k + 1;
-    for (double g : p.gains) out << "," << GainCell(g);
-    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
-    out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
-    out << "," << (c.knee && c.knee->archive_index == p.archive_index ? 1 : 0);
-    out << "," << internal::CsvField(c.search.archive[p.archive_index].subproblem) << "\n";
+    FrontRow row;
+    row.rank = static_cast<int>(k + 1);
+    row.gains = p.gains;
+    for (const std::string& m : PointMetrics()) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
+    row.on_bound = p.on_bound;
+    row.knee = c.knee && c.knee->archive_index == p.archive_index;
+    row.subproblem = c.search.archive[p.archive_index].subproblem;
+    t.rows.push_back(std::move(row));
   }
-  return out.str();
+  return FrontTableCsv(t);
 }
 
 std::string KneeStudyYaml(const TuningStudyResult& r) {
@@ -167,16 +167,8 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
       if (!p.on_bound.empty()) bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
     }
     if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
-    const double c1 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
-                                                   c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
-                                                   c.configured_run.metrics.max_error,
-                                                   static_cast<double>(c.configured_run.metrics.resets)},
-                                  obj[0]);
-    const double c2 = MetricValue(r.metric_names, {c.configured_run.metrics.IAE, c.configured_run.metrics.ISE,
-                                                   c.configured_run.metrics.TVu, c.configured_run.metrics.TVu_D,
-                                                   c.configured_run.metrics.max_error,
-                                                   static_cast<double>(c.configured_run.metrics.resets)},
-                                  obj[1]);
+    const double c1 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[0]);
+    const double c2 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[1]);
     const bool conf_plottable = std::isfinite(c1) && std::isfinite(c2) && c1 > 0 && c2 > 0;
     if (conf_plottable) {
       conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
@@ -193,7 +185,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     conf_title << name << " configured gains";
     if (c.configured_run.status != RunStatus::kOk) conf_title << " (diverged)";
     else if (!c.configured_feasible) conf_title << " (infeasible, max error "
-                                                << Significant(c.configured_run.metrics.max_error, 3) << " m)";
+                                                << Significant(c.configured_run.metrics[Metric::kMaxError], 3) << " m)";
     std::string sep = i ? ", " : "";
     // The attained region of a front is a staircase: steps, then the points.
     plots_front << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.2" << lc << " t '" << name
@@ -276,27 +268,28 @@ std::string StatisticText(const TuningStudyResult& r) {
 
 std::string NominalFrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
                             const std::vector<std::string>& metric_names) {
-  std::ostringstream out;
-  out << "rank";
-  for (const std::string& g : parameter_names) out << "," << g;
-  for (const std::string& m : PointMetrics()) out << "," << m;
-  out << ",sampled_status,sampled_feasible";
-  for (const std::string& m : PointMetrics()) out << ",sampled_" << m;
-  out << ",on_bound,bounds,knee\n";
+  FrontTable t;
+  t.nominal = true;
+  t.gain_names = parameter_names;
+  t.metric_names = PointMetrics();
+  for (const std::string& m : PointMetrics()) t.metric_names.push_back("sampled_" + m);
   const RobustComparison& rc = *c.robust;
   for (std::size_t k = 0; k < rc.nominal_front.size(); ++k) {
     const TunedPoint& p = rc.nominal_front[k];
     const SampledPoint& q = rc.nominal_sampled[k];
-    out << k + 1;
-    for (double g : p.gains) out << "," << GainCell(g);
-    for (const std::string& m : PointMetrics()) out << "," << ShortestRoundTrip(MetricValue(metric_names, p.metrics, m));
-    out << "," << (q.evaluation.status.empty() ? "ok" : q.evaluation.status) << "," << (q.feasible ? 1 : 0);
+    FrontRow row;
+    row.rank = static_cast<int>(k + 1);
+    row.gains = p.gains;
+    for (const std::string& m : PointMetrics()) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
     for (const std::string& m : PointMetrics())
-      out << "," << ShortestRoundTrip(MetricValue(metric_names, q.evaluation.metrics, m));
-    out << "," << (p.on_bound.empty() ? 0 : 1) << "," << internal::CsvField(JoinStrings(p.on_bound, " "));
-    out << "," << (rc.nominal_knee && *rc.nominal_knee == k ? 1 : 0) << "\n";
+      row.metrics.push_back(MetricValue(metric_names, q.evaluation.metrics, m));
+    row.sampled_status = q.evaluation.status.empty() ? "ok" : q.evaluation.status;
+    row.sampled_feasible = q.feasible;
+    row.on_bound = p.on_bound;
+    row.knee = rc.nominal_knee && *rc.nominal_knee == k;
+    t.rows.push_back(std::move(row));
   }
-  return out.str();
+  return FrontTableCsv(t);
 }
 
 std::string NominalEvaluationsCsv(const TuningStudyResult& r) {
@@ -361,7 +354,7 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
           << ", datadir.'/nominal_" << tag << ".dat' u 1:2 w steps dt 2 lw 1" << lc << " t '" << name
           << ": nominal front on the nominal plant' noenhanced";
   }
-  // TVu sums the changes of all five inputs, each in its own unit (plot_data.h MetricUnit).
+  // TVu sums the changes of all five inputs, each in its own unit (metric_catalogue.h MetricUnit).
   const auto unit = [](const std::string& m) -> std::string {
     const std::string u = MetricUnit(m);
     return u.empty() ? "" : " (" + u + ")";
@@ -499,11 +492,11 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
      << " | max_error | feasible |\n|---|---|---|---|---|---|---|\n";
   for (const ControllerTuning& c : r.controllers) {
     const Metrics& m = c.configured_run.metrics;
-    const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
+    const std::vector<double> vals = ValuesOf(m);
     md << "| " << c.configured.name << " | " << GainsText(ConfiguredGains(c.configured, r.parameter_names), r.parameter_names, c.configured)
        << " | "
        << ToString(c.configured_run.status) << " | " << Significant(MetricValue(PointMetrics(), vals, o1), 4) << " | "
-       << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m.max_error, 4) << " | "
+       << Significant(MetricValue(PointMetrics(), vals, o2), 4) << " | " << Significant(m[Metric::kMaxError], 4) << " | "
        << (c.configured_feasible ? "yes" : "**no**") << " |\n";
   }
   md << "\n";
@@ -611,7 +604,7 @@ std::string TuningHtml(const TuningStudyResult& r) {
                               value_text(obj[1], p.objectives[1])});
     }
     const Metrics& m = c.configured_run.metrics;
-    const std::vector<double> vals = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets)};
+    const std::vector<double> vals = ValuesOf(m);
     const double x = MetricValue(PointMetrics(), vals, obj[0]), y = MetricValue(PointMetrics(), vals, obj[1]);
     if (c.configured_run.status == RunStatus::kOk)
       f.extra.push_back({x, y, c.configured.name + " configured" + (c.configured_feasible ? "" : " (infeasible)") +
@@ -710,30 +703,17 @@ void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirector
 
 std::vector<ObjectivePoint> ReadFrontCsv(const std::string& path, const std::string& objective1,
                                          const std::string& objective2) {
-  // The CSV caps and the results-file size cap (common/csv.h); a cell that is
-  // not a number is a ConfigError with the file, line and column.
-  InputFile file = InputFile::Open(path, "front", kMaxResultsCsvBytes);
-  const CsvTable csv = ReadCsvTable(file);
+  // front_file.h's reader: the CSV caps and the results-file size cap; a
+  // cell that is not a number is a ConfigError with the file, line and column.
+  const FrontTable t = ReadFrontTable(path);
   const auto col = [&](const std::string& name) {
-    const auto it = std::find(csv.header.begin(), csv.header.end(), name);
-    if (it == csv.header.end()) throw ConfigError(path, 1, "", "has no column '" + name + "'");
-    return static_cast<std::size_t>(it - csv.header.begin());
+    const auto it = std::find(t.metric_names.begin(), t.metric_names.end(), name);
+    if (it == t.metric_names.end()) throw ConfigError(path, 1, "", "has no column '" + name + "'");
+    return static_cast<std::size_t>(it - t.metric_names.begin());
   };
   const std::size_t c1 = col(objective1), c2 = col(objective2);
-  const auto number = [&](const std::vector<std::string>& cells, std::size_t c, int line) {
-    double v = 0;
-    const std::string& cell = cells[c];
-    const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-    if (cell.empty() || ec != std::errc() || ptr != cell.data() + cell.size())
-      throw ConfigError(path, line, csv.header[c], "expected a number, got " + QuoteExcerpt(cell));
-    return v;
-  };
   std::vector<ObjectivePoint> points;
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    const std::vector<std::string>& cells = csv.rows[r];
-    if (cells.size() <= std::max(c1, c2)) continue;
-    points.push_back({number(cells, c1, csv.lines[r]), number(cells, c2, csv.lines[r])});
-  }
+  for (const FrontRow& row : t.rows) points.push_back({row.metrics[c1], row.metrics[c2]});
   return points;
 }
 
@@ -909,7 +889,7 @@ std::string TuningTable(const TuningStudyResult& r) {
           << ", " << o[1] << " " << Significant(c.knee->objectives[1], 4) << "\n";
     }
     out << c.configured.name << " configured gains: " << ToString(c.configured_run.status) << ", " << "max_error "
-        << Significant(c.configured_run.metrics.max_error, 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
+        << Significant(c.configured_run.metrics[Metric::kMaxError], 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
   }
   out << "common reference point (" << Significant(r.common.reference[0], 4) << ", " << Significant(r.common.reference[1], 4) << ") in ("
       << o[0] << ", " << o[1] << ")\n";

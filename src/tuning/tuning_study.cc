@@ -207,8 +207,8 @@ std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>
       }
     }
   }
-  // K_Cl is reported for every controller (0 where there is no reset), as
-  // the paper compares SMC (K_Cl = 0) with SMC+Clegg.
+  // K_Cl is a column of every study (empty where the type has no reset), as
+  // the paper compares SMC (no reset) with SMC+Clegg.
   if (std::find(names.begin(), names.end(), "K_Cl") == names.end()) {
     for (const GainRange& g : TuningRecipe::DefaultGains()) {
       if (g.name == "K_Cl") names.push_back("K_Cl");
@@ -290,8 +290,8 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     c.configured_run = loop.Run(c.configured);
     {
       const Metrics& m = c.configured_run.metrics;
-      const std::vector<double> values = {m.IAE, m.ISE, m.TVu, m.TVu_D, m.max_error, static_cast<double>(m.resets),
-                                          static_cast<double>(c.configured_run.samples), c.configured_run.stop_time};
+      const std::vector<double> values =
+          ClosedLoopProblem::RunMetricValues(m, c.configured_run.samples, c.configured_run.stop_time);
       Evaluation e;
       e.completed = c.configured_run.status == RunStatus::kOk;
       e.metrics = values;

@@ -1,6 +1,7 @@
 // The thinning of long series for figures and the fitted log axes
 // (render/plot_data.h): bounded point counts with the true extrema kept.
 #include "cleggtune/render/plot_data.h"
+#include "cleggtune/metrics/metric_catalogue.h"
 
 #include <algorithm>
 #include <array>

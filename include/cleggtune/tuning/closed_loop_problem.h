@@ -25,13 +25,18 @@ class ClosedLoopProblem : public Problem {
 
   int Dimension() const override { return space_.Dimension(); }
   // The recorded gains, searched or fixed: a gain the controller's type does
-  // not have is NaN, except K_Cl, which is the effective proportion (0 for a
-  // type without a reset element).
+  // not have is NaN (an empty cell in the files; K_Cl of a type without a
+  // reset element too).
   std::vector<std::string> ParameterNames() const override { return parameter_names_; }
   std::vector<double> Parameters(const std::vector<double>& x) const override;
-  // IAE, ISE, TVu, TVu_D, max_error, resets, samples, stop_time.
+  // The catalogue's metrics in order (MetricCatalogue(): IAE, ISE, ...),
+  // then samples and stop_time.
   std::vector<std::string> MetricNames() const override { return RunMetricNames(); }
   static std::vector<std::string> RunMetricNames();
+  // Positions of samples and stop_time in RunMetricNames(); the catalogue's
+  // metric m is at static_cast<int>(m).
+  static constexpr int kSamplesIndex = static_cast<int>(kMetricCount);
+  static constexpr int kStopTimeIndex = kSamplesIndex + 1;
   Evaluation Evaluate(const std::vector<double>& x) const override;
   // The run watches the bounds sample by sample (every run metric only
   // grows with time) and, with limits.early_stop, ends at the first sample
@@ -41,6 +46,8 @@ class ClosedLoopProblem : public Problem {
   // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
   // stop_time from the sample count and Ts).
   static double RunMetric(const Metrics& metrics, int index, double sample_time);
+  // Every RunMetricNames() value of a run, in order.
+  static std::vector<double> RunMetricValues(const Metrics& metrics, long samples, double stop_time);
 
   // The controller that x stands for.
   ControllerConfig Controller(const std::vector<double>& x) const;
@@ -53,8 +60,7 @@ class ClosedLoopProblem : public Problem {
   const SearchSpace& space() const { return space_; }
   const ControllerConfig& base() const { return base_; }
 
-  // A recorded gain of `c` (NaN where the type has no such key; K_Cl its
-  // effective proportion).
+  // A recorded gain of `c` (NaN where the type has no such key).
   static double GainOf(const ControllerConfig& c, const std::string& name);
   // Every searchable gain of the registered types, in a fixed order:
   // lambda1, kD, delta, K_Cl, then the reset element's and super-twisting's
