@@ -17,7 +17,7 @@
 #include "cleggtune/tuning/compare_results.h"
 #include "cleggtune/tuning/front_file.h"
 #include "cleggtune/tuning/pick.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 
 namespace cleggtune::tuning {
 namespace {

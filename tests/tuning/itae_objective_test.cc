@@ -14,7 +14,7 @@
 
 #include "cleggtune/common/csv.h"
 #include "cleggtune/tuning/pick.h"
-#include "cleggtune/tuning/tuning_study.h"
+#include "cleggtune/app/tune_workflow.h"
 
 namespace cleggtune::tuning {
 namespace {
