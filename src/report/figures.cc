@@ -27,9 +27,6 @@ constexpr const char* kDisturbanceFill = "#f6c4c4";
 // Gnuplot data and script numbers: 7 significant digits; NaN marks a gap.
 std::string G(double v) { return Significant(v, 7, "NaN"); }
 
-// gnuplot string literal (single quotes, '' escapes a quote).
-std::string Q(const std::string& s) { return GnuplotQuote(s); }
-
 std::string D(const std::string& name) { return "datadir.'/" + name + "'"; }
 
 // ---- layout: panels placed by explicit margins, so that the plot areas of
@@ -145,7 +142,7 @@ std::string DisturbanceKeyEntry(const Scenario& s) {
   for (const Disturbance& d : s.disturbances)
     when += (when.empty() ? "" : ", ") + std::string("[") + G(d.start) + ", " + G(d.end) + ")";
   return ", keyentry w boxes fs solid 1.0 noborder fc rgb '" + std::string(kDisturbanceFill) + "' t " +
-         Q("input disturbance, t in " + when + " s");
+         GnuplotQuote("input disturbance, t in " + when + " s");
 }
 
 // ---- sweeps ----------------------------------------------------------------
@@ -178,7 +175,7 @@ SweepX PlaceSweepValues(const std::vector<double>& values, SweepAxis axis,
   std::ostringstream s;
   auto tics = [&] {
     s << "set xtics (";
-    for (std::size_t v = 0; v < n; ++v) s << (v ? ", " : "") << Q(label(values[v])) << " " << G(x.pos[v]);
+    for (std::size_t v = 0; v < n; ++v) s << (v ? ", " : "") << GnuplotQuote(label(values[v])) << " " << G(x.pos[v]);
     s << ")\nset mxtics 1\n";
   };
   if (axis == SweepAxis::kCategorical) {
@@ -253,12 +250,12 @@ std::string RadiusTics() {
   s << "set cbtics (";
   const double values[] = {0.0, 0.9, 0.99, 0.999, 1.0, 1.001, 1.01, 1.1, 2.0};
   for (std::size_t i = 0; i < std::size(values); ++i)
-    s << (i ? ", " : "") << Q(values[i] == 2.0 ? ">= 2" : G(values[i])) << " " << G(RadiusColour(values[i]));
+    s << (i ? ", " : "") << GnuplotQuote(values[i] == 2.0 ? ">= 2" : G(values[i])) << " " << G(RadiusColour(values[i]));
   s << ")\n";
   return s.str();
 }
 
-std::string Title(const std::string& t) { return "set title " + Q(t) + " noenhanced\n"; }
+std::string Title(const std::string& t) { return "set title " + GnuplotQuote(t) + " noenhanced\n"; }
 
 }  // namespace
 
@@ -269,7 +266,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
   const double duration = sc.simulation.duration;
   const std::size_t np = rep.platforms.size();
   const std::string smc_name = rep.smc.name, clegg_name = rep.smc_clegg.name;
-  const std::string smc_t = Q(smc_name), clegg_t = Q(clegg_name);
+  const std::string smc_t = GnuplotQuote(smc_name), clegg_t = GnuplotQuote(clegg_name);
   const std::string smc_style = "w l lw 1.2 lc rgb '" + std::string(kSmcColour) + "' t " + smc_t;
   const std::string clegg_style = "w l lw 1.2 lc rgb '" + std::string(kCleggColour) + "' t " + clegg_t;
 
@@ -305,7 +302,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       const std::vector<Panel> panels = Grid(W, H, 3, 1, 90, 25, 80, 55, 0, 14);
       std::vector<std::pair<std::string, std::string>> data;
       std::ostringstream g;
-      g << "set multiplot title " << Q("Fig. 4: tracking error, platform " + platform) << " noenhanced\n"
+      g << "set multiplot title " << GnuplotQuote("Fig. 4: tracking error, platform " + platform) << " noenhanced\n"
         << DisturbanceBands(sc) << "set grid\nset xrange [0:" << G(duration) << "]\n";
       const char* axes[] = {"x", "y", "z"};
       for (int i = 0; i < 3; ++i) {
@@ -345,7 +342,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       const std::vector<Panel> panels = Grid(W, H, 2, cols, 90, 25, 140, 55, 60, 75);
       std::vector<std::pair<std::string, std::string>> data;
       std::ostringstream g;
-      g << "set multiplot title " << Q("Fig. 5: norm of the control vectors, platform " + platform)
+      g << "set multiplot title " << GnuplotQuote("Fig. 5: norm of the control vectors, platform " + platform)
         << " noenhanced\n"
         << DisturbanceBands(sc) << "set grid\n";
       const char* names[] = {"||U_D||", "||U||"};
@@ -363,9 +360,9 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
           AddPanelSeries(a, b, row == 0 ? a.u_d : a.u, row == 0 ? b.u_d : b.u, ranges[k].lo, ranges[k].hi,
                          p, name, &data);
           const bool first = row == 0 && k == 0;
-          g << Margins(p) << "set title " << Q(y + ", " + ranges[k].what) << " noenhanced\n"
+          g << Margins(p) << "set title " << GnuplotQuote(y + ", " + ranges[k].what) << " noenhanced\n"
             << "set xrange [" << G(ranges[k].lo) << ":" << G(ranges[k].hi) << "]\n"
-            << "set ylabel " << Q(k == 0 ? y + " (m/s, rad/s)" : "") << " noenhanced\n"
+            << "set ylabel " << GnuplotQuote(k == 0 ? y + " (m/s, rad/s)" : "") << " noenhanced\n"
             << (row == 1 ? "set xlabel 't (s)'\n" : "unset xlabel\n") << (first ? TopKey(H, 36) : "unset key\n")
             << "plot " << D(name + "_smc.dat") << " u 1:2 " << smc_style << ", " << D(name + "_clegg.dat")
             << " u 1:2 " << clegg_style << (first ? DisturbanceKeyEntry(sc) : "") << "\n";
@@ -400,7 +397,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       bool first = true;
       for (double v : a.tics) {
         if (v < lo * (1 - 1e-9) || v > hi * (1 + 1e-9)) continue;
-        s += (first ? "" : ", ") + Q(TicText(v)) + " " + G(std::log10(v));
+        s += (first ? "" : ", ") + GnuplotQuote(TicText(v)) + " " + G(std::log10(v));
         first = false;
       }
       return s + ")\n";
@@ -485,10 +482,10 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     const int W = static_cast<int>(430 * metrics.size()) + 260, H = 520;
     const std::vector<Panel> panels = Grid(W, H, 1, static_cast<int>(metrics.size()), 85, 245, 55, 60, 85, 0);
     std::ostringstream g;
-    g << "set multiplot title " << Q(title) << " noenhanced\n"
+    g << "set multiplot title " << GnuplotQuote(title) << " noenhanced\n"
       << "set grid\nset key at screen " << G(1.0 - 235.0 / W) << ", " << G(panels[0].t)
       << " left top vertical Left reverse noenhanced font ',9'\n"
-      << "set xlabel " << Q(xlabel) << " noenhanced\n" << x.setup;
+      << "set xlabel " << GnuplotQuote(xlabel) << " noenhanced\n" << x.setup;
     for (std::size_t p = 0; p < np; ++p)
       for (int c = 0; c < 2; ++c) {
         const ControllerPair<Sweep>& both = rep.platforms[p].*sweep;
@@ -513,7 +510,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
       for (std::size_t p = 0; p < np; ++p)
         for (const Sweep* s : {&(rep.platforms[p].*sweep).smc, &(rep.platforms[p].*sweep).smc_clegg})
           for (const SweepPoint& pt : s->points) all.push_back(SweepMetric(pt, metrics[k]));
-      g << Margins(panels[k]) << SweepYAxis(all) << "set ylabel " << Q(MetricLabel(metrics[k])) << " noenhanced\n"
+      g << Margins(panels[k]) << SweepYAxis(all) << "set ylabel " << GnuplotQuote(MetricLabel(metrics[k])) << " noenhanced\n"
         << (k == 0 ? "" : "unset key\n") << "plot ";
       bool first_series = true;
       for (std::size_t p = 0; p < np; ++p)
@@ -522,7 +519,7 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
           g << (first_series ? "" : ", ") << D("s_" + std::to_string(p) + "_" + std::to_string(c) + ".dat")
             << " u 1:" << col << " w lp lw 1.5 pt " << (c == 0 ? 7 : 5) << " dt " << (c == 0 ? 1 : 2)
             << " lc rgb '" << PlatformColor(platform) << "' t "
-            << Q(platform + " " + (c == 0 ? smc_name : clegg_name));
+            << GnuplotQuote(platform + " " + (c == 0 ? smc_name : clegg_name));
           first_series = false;
         }
       g << "\n";
@@ -553,19 +550,19 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     const int W = 1400, H = 480;
     const std::vector<Panel> panels = Grid(W, H, 1, 3, 80, 150, 55, 60, 80, 0);
     std::ostringstream g;
-    g << "set multiplot title " << Q("K_Cl sweep: " + clegg_name + "'s metric relative to " + smc_name + " (K_Cl = 0)")
+    g << "set multiplot title " << GnuplotQuote("K_Cl sweep: " + clegg_name + "'s metric relative to " + smc_name + " (K_Cl = 0)")
       << " noenhanced\n"
       << "set grid\nset key at screen " << G(1.0 - 140.0 / W) << ", " << G(panels[0].t)
       << " left top vertical Left reverse noenhanced font ',9'\nset xlabel 'K_Cl' noenhanced\nset xrange [0:1]\n";
     const char* names[] = {"IAE", "TVu", "TVu_D"};
     for (int k = 0; k < 3; ++k) {
       g << Margins(panels[static_cast<std::size_t>(k)]) << "set ylabel "
-        << Q(std::string(names[k]) + " / " + names[k] + " of " + smc_name + " (ratio)") << " noenhanced\n"
+        << GnuplotQuote(std::string(names[k]) + " / " + names[k] + " of " + smc_name + " (ratio)") << " noenhanced\n"
         << (k == 0 ? "" : "unset key\n") << "plot 1 w l lc rgb 'gray' dt 3 notitle";
       for (std::size_t p = 0; p < np; ++p) {
         const std::string platform = ToString(rep.platforms[p].platform);
         g << ", " << D("k_" + std::to_string(p) + ".dat") << " u 1:" << k + 2 << " w lp lw 1.5 pt 7 lc rgb '"
-          << PlatformColor(platform) << "' t " << Q(platform);
+          << PlatformColor(platform) << "' t " << GnuplotQuote(platform);
       }
       g << "\n";
     }
@@ -617,14 +614,14 @@ std::vector<ReportFigure> ReproductionFigures(const Reproduction& rep, const std
     // Square panels of equal size (both axes of a panel in the same unit).
     const std::vector<Panel> panels = Grid(W, H, 1, 2, 95, 45, 60, 60, 120, 0);
     std::ostringstream g;
-    g << "set multiplot title " << Q("Monte-Carlo over B, platform " + mc.platform + ": " + share)
+    g << "set multiplot title " << GnuplotQuote("Monte-Carlo over B, platform " + mc.platform + ": " + share)
       << " noenhanced\nset grid\nset key top left noenhanced\n";
     const char* names[] = {"IAE", "TVu"};
     for (int k = 0; k < 2; ++k) {
       const std::string unit = MetricUnit(names[k]);
       g << Margins(panels[static_cast<std::size_t>(k)]) << "set xlabel "
-        << Q(std::string(names[k]) + ", " + smc_name + " (" + unit + ")") << " noenhanced\n"
-        << "set ylabel " << Q(std::string(names[k]) + ", " + clegg_name + " (" + unit + ")") << " noenhanced\n"
+        << GnuplotQuote(std::string(names[k]) + ", " + smc_name + " (" + unit + ")") << " noenhanced\n"
+        << "set ylabel " << GnuplotQuote(std::string(names[k]) + ", " + clegg_name + " (" + unit + ")") << " noenhanced\n"
         << "set autoscale xy\n"
         << "stats " << D("mc.dat") << " u " << 2 * k + 1 << ":" << 2 * k + 2 << " nooutput\n"
         << "lo = (STATS_min_x < STATS_min_y ? STATS_min_x : STATS_min_y)\n"

@@ -33,8 +33,6 @@ std::string UnitOf(const std::string& m) {
   return u.empty() ? "count" : u;
 }
 
-std::string Gnu(const std::string& s) { return GnuplotEscape(s); }
-
 std::string Pct(double h) { return (h > 0 ? "+" : "") + Significant(100 * h, 3) + " %"; }
 
 int StepOf(const SensitivityOptions& o, double h) {
@@ -57,13 +55,13 @@ Figure TornadoFigure(const SensitivityResult& r, const std::string& stem) {
   const int hi = StepOf(r.options, 0.10) >= 0 ? StepOf(r.options, 0.10) : StepOf(r.options, 0.05);
   const double h_lo = r.options.steps[static_cast<std::size_t>(lo)], h_hi = r.options.steps[static_cast<std::size_t>(hi)];
   std::ostringstream body;
-  body << "set multiplot layout 1," << metrics.size() << " title '" << Gnu(r.study.scenario.name) << ": "
-       << Gnu(r.controller.name) << ", one gain at a time at " << Pct(h_lo) << " (blue) and " << Pct(h_hi)
+  body << "set multiplot layout 1," << metrics.size() << " title '" << GnuplotEscape(r.study.scenario.name) << ": "
+       << GnuplotEscape(r.controller.name) << ", one gain at a time at " << Pct(h_lo) << " (blue) and " << Pct(h_hi)
        << " (red)' noenhanced\n"
        << "set grid x\nset style fill solid 0.6 border -1\nunset key\n";
   std::string ytics;
   for (std::size_t g = 0; g < r.gains.size(); ++g)
-    ytics += (g ? ", " : "") + std::string("'") + Gnu(r.gains[g].gain) + "' " + std::to_string(g);
+    ytics += (g ? ", " : "") + std::string("'") + GnuplotEscape(r.gains[g].gain) + "' " + std::to_string(g);
   body << "set ytics (" << ytics << ") noenhanced\nset yrange [-0.6:" << r.gains.size() - 0.4 << "]\n";
   for (std::size_t mi = 0; mi < metrics.size(); ++mi) {
     const std::string& m = metrics[mi];
@@ -85,9 +83,9 @@ Figure TornadoFigure(const SensitivityResult& r, const std::string& stem) {
     }
     const std::string name = "tornado_" + std::to_string(mi) + ".dat";
     f.data.push_back({name, d.str().empty() ? "0 0 0 0 0 0 0\n" : d.str()});
-    body << "set title '" << Gnu(m) << " at the gains: " << Significant(f0, 4) << " " << Gnu(UnitOf(m))
+    body << "set title '" << GnuplotEscape(m) << " at the gains: " << Significant(f0, 4) << " " << GnuplotEscape(UnitOf(m))
          << "' noenhanced\n"
-         << "set xlabel 'change of " << Gnu(m) << " (%)' noenhanced\n"
+         << "set xlabel 'change of " << GnuplotEscape(m) << " (%)' noenhanced\n"
          << "plot datadir.'/" << name << "' u 1:2:3:4:5:6:($7 == 0 ? 0x1f77b4 : 0xd62728) w boxxyerror lc rgb variable\n";
   }
   body << "unset multiplot\n";
@@ -102,13 +100,13 @@ Figure BoxFigure(const SensitivityResult& r, const std::string& stem) {
   f.width = 480 * static_cast<int>(metrics.size()) + 80;
   f.height = 560;
   std::ostringstream body;
-  body << "set multiplot layout 1," << metrics.size() << " title '" << Gnu(r.study.scenario.name) << ": over "
+  body << "set multiplot layout 1," << metrics.size() << " title '" << GnuplotEscape(r.study.scenario.name) << ": over "
        << r.options.plant_samples.size() << " plant samples (box: quartiles, whiskers: 1.5 IQR)' noenhanced\n"
        << "set style data boxplot\nset style boxplot outliers pointtype 7\nset style fill solid 0.35 border -1\n"
           "set boxwidth 0.5\nunset key\nset grid y\n";
   std::string xtics;
   for (std::size_t b = 0; b < r.sampled.size(); ++b)
-    xtics += (b ? ", " : "") + std::string("'") + Gnu(r.options.box_controllers[b].name) + "' " + std::to_string(b + 1);
+    xtics += (b ? ", " : "") + std::string("'") + GnuplotEscape(r.options.box_controllers[b].name) + "' " + std::to_string(b + 1);
   body << "set xtics (" << xtics << ") noenhanced\nset xrange [0.4:" << r.sampled.size() + 0.6 << "]\n";
   for (std::size_t mi = 0; mi < metrics.size(); ++mi) {
     const std::string& m = metrics[mi];
@@ -123,7 +121,7 @@ Figure BoxFigure(const SensitivityResult& r, const std::string& stem) {
       f.data.push_back({name, d.str().empty() ? "NaN\n" : d.str()});
       plots += (b ? ", " : "") + std::string("datadir.'/") + name + "' u (" + std::to_string(b + 1) + "):1";
     }
-    body << "set title '" << Gnu(m) << "' noenhanced\nset ylabel '" << Gnu(m) << " (" << Gnu(UnitOf(m))
+    body << "set title '" << GnuplotEscape(m) << "' noenhanced\nset ylabel '" << GnuplotEscape(m) << " (" << GnuplotEscape(UnitOf(m))
          << ")' noenhanced\nplot " << plots << "\n";
   }
   body << "unset multiplot\n";

@@ -14,8 +14,6 @@ const char* const kColours[] = {"#0072B2", "#000000", "#D55E00", "#009E73", "#CC
 
 std::string G(double v) { return Significant(v, 7, "NaN"); }
 
-std::string Q(const std::string& s) { return GnuplotQuote(s); }
-
 std::string D(const std::string& name) { return "datadir.'/" + name + "'"; }
 
 // "t value" rows of one quantity, thinned.
@@ -108,7 +106,7 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
     std::string cmd = "plot ";
     for (std::size_t c = 0; c < curves.size(); ++c)
       cmd += (c ? ", " : "") + D(file(c, what)) + " u 1:2 w " + style + " lw 1.2 lc rgb '" + curves[c].colour +
-             "' t " + Q(curves[c].name);
+             "' t " + GnuplotQuote(curves[c].name);
     return cmd + (first_panel ? shading_key : "") + "\n";
   };
 
@@ -127,7 +125,7 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
       }
     }
     std::ostringstream g;
-    g << "set multiplot layout 3,1 title " << Q("Tracking error per axis, study " + study) << " noenhanced\n"
+    g << "set multiplot layout 3,1 title " << GnuplotQuote("Tracking error per axis, study " + study) << " noenhanced\n"
       << kFrame << Shading(sc) << xrange;
     for (int i = 0; i < 3; ++i) {
       g << "set ylabel 'e_" << axes[i] << " (m)'\n" << (i == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n")
@@ -153,7 +151,7 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
       f.data.emplace_back(file(c, "UD"), Series(log.t, ud));
     }
     std::ostringstream g;
-    g << "set multiplot layout 2,1 title " << Q("Norm of the control vectors, study " + study) << " noenhanced\n"
+    g << "set multiplot layout 2,1 title " << GnuplotQuote("Norm of the control vectors, study " + study) << " noenhanced\n"
       << kFrame << Shading(sc) << xrange
       << "set ylabel '||U|| (m/s, rad/s)'\nunset xlabel\n" << plot("U", true)
       << "unset key\nset ylabel '||U_D|| (m/s, rad/s)'\nset xlabel 't (s)'\n" << plot("UD", false)
@@ -176,7 +174,7 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
       f.data.emplace_back(file(c, "resets"), Series(log.t, n));
     }
     // A study without reset controllers still gets a readable (flat) axis.
-    f.body = "set title " + Q("Axis resets of the reset integrators, study " + study) + " noenhanced\n" + kFrame +
+    f.body = "set title " + GnuplotQuote("Axis resets of the reset integrators, study " + study) + " noenhanced\n" + kFrame +
              Shading(sc) + xrange + "set yrange [0:" + (most > 0 ? std::string("*") : std::string("1")) +
              "]\nset ylabel 'resets (cumulative count)'\nset xlabel 't (s)'\n" + plot("resets", true, "steps");
     figs.push_back(std::move(f));

@@ -69,8 +69,6 @@ std::string Number(double v, int digits = 4) {
   return s.str();
 }
 
-std::string Gnu(const std::string& s) { return GnuplotEscape(s); }
-
 // The sentence on one region of a pair: "at the knee B needs 12 % more IAE
 // and TVu to match A".
 std::string RegionSentence(const PairVerdict& v, const FrontComparison& c, FrontRegion region) {
@@ -395,14 +393,14 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       f.data.push_back({"knee_" + tag + ".dat", front.empty() ? "nan nan\n" : knee.str()});
       f.data.push_back({"rel_" + tag + ".dat", rel.str().empty() ? "nan nan\n" : rel.str()});
       const std::string lc = std::string(" lc rgb '") + kColours[i % 8] + "' dt " + std::to_string(kDash[i % 8]);
-      const std::string title = " t '" + Gnu(c.fronts[i].name) + "' noenhanced";
+      const std::string title = " t '" + GnuplotEscape(c.fronts[i].name) + "' noenhanced";
       plot << (i ? ", " : "") << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.8" << lc << title
            << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 7 ps 1.3 lc rgb '" << kColours[i % 8] << "' notitle";
       ratios << (i ? ", " : "") << "datadir.'/rel_" << tag << ".dat' u 1:2 w l lw 1.8" << lc << title;
     }
     if (!(x_hi > 0)) x_lo = 0.1, x_hi = 1, y_lo = 0.1, y_hi = 1;
-    const std::string o1 = Gnu(c.objectives[0]) + " (" + MetricUnit(c.objectives[0]) + ")";
-    const std::string o2 = Gnu(c.objectives[1]) + " (" + MetricUnit(c.objectives[1]) + ")";
+    const std::string o1 = GnuplotEscape(c.objectives[0]) + " (" + MetricUnit(c.objectives[0]) + ")";
+    const std::string o2 = GnuplotEscape(c.objectives[1]) + " (" + MetricUnit(c.objectives[1]) + ")";
     const std::string xrange = "[" + ShortestRoundTrip(x_lo / 1.15) + ":" + ShortestRoundTrip(x_hi * 1.15) + "]";
     const std::string xtics = LogTics(x_lo / 1.15, x_hi * 1.15), ytics = LogTics(y_lo / 1.15, y_hi * 1.15);
     std::ostringstream t;
@@ -411,15 +409,15 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       << (ytics.empty() ? "set ytics auto\n" : "set ytics " + ytics + "\n")
       << "set xrange " << xrange << "\nset yrange [" << ShortestRoundTrip(y_lo / 1.15) << ":" << ShortestRoundTrip(y_hi * 1.15)
       << "]\nset xlabel '" << o1 << "' noenhanced\nset ylabel '" << o2 << "' noenhanced\n"
-      << "set title '" << Gnu(g < titles.size() ? titles[g] : "") << ": fronts (dots: knees)' noenhanced\n"
+      << "set title '" << GnuplotEscape(g < titles.size() ? titles[g] : "") << ": fronts (dots: knees)' noenhanced\n"
       << "plot " << plot.str() << "\n";
     top.push_back(t.str());
     std::ostringstream b;
     b << "unset logscale\nset logscale x\nset grid\nset key top left font ',9'\nset ytics auto\n"
       << "set xrange " << xrange << "\nset yrange [0.95:" << ShortestRoundTrip(std::min(r_hi * 1.05, 3.0)) << "]\n"
-      << "set xlabel '" << o1 << "' noenhanced\nset ylabel '" << Gnu(c.objectives[1])
-      << " / best " << Gnu(c.objectives[1]) << " at equal " << Gnu(c.objectives[0]) << "' noenhanced\n"
-      << "set title '" << Gnu(g < titles.size() ? titles[g] : "") << ": 1 = on the best front' noenhanced\n"
+      << "set xlabel '" << o1 << "' noenhanced\nset ylabel '" << GnuplotEscape(c.objectives[1])
+      << " / best " << GnuplotEscape(c.objectives[1]) << " at equal " << GnuplotEscape(c.objectives[0]) << "' noenhanced\n"
+      << "set title '" << GnuplotEscape(g < titles.size() ? titles[g] : "") << ": 1 = on the best front' noenhanced\n"
       << "plot " << ratios.str() << "\n";
     bottom.push_back(b.str());
   }
