@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/app/tune_workflow.h"
 #include "cleggtune/tuning/compare_results.h"
 #include "cleggtune/tuning/front_file.h"
 #include "cleggtune/tuning/pick.h"

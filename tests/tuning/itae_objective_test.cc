@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cleggtune/app/tune_workflow.h"
 #include "cleggtune/common/csv.h"
 #include "cleggtune/tuning/pick.h"
 #include "cleggtune/tuning/tuning_study.h"
