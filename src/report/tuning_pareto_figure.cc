@@ -1,0 +1,97 @@
+// pareto.svg and pareto.png: the fronts, the knees and the configured gains.
+#include "report/tuning_report_parts.h"
+
+#include <array>
+#include <cmath>
+#include <sstream>
+
+#include "cleggtune/common/number_format.h"
+#include "cleggtune/metrics/metric_catalogue.h"
+
+namespace cleggtune::tuning {
+namespace tuning_report {
+
+Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
+  const std::array<std::string, 2>& obj = r.study.recipe.objectives;
+  static const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
+  Figure f;
+  f.stem = stem;
+  f.width = 1300;
+  f.height = 560;
+  std::ostringstream plots_front, plots_all;
+  std::vector<std::pair<double, double>> configured_points;
+  for (std::size_t i = 0; i < r.controllers.size(); ++i) {
+    const ControllerTuning& c = r.controllers[i];
+    const std::string colour = kColours[i % 6];
+    std::ostringstream front, bound, knee, conf;
+    for (const TunedPoint& p : c.front) {
+      front << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      if (!p.on_bound.empty()) bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+    }
+    if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
+    const double c1 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[0]);
+    const double c2 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[1]);
+    const bool conf_plottable = std::isfinite(c1) && std::isfinite(c2) && c1 > 0 && c2 > 0;
+    if (conf_plottable) {
+      conf << ShortestRoundTrip(c1) << " " << ShortestRoundTrip(c2) << "\n";
+      configured_points.emplace_back(c1, c2);
+    }
+    const std::string tag = std::to_string(i);
+    f.data.push_back({"front_" + tag + ".dat", front.str().empty() ? "nan nan\n" : front.str()});
+    f.data.push_back({"bound_" + tag + ".dat", bound.str().empty() ? "nan nan\n" : bound.str()});
+    f.data.push_back({"knee_" + tag + ".dat", knee.str().empty() ? "nan nan\n" : knee.str()});
+    f.data.push_back({"conf_" + tag + ".dat", conf.str().empty() ? "nan nan\n" : conf.str()});
+    const std::string name = Gnu(c.configured.name);
+    const std::string lc = " lc rgb '" + colour + "'";
+    std::ostringstream conf_title;
+    conf_title << name << " configured gains";
+    if (c.configured_run.status != RunStatus::kOk) conf_title << " (diverged)";
+    else if (!c.configured_feasible) conf_title << " (infeasible, max error "
+                                                << Significant(c.configured_run.metrics[Metric::kMaxError], 3) << " m)";
+    std::string sep = i ? ", " : "";
+    // The attained region of a front is a staircase: steps, then the points.
+    plots_front << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.2" << lc << " t '" << name
+                << " front (" << c.front.size() << " points)' noenhanced"
+                << ", datadir.'/front_" << tag << ".dat' u 1:2 w p pt 7 ps 0.35" << lc << " notitle"
+                << ", datadir.'/bound_" << tag << ".dat' u 1:2 w p pt 6 ps 0.9" << lc << " t '" << name
+                << ": gains on a bound' noenhanced"
+                << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.6" << lc << " t '" << name
+                << " knee' noenhanced";
+    plots_all << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 2" << lc << " t '" << name
+              << " front' noenhanced"
+              << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.2" << lc << " notitle"
+              << ", datadir.'/conf_" << tag << ".dat' u 1:2 w p pt 5 ps 1.6" << lc << " t '" << conf_title.str()
+              << "' noenhanced";
+  }
+  // Log axes fitted to what each panel shows (gnuplot would round them out
+  // to whole decades: a front over IAE 0.0055-0.0105 would fill a tenth of
+  // a 0.001-0.1 axis); the right panel adds the configured gains.
+  std::array<std::vector<double>, 2> front_v, all_v;
+  for (const ControllerTuning& c : r.controllers) {
+    for (const TunedPoint& p : c.front)
+      for (int k = 0; k < 2; ++k) front_v[k].push_back(p.objectives[k]);
+    for (int k = 0; k < 2; ++k) all_v[k] = front_v[k];
+  }
+  for (const auto& [x, y] : configured_points) all_v[0].push_back(x), all_v[1].push_back(y);
+  std::ostringstream body;
+  body << "set multiplot layout 1,2 title '" << Gnu(r.study.study.scenario.name) << ": Pareto fronts of "
+       << Gnu(obj[0]) << " and " << Gnu(obj[1]) << " (feasible evaluations)' noenhanced\n"
+       // `set key default` first: the body runs once per terminal (SVG, then
+       // PNG), and the second panel's `at` would otherwise carry over.
+       << "set grid\nset key default\nset key bottom left font ',9'\n"
+       << "set xlabel '" << Gnu(MetricLabel(obj[0])) << ", log scale' noenhanced\nset ylabel '"
+       << Gnu(MetricLabel(obj[1])) << ", log scale' noenhanced\n"
+       << "set title 'fronts (open circles: a gain on its search bound)'\n" << FittedLogAxes(front_v)
+       << "plot " << plots_front.str() << "\n"
+       // The configured gains sit far up and right of the fronts, which fall
+       // from the left: the key goes into the top-left corner, where neither is.
+       << "set title 'with the configured gains (squares)'\nset key at graph 0.02, graph 0.98 left top Left reverse font ',9'\n"
+       << FittedLogAxes(all_v)
+       << "plot " << plots_all.str() << "\n"
+       << "unset multiplot\n";
+  f.body = body.str();
+  return f;
+}
+
+}  // namespace tuning_report
+}  // namespace cleggtune::tuning
