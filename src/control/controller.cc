@@ -6,6 +6,7 @@
 #include "cleggtune/control/smc.h"
 #include "cleggtune/control/super_twisting_smc.h"
 #include "schema/archives.h"
+#include "schema/json_archive.h"
 
 namespace cleggtune {
 namespace {

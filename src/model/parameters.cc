@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "schema/archives.h"
+#include "schema/json_archive.h"
 
 namespace cleggtune {
 

@@ -1,11 +1,15 @@
 // summary.json of a tuning study (TuningJson, also the --json object).
 #include "cleggtune/report/tuning_report.h"
 
+#include <initializer_list>
+
 #include <nlohmann/json.hpp>
 
 #include "cleggtune/metrics/metric_catalogue.h"
 #include "report/json_output.h"
 #include "report/tuning_report_parts.h"
+#include "schema/json_archive.h"
+#include "tuning/constraint_keys.h"
 #include "tuning/nlopt_search.h"
 
 #ifndef CLEGGTUNE_VERSION
@@ -52,6 +56,16 @@ json SampledJson(const SampledPoint& p, const std::vector<std::string>& metric_n
   return j;
 }
 
+// The keys `names` of a struct's JSON (config::ToJson: values written from
+// the struct's one key declaration), for a block that sets them beside
+// derived values. nlohmann::json keeps members sorted, so the order of
+// `names` does not show.
+json KeysOf(const json& keys, std::initializer_list<const char*> names) {
+  json j = json::object();
+  for (const char* n : names) j[n] = keys.at(n);
+  return j;
+}
+
 }  // namespace
 
 std::string TuningJson(const TuningStudyResult& r, int indent) {
@@ -62,27 +76,21 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
   j["recipe"] = {{"name", recipe.name}, {"file", recipe.path}};
   j["objectives"] = {recipe.objectives[0], recipe.objectives[1]};
   json constraints = json::array();
-  for (const MetricConstraint& c : recipe.constraints) {
-    json jc = {{"metric", c.metric}};
-    if (c.max) jc["max"] = *c.max;
-    if (c.min) jc["min"] = *c.min;
-    constraints.push_back(jc);
-  }
+  for (const MetricConstraint& c : recipe.constraints) constraints.push_back(config::ToJson(ConstraintKeys{c}));
   j["constraints"] = constraints;
   j["early_stop"] = recipe.early_stop;
   if (recipe.robust && r.plant_samples) {
     const RobustOptions& o = *recipe.robust;
-    j["robust"] = {{"samples", o.samples},
-                   {"statistic", ToString(o.statistic)},
-                   {"alpha", o.alpha},
-                   {"seed", o.seed},
-                   {"source", o.plant_uncertainty.source},
-                   {"scale", o.plant_uncertainty.scale},
-                   {"mean", r.plant_samples->mean},
-                   {"std", r.plant_samples->std},
-                   {"redrawn", r.plant_samples->redrawn},
-                   {"notes", o.plant_uncertainty.notes},
-                   {"plant_samples", "plant_samples.csv"}};
+    const json options = config::ToJson(o);
+    j["robust"] = KeysOf(options, {"samples", "statistic", "alpha", "seed"});
+    j["robust"]["scale"] = options.at("plant_uncertainty").at("scale");
+    // Not keys: what the samples were drawn from and how they came out.
+    j["robust"]["source"] = o.plant_uncertainty.source;
+    j["robust"]["mean"] = r.plant_samples->mean;
+    j["robust"]["std"] = r.plant_samples->std;
+    j["robust"]["redrawn"] = r.plant_samples->redrawn;
+    j["robust"]["notes"] = o.plant_uncertainty.notes;
+    j["robust"]["plant_samples"] = "plant_samples.csv";
   }
   j["controllers"] = json::array();
   for (const ControllerTuning& c : r.controllers) {
@@ -114,9 +122,7 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
       jc["simulated_samples"] = simulated;
     }
     if (recipe.robust) {
-      jc["robust"] = {{"samples", recipe.robust->samples},
-                      {"statistic", ToString(recipe.robust->statistic)},
-                      {"alpha", recipe.robust->alpha}};
+      jc["robust"] = KeysOf(config::ToJson(*recipe.robust), {"samples", "statistic", "alpha"});
       if (c.configured_sampled) jc["configured_sampled"] = SampledJson(*c.configured_sampled, r.metric_names);
       if (c.robust) {
         const RobustComparison& rc = *c.robust;
@@ -149,8 +155,14 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     for (const TunedPoint& p : c.front) bound += p.on_bound.empty() ? 0 : 1;
     jc["front_points_on_bound"] = bound;
     jc["searched_gains"] = json::array();
-    for (const GainRange& g : c.space.gains)
-      jc["searched_gains"].push_back({{"name", g.name}, {"min", g.min}, {"max", g.max}, {"scale", ToString(g.scale)}, {"zero", g.zero}});
+    for (const GainRange& g : c.space.gains) {
+      // `name` is the gain's map key in recipe.yaml, not a key of GainRange;
+      // `zero` is written when false too (the archive leaves that default out).
+      json jg = KeysOf(config::ToJson(g), {"min", "max", "scale"});
+      jg["name"] = g.name;
+      jg["zero"] = g.zero;
+      jc["searched_gains"].push_back(jg);
+    }
     jc["configured"] = json::object();
     {
       const std::vector<double> g = ConfiguredGains(c.configured, r.parameter_names);

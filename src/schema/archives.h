@@ -6,10 +6,12 @@
 //   WriteArchive     YAML text that ReadArchive reads back (every key written)
 //   ValidateArchive  range and rule checks of a struct built in code (IsValid)
 //   DocArchive       one KeyDoc row per key (cleggtune keys, docs)
+//   JsonArchive      the keys as one JSON object (schema/json_archive.h)
 //
 // Private to the library (yaml-cpp stays out of public headers). A struct's
 // Serialize is declared in its public header and defined in its .cc, which
-// includes this file and instantiates it for every archive:
+// includes this file and schema/json_archive.h and instantiates it for every
+// archive:
 //
 //   template <typename Archive>
 //   void SimulationOptions::Serialize(Archive* a) { a->Visit(...); ... }
@@ -44,6 +46,7 @@ class WriteArchive;
 class FlowArchive;
 class ValidateArchive;
 class DocArchive;
+class JsonArchive;  // schema/json_archive.h
 
 template <typename T>
 struct IsStdVector : std::false_type {};
@@ -626,7 +629,8 @@ std::vector<KeyDoc> DocumentStruct(T value, const std::string& prefix = "") {
 
 }  // namespace cleggtune::config
 
-// Instantiates T::Serialize for every archive (in T's .cc).
+// Instantiates T::Serialize for every archive (in T's .cc, which includes
+// schema/json_archive.h as well: JsonArchive must be complete there).
 #define CLEGGTUNE_SERIALIZE(T)                                              \
   template void T::Serialize(::cleggtune::config::NameArchive*);            \
   template void T::Serialize(::cleggtune::config::ReadArchive*);            \
@@ -634,4 +638,5 @@ std::vector<KeyDoc> DocumentStruct(T value, const std::string& prefix = "") {
   template void T::Serialize(::cleggtune::config::WriteArchive*);           \
   template void T::Serialize(::cleggtune::config::FlowArchive*);            \
   template void T::Serialize(::cleggtune::config::ValidateArchive*);        \
-  template void T::Serialize(::cleggtune::config::DocArchive*)
+  template void T::Serialize(::cleggtune::config::DocArchive*);             \
+  template void T::Serialize(::cleggtune::config::JsonArchive*)

@@ -18,6 +18,7 @@
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/schema/names.h"
 #include "schema/archives.h"
+#include "schema/json_archive.h"
 #include "schema/yaml_reader.h"
 
 namespace cleggtune {

@@ -13,6 +13,7 @@
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "schema/archives.h"
 #include "schema/yaml_reader.h"
+#include "tuning/constraint_keys.h"
 #include "tuning/robust_file.h"
 
 namespace cleggtune::tuning {
@@ -22,12 +23,6 @@ using yaml::ConfigNode;
 
 std::vector<std::string> MethodNames() {
   return {ToString(FrontMethod::kEpsilonConstraint), ToString(FrontMethod::kTchebycheff)};
-}
-
-std::string MetricChoices() {
-  std::string s;
-  for (const std::string& m : MetricNames()) s += (s.empty() ? "" : " | ") + m;
-  return s;
 }
 
 GainRange DefaultGain(const std::string& name) {
@@ -122,29 +117,6 @@ struct BudgetKeys {
     a->Visit("starts", &r->starts, Key().In(Range::AtLeast(1)).Doc("local searches per anchor and sweep subproblem"));
     a->Check({"starts"}, [this]() -> std::string {
       return r->starts > 1000 ? "must be <= 1000, got " + std::to_string(r->starts) : "";
-    });
-  }
-};
-
-// A constraint item: {metric, max and/or min}.
-struct ConstraintKeys {
-  MetricConstraint c;
-  template <typename Archive>
-  void Serialize(Archive* a) {
-    a->Visit("metric", &c.metric, Key().Choices(MetricNames()).Doc("a run metric"));
-    a->Visit("max", &c.max, Key().OmitDefault().Doc("metric <= max"));
-    a->Visit("min", &c.min, Key().OmitDefault().Doc("metric >= min"));
-    a->Check({"metric"}, [this]() -> std::string {
-      return c.metric.empty() ? "a constraint needs a metric (one of " + MetricChoices() + ")" : "";
-    });
-    a->Check({"max", "min"}, [this]() -> std::string {
-      if (c.metric.empty()) return "";
-      return !c.max && !c.min ? "a constraint needs max and/or min" : "";
-    });
-    a->Check({"min"}, [this]() -> std::string {
-      if (c.max && c.min && !(*c.min <= *c.max))
-        return "must be <= max (" + yaml::FormatNumber(*c.max) + "), got " + yaml::FormatNumber(*c.min);
-      return "";
     });
   }
 };

@@ -20,6 +20,7 @@
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/common/rng.h"
 #include "schema/archives.h"
+#include "schema/json_archive.h"
 #include "tuning/robust_file.h"
 
 namespace cleggtune::tuning {

@@ -7,6 +7,7 @@
 
 #include "cleggtune/control/controller.h"
 #include "schema/archives.h"
+#include "schema/json_archive.h"
 
 namespace cleggtune::tuning {
 namespace {
