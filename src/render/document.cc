@@ -115,10 +115,11 @@ void Document::Paragraph(const std::string& text) {
   blocks_.push_back(std::move(b));
 }
 
-void Document::Table(std::vector<std::vector<std::string>> rows) {
+void Document::Table(std::vector<std::vector<std::string>> rows, TableStyle style) {
   DocumentBlock b;
   b.kind = DocumentBlock::kTable;
   b.rows = std::move(rows);
+  b.table_style = style;
   blocks_.push_back(std::move(b));
 }
 
@@ -168,7 +169,8 @@ std::string RenderMarkdown(const Document& doc) {
           o << "\n";
           if (r == 0) {
             o << "|";
-            for (std::size_t c = 0; c < b.rows[0].size(); ++c) o << (c == 0 ? "---|" : "---:|");
+            for (std::size_t c = 0; c < b.rows[0].size(); ++c)
+              o << (c == 0 || b.table_style == TableStyle::kPlain ? "---|" : "---:|");
             o << "\n";
           }
         }

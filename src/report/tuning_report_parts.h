@@ -22,6 +22,7 @@
 
 #include "cleggtune/control/controller.h"
 #include "cleggtune/metrics/metrics.h"
+#include "cleggtune/render/document.h"
 #include "cleggtune/render/gnuplot.h"
 #include "cleggtune/tuning/tuning_study.h"
 
@@ -70,8 +71,9 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem);
 std::string StatisticText(const TuningStudyResult& r);
 // robust.svg/png: the robust front beside the nominal front under the samples.
 Figure RobustFigure(const TuningStudyResult& r, const std::string& stem);
-// report.md's *Robust objectives* section ("" for a nominal study).
-std::string RobustMarkdown(const TuningStudyResult& r);
+// report.md's *Robust objectives* section, appended to `doc` (nothing for
+// a nominal study).
+void AddRobustSection(const TuningStudyResult& r, Document* doc);
 
 // report.md (tuning_markdown.cc) and report.html (tuning_html.cc).
 std::string ReportMarkdown(const TuningStudyResult& r);

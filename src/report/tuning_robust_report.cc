@@ -1,6 +1,6 @@
 // The robust part of a tuning study's report: the statistic in words, the
 // robust figure (robust.svg, robust.png) and the *Robust objectives* section of
-// report.md.
+// report.md (a section of its Document).
 #include "report/tuning_report_parts.h"
 
 #include <algorithm>
@@ -11,6 +11,7 @@
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/metrics/metric_catalogue.h"
+#include "cleggtune/render/document.h"
 
 namespace cleggtune::tuning {
 namespace tuning_report {
@@ -89,14 +90,17 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
   return f;
 }
 
-std::string RobustMarkdown(const TuningStudyResult& r) {
-  if (!r.study.recipe.robust || !r.plant_samples) return "";
+void AddRobustSection(const TuningStudyResult& r, Document* doc) {
+  if (!r.study.recipe.robust || !r.plant_samples) return;
   const RobustOptions& o = *r.study.recipe.robust;
   const PlantSamples& ps = *r.plant_samples;
   const std::string o1 = r.study.recipe.objectives[0], o2 = r.study.recipe.objectives[1];
+  const auto status = [](const SampledPoint& q) {
+    return q.evaluation.status.empty() ? std::string("ok") : q.evaluation.status;
+  };
+  doc->Heading(2, "Robust objectives");
   std::ostringstream md;
-  md << "## Robust objectives\n\n"
-     << "Every metric of a candidate (objectives and constraints) is the " << StatisticText(r)
+  md << "Every metric of a candidate (objectives and constraints) is the " << StatisticText(r)
      << "; a plant sample that stops early makes the candidate infeasible. The samples of B (plant_samples.csv) are "
         "drawn once from seed "
      << o.seed << " (every candidate sees the same plants) from a normal distribution around B = [";
@@ -104,36 +108,40 @@ std::string RobustMarkdown(const TuningStudyResult& r) {
   md << "] with standard deviations [";
   for (int i = 0; i < 6; ++i) md << (i ? ", " : "") << Significant(ps.std[static_cast<std::size_t>(i)], 3);
   md << "] (" << o.plant_uncertainty.source << ", scale " << Significant(o.plant_uncertainty.scale, 4)
-     << "). Draws with B1 <= 0 or B2 <= 0 are drawn again: " << ps.redrawn << " were.\n\n";
-  for (const std::string& n : o.plant_uncertainty.notes) md << "Note: " << n << ".\n\n";
-  md << "### The configured gains under the samples\n\n| controller | status | " << o1 << " | " << o2
-     << " | max_error | feasible |\n|---|---|---|---|---|---|\n";
+     << "). Draws with B1 <= 0 or B2 <= 0 are drawn again: " << ps.redrawn << " were.";
+  doc->Paragraph(md.str());
+  for (const std::string& n : o.plant_uncertainty.notes) doc->Paragraph("Note: " + n + ".");
+  doc->Heading(3, "The configured gains under the samples");
+  std::vector<std::vector<std::string>> configured = {{"controller", "status", o1, o2, "max_error", "feasible"}};
   for (const ControllerTuning& c : r.controllers) {
     if (!c.configured_sampled) continue;
     const SampledPoint& q = *c.configured_sampled;
-    md << "| " << c.configured.name << " | " << (q.evaluation.status.empty() ? "ok" : q.evaluation.status) << " | "
-       << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o1), 4) << " | "
-       << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o2), 4) << " | "
-       << Significant(MetricValue(r.metric_names, q.evaluation.metrics, "max_error"), 4) << " | "
-       << (q.feasible ? "yes" : "**no**") << " |\n";
+    configured.push_back({c.configured.name, status(q),
+                          Significant(MetricValue(r.metric_names, q.evaluation.metrics, o1), 4),
+                          Significant(MetricValue(r.metric_names, q.evaluation.metrics, o2), 4),
+                          Significant(MetricValue(r.metric_names, q.evaluation.metrics, "max_error"), 4),
+                          q.feasible ? "yes" : "**no**"});
   }
-  md << "\n";
+  doc->Table(std::move(configured), TableStyle::kPlain);
   for (const ControllerTuning& c : r.controllers) {
     if (!c.robust) continue;
     const RobustComparison& rc = *c.robust;
-    md << "### " << c.configured.name << ": the robust front beside the nominal front under the same samples\n\n"
-       << "The nominal front was searched on the scenario's B with the same recipe (" << rc.nominal_search.queries
-       << " queries); each of its " << rc.nominal_front.size() << " points was then run on the " << o.samples
-       << " plant samples: **" << rc.nominal_sampled_infeasible << " of them are infeasible there**. Hypervolume in "
-       << ToString(o.statistic) << " units on the normalisation of both (reference (1.1, 1.1)): robust front "
-       << Significant(rc.robust_hypervolume, 5) << ", nominal front under the samples "
-       << Significant(rc.nominal_sampled_hypervolume, 5) << " (figure: robust.svg). Under the samples "
-       << Significant(100 * rc.nominal_dominated_by_robust, 3) << " % of the nominal front's feasible points are "
-       << "dominated by the robust front, and " << Significant(100 * rc.robust_dominated_by_nominal, 3)
-       << " % of the robust front by them.\n\n";
-    md << "| # | " << o1 << " nominal | " << o2 << " nominal | " << o1 << " " << ToString(o.statistic) << " | " << o2
-       << " " << ToString(o.statistic) << " | max_error " << ToString(o.statistic)
-       << " | feasible under the samples |\n|---|---|---|---|---|---|---|\n";
+    doc->Heading(3, c.configured.name + ": the robust front beside the nominal front under the same samples");
+    std::ostringstream text;
+    text << "The nominal front was searched on the scenario's B with the same recipe (" << rc.nominal_search.queries
+         << " queries); each of its " << rc.nominal_front.size() << " points was then run on the " << o.samples
+         << " plant samples: **" << rc.nominal_sampled_infeasible << " of them are infeasible there**. Hypervolume in "
+         << ToString(o.statistic) << " units on the normalisation of both (reference (1.1, 1.1)): robust front "
+         << Significant(rc.robust_hypervolume, 5) << ", nominal front under the samples "
+         << Significant(rc.nominal_sampled_hypervolume, 5) << " (figure: robust.svg). Under the samples "
+         << Significant(100 * rc.nominal_dominated_by_robust, 3) << " % of the nominal front's feasible points are "
+         << "dominated by the robust front, and " << Significant(100 * rc.robust_dominated_by_nominal, 3)
+         << " % of the robust front by them.";
+    doc->Paragraph(text.str());
+    const std::string statistic = ToString(o.statistic);
+    std::vector<std::vector<std::string>> table = {{"#", o1 + " nominal", o2 + " nominal", o1 + " " + statistic,
+                                                    o2 + " " + statistic, "max_error " + statistic,
+                                                    "feasible under the samples"}};
     const std::size_t n = rc.nominal_front.size();
     const std::size_t shown = std::min<std::size_t>(n, 15);
     std::set<std::size_t> rows;
@@ -142,19 +150,17 @@ std::string RobustMarkdown(const TuningStudyResult& r) {
     for (std::size_t k : rows) {
       const TunedPoint& p = rc.nominal_front[k];
       const SampledPoint& q = rc.nominal_sampled[k];
-      md << "| " << k + 1 << (rc.nominal_knee && *rc.nominal_knee == k ? " (knee)" : "") << " | "
-         << Significant(p.objectives[0], 4) << " | " << Significant(p.objectives[1], 4) << " | "
-         << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o1), 4) << " | "
-         << Significant(MetricValue(r.metric_names, q.evaluation.metrics, o2), 4) << " | "
-         << Significant(MetricValue(r.metric_names, q.evaluation.metrics, "max_error"), 4) << " | "
-         << (q.feasible ? "yes" : "**no** (" + (q.evaluation.status.empty() ? std::string("ok") : q.evaluation.status) +
-                                      ")")
-         << " |\n";
+      table.push_back({std::to_string(k + 1) + (rc.nominal_knee && *rc.nominal_knee == k ? " (knee)" : ""),
+                       Significant(p.objectives[0], 4), Significant(p.objectives[1], 4),
+                       Significant(MetricValue(r.metric_names, q.evaluation.metrics, o1), 4),
+                       Significant(MetricValue(r.metric_names, q.evaluation.metrics, o2), 4),
+                       Significant(MetricValue(r.metric_names, q.evaluation.metrics, "max_error"), 4),
+                       q.feasible ? "yes" : "**no** (" + status(q) + ")"});
     }
-    md << "\nAll points in front_" << SafeFileName(c.configured.name) << "_nominal.csv; the nominal search's "
-       << "evaluations in evaluations_nominal.csv.\n\n";
+    doc->Table(std::move(table), TableStyle::kPlain);
+    doc->Paragraph("All points in front_" + SafeFileName(c.configured.name) +
+                   "_nominal.csv; the nominal search's evaluations in evaluations_nominal.csv.");
   }
-  return md.str();
 }
 
 }  // namespace tuning_report

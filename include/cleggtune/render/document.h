@@ -32,12 +32,19 @@ struct DocumentFigure {
   std::string inline_svg;  // "" = none
 };
 
+// How a table's Markdown marks its columns: kNumbers aligns every column
+// after the first right (`---:`, tables of numbers labelled by their first
+// column); kPlain writes `---` and leaves the alignment to the viewer. (The
+// HTML page aligns both as kNumbers.)
+enum class TableStyle { kNumbers, kPlain };
+
 struct DocumentBlock {
   enum Kind { kHeading, kParagraph, kTable, kFigure, kCode, kList } kind = kParagraph;
   int level = 0;                               // heading: 1 = title
   std::string text;                            // heading, paragraph, code
   std::string language;                        // code: the Markdown fence's info string
   std::vector<std::vector<std::string>> rows;  // table: the first row is the header
+  TableStyle table_style = TableStyle::kNumbers;
   std::vector<std::string> items;              // list
   DocumentFigure figure;
 };
@@ -47,8 +54,9 @@ class Document {
   void Heading(int level, const std::string& text);
   void Paragraph(const std::string& text);
   // The first row is the header; the first column is aligned left, the
-  // others right (tables of numbers labelled by their first column).
-  void Table(std::vector<std::vector<std::string>> rows);
+  // others right (tables of numbers labelled by their first column), unless
+  // `style` is kPlain.
+  void Table(std::vector<std::vector<std::string>> rows, TableStyle style = TableStyle::kNumbers);
   void List(std::vector<std::string> items);
   void Code(const std::string& text, const std::string& language = "");
   void Figure(DocumentFigure figure);
