@@ -41,7 +41,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     f.data.push_back({"bound_" + tag + ".dat", bound.str().empty() ? "nan nan\n" : bound.str()});
     f.data.push_back({"knee_" + tag + ".dat", knee.str().empty() ? "nan nan\n" : knee.str()});
     f.data.push_back({"conf_" + tag + ".dat", conf.str().empty() ? "nan nan\n" : conf.str()});
-    const std::string name = Gnu(c.configured.name);
+    const std::string name = GnuplotEscape(c.configured.name);
     const std::string lc = " lc rgb '" + colour + "'";
     std::ostringstream conf_title;
     conf_title << name << " configured gains";
@@ -74,13 +74,13 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   }
   for (const auto& [x, y] : configured_points) all_v[0].push_back(x), all_v[1].push_back(y);
   std::ostringstream body;
-  body << "set multiplot layout 1,2 title '" << Gnu(r.study.study.scenario.name) << ": Pareto fronts of "
-       << Gnu(obj[0]) << " and " << Gnu(obj[1]) << " (feasible evaluations)' noenhanced\n"
+  body << "set multiplot layout 1,2 title '" << GnuplotEscape(r.study.study.scenario.name) << ": Pareto fronts of "
+       << GnuplotEscape(obj[0]) << " and " << GnuplotEscape(obj[1]) << " (feasible evaluations)' noenhanced\n"
        // `set key default` first: the body runs once per terminal (SVG, then
        // PNG), and the second panel's `at` would otherwise carry over.
        << "set grid\nset key default\nset key bottom left font ',9'\n"
-       << "set xlabel '" << Gnu(MetricLabel(obj[0])) << ", log scale' noenhanced\nset ylabel '"
-       << Gnu(MetricLabel(obj[1])) << ", log scale' noenhanced\n"
+       << "set xlabel '" << GnuplotEscape(MetricLabel(obj[0])) << ", log scale' noenhanced\nset ylabel '"
+       << GnuplotEscape(MetricLabel(obj[1])) << ", log scale' noenhanced\n"
        << "set title 'fronts (open circles: a gain on its search bound)'\n" << FittedLogAxes(front_v)
        << "plot " << plots_front.str() << "\n"
        // The configured gains sit far up and right of the fronts, which fall

@@ -36,8 +36,6 @@ std::string JoinStrings(const std::vector<std::string>& items, const std::string
   return s;
 }
 
-std::string Gnu(const std::string& s) { return GnuplotEscape(s); }
-
 // gnuplot log axes fitted to the positive values v[0] (x) and v[1] (y).
 std::string FittedLogAxes(const std::array<std::vector<double>, 2>& v) {
   std::string out;

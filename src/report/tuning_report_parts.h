@@ -38,8 +38,6 @@ std::vector<double> ValuesOf(const Metrics& m);
 // values[i] of names[i] == name; NaN when absent.
 double MetricValue(const std::vector<std::string>& names, const std::vector<double>& values, const std::string& name);
 std::string JoinStrings(const std::vector<std::string>& items, const std::string& sep);
-// A string for a gnuplot single-quoted string (GnuplotEscape).
-std::string Gnu(const std::string& s);
 // gnuplot log axes fitted to the positive values v[0] (x) and v[1] (y).
 std::string FittedLogAxes(const std::array<std::vector<double>, 2>& v);
 // "lambda1 23.8, kD 0.1, delta 2": the gains `controller`'s type has.

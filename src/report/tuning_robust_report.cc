@@ -64,7 +64,7 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
     f.data.push_back({"robust_" + tag + ".dat", data(robust)});
     f.data.push_back({"sampled_" + tag + ".dat", data(sampled)});
     f.data.push_back({"nominal_" + tag + ".dat", data(nominal)});
-    const std::string name = Gnu(c.configured.name);
+    const std::string name = GnuplotEscape(c.configured.name);
     const std::string lc = " lc rgb '" + colour + "'";
     plots << (plots.str().empty() ? "" : ", ") << "datadir.'/robust_" << tag << ".dat' u 1:2 w steps lw 2" << lc
           << " t '" << name << ": robust front' noenhanced"
@@ -80,10 +80,10 @@ Figure RobustFigure(const TuningStudyResult& r, const std::string& stem) {
   };
   const std::string unit0 = unit(obj[0]), unit1 = unit(obj[1]);
   std::ostringstream body;
-  body << "set title '" << Gnu(r.study.study.scenario.name) << ": " << Gnu(StatisticText(r)) << "' noenhanced\n"
+  body << "set title '" << GnuplotEscape(r.study.study.scenario.name) << ": " << GnuplotEscape(StatisticText(r)) << "' noenhanced\n"
        // The key below the plot: the fronts fill the plot from corner to corner.
        << FittedLogAxes(shown) << "set grid\nset key below Left reverse maxcols 2 font ',9'\n"
-       << "set xlabel '" << Gnu(obj[0]) << unit0 << "' noenhanced\nset ylabel '" << Gnu(obj[1]) << unit1
+       << "set xlabel '" << GnuplotEscape(obj[0]) << unit0 << "' noenhanced\nset ylabel '" << GnuplotEscape(obj[1]) << unit1
        << "' noenhanced\n"
        << "plot " << plots.str() << "\n";
   f.body = body.str();
