@@ -10,16 +10,12 @@
 #include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/tuning/search_space.h"
+#include "cleggtune/common/clock.h"
 
 namespace cleggtune {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double NowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 double MetricOf(const RunRecord& r, const std::string& name) {
   double v = kNaN;

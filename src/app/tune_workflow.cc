@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/clock.h"
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/byte_codec.h"
 #include "cleggtune/common/cancellation.h"
@@ -31,11 +32,6 @@ namespace cleggtune::tuning {
 namespace fs = std::filesystem;
 
 namespace {
-
-double NowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 // Files of an earlier session in the results directory (regular files only:
 // CheckTargets refused anything else before they are read).

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "analysis/analysis_codec.h"
+#include "cleggtune/common/clock.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/exec/task_executor.h"
 #include "cleggtune/exec/thread_pool.h"
@@ -24,11 +25,6 @@ void Code(ByteCodec& c, RunEvidence& e) {
 void Code(ByteCodec& c, Table1Row& row) { CodeAll(c, row.run, row.evidence, row.result); }
 
 namespace {
-
-double NowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 bool SameIntegrator(const IntegratorOptions& a, const IntegratorOptions& b) {
   return a.method == b.method && a.rtol == b.rtol && a.atol == b.atol;

@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 
+#include "cleggtune/common/clock.h"
 #include "cleggtune/common/cancellation.h"
 #include "sim/plant_integrator.h"
 #include "sim/sample_step.h"
@@ -18,11 +19,6 @@ namespace cleggtune {
 namespace {
 
 constexpr int kMember = BatchedPlantIntegrator::kMemberSize;
-
-double NowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 std::vector<PlatformB> Validated(const Scenario& scenario, std::vector<PlatformB> members) {
   if (members.empty()) throw std::invalid_argument("a batched run needs at least one plant sample");

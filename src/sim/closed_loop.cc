@@ -1,4 +1,5 @@
 #include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/common/clock.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,11 +12,6 @@
 
 namespace cleggtune {
 namespace {
-
-double NowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 Scenario Validated(const Scenario& scenario) {
   std::string error;

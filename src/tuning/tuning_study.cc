@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "cleggtune/common/clock.h"
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/byte_codec.h"
 #include "cleggtune/common/cancellation.h"
@@ -31,11 +32,6 @@ namespace cleggtune::tuning {
 namespace fs = std::filesystem;
 
 namespace {
-
-double NowMs() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 double MetricOf(const std::vector<std::string>& names, const std::vector<double>& values, const std::string& name) {
   for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
