@@ -4,32 +4,22 @@
 #include "cleggtune/tuning/tuning_study.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
-#include <set>
 #include <stdexcept>
 
-#include "cleggtune/common/clock.h"
-#include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/byte_codec.h"
 #include "cleggtune/common/cancellation.h"
+#include "cleggtune/common/clock.h"
 #include "cleggtune/common/config_error.h"
-#include "cleggtune/common/file_name.h"
-#include "cleggtune/common/input_file.h"
-#include "cleggtune/common/output_directory.h"
 #include "cleggtune/exec/task_executor.h"
-#include "cleggtune/exec/thread_pool.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/robust.h"
 #include "tuning/archive_codec.h"
-#include "tuning/evaluations_csv.h"
 
 namespace cleggtune::tuning {
-namespace fs = std::filesystem;
 
 namespace {
 
