@@ -14,7 +14,7 @@
 #include "cleggtune/control/controller.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/sim/closed_loop.h"
-#include "cleggtune/sim/reference.h"
+#include "cleggtune/task/reference.h"
 #include "cleggtune/sim/scenario.h"
 
 namespace cleggtune {

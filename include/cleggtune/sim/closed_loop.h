@@ -20,7 +20,7 @@
 #include "cleggtune/control/controller.h"
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/model/mobile_manipulator.h"
-#include "cleggtune/sim/reference.h"
+#include "cleggtune/task/reference.h"
 #include "cleggtune/sim/scenario.h"
 
 namespace cleggtune {

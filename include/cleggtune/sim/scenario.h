@@ -10,6 +10,7 @@
 
 #include "cleggtune/common/enum_table.h"
 #include "cleggtune/model/parameters.h"
+#include "cleggtune/task/reference.h"
 
 namespace cleggtune {
 
@@ -51,18 +52,6 @@ struct SimulationOptions {
   // Why N = duration / Ts cannot be honoured ("" when it can): not a whole
   // number of samples, fewer than 1, more than max_samples, or not finite.
   std::string SampleCountError() const;
-  bool IsValid(std::string* error) const;
-  template <typename Archive>
-  void Serialize(Archive* a);
-};
-
-// The paper's inclined square (SPEC §3): starts at the initial end-effector
-// position; edge 1 along +x, edge 2 along (0, cos tilt, sin tilt), then back.
-struct ReferenceOptions {
-  std::string type = "inclined_square";
-  double side = 1.0;       // m
-  double tilt_deg = 20.0;  // deg
-  double edge_time = 10.0; // s per edge
   bool IsValid(std::string* error) const;
   template <typename Archive>
   void Serialize(Archive* a);

@@ -1,4 +1,4 @@
-#include "cleggtune/sim/reference.h"
+#include "cleggtune/task/reference.h"
 
 #include <cmath>
 #include <numbers>

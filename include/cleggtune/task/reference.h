@@ -1,12 +1,27 @@
-// Reference trajectories hd(t), hd_dot(t) for the end effector.
+// Reference trajectories hd(t), hd_dot(t) for the end effector: the task
+// the controller tracks. Eigen and the standard library only: this folder
+// is part of the controller runtime a robot links.
 #pragma once
+
+#include <string>
 
 #include <Eigen/Core>
 
 #include "cleggtune/model/parameters.h"
-#include "cleggtune/sim/scenario.h"
 
 namespace cleggtune {
+
+// The paper's inclined square (docs/model.md): starts at the initial end-effector
+// position; edge 1 along +x, edge 2 along (0, cos tilt, sin tilt), then back.
+struct ReferenceOptions {
+  std::string type = "inclined_square";
+  double side = 1.0;       // m
+  double tilt_deg = 20.0;  // deg
+  double edge_time = 10.0; // s per edge
+  bool IsValid(std::string* error) const;
+  template <typename Archive>
+  void Serialize(Archive* a);
+};
 
 struct ReferenceSample {
   TaskVector position;  // hd (m)
