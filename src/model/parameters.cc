@@ -33,6 +33,9 @@ void ManipulatorParameters::Serialize(Archive* ar) {  // (`a` is a key here)
   ar->Visit("nominal_B", &nominal_B,
             Key().OmitDefault().Unit("SI units (m, s, rad)").Doc(
                 "the B the `compensated` inner loop cancels eq. 9 with (default: the plant's own B)"));
+  ar->Visit("input_delay", &input_delay,
+            Key().OmitDefault().Unit("s").In(Range::NonNegative()).Doc(
+                "latency from a command's sample to its effect on the platform and the arm"));
   ar->Check({"nominal_B"}, [this]() -> std::string {
     if (nominal_B && !((*nominal_B)[0] > 0 && (*nominal_B)[1] > 0))
       return "B1 and B2 of nominal_B must be > 0 (they scale the inner loop's gain)";

@@ -60,6 +60,9 @@ struct ManipulatorParameters {
   // model of the platform); unset: the plant's own B (perfect
   // cancellation). With it, a Monte-Carlo over the plant's B is a mismatch.
   std::optional<std::array<double, 6>> nominal_B;
+  // Input latency d (s): the command computed at t_k reaches the platform
+  // and the arm at t_k + d (docs/model.md). 0: no latency.
+  double input_delay = 0.0;
 
   // The inner loop's B: nominal_B, or B.
   const std::array<double, 6>& CompensationB() const { return nominal_B ? *nominal_B : B; }
