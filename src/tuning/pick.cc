@@ -20,7 +20,7 @@
 #include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/metrics/metrics.h"
-#include "schema/yaml_reader.h"
+#include "study/ros2_parameters_writer.h"
 #include "tuning/results_inputs.h"
 
 namespace cleggtune::tuning {
@@ -52,14 +52,6 @@ std::string Trim(const std::string& s) {
 std::string JoinNames(const std::vector<std::string>& v) {
   std::string s;
   for (const std::string& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
-}
-
-// A double as a YAML literal that ROS 2 reads as a double: always with a '.'
-// or an exponent, and the shortest form that reads back to the same bits.
-std::string RosDouble(double v) {
-  std::string s = yaml::FormatNumber(v);  // "28", "0.8", "1.0e-05", ".inf"
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
   return s;
 }
 
@@ -314,28 +306,15 @@ void CheckRos2NodeName(const std::string& node) {
 std::string Ros2ParamsYaml(const Pick& pick, const std::string& node) {
   CheckRos2NodeName(node);
   const ControllerConfig& c = pick.controller;
-  const ControllerTypeInfo* type = FindControllerType(c.type);
-  if (!type) throw std::invalid_argument("unknown controller type '" + c.type + "'");
-  std::ostringstream y;
-  y << "# ROS 2 parameters of a " << c.type << " controller node: " << CommentText(pick.controller_name)
-    << " picked from " << CommentText(pick.results_dir) << " (" << CommentText(pick.rule.Text()) << ", front row "
-    << pick.row.rank << ").\n"
-    << "# Units: lambda1 1/s, kD m/s, delta m, sample_time s (the controller's period Ts).\n"
-    << "# Load with: ros2 run <package> <executable> --ros-args --params-file <this file>\n"
-    << (node == "/**" || node.find_first_of("/") != std::string::npos ? yaml::QuoteString(node) : node) << ":\n"
-    << "  ros__parameters:\n"
-    << "    controller_type: " << yaml::QuoteString(c.type) << "\n";
-  for (const ControllerKey& key : type->keys) {
-    y << "    " << key.name << ": ";
-    if (std::holds_alternative<int ControllerConfig::*>(key.member)) {
-      y << c.*std::get<int ControllerConfig::*>(key.member);
-    } else {
-      y << RosDouble(c.*std::get<double ControllerConfig::*>(key.member));
-    }
-    y << "\n";
-  }
-  y << "    sample_time: " << RosDouble(pick.study.scenario.simulation.sample_time) << "\n";
-  return y.str();
+  return Ros2ParameterYaml(
+      pick.study, c, node,
+      {"ROS 2 parameters of a " + c.type + " controller node: " + CommentText(pick.controller_name) + " picked from " +
+           CommentText(pick.results_dir) + " (" + CommentText(pick.rule.Text()) + ", front row " +
+           std::to_string(pick.row.rank) + ").",
+       "Everything the law and its task need (docs/deploy.md): the controller's keys as in a study's controllers[]",
+       "entry and sample_time (the study's simulation.sample_time), then the study's key paths (plant.*, reference.*,",
+       "limits when set). SI units, angles in rad (reference.tilt_deg in deg).",
+       "Load with: ros2 run <package> <executable> --ros-args --params-file <this file>"});
 }
 
 std::string PickSummaryText(const Pick& pick) {

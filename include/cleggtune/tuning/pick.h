@@ -90,9 +90,13 @@ std::string PickStudyYaml(const Pick& pick, const std::string& command_line);
 // Checks a ROS 2 node name (a name, a /namespaced/name, or "/**"); throws
 // ConfigError for --ros2-params otherwise.
 void CheckRos2NodeName(const std::string& node);
-// NODE: {ros__parameters: {controller_type: ..., <every key of the type>, sample_time: Ts}};
-// doubles always carry a '.' or an exponent (ROS 2 types a parameter from
-// its YAML literal), integers none; values read back to the same bits.
+// NODE: {ros__parameters: {controller_name, controller_type, <every key of
+// the type>, sample_time, the plant geometry and initial state,
+// the reference, the limits}}: everything the law and its task need
+// (cleggtune/study/ros2_parameters.h reads it back into the study it
+// describes). Doubles always carry a '.' or an exponent (ROS 2 types a
+// parameter from its YAML literal), integers none; values read back to the
+// same bits.
 std::string Ros2ParamsYaml(const Pick& pick, const std::string& node);
 
 // What `cleggtune pick` prints: the pick, its gains, which sit on a search
