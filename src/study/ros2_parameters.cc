@@ -255,7 +255,9 @@ Entry ValueEntry(const Leaf& leaf, bool list_key, std::vector<ConfigNode>* sourc
     }
     e.block_list = true;
     for (const ConfigNode& item : n.Items()) {
-      if (!item.IsScalar()) item.Fail("expected a scalar (a ROS 2 parameter list holds numbers, bools or strings), got " + item.Describe());
+      if (!item.IsScalar())
+        item.Fail("expected a scalar (a ROS 2 parameter list holds numbers, bools or strings), got " +
+                  item.Describe());
       e.items.emplace_back(ScalarSource(item), sources->size());
       sources->push_back(item);
     }
@@ -310,7 +312,8 @@ std::string Ros2ParameterYaml(const StudyConfig& study, const ControllerConfig& 
   Lines out;
   for (const std::string& line : comment_lines) out.Add("# " + line, kNoSource);
   out.Add("# The reference starts at the end effector's initial position, the forward kinematics of", kNoSource);
-  out.Add("# plant.initial_state: h0 = [" + RosDouble(h0[0]) + ", " + RosDouble(h0[1]) + ", " + RosDouble(h0[2]) + "] m.",
+  out.Add("# plant.initial_state: h0 = [" + RosDouble(h0[0]) + ", " + RosDouble(h0[1]) + ", " + RosDouble(h0[2]) +
+              "] m.",
           kNoSource);
   out.Add(NodeKey(node) + ":", kNoSource);
   out.Add(std::string("  ") + kParameters + ":", kNoSource);

@@ -236,7 +236,8 @@ TEST_F(Ros2Parameters, DottedNamesReadLikeNestedMaps) {
   const ControllerConfig& c = study_.controllers.at(1);
   const fs::path nested = Pick(c, "n");
   std::string flat = "n:\n  ros__parameters:\n";
-  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& m, const std::string& prefix) {
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& m,
+                                                                        const std::string& prefix) {
     for (const auto& kv : m) {
       const std::string name = prefix + kv.first.Scalar();
       if (kv.second.IsMap()) {
