@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <concepts>
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
@@ -71,6 +72,18 @@ struct IsEigenVector<Eigen::Matrix<double, N, 1>> : std::true_type {};
 template <typename T>
 concept Serializable = requires(T t, NameArchive* a) { t.Serialize(a); };
 
+// A map key that also takes a shorter form that is not a map (a list, or
+// null): `limits: [..5]` or `limits: {wheel_speed: ..}`. The struct names
+// the member the short form reads into, and says when it is written that way
+// (what it holds beyond the short form is unset):
+//   std::optional<Input>* ShortForm();
+//   bool IsShortForm() const;
+template <typename T>
+concept HasShortForm = Serializable<T> && requires(T t, const T c) {
+  t.ShortForm();
+  { c.IsShortForm() } -> std::convertible_to<bool>;
+};
+
 // std::vector of enums with an EnumTable (a list of choices).
 template <typename T>
 struct IsVectorOfEnums : std::false_type {};
@@ -96,6 +109,12 @@ constexpr std::size_t FixedLength() {
   else return 0;
 }
 
+// std::vector of fixed-length number lists (rows: `points: [[0, 1, 2, 3], ...]`).
+template <typename T>
+struct IsVectorOfRows : std::false_type {};
+template <typename T, typename A>
+struct IsVectorOfRows<std::vector<T, A>> : std::bool_constant<(FixedLength<T>() > 0)> {};
+
 // "number", "list of 6 numbers", ... for messages and docs.
 template <typename T>
 std::string TypeName(const KeySpec& spec) {
@@ -119,8 +138,12 @@ std::string TypeName(const KeySpec& spec) {
     return "list of strings";
   } else if constexpr (IsVectorOfEnums<T>::value) {
     return "list of choices";
+  } else if constexpr (IsVectorOfRows<T>::value) {
+    return "list of lists of " + std::to_string(FixedLength<typename T::value_type>()) + " numbers";
   } else if constexpr (IsStdVector<T>::value) {
     return "list of maps";
+  } else if constexpr (HasShortForm<T>) {
+    return TypeName<std::remove_pointer_t<decltype(std::declval<T&>().ShortForm())>>(spec) + ", or a map";
   } else {
     return "map";
   }
@@ -268,6 +291,16 @@ class ReadArchive {
         ParseEnum(item.AsChoice(EnumNames<Item>()), &v);
         value->push_back(v);
       }
+    } else if constexpr (IsVectorOfRows<T>::value) {
+      using Item = typename T::value_type;
+      value->clear();
+      if (node.IsNull()) return;
+      for (const yaml::ConfigNode& item : node.Items()) {
+        const std::vector<double> v = item.AsDoubles(FixedLength<Item>(), spec.range);
+        Item row{};
+        for (std::size_t i = 0; i < v.size(); ++i) row[i] = v[i];
+        value->push_back(row);
+      }
     } else if constexpr (IsStdVector<T>::value) {
       using Item = typename T::value_type;
       value->clear();
@@ -279,6 +312,12 @@ class ReadArchive {
       }
     } else {
       static_assert(Serializable<T>, "Visit: unsupported key type");
+      if constexpr (HasShortForm<T>) {
+        if (!node.IsMap()) {
+          ReadValue(node, value->ShortForm(), spec);
+          return;
+        }
+      }
       ReadStruct(node, value, spec.also_allowed);
     }
   }
@@ -340,6 +379,8 @@ bool IsDefaultValue(const T& value) {
                        IsStdArrayOfDouble<T>::value || std::is_same_v<T, std::vector<double>> ||
                        std::is_same_v<T, std::vector<std::string>>) {
     return value == T{};
+  } else if constexpr (IsVectorOfRows<T>::value) {
+    return value.empty();
   } else {
     return false;
   }
@@ -350,7 +391,11 @@ std::string FlowMapText(T& value);
 
 template <typename T>
 std::string ScalarText(const T& value) {
-  if constexpr (IsStdOptional<T>::value) {
+  if constexpr (HasShortForm<T>) {
+    T copy = value;
+    if (copy.IsShortForm()) return ScalarText(*copy.ShortForm());
+    return FlowMapText(copy);
+  } else if constexpr (IsStdOptional<T>::value) {
     return value ? ScalarText(*value) : std::string("null");
   } else if constexpr (std::is_same_v<T, bool>) {
     return value ? "true" : "false";
@@ -426,6 +471,15 @@ class WriteArchive {
       // An optional block: null when unset, else written as the block itself.
       if (!value->has_value()) Line(name, "null", spec);
       else Visit(name, &**value, spec);
+    } else if constexpr (HasShortForm<T>) {
+      if (value->IsShortForm()) {
+        Line(name, ValueText(*value->ShortForm(), spec), spec);
+      } else {
+        out_ << Pad() << name << ":" << Comment(spec) << "\n";
+        WriteArchive inner(indent_ + 2);
+        value->Serialize(&inner);
+        out_ << inner.str();
+      }
     } else if constexpr (Serializable<T>) {
       if (spec.flow) {
         Line(name, FlowMapText(*value), spec);
@@ -562,6 +616,7 @@ class DocArchive {
       block.Serialize(&inner);
       rows_.insert(rows_.end(), inner.rows_.begin(), inner.rows_.end());
     } else if constexpr (Serializable<T>) {
+      if constexpr (HasShortForm<T>) row.default_value = ValueText(*value->ShortForm(), spec);
       rows_.push_back(row);
       DocArchive inner(path);
       value->Serialize(&inner);

@@ -54,6 +54,12 @@ class JsonArchive {
       return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
     } else if constexpr (HasEnumTable<T>) {
       return nlohmann::json(ToString(value));
+    } else if constexpr (HasShortForm<T>) {
+      T copy = value;
+      if (copy.IsShortForm()) return Value(*copy.ShortForm(), spec);
+      JsonArchive inner;
+      copy.Serialize(&inner);
+      return inner.json_.is_null() ? nlohmann::json::object() : inner.json_;
     } else if constexpr (Serializable<T>) {
       T copy = value;  // (Serialize is not const: the readers write through it)
       JsonArchive inner;
