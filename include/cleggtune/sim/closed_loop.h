@@ -125,7 +125,7 @@ class ClosedLoop {
 
   const Scenario& scenario() const { return scenario_; }
   const MobileManipulator& model() const { return model_; }
-  const InclinedSquareReference& reference() const { return reference_; }
+  const Reference& reference() const { return reference_; }
 
   // One closed-loop run. Never throws for numerical outcomes: divergence,
   // non-finite states and integrator failures come back as a status.
@@ -135,7 +135,7 @@ class ClosedLoop {
  private:
   Scenario scenario_;
   MobileManipulator model_;
-  InclinedSquareReference reference_;
+  Reference reference_;
 };
 
 // One run, sample by sample: what ClosedLoop::Run does, opened up for
