@@ -34,6 +34,7 @@ SampleOutcome TakeSample(const Scenario& sc, const Controller& controller, Contr
   out.output = controller.Step(state, e_measured, ref.velocity, J);
   Input& U = out.output.U;
   if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
+  if (sc.actuator_limits.IsSet()) [[unlikely]] sc.actuator_limits.Apply(&U);
   metrics->Add(out.e, U, out.output.U_D, out.output.resets);
   out.U_applied = U;
   for (const Disturbance* d : disturbances) out.U_applied += d->input;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "schema/archives.h"
 #include "schema/json_archive.h"
@@ -93,11 +94,40 @@ bool SimulationOptions::IsValid(std::string* error) const {
 
 template <typename Archive>
 void ReferenceOptions::Serialize(Archive* a) {
-  // Only the paper's square exists so far ("later: waypoints").
-  a->Visit("type", &type, Key().Choices({"inclined_square"}).Doc("the reference path"));
-  a->Visit("side", &side, Key().Unit("m").In(Range::Positive()).Doc("side of the square"));
-  a->Visit("tilt_deg", &tilt_deg, Key().Unit("deg").Doc("tilt of edge 2 out of the horizontal plane"));
-  a->Visit("edge_time", &edge_time, Key().Unit("s").In(Range::Positive()).Doc("time per edge (constant speed)"));
+  a->Visit("type", &type,
+           Key().Choices({"inclined_square", "waypoints", "from_log"})
+               .Doc("the reference path: the paper's square, the user's waypoints, or a recorded run's path"));
+  a->Visit("side", &side, Key().Unit("m").In(Range::Positive()).Doc("side of the square (inclined_square)"));
+  a->Visit("tilt_deg", &tilt_deg, Key().Unit("deg").Doc("tilt of edge 2 out of the horizontal plane (inclined_square)"));
+  a->Visit("edge_time", &edge_time,
+           Key().Unit("s").In(Range::Positive()).Doc("time per edge, constant speed (inclined_square)"));
+  // The keys of the user's paths: omitted when unset, so that a written
+  // inclined_square config is what it was before they existed.
+  a->Visit("interpolation", &interpolation,
+           Key().OmitDefault().Doc("how waypoints / a log's samples are joined; velocity from the same interpolant"));
+  a->Visit("file", &file,
+           Key().OmitDefault().Doc("CSV relative to the study file: waypoints t,x,y,z; from_log a simulate --out "
+                                   "log (its hd columns) or t,x,y,z"));
+  a->Visit("points", &points,
+           Key().OmitDefault().Unit("s, m, m, m")
+               .Doc("waypoints [t, x, y, z] of the end effector (absolute), t strictly increasing"));
+  a->Check({"points", "file"}, [this]() -> std::string {
+    if (type == "inclined_square" && (!points.empty() || !file.empty()))
+      return "points and file belong to type waypoints or from_log, not " + type;
+    return "";
+  });
+  a->Check({"file", "points"}, [this]() -> std::string {
+    return !points.empty() && !file.empty() ? "give points or file, not both" : "";
+  });
+  a->Check({"type"}, [this]() -> std::string {
+    if (type == "inclined_square" || !points.empty() || !file.empty()) return "";
+    return type == "from_log" ? "type from_log needs a file (the recorded run)"
+                              : "type waypoints needs points [[t, x, y, z], ...] or a file";
+  });
+  a->Check({"points"}, [this]() -> std::string {
+    long row = -1;
+    return points.empty() ? "" : WaypointsProblem(points, &row);
+  });
 }
 CLEGGTUNE_SERIALIZE(ReferenceOptions);
 
@@ -159,7 +189,67 @@ struct PlantKeys {
   }
 };
 
+// `limits:`: the list of 5 (per-input clip of U, the short form, as before)
+// or a map that adds limits in the robot's units.
+struct LimitsKeys {
+  std::optional<Input>* input = nullptr;
+  ActuatorLimits* actuator = nullptr;
+  std::optional<Input>* ShortForm() { return input; }
+  bool IsShortForm() const { return !actuator->IsSet(); }
+  template <typename Archive>
+  void Serialize(Archive* a) {
+    a->Visit("input", input,
+             Key().OmitDefault().In(Range::Positive()).Unit("m/s, rad/s x4")
+                 .Doc("per-input clip |U_i| <= input_i of [u, omega, dth1..3] (what the list form gives)"));
+    a->Visit("wheel_speed", &actuator->wheel_speed,
+             Key().OmitDefault().In(Range::Positive()).Unit("rad/s")
+                 .Doc("|omega_R|, |omega_L| <= it: (u, omega) scaled together (keeps the curvature)"));
+    a->Visit("wheel_radius", &actuator->wheel_radius,
+             Key().OmitDefault().In(Range::NonNegative()).Unit("m").Doc("wheel radius r (with wheel_speed)"));
+    a->Visit("track_width", &actuator->track_width,
+             Key().OmitDefault().In(Range::NonNegative()).Unit("m")
+                 .Doc("distance between the wheels (with wheel_speed): omega_R,L = (u +- omega track_width / 2) / r"));
+    // A scalar is the same limit for the three joints.
+    bool scalar = false;
+    if constexpr (std::is_same_v<Archive, config::ReadArchive>) {
+      const yaml::ConfigNode joints = a->node()["joint_velocity"];
+      if (joints.IsScalar()) {
+        actuator->joint_velocity = Eigen::Vector3d::Constant(joints.AsDouble(Range::Positive()));
+        scalar = true;
+      }
+    }
+    if (!scalar) {
+      a->Visit("joint_velocity", &actuator->joint_velocity,
+               Key().OmitDefault().In(Range::Positive()).Unit("rad/s")
+                   .Doc("|dtheta_i| <= it, each joint clipped (one number: the same for the three)"));
+    }
+    a->Check({"wheel_speed", "wheel_radius", "track_width"}, [this]() -> std::string {
+      const bool geometry = actuator->wheel_radius > 0 || actuator->track_width > 0;
+      if (!actuator->wheel_speed) return geometry ? "wheel_radius and track_width need wheel_speed" : "";
+      if (!(actuator->wheel_radius > 0) || !(actuator->track_width > 0))
+        return "wheel_speed needs wheel_radius > 0 and track_width > 0 (m)";
+      return "";
+    });
+  }
+};
+
 }  // namespace
+
+void ActuatorLimits::Apply(Input* U) const {
+  if (wheel_speed) {
+    // Scaled, not clipped per wheel: clipping one wheel would change the
+    // turning radius the controller asked for (docs/model.md).
+    const double fastest = WheelSpeeds((*U)[0], (*U)[1]).cwiseAbs().maxCoeff();
+    if (fastest > *wheel_speed) {
+      const double scale = *wheel_speed / fastest;
+      (*U)[0] *= scale;
+      (*U)[1] *= scale;
+    }
+  }
+  if (joint_velocity) {
+    U->tail<3>() = U->tail<3>().cwiseMax(-*joint_velocity).cwiseMin(*joint_velocity);
+  }
+}
 
 template <typename Archive>
 void Scenario::Serialize(Archive* a) {
@@ -171,9 +261,12 @@ void Scenario::Serialize(Archive* a) {
   a->Visit("reference", &reference, Key().Doc("the reference path"));
   a->Visit("disturbances", &disturbances, Key().Doc("inputs added on time windows; [] for none"));
   a->Visit("noise", &noise, Key().Flow().Doc("measurement noise on h_ee"));
-  // Symmetric saturation |U_i| <= limit_i, so each must be > 0.
-  a->Visit("limits", &limits,
-           Key().In(Range::Positive()).Unit("m/s, rad/s x4").Doc("per-input saturation of U; null for none"));
+  // Symmetric saturation |U_i| <= limit_i, so each must be > 0. The list is
+  // the short form; the map adds wheel-speed and joint-velocity limits.
+  LimitsKeys limit_keys{&limits, &actuator_limits};
+  a->Visit("limits", &limit_keys,
+           Key().In(Range::Positive()).Unit("m/s, rad/s x4")
+               .Doc("per-input saturation of U (a list of 5), or a map with input, wheel_speed, joint_velocity; null for none"));
 }
 CLEGGTUNE_SERIALIZE(Scenario);
 

@@ -20,6 +20,7 @@
 #include "schema/archives.h"
 #include "schema/json_archive.h"
 #include "schema/yaml_reader.h"
+#include "study/reference_points.h"
 
 namespace cleggtune {
 namespace {
@@ -152,6 +153,7 @@ StudyConfig ReadStudyConfig(const yaml::ConfigNode& root,
   config::ReadArchive::ReadStruct(root, &study, extra);
   if (const ConfigNode name = root["name"]; name.IsPresent()) CheckName(name, study.scenario.name);
   CheckControllers(root["controllers"], study);
+  ResolveReferencePoints(root, &study.scenario);
 
   // Backstop: the declaration's checks should have caught everything IsValid knows.
   std::string error;

@@ -525,8 +525,8 @@ TEST_F(StudyFiles, UnknownNamesOfChoicesListTheChoices) {
       ErrorAt("t.yaml", "controllers:\n  - {name: X, type: clegg}\n", 2, "controllers[0].type");
   EXPECT_TRUE(Contains(type.what(), "smc | smc_clegg"));
   const ConfigError reference =
-      ErrorAt("r.yaml", "reference: {type: waypoints}\n", 1, "reference.type");
-  EXPECT_TRUE(Contains(reference.what(), "expected one of inclined_square"));
+      ErrorAt("r.yaml", "reference: {type: spline_path}\n", 1, "reference.type");
+  EXPECT_TRUE(Contains(reference.what(), "expected one of inclined_square | waypoints | from_log"));
 }
 
 TEST_F(StudyFiles, ResetProportionOnPlainSmcIsRejected) {
