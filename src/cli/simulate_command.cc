@@ -72,8 +72,8 @@ CLEGGTUNE_REGISTER_COMMAND(simulate, [](CLI::App& app) -> cleggtune::cli::Action
                                      "consistent set, replacing the previous run's)")
                          ->check(cleggtune::cli::NonEmptyPath());
   sub->add_flag("--plot", args->plot,
-                "Also draw DIR/figures/{errors,control_norms,resets}.{svg,png}: the time responses of every "
-                "controller (needs --out and gnuplot)")
+                "Also draw DIR/figures/{errors,control_norms,resets,inputs}.{svg,png}: the time responses of every "
+                "controller, each input in its own unit against its limit (needs --out and gnuplot)")
       ->needs(out);
   cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite)->needs(out);
   return [args] { return RunSimulate(*args); };

@@ -47,8 +47,41 @@ struct Curve {
 
 }  // namespace
 
+std::vector<InputSeries> InputSeriesOf(const Scenario& sc, const RunLog& log) {
+  static const char* const kNames[] = {"u", "omega", "dth1", "dth2", "dth3"};
+  static const char* const kUnits[] = {"m/s", "rad/s", "rad/s", "rad/s", "rad/s"};
+  std::vector<InputSeries> out;
+  for (int i = 0; i < kInputSize; ++i) {
+    InputSeries s;
+    s.name = kNames[i];
+    s.unit = kUnits[i];
+    double limit = sc.limits ? (*sc.limits)[i] : 0.0;
+    if (i >= 2 && sc.actuator_limits.joint_velocity) {
+      const double joint = (*sc.actuator_limits.joint_velocity)[i - 2];
+      limit = limit > 0 ? std::min(limit, joint) : joint;
+    }
+    if (limit > 0) s.limit = limit;
+    s.values.resize(log.U.size());
+    for (std::size_t k = 0; k < log.U.size(); ++k) s.values[k] = log.U[k][i];
+    out.push_back(std::move(s));
+  }
+  const ActuatorLimits& wheels = sc.actuator_limits;
+  if (wheels.wheel_speed) {
+    for (int w = 0; w < 2; ++w) {
+      InputSeries s;
+      s.name = w == 0 ? "wheel_R" : "wheel_L";
+      s.unit = "rad/s";
+      s.limit = *wheels.wheel_speed;
+      s.values.resize(log.U.size());
+      for (std::size_t k = 0; k < log.U.size(); ++k) s.values[k] = wheels.WheelSpeeds(log.U[k][0], log.U[k][1])[w];
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
 const std::vector<std::string>& SimulationFigureNames() {
-  static const std::vector<std::string> names = {"errors", "control_norms", "resets"};
+  static const std::vector<std::string> names = {"errors", "control_norms", "resets", "inputs"};
   return names;
 }
 
@@ -177,6 +210,40 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
     f.body = "set title " + GnuplotQuote("Axis resets of the reset integrators, study " + study) + " noenhanced\n" + kFrame +
              Shading(sc) + xrange + "set yrange [0:" + (most > 0 ? std::string("*") : std::string("1")) +
              "]\nset ylabel 'resets (cumulative count)'\nset xlabel 't (s)'\n" + plot("resets", true, "steps");
+    figs.push_back(std::move(f));
+  }
+  {  // each input in its own unit, against its limit
+    Figure f;
+    f.stem = prefix + "inputs";
+    std::vector<InputSeries> first;
+    for (std::size_t c = 0; c < curves.size(); ++c) {
+      const RunLog& log = *curves[c].run->log;
+      std::vector<InputSeries> series = InputSeriesOf(sc, log);
+      for (const InputSeries& s : series) f.data.emplace_back(file(c, "in_" + s.name), Series(log.t, s.values));
+      if (c == 0) first = std::move(series);
+    }
+    f.width = 900;
+    f.height = static_cast<int>(150 * first.size()) + 60;
+    std::ostringstream g;
+    g << "set multiplot layout " << first.size() << ",1 title "
+      << GnuplotQuote("Each input against its limit, study " + study) << " noenhanced\n"
+      << kFrame << Shading(sc) << xrange;
+    for (std::size_t i = 0; i < first.size(); ++i) {
+      const InputSeries& s = first[i];
+      g << "set ylabel '" << s.name << " (" << s.unit << ")' noenhanced\n"
+        << (s.limit ? "set yrange [" + G(-1.15 * *s.limit) + ":" + G(1.15 * *s.limit) + "]\n"
+                    : std::string("set yrange [*:*]\n"))
+        << (i + 1 == first.size() ? "set xlabel 't (s)'\n" : "unset xlabel\n") << (i == 0 ? "" : "unset key\n");
+      std::string cmd = plot("in_" + s.name, i == 0);
+      if (s.limit) {
+        cmd.pop_back();  // the newline: the limit lines join the same plot
+        cmd += ", " + G(*s.limit) + " w l dt 2 lc rgb '#888888' t 'limit', " + G(-*s.limit) +
+               " w l dt 2 lc rgb '#888888' notitle\n";
+      }
+      g << cmd;
+    }
+    g << "unset multiplot\n";
+    f.body = g.str();
     figs.push_back(std::move(f));
   }
   return figs;

@@ -109,7 +109,7 @@ TEST(SimulationFigures, AFortySecondRunAtOneMillisecondIsDrawnFromAtMostTwoThous
   r.log = log;
   result.runs.push_back(r);
   const std::vector<Figure> figs = SimulationFigures(result, "");
-  ASSERT_EQ(figs.size(), 3u);
+  ASSERT_EQ(figs.size(), SimulationFigureNames().size());
   for (const Figure& f : figs)
     for (const auto& [name, text] : f.data) {
       std::size_t rows = 0;

@@ -4,6 +4,9 @@
 //   errors         e_x, e_y, e_z (m) against t (s), one panel per axis
 //   control_norms  ||U|| and ||U_D|| (SI input units: m/s and rad/s) against t
 //   resets         the cumulative count of axis resets against t
+//   inputs         each input in its own unit (u m/s; omega, dth1..3 rad/s;
+//                  the wheel speeds in rad/s when limits.wheel_speed is
+//                  given) against its limit (dashed) when there is one
 //
 // Disturbance windows are shaded. Long logs are thinned for drawing (the
 // smallest and largest value of each of at most kFigureBuckets stretches,
@@ -12,6 +15,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +27,19 @@ namespace cleggtune {
 // 1000 stretches: at most ~2000 points per curve, more than a figure's pixel
 // columns (a 900-px figure), so nothing visible is lost.
 inline constexpr std::size_t kFigureBuckets = 1000;
+
+// One panel of the `inputs` figure: a run's input (after the limits) in its
+// own unit, and the limit it is held to (none: unset).
+struct InputSeries {
+  std::string name;  // u, omega, dth1..3, wheel_R, wheel_L
+  std::string unit;  // m/s, rad/s
+  std::optional<double> limit;
+  std::vector<double> values;  // one per logged sample
+};
+// u, omega, dth1..3 of log.U, then omega_R, omega_L when the scenario has
+// wheel limits; each input's limit is its `limits` entry (the smaller with
+// the joint limit for a joint).
+std::vector<InputSeries> InputSeriesOf(const Scenario& scenario, const RunLog& log);
 
 // The figure names (without extension) in the order SimulationFigures
 // returns them.
