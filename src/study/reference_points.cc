@@ -54,6 +54,13 @@ std::vector<Waypoint> ReadPoints(const std::string& path, bool from_log) {
                         "no column '" + names[static_cast<std::size_t>(i)] + "': expected a header with t,x,y,z" +
                             std::string(from_log ? " (or a simulate --out log: t,hd_x,hd_y,hd_z)" : ""));
   }
+  // The resolved config carries the points inline and is read back under
+  // the 16 MiB config cap: 200 000 rows of ~45 bytes stay well within it.
+  constexpr std::size_t kMaxPoints = 200000;
+  if (csv.rows.size() > kMaxPoints)
+    throw ConfigError(path, csv.lines[kMaxPoints], "",
+                      "more than " + std::to_string(kMaxPoints) + " rows (" + std::to_string(csv.rows.size()) +
+                          "); thin the path (every n-th row) before using it as a reference");
   std::vector<Waypoint> points;
   points.reserve(csv.rows.size());
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {

@@ -117,6 +117,14 @@ TEST_F(ReferenceFile, BadFilesGiveTheirFileAndLine) {
   EXPECT_EQ(e.line(), 3);
   EXPECT_EQ(e.key(), "z");
 
+  // More rows than a resolved config can carry back: refused at the first one too many.
+  std::string many = "t,x,y,z\n";
+  for (int k = 0; k <= 200000; ++k) many += std::to_string(k) + ",0,0,0\n";
+  Write("p.csv", many);
+  e = Error(study);
+  EXPECT_EQ(e.line(), 200002);
+  EXPECT_NE(std::string(e.what()).find("more than 200000 rows (200001)"), std::string::npos) << e.what();
+
   fs::remove(csv);
   e = Error(study);
   EXPECT_EQ(e.file(), csv.string());
