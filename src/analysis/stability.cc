@@ -23,6 +23,10 @@ Scenario RestScenario(const Scenario& scenario, const IntegratorOptions& integra
   Scenario rest = scenario;
   rest.disturbances.clear();
   rest.noise.position_std = 0.0;
+  // The map's state has no commands in flight: it is the loop without
+  // latency (the latency's effect is the delay margin's lifted map,
+  // analysis/delay_margin.h).
+  rest.plant.input_delay = 0.0;
   rest.simulation.integrator = integrator;
   rest.simulation.duration = 4.0 * rest.simulation.sample_time;
   return rest;

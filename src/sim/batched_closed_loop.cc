@@ -1,5 +1,6 @@
 #include "cleggtune/sim/batched_closed_loop.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -12,6 +13,8 @@
 
 #include "cleggtune/common/clock.h"
 #include "cleggtune/common/cancellation.h"
+#include "cleggtune/sim/input_delay.h"
+#include "sim/delayed_hold.h"
 #include "sim/plant_integrator.h"
 #include "sim/sample_step.h"
 
@@ -33,6 +36,22 @@ std::vector<PlatformB> Validated(const Scenario& scenario, std::vector<PlatformB
   return members;
 }
 
+// One delay per member: the scenario's when none are given.
+std::vector<double> ValidatedDelays(const Scenario& scenario, std::size_t members, std::vector<double> delays) {
+  if (delays.empty()) return std::vector<double>(members, scenario.plant.input_delay);
+  if (delays.size() != members) {
+    throw std::invalid_argument("a batched run needs one input delay per plant sample (" +
+                                std::to_string(members) + "), got " + std::to_string(delays.size()));
+  }
+  for (std::size_t i = 0; i < delays.size(); ++i) {
+    if (!(delays[i] >= 0.0) || !std::isfinite(delays[i])) {
+      throw std::invalid_argument("plant sample " + std::to_string(i) + ": input_delay must be finite and >= 0, got " +
+                                  std::to_string(delays[i]));
+    }
+  }
+  return delays;
+}
+
 // Per-member run state: what ClosedLoopRun holds for one run, minus the
 // integrator (shared by the batch) and the noise generator (one sequence,
 // the same for every member).
@@ -43,7 +62,9 @@ struct Member {
   long damped_samples = 0;
   MetricsAccumulator metrics;
   State q;
-  Input U_applied = Input::Zero();
+  Input U_applied = Input::Zero();    // over the interval (no latency)
+  std::unique_ptr<InputDelayLine> delay;  // only with input_delay > 0
+  DelayedInputs delayed;              // with a latency: the two parts' inputs
   long k = 0;  // samples taken
   bool running = true;
   RunResult result;
@@ -51,12 +72,16 @@ struct Member {
 
 }  // namespace
 
-BatchedClosedLoop::BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members)
-    : loop_(scenario), members_(Validated(loop_.scenario(), std::move(members))) {}
+BatchedClosedLoop::BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members,
+                                     std::vector<double> input_delays)
+    : loop_(scenario),
+      members_(Validated(loop_.scenario(), std::move(members))),
+      input_delays_(ValidatedDelays(loop_.scenario(), members_.size(), std::move(input_delays))) {}
 
 Scenario BatchedClosedLoop::MemberScenario(int member) const {
   Scenario s = scenario();
   s.plant.B = members_.at(static_cast<std::size_t>(member));
+  s.plant.input_delay = input_delays_.at(static_cast<std::size_t>(member));
   return s;
 }
 
@@ -75,7 +100,14 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
   for (int m = 0; m < S; ++m) {
     members.emplace_back(controller, Ts, sc.initial_state);
     members.back().result.controller = config.name;
+    const double d = input_delays_[static_cast<std::size_t>(m)];
+    if (d > 0) members.back().delay = std::make_unique<InputDelayLine>(d, Ts, n);
   }
+  // The arrival instants t_k + f of the members' commands inside an
+  // interval, as fractions f (s): the shared integrator stops at each of
+  // them (the union over the running members).
+  std::vector<double> splits;
+  splits.reserve(Su + 1);
   BatchRunResult out;
   int running = S;
   int stopped_early = 0;  // members whose status is not kOk
@@ -119,6 +151,60 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
   disturbances.reserve(sc.disturbances.size());
   std::vector<double> z_start(kMember * Su);  // states at t_k, for retries
 
+  // Integrates every running member over [t0, t1) under the inputs set.
+  // On a failure: which member failed the batch? Re-integrate the part for
+  // each running member alone (the others inactive): a member whose own
+  // integration fails stops as its standalone run would; the others keep
+  // their solo result and the batch goes on. Costs S parts, once per
+  // failure. False when no member is left running.
+  auto AdvanceOrRetry = [&](double t0, double t1) -> bool {
+    double* z = integrator->state();
+    std::copy(z, z + kMember * Su, z_start.begin());
+    std::string error;
+    bool ok = false;
+    try {
+      ok = integrator->Advance(t0, t1, &error);
+    } catch (const std::exception& ex) {
+      error = std::string("exception during the run: ") + ex.what();
+    }
+    if (!ok) {
+      if (running == 1) {
+        for (int m = 0; m < S; ++m) {
+          if (members[static_cast<std::size_t>(m)].running) stop(m, RunStatus::kIntegratorFailure, error);
+        }
+      } else {
+        ++out.retries;
+        std::vector<double> z_end(z_start);
+        std::vector<std::pair<int, std::string>> failed;
+        std::vector<int> alive;
+        for (int m = 0; m < S; ++m) {
+          if (members[static_cast<std::size_t>(m)].running) alive.push_back(m);
+        }
+        for (int m : alive) {
+          for (int j : alive) integrator->SetActive(j, j == m);
+          std::copy(z_start.begin(), z_start.end(), integrator->state());
+          std::string solo_error;
+          bool solo_ok = false;
+          try {
+            solo_ok = integrator->Advance(t0, t1, &solo_error);
+          } catch (const std::exception& ex) {
+            solo_error = std::string("exception during the run: ") + ex.what();
+          }
+          if (solo_ok) {
+            const double* zs = integrator->state() + kMember * m;
+            std::copy(zs, zs + kMember, z_end.begin() + kMember * m);
+          } else {
+            failed.emplace_back(m, solo_error);
+          }
+        }
+        std::copy(z_end.begin(), z_end.end(), integrator->state());
+        for (int j : alive) integrator->SetActive(j, true);
+        for (auto& [m, why] : failed) stop(m, RunStatus::kIntegratorFailure, std::move(why));
+      }
+    }
+    return running > 0;
+  };
+
   for (long k = 0; running > 0; ++k) {
     // t_k = k Ts, never accumulated (as in the single run).
     const double t = static_cast<double>(k) * Ts;
@@ -160,9 +246,8 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
           stop(m, RunStatus::kOk, "");
           continue;
         }
-        HoldPlatformVelocities(sc, sample.U_applied, z + kMember * m);
-        integrator->SetInput(m, sample.U_applied);
         mb.U_applied = sample.U_applied;
+        if (mb.delay) mb.delayed = DelayedInputsAfterPush(*mb.delay, sample.output.U, disturbances);
       } catch (const std::exception& ex) {
         stop(m, RunStatus::kIntegratorFailure, std::string("exception during the run: ") + ex.what());
       }
@@ -178,60 +263,40 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
     }
     if (running == 0) break;
 
-    // Zero-order hold on [t_k, t_{k+1}): all platforms by SUNDIALS at once.
+    // Zero-order hold on [t_k, t_{k+1}): all platforms by SUNDIALS at once,
+    // in parts split at the members' arrival instants (one part without a
+    // latency), each member under the input it holds on that part.
     const double t_next = static_cast<double>(k + 1) * Ts;
-    std::copy(z, z + kMember * Su, z_start.begin());
-    std::string error;
-    bool ok = false;
-    try {
-      ok = integrator->Advance(t, t_next, &error);
-    } catch (const std::exception& ex) {
-      error = std::string("exception during the run: ") + ex.what();
+    splits.clear();
+    for (const Member& mb : members) {
+      if (mb.running && mb.delay && mb.delay->splits_interval()) splits.push_back(mb.delay->split().fraction);
     }
-    if (!ok) {
-      if (running == 1) {
-        for (int m = 0; m < S; ++m) {
-          if (members[static_cast<std::size_t>(m)].running) stop(m, RunStatus::kIntegratorFailure, error);
-        }
-      } else {
-        // Which member failed the batch? Re-integrate this interval for each
-        // running member alone (the others inactive): a member whose own
-        // integration fails stops as its standalone run would; the others
-        // keep their solo result and the batch goes on. Costs S intervals,
-        // once per failure.
-        ++out.retries;
-        std::vector<double> z_end(z_start);
-        std::vector<std::pair<int, std::string>> failed;
-        std::vector<int> alive;
-        for (int m = 0; m < S; ++m) {
-          if (members[static_cast<std::size_t>(m)].running) alive.push_back(m);
-        }
-        for (int m : alive) {
-          for (int j : alive) integrator->SetActive(j, j == m);
-          std::copy(z_start.begin(), z_start.end(), integrator->state());
-          std::string solo_error;
-          bool solo_ok = false;
-          try {
-            solo_ok = integrator->Advance(t, t_next, &solo_error);
-          } catch (const std::exception& ex) {
-            solo_error = std::string("exception during the run: ") + ex.what();
-          }
-          if (solo_ok) {
-            const double* zs = integrator->state() + kMember * m;
-            std::copy(zs, zs + kMember, z_end.begin() + kMember * m);
-          } else {
-            failed.emplace_back(m, solo_error);
-          }
-        }
-        std::copy(z_end.begin(), z_end.end(), integrator->state());
-        for (int j : alive) integrator->SetActive(j, true);
-        for (auto& [m, why] : failed) stop(m, RunStatus::kIntegratorFailure, std::move(why));
-        if (running == 0) break;
+    std::sort(splits.begin(), splits.end());
+    // Arrivals within 1e-9 Ts of each other are one instant.
+    splits.erase(std::unique(splits.begin(), splits.end(),
+                             [Ts](double a, double b) { return b - a <= 1e-9 * Ts; }),
+                 splits.end());
+    const std::size_t parts = splits.size() + 1;
+    for (std::size_t part = 0; part < parts && running > 0; ++part) {
+      const double a = part == 0 ? t : t + splits[part - 1];
+      const double b = part + 1 == parts ? t_next : t + splits[part];
+      // The held input of member mb on [a, b).
+      auto held = [&](const Member& mb) -> const Input& {
+        if (!mb.delay) return mb.U_applied;
+        if (!mb.delay->splits_interval()) return mb.delayed.late;
+        return a < t + mb.delay->split().fraction - 1e-9 * Ts ? mb.delayed.early : mb.delayed.late;
+      };
+      for (int m = 0; m < S; ++m) {
+        const Member& mb = members[static_cast<std::size_t>(m)];
+        if (!mb.running) continue;
+        HoldPlatformVelocities(sc, held(mb), z + kMember * m);
+        integrator->SetInput(m, held(mb));
       }
-    }
-    // The arm joints exactly.
-    for (Member& mb : members) {
-      if (mb.running) AdvanceArm(mb.U_applied, t_next - t, &mb.q);
+      if (!AdvanceOrRetry(a, b)) break;
+      // The arm joints exactly.
+      for (Member& mb : members) {
+        if (mb.running) AdvanceArm(held(mb), b - a, &mb.q);
+      }
     }
   }
 

@@ -7,6 +7,8 @@
 #include <exception>
 #include <stdexcept>
 
+#include "cleggtune/sim/input_delay.h"
+#include "sim/delayed_hold.h"
 #include "sim/plant_integrator.h"
 #include "sim/sample_step.h"
 
@@ -68,6 +70,9 @@ ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& con
     result_.tail->t.reserve(keep);
     result_.tail->e.reserve(keep);
   }
+  if (sc.plant.input_delay > 0) {
+    delay_ = std::make_unique<InputDelayLine>(sc.plant.input_delay, sc.simulation.sample_time, n_);
+  }
   try {
     integrator_ = std::make_unique<PlantIntegrator>(loop_.model(), sc.simulation.integrator, 0.0,
                                                     q_.data());
@@ -119,7 +124,12 @@ bool ClosedLoopRun::Step() {
     if (last_output_.damped) ++damped_samples_;
     const TaskVector& e = sample.e;
     const Input& U = last_output_.U;
-    const Input& U_applied = sample.U_applied;
+    // With a latency the plant receives the commands in flight (plus the
+    // disturbances of t_k, which are not delayed); the log keeps the input
+    // in effect at t_k.
+    DelayedInputs delayed;
+    if (delay_) delayed = DelayedInputsAfterPush(*delay_, U, disturbances_);
+    const Input& U_applied = delay_ ? delayed.early : sample.U_applied;
 
     if (result_.log) {
       RunLog& log = *result_.log;
@@ -164,16 +174,23 @@ bool ClosedLoopRun::Step() {
     }
 
     // Zero-order hold on [t_k, t_{k+1}): the platform by SUNDIALS, the arm
-    // joints exactly.
+    // joints exactly; with a latency in two parts split at the arrival
+    // instant t_k + f (sim/input_delay.h), each under its own held input.
     const double t_next = time();
-    HoldPlatformVelocities(sc, U_applied, q_.data());
-    std::string error;
-    if (!integrator_->Advance(t, t_next, U_applied, q_.data(), &error)) {
-      Diverge(error, RunStatus::kIntegratorFailure);
-      return false;
-    }
-    AdvanceArm(U_applied, t_next - t, &q_);
-    return true;
+    auto hold = [&](double a, double b, const Input& held) {
+      HoldPlatformVelocities(sc, held, q_.data());
+      std::string error;
+      if (!integrator_->Advance(a, b, held, q_.data(), &error)) {
+        Diverge(error, RunStatus::kIntegratorFailure);
+        return false;
+      }
+      AdvanceArm(held, b - a, &q_);
+      return true;
+    };
+    if (!delay_) return hold(t, t_next, U_applied);
+    if (!delay_->splits_interval()) return hold(t, t_next, delayed.late);
+    const double t_arrival = t + delay_->split().fraction;
+    return hold(t, t_arrival, delayed.early) && hold(t_arrival, t_next, delayed.late);
   } catch (const std::exception& ex) {
     Diverge(std::string("exception during the run: ") + ex.what(), RunStatus::kIntegratorFailure);
     return false;

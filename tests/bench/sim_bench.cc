@@ -68,8 +68,8 @@ void BM_FullRun(benchmark::State& state) {
     benchmark::DoNotOptimize(iae);
   }
   const Metrics& ref = Reference(clegg, check_gains);
-  state.counters["relerr_IAE"] = std::abs(r.metrics[Metric::kIAE] - ref.IAE) / ref.IAE;
-  state.counters["relerr_TVu"] = std::abs(r.metrics[Metric::kTVu] - ref.TVu) / ref.TVu;
+  state.counters["relerr_IAE"] = std::abs(r.metrics[Metric::kIAE] - ref[Metric::kIAE]) / ref[Metric::kIAE];
+  state.counters["relerr_TVu"] = std::abs(r.metrics[Metric::kTVu] - ref[Metric::kTVu]) / ref[Metric::kTVu];
   state.counters["steps"] = static_cast<double>(r.integrator.steps);
   state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
   state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;

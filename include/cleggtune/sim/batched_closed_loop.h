@@ -9,7 +9,11 @@
 // joints are integrated exactly, as in the single run. Reference,
 // disturbances, limits, the platform mode and the measurement noise (each
 // member sees the seeded sequence its standalone run would see) are the
-// scenario's.
+// scenario's. The input latency (plant.input_delay, sim/input_delay.h) is
+// the scenario's for every member unless the batch is given one per member:
+// members with DIFFERENT delays share the integrator, which then stops at
+// the union of their arrival instants inside each interval (a member whose
+// input does not change there is merely restarted, within the tolerance).
 //
 // Each member's RunResult is what ClosedLoop::Run on the scenario with that
 // member's B returns, up to the integrator tolerance (the step sizes are the
@@ -66,12 +70,17 @@ class BatchedClosedLoop {
  public:
   // Throws std::invalid_argument when the scenario is invalid, the list is
   // empty, or a member's B is invalid (B1 <= 0, B2 <= 0, non-finite).
-  BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members);
+  // input_delays: one plant.input_delay (s, finite, >= 0) per member, or
+  // empty for the scenario's own for all (std::invalid_argument otherwise).
+  BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members,
+                    std::vector<double> input_delays = {});
 
   const Scenario& scenario() const { return loop_.scenario(); }
   int size() const { return static_cast<int>(members_.size()); }
   const std::vector<PlatformB>& members() const { return members_; }
-  // The scenario of member m alone: the scenario with plant.B = members()[m].
+  const std::vector<double>& input_delays() const { return input_delays_; }
+  // The scenario of member m alone: the scenario with plant.B = members()[m]
+  // and plant.input_delay = input_delays()[m].
   Scenario MemberScenario(int member) const;
 
   // One lockstep run of all members. Never throws for numerical outcomes;
@@ -84,6 +93,7 @@ class BatchedClosedLoop {
  private:
   ClosedLoop loop_;  // the nominal loop: scenario, geometry, reference
   std::vector<PlatformB> members_;
+  std::vector<double> input_delays_;  // one per member
 };
 
 }  // namespace cleggtune

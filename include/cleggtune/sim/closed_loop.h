@@ -116,6 +116,7 @@ struct RunOptions {
 };
 
 class ClosedLoop;
+class InputDelayLine;
 class PlantIntegrator;
 
 class ClosedLoop {
@@ -162,6 +163,9 @@ class ClosedLoopRun {
   ControllerState& controller_state() { return controller_state_; }
   const ControlOutput& last_output() const { return last_output_; }
   const Controller& controller() const { return *controller_; }
+  // The commands in flight when plant.input_delay > 0 (sim/input_delay.h),
+  // open for perturbation like state(); null without a latency.
+  InputDelayLine* input_delay() { return delay_.get(); }
 
   // The result so far (final once finished()).
   RunResult Result() const;
@@ -177,6 +181,7 @@ class ClosedLoopRun {
   State q_;
   ControlOutput last_output_;
   std::unique_ptr<PlantIntegrator> integrator_;
+  std::unique_ptr<InputDelayLine> delay_;  // only when plant.input_delay > 0
   std::mt19937_64 rng_;  // measurement noise, seeded from noise.seed
   std::normal_distribution<double> normal_{0.0, 1.0};
   std::vector<const Disturbance*> disturbances_;  // those acting at the current sample
