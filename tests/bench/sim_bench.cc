@@ -87,5 +87,29 @@ BENCHMARK(BM_FullRun)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
 
+// The cost of plant.input_delay on one full run (ERK, rtol 1e-8, SMC, check
+// gains): arg = d in tenths of Ts. 0 takes the loop without a delay line;
+// 15 splits every interval at the arrival (two integrations per sample); 20
+// is a whole number of samples (one). The physics changes with d too: read
+// steps and rhs beside the time.
+void BM_DelayedRun(benchmark::State& state) {
+  Scenario sc = MakeScenario(IntegratorMethod::kErk, 1e-8);
+  sc.plant.input_delay = 0.1 * static_cast<double>(state.range(0)) * sc.simulation.sample_time;
+  const ClosedLoop loop(sc);
+  const ControllerConfig c = Controller(false, true);
+  RunResult r;
+  for (auto _ : state) {
+    r = loop.Run(c);
+    const double iae = r.metrics[Metric::kIAE];
+    benchmark::DoNotOptimize(iae);
+  }
+  state.counters["IAE"] = r.metrics[Metric::kIAE];
+  state.counters["steps"] = static_cast<double>(r.integrator.steps);
+  state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
+  state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;
+}
+
+BENCHMARK(BM_DelayedRun)->Arg(0)->Arg(15)->Arg(20)->ArgNames({"d_tenths_Ts"})->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace cleggtune
