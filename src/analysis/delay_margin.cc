@@ -95,8 +95,7 @@ bool Tracks(const Scenario& scenario, const ControllerConfig& controller, double
             std::string* why) {
   Scenario s = scenario;
   s.plant.input_delay = delay;
-  RunOptions options;
-  options.cancel = nullptr;
+  RunOptions options;  // Ctrl-C ends the run (cancelled: not tracking; the caller checks the flag)
   // max_error only grows: a run past the bound cannot track, stop it there.
   options.stop_after_sample = [bound](const Metrics& m) -> std::string {
     return m[Metric::kMaxError] > bound ? "max_error above the bound" : "";

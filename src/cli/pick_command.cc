@@ -1,12 +1,14 @@
 // cleggtune pick RESULTS_DIR --controller NAME --out STUDY.yaml
 //                (--knee | --rank N | --where 'IAE<=0.02' --minimise TVu | --minimise TVu)
-//                [--ros2-params NODE] [--sensitivity [--sensitivity-out DIR]]
+//                [--ros2-params NODE] [--sensitivity [--sensitivity-out DIR]] [--delay-margin]
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "cleggtune/analysis/delay_margin.h"
+#include "cleggtune/report/delay_margin_report.h"
 #include "cleggtune/report/sensitivity_report.h"
 #include "cleggtune/common/atomic_file.h"
 #include "cleggtune/common/cancellation.h"
@@ -35,6 +37,7 @@ struct PickArgs {
   bool overwrite = false;
   std::string sensitivity_out;
   int threads = 0;
+  bool delay_margin = false;
   std::string command_line;
 };
 
@@ -120,11 +123,21 @@ int RunPick(const PickArgs& args) {
     files.emplace(sens_dir->Begin());
     WriteSensitivity(*sensitivity, *files);
   }
+  // The picked gains' delay margin on the study's plant: said on stdout and
+  // as a comment at the end of STUDY.yaml (no key of the study changes).
+  std::string margin_line;
+  if (args.delay_margin) {
+    margin_line = DelayMarginLine(ComputeDelayMargin(pick.study.scenario, pick.controller));
+  }
   ThrowIfCancelled();
-  WriteFileAtomic(args.out, PickStudyYaml(pick, args.command_line));
+  std::string study_yaml = PickStudyYaml(pick, args.command_line);
+  if (!margin_line.empty()) study_yaml += "# " + margin_line + "\n";
+  WriteFileAtomic(args.out, study_yaml);
   if (!args.ros2_node.empty()) WriteFileAtomic(ros2_path, Ros2ParamsYaml(pick, args.ros2_node));
 
-  std::cout << PickSummaryText(pick) << "wrote " << args.out;
+  std::cout << PickSummaryText(pick);
+  if (!margin_line.empty()) std::cout << margin_line << "\n";
+  std::cout << "wrote " << args.out;
   if (!args.ros2_node.empty()) std::cout << " and " << ros2_path << " (node " << args.ros2_node << ")";
   std::cout << "\n";
   if (files) {
@@ -160,6 +173,9 @@ CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
       ->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--threads", args->threads, "Threads of the sensitivity runs (0 = all cores)")->check(CLI::Range(0, 1024));
   cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite, " (here: the --sensitivity directory)");
+  sub->add_flag("--delay-margin", args->delay_margin,
+                "Also report the picked gains' delay margin beyond plant.input_delay (simulated: tracks with "
+                "max_error <= 0.2 m; linearised), on stdout and as a comment at the end of --out");
   return [args] {
     args->command_line = "cleggtune pick " + args->results + " --controller '" + args->controller + "' --out " + args->out;
     if (args->knee) args->command_line += " --knee";

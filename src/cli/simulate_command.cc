@@ -1,4 +1,4 @@
-// cleggtune simulate STUDY.yaml [--json] [--out DIR [--plot]]
+// cleggtune simulate STUDY.yaml [--json] [--out DIR [--plot]] [--delay-margin]
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -7,9 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/analysis/delay_margin.h"
 #include "cleggtune/render/gnuplot.h"
+#include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/output_directory.h"
 #include "cleggtune/study/study_config.h"
+#include "cleggtune/report/delay_margin_report.h"
 #include "cleggtune/report/run_output.h"
 #include "cleggtune/study/simulation_study.h"
 #include "cli/command.h"
@@ -23,6 +26,7 @@ struct SimulateArgs {
   std::string out;
   bool plot = false;
   bool overwrite = false;
+  bool delay_margin = false;
 };
 
 int RunSimulate(const SimulateArgs& args) {
@@ -51,10 +55,23 @@ int RunSimulate(const SimulateArgs& args) {
     const std::string warning = SettleWarning(result.runs[i], result.evidence[i], result.settle);
     if (!warning.empty()) std::cerr << "warning: " << warning << "\n";
   }
+  // The delay margin of each controller: about ten full runs and a few
+  // dozen linearisations each, so only when asked.
+  std::vector<DelayMargin> margins;
+  const DelayMarginOptions margin_options;
+  if (args.delay_margin) {
+    for (const ControllerConfig& c : study.controllers) {
+      margins.push_back(ComputeDelayMargin(study.scenario, c, margin_options));
+      ThrowIfCancelled();
+    }
+  }
   if (args.json) {
-    std::cout << SimulationJson(result);
+    std::cout << (args.delay_margin ? SimulationJsonWithDelayMargins(result, margins, margin_options)
+                                    : SimulationJson(result));
   } else {
     std::cout << "study " << study.scenario.name << " (" << args.study << ")\n" << SimulationTable(result);
+    for (std::size_t i = 0; i < margins.size(); ++i)
+      std::cout << study.controllers[i].name << ": " << DelayMarginLine(margins[i]) << "\n";
     if (dir) std::cout << "wrote " << (std::filesystem::path(args.out) / "").string() << (args.plot ? " (with figures/)" : "") << "\n";
   }
   return 0;
@@ -76,5 +93,8 @@ CLEGGTUNE_REGISTER_COMMAND(simulate, [](CLI::App& app) -> cleggtune::cli::Action
                 "controller (needs --out and gnuplot)")
       ->needs(out);
   cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite)->needs(out);
+  sub->add_flag("--delay-margin", args->delay_margin,
+                "Also report each controller's delay margin beyond plant.input_delay: bisection on full runs "
+                "(tracks: ok and max_error <= 0.2 m) and the linearised sampled loop (docs/failure.md)");
   return [args] { return RunSimulate(*args); };
 });

@@ -3,6 +3,7 @@
 #include "cleggtune/common/cancellation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <functional>
 #include <stdexcept>
@@ -442,6 +443,61 @@ void StabilitySection(Document& doc, const Reproduction& rep, const std::vector<
   FigureIfDrawn(doc, figs, "stability_map");
 }
 
+std::string MarginMs(double seconds, bool beyond) { return (beyond ? ">= " : "") + F(1e3 * seconds, 3) + " ms"; }
+
+std::string SimulatedMarginText(const SimulatedDelayMargin& m) {
+  if (!m.tracks_without) return "none: " + m.lost;
+  return MarginMs(m.margin, m.beyond_bracket);
+}
+
+std::string LinearisedMarginText(const std::optional<LinearisedDelayMargin>& m) {
+  if (!m) return "n/a";
+  if (!m->stable_without) return "none: |z| = " + F(m->radius_without, 5) + " without delay";
+  return MarginMs(m->margin, m->beyond_bracket);
+}
+
+// Do reset elements cost latency tolerance? The pair's margins per platform.
+void DelayMarginSection(Document& doc, const Reproduction& rep) {
+  doc.Heading(2, "Delay margin (input latency)");
+  const DelayMarginOptions o;
+  doc.Paragraph(
+      "How much input latency (plant.input_delay: the command of t_k acts from t_k + d) each controller "
+      "tolerates beyond the plant's own. **Simulated**: bisection on full runs of the study over [0, " +
+      F(1e3 * o.max_delay, 3) + " ms] to " + F(1e3 * o.tolerance, 3) + " ms; a run tracks when it ends ok with "
+      "max_error <= " + F(o.max_error_bound, 3) + " m. **Linearised**: the one-step map above lifted with the "
+      "commands in flight, the smallest extra delay at which |z| excl. neutral reaches 1 (scan in steps of " +
+      F(o.scan_step, 2) + " Ts, then bisection), in flow and, for SMC+Clegg, reset every sample.");
+  std::vector<std::vector<std::string>> rows = {
+      {"platform", "controller", "simulated", "linearised (flow)", "linearised (reset every sample)"}};
+  for (const PlatformReproduction& pl : rep.platforms) {
+    for (const DelayMargin* m : {&pl.delay_margin.smc, &pl.delay_margin.smc_clegg}) {
+      rows.push_back({ToString(pl.platform), m == &pl.delay_margin.smc ? rep.smc.name : rep.smc_clegg.name,
+                      SimulatedMarginText(m->simulated), LinearisedMarginText(m->flow),
+                      m->reset_every_sample ? LinearisedMarginText(m->reset_every_sample) : "-"});
+    }
+  }
+  doc.Table(rows);
+  // The answer, platform by platform, from the simulated reading.
+  std::string answer;
+  for (const PlatformReproduction& pl : rep.platforms) {
+    const SimulatedDelayMargin& a = pl.delay_margin.smc.simulated;
+    const SimulatedDelayMargin& b = pl.delay_margin.smc_clegg.simulated;
+    answer += (answer.empty() ? "" : "; ") + std::string(ToString(pl.platform)) + ": ";
+    if (!a.tracks_without || !b.tracks_without) {
+      answer += "no simulated margin to compare (" +
+                std::string(!a.tracks_without && !b.tracks_without ? "neither tracks"
+                            : !a.tracks_without                    ? "SMC does not track"
+                                                                   : "SMC+Clegg does not track") +
+                " within the bound without extra delay)";
+    } else if (std::abs(b.margin - a.margin) <= o.tolerance) {
+      answer += "the same within " + F(1e3 * o.tolerance, 3) + " ms";
+    } else {
+      answer += "SMC+Clegg tolerates " + F(1e3 * std::abs(b.margin - a.margin), 3) + " ms " + (b.margin > a.margin ? "more" : "less");
+    }
+  }
+  doc.Paragraph("Do the reset elements cost latency tolerance? " + answer + ".");
+}
+
 void KclSweepSection(Document& doc, const Reproduction& rep, const std::vector<ReportFigure>& figs) {
   doc.Heading(2, "K_Cl sweep");
   doc.Paragraph(rep.smc_clegg.name +
@@ -604,6 +660,7 @@ Document BuildDoc(const Reproduction& rep, const std::vector<ReportFigure>& figs
   IntegratorCheckSection(doc, rep);
   PaperFiguresSection(doc, rep, figs);
   StabilitySection(doc, rep, figs);
+  DelayMarginSection(doc, rep);
   KclSweepSection(doc, rep, figs);
   SampleTimeSection(doc, rep, figs);
   NoiseSection(doc, rep, figs);

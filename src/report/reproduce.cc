@@ -397,6 +397,12 @@ Reproduction RunReproduction(const StudyConfig& study, const ReproduceOptions& o
   }
   tasks.Run(runner, rep.threads, job_progress);
 
+  // The delay margins (about ten runs and a few dozen linearisations per
+  // controller: seconds for the six), after the pool on this process.
+  for (PlatformReproduction& pl : rep.platforms) {
+    pl.delay_margin.smc = ComputeDelayMargin(scenario(pl.platform), pair.smc);
+    pl.delay_margin.smc_clegg = ComputeDelayMargin(scenario(pl.platform), pair.smc_clegg);
+  }
   for (PlatformReproduction& pl : rep.platforms) {
     pl.claims = CompareClaims(pl.table1, options.tail_window);
     if (check.ran) check.claims_changed += FinishIntegratorCheck(&pl);

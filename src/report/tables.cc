@@ -15,6 +15,7 @@
 #include "cleggtune/render/gnuplot.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/metrics/metric_catalogue.h"
+#include "report/delay_margin_json.h"
 #include "report/json_output.h"
 
 #ifndef CLEGGTUNE_VERSION
@@ -321,6 +322,15 @@ std::string ReproductionJson(const Reproduction& rep, bool compact, int indent, 
   for (const BInvariance& b : rep.b_invariance)
     inv.push_back({{"platform", b.platform}, {"band", rep.options.monte_carlo.band}, {"max_rel_diff", b.max_rel_diff}});
   j["b_invariance"] = inv;
+  json margins = json::array();
+  for (const PlatformReproduction& pl : rep.platforms)
+    for (const ControllerConfig* c : {&rep.smc, &rep.smc_clegg}) {
+      json m = DelayMarginJson(c == &rep.smc ? pl.delay_margin.smc : pl.delay_margin.smc_clegg);
+      m["platform"] = ToString(pl.platform);
+      m["controller"] = c->name;
+      margins.push_back(m);
+    }
+  j["delay_margin"] = margins;
 
   json versions = json::object();
   for (const auto& [name, value] : Versions()) versions[name] = value;

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/analysis/delay_margin.h"
 #include "cleggtune/analysis/monte_carlo.h"
 #include "cleggtune/analysis/run_record.h"
 #include "cleggtune/analysis/stability.h"
@@ -168,6 +169,9 @@ struct PlatformReproduction {
   StabilityMapRow map_flow, map_reset;
   Sweep k_cl;  // SMC+Clegg only (K_Cl = 0 is SMC)
   ControllerPair<Sweep> sample_time, noise, saturation;
+  // The pair's delay margins on this platform reading (analysis/delay_margin.h,
+  // default options: tracks = ok and max_error <= 0.2 m).
+  ControllerPair<DelayMargin> delay_margin;
 };
 
 struct Reproduction {
