@@ -127,7 +127,9 @@ int RunPick(const PickArgs& args) {
   // as a comment at the end of STUDY.yaml (no key of the study changes).
   std::string margin_line;
   if (args.delay_margin) {
-    margin_line = DelayMarginLine(ComputeDelayMargin(pick.study.scenario, pick.controller));
+    DelayMarginOptions options;  // tracks: the recipe's max_error bound, else 0.2 m
+    if (pick.max_error_bound && *pick.max_error_bound > 0) options.max_error_bound = *pick.max_error_bound;
+    margin_line = DelayMarginLine(ComputeDelayMargin(pick.study.scenario, pick.controller, options));
   }
   ThrowIfCancelled();
   std::string study_yaml = PickStudyYaml(pick, args.command_line);
@@ -175,7 +177,8 @@ CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
   cleggtune::cli::AddOverwriteFlag(sub, &args->overwrite, " (here: the --sensitivity directory)");
   sub->add_flag("--delay-margin", args->delay_margin,
                 "Also report the picked gains' delay margin beyond plant.input_delay (simulated: tracks with "
-                "max_error <= 0.2 m; linearised), on stdout and as a comment at the end of --out");
+                "max_error within the recipe's max_error bound, else 0.2 m; linearised), on stdout and as a "
+                "comment at the end of --out");
   return [args] {
     args->command_line = "cleggtune pick " + args->results + " --controller '" + args->controller + "' --out " + args->out;
     if (args->knee) args->command_line += " --knee";

@@ -258,6 +258,13 @@ Pick PickFromResults(const std::string& dir, const std::string& controller, cons
         r.alpha = JsonNumber(*v, summary_path, "robust.alpha");
       p.robust = r;
     }
+    if (const nlohmann::json* c = JsonMember(j, "constraints", summary_path, ""); c && c->is_array()) {
+      for (const nlohmann::json& item : *c) {
+        if (item.is_object() && item.contains("metric") && item["metric"] == "max_error" && item.contains("max") &&
+            item["max"].is_number())
+          p.max_error_bound = item["max"].get<double>();
+      }
+    }
   }
   const std::string nominal_name = "front_" + SafeFileName(controller) + "_nominal.csv";
   if (p.robust && ExistsInside(dir, nominal_name)) {

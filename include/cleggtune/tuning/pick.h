@@ -68,6 +68,9 @@ struct Pick {
   ControllerConfig controller;   // the study's controller with the row's gains
   std::optional<RobustSummary> robust;   // summary.json's, when the study was robust
   std::vector<std::string> objectives;   // summary.json's
+  // summary.json's `max_error` max constraint, if any (the tracking bound of
+  // pick --delay-margin).
+  std::optional<double> max_error_bound;
   // Robust studies with a nominal front: the same rule on it, and its gains.
   std::optional<FrontTable> nominal_front;  // front_<controller>_nominal.csv
   std::optional<FrontRow> nominal_row;
