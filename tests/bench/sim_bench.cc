@@ -68,8 +68,8 @@ void BM_FullRun(benchmark::State& state) {
     benchmark::DoNotOptimize(iae);
   }
   const Metrics& ref = Reference(clegg, check_gains);
-  state.counters["relerr_IAE"] = std::abs(r.metrics[Metric::kIAE] - ref.IAE) / ref.IAE;
-  state.counters["relerr_TVu"] = std::abs(r.metrics[Metric::kTVu] - ref.TVu) / ref.TVu;
+  state.counters["relerr_IAE"] = std::abs(r.metrics[Metric::kIAE] - ref[Metric::kIAE]) / ref[Metric::kIAE];
+  state.counters["relerr_TVu"] = std::abs(r.metrics[Metric::kTVu] - ref[Metric::kTVu]) / ref[Metric::kTVu];
   state.counters["steps"] = static_cast<double>(r.integrator.steps);
   state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
   state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;
@@ -86,6 +86,30 @@ BENCHMARK(BM_FullRun)
     ->ArgNames({"method", "rtol_exp", "clegg", "check_gains"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(0.5);
+
+// The cost of plant.input_delay on one full run (ERK, rtol 1e-8, SMC, check
+// gains): arg = d in tenths of Ts. 0 takes the loop without a delay line;
+// 15 splits every interval at the arrival (two integrations per sample); 20
+// is a whole number of samples (one). The physics changes with d too: read
+// steps and rhs beside the time.
+void BM_DelayedRun(benchmark::State& state) {
+  Scenario sc = MakeScenario(IntegratorMethod::kErk, 1e-8);
+  sc.plant.input_delay = 0.1 * static_cast<double>(state.range(0)) * sc.simulation.sample_time;
+  const ClosedLoop loop(sc);
+  const ControllerConfig c = Controller(false, true);
+  RunResult r;
+  for (auto _ : state) {
+    r = loop.Run(c);
+    const double iae = r.metrics[Metric::kIAE];
+    benchmark::DoNotOptimize(iae);
+  }
+  state.counters["IAE"] = r.metrics[Metric::kIAE];
+  state.counters["steps"] = static_cast<double>(r.integrator.steps);
+  state.counters["rhs"] = static_cast<double>(r.integrator.rhs_evals);
+  state.counters["ok"] = r.status == RunStatus::kOk ? 1 : 0;
+}
+
+BENCHMARK(BM_DelayedRun)->Arg(0)->Arg(15)->Arg(20)->ArgNames({"d_tenths_Ts"})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace cleggtune
