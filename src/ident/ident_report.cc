@@ -58,7 +58,11 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
   m << "## Acceptance\n\n";
   if (r.usable) {
     m << "**Usable**: the validation fit of both outputs is at least min_fit_percent = "
-      << Sig(study.options.min_fit_percent) << " % and most parameters are identifiable.\n\n";
+      << Sig(study.options.min_fit_percent) << " %, most parameters are identifiable and the residuals are "
+      << (r.residual_analysis.computed && !r.residual_analysis.independent
+              ? "correlated with the inputs, accepted by identification.accept_correlated_residuals"
+              : "independent of the inputs")
+      << ".\n\n";
   } else {
     m << "**NOT USABLE** (identified.yaml says `usable: false`, and studies refuse it as a plant):\n\n";
     for (const std::string& why : r.unusable_reasons) m << "- " << why << "\n";
@@ -89,6 +93,27 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
     for (std::size_t i = 0; i < r.not_identifiable.size(); ++i) m << (i ? ", " : "") << r.not_identifiable[i];
     m << ". Their values are arbitrary and have no interval.\n";
   }
+  const IdentificationResult::InputDelay& d = r.input_delay;
+  m << "\n## Input delay\n\n";
+  if (!d.estimated) {
+    m << "Fixed at " << Sig(d.value) << " s (`identification.input_delay`): each command acts from its stamp + "
+      << Sig(d.value) << " s.\n";
+  } else {
+    m << "Estimated jointly with B: **d = " << Sig(1e3 * d.value, 5) << " ms**, std " << Sig(1e3 * d.std_error, 3)
+      << " ms, 95 % interval [" << Sig(1e3 * d.ci95[0], 5) << ", " << Sig(1e3 * d.ci95[1], 5) << "] ms"
+      << (d.at_bound ? " (on a bound of input_delay_bounds: one-sided)" : "") << "; bounds ["
+      << Sig(study.options.input_delay_bounds[0]) << ", " << Sig(study.options.input_delay_bounds[1]) << "] s.\n\n"
+      << "Correlation of d with B1..B6: ";
+    for (int i = 0; i < 6; ++i) m << (i ? ", " : "") << Sig(d.correlation[i], 3);
+    std::size_t best = 0;
+    for (std::size_t k = 0; k < d.grid_cost.size(); ++k) {
+      if (d.grid_cost[k] < d.grid_cost[best]) best = k;
+    }
+    m << ".\n\nSearch: a profile of the cost on " << d.grid.size() << " grid points (step " << Sig(1e3 * d.grid_step, 4)
+      << " ms; B refitted at each), least at " << (d.grid.empty() ? std::string("—") : Sig(1e3 * d.grid[best], 5))
+      << " ms, then Brent's method on the profile around it; " << d.fits << " fits of B, " << Sig(d.search_ms, 4)
+      << " ms.\n";
+  }
   m << "\n## Correlation\n\n|   |";
   for (int i = 0; i < 6; ++i) m << " " << kParameterNames[i] << " |";
   m << "\n|---|---|---|---|---|---|---|\n";
@@ -104,7 +129,8 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
   m << "\n- weights: u " << Sig(r.weights[0], 4) << ", omega " << Sig(r.weights[1], 4)
     << " (" << (study.options.weights ? "given" : "auto: 1 / robust noise scale") << ")\n"
     << "- noise std (robust, from the residuals): u " << Sig(r.noise_sigma[0], 3) << " m/s, omega "
-    << Sig(r.noise_sigma[1], 3) << " rad/s\n"
+    << Sig(r.noise_sigma[1], 3) << " rad/s; measurement noise (std of the residuals): u "
+    << Sig(r.residual_std[0], 3) << " m/s, omega " << Sig(r.residual_std[1], 3) << " rad/s\n"
     << "- Ceres: " << r.termination << " after " << r.iterations << " iterations (" << r.passes
     << " pass" << (r.passes > 1 ? "es" : "") << "), cost " << Sig(r.initial_cost, 4) << " -> "
     << Sig(r.final_cost, 6) << "; " << r.message << "\n"

@@ -151,6 +151,13 @@ bool IdentificationOptions::IsValid(std::string* error) const {
   if (!(max_condition > 1)) why << "max_condition must be > 1; ";
   if (!(min_fit_percent <= 100)) why << "min_fit_percent = " << min_fit_percent << " must be <= 100; ";
   if (residual_max_lag < 1) why << "residual_max_lag must be >= 1; ";
+  if (!(input_delay >= 0 && std::isfinite(input_delay))) why << "input_delay = " << input_delay << " must be >= 0; ";
+  if (!(input_delay_bounds[0] >= 0 && input_delay_bounds[0] < input_delay_bounds[1] &&
+        std::isfinite(input_delay_bounds[1])))
+    why << "input_delay_bounds [" << input_delay_bounds[0] << ", " << input_delay_bounds[1]
+        << "] must satisfy 0 <= min < max; ";
+  if (!(input_delay_step >= 0 && std::isfinite(input_delay_step)))
+    why << "input_delay_step = " << input_delay_step << " must be >= 0; ";
   if (!(function_tolerance >= 0 && gradient_tolerance >= 0 && parameter_tolerance >= 0))
     why << "tolerances must be >= 0; ";
   for (int i = 0; i < 6; ++i) {
@@ -263,9 +270,13 @@ StartingPoint EquationErrorStart(const std::vector<PlatformLog>& logs, const Ide
   return out;
 }
 
-OutputErrorFit FitOutputError(const std::vector<PlatformLog>& logs, const IdentificationData& data,
-                              const std::array<double, 6>& start, const IdentificationOptions& options,
-                              const IdentificationCallback& progress) {
+namespace {
+
+// The first pass's problem: weights 1/std(y) (unless given), a robust loss
+// only with an explicit scale; `floor` gets the least noise scales.
+OutputErrorSetup FirstPassSetup(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                                const std::array<double, 6>& start, const IdentificationOptions& options,
+                                std::array<double, 2>* floor) {
   OutputErrorSetup setup;
   setup.hold = options.input_hold;
   setup.max_step = options.max_step;
@@ -295,17 +306,30 @@ OutputErrorFit FitOutputError(const std::vector<PlatformLog>& logs, const Identi
   const double std_u = StdDev(all_u), std_w = StdDev(all_w);
   const double floor_u = std_u > 0 ? 1e-9 * std_u : 1e-12;
   const double floor_w = std_w > 0 ? 1e-9 * std_w : 1e-12;
+  *floor = {floor_u, floor_w};
+  const bool auto_scale = options.loss != LossType::kNone && !options.loss_scale.has_value();
+  setup.weights = options.weights ? *options.weights
+                                  : std::array<double, 2>{1.0 / std::max(std_u, floor_u),
+                                                          1.0 / std::max(std_w, floor_w)};
+  setup.loss = auto_scale ? LossType::kNone : options.loss;
+  if (options.loss_scale) setup.loss_scale = {*options.loss_scale, *options.loss_scale};
+  return setup;
+}
+
+}  // namespace
+
+OutputErrorFit FitOutputError(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                              const std::array<double, 6>& start, const IdentificationOptions& options,
+                              const IdentificationCallback& progress) {
+  std::array<double, 2> floor{};
+  OutputErrorSetup setup = FirstPassSetup(logs, data, start, options, &floor);
+  const double floor_u = floor[0], floor_w = floor[1];
   const bool auto_weights = !options.weights.has_value();
   const bool auto_scale = options.loss != LossType::kNone && !options.loss_scale.has_value();
   // Passes: with automatic weights or loss scale, the noise scale sigma_y
   // comes from the previous pass's residuals (robust MAD); passes repeat
   // until it settles (5 %), at most kMaxPasses.
   const bool adaptive = auto_weights || auto_scale;
-  setup.weights = options.weights ? *options.weights
-                                  : std::array<double, 2>{1.0 / std::max(std_u, floor_u),
-                                                          1.0 / std::max(std_w, floor_w)};
-  setup.loss = auto_scale ? LossType::kNone : options.loss;
-  if (options.loss_scale) setup.loss_scale = {*options.loss_scale, *options.loss_scale};
 
   OutputErrorFit out;
   OutputErrorSolution& solution = out.solution;
@@ -350,10 +374,235 @@ OutputErrorFit FitOutputError(const std::vector<PlatformLog>& logs, const Identi
   std::vector<double> ru, rw;
   EstimationResiduals(setup, solution.B, solution.x0, &ru, &rw);
   out.noise_sigma = {RobustScale(ru), RobustScale(rw)};
+  out.residual_std = {StdDev(ru), StdDev(rw)};
+  out.setup = setup;
   return out;
 }
 
-Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOptions& options) {
+void ShiftCommands(const std::vector<PlatformLog>& logs, double delay, std::vector<PlatformLog>* shifted) {
+  if (shifted->size() != logs.size()) *shifted = logs;
+  for (std::size_t l = 0; l < logs.size(); ++l) {
+    const CommandSeries& in = logs[l].command;
+    CommandSeries& out = (*shifted)[l].command;
+    if (!(delay > 0)) {
+      out = in;
+      continue;
+    }
+    // Before the first command arrives the platform has no input (as the
+    // simulation of plant.input_delay holds zeros until the first arrival).
+    const std::size_t n = in.size();
+    out.t.resize(n + 1);
+    out.u_ref.resize(n + 1);
+    out.omega_ref.resize(n + 1);
+    out.t[0] = in.t[0];
+    out.u_ref[0] = 0.0;
+    out.omega_ref[0] = 0.0;
+    for (std::size_t c = 0; c < n; ++c) {
+      out.t[c + 1] = in.t[c] + delay;
+      out.u_ref[c + 1] = in.u_ref[c];
+      out.omega_ref[c + 1] = in.omega_ref[c];
+    }
+  }
+}
+
+namespace {
+
+// The auto grid step: the median measurement interval, widened to at most
+// 100 intervals over the bounds.
+double DelayGridStep(const std::vector<PlatformLog>& logs, const IdentificationOptions& options) {
+  const double span = options.input_delay_bounds[1] - options.input_delay_bounds[0];
+  double step = options.input_delay_step;
+  if (!(step > 0)) {
+    std::vector<double> dt;
+    for (const PlatformLog& log : logs) {
+      for (std::size_t k = 1; k < log.size(); ++k) dt.push_back(log.t[k] - log.t[k - 1]);
+    }
+    step = std::max(Median(dt), span / 100.0);
+  }
+  return std::min(step, span);
+}
+
+}  // namespace
+
+DelayProfile ProfileInputDelay(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                               const std::array<double, 6>& start, const IdentificationOptions& options,
+                               const IdentificationCallback& progress) {
+  DelayProfile out;
+  const double lo = options.input_delay_bounds[0], hi = options.input_delay_bounds[1];
+  out.step = DelayGridStep(logs, options);
+  const int n = static_cast<int>(std::ceil((hi - lo) / out.step - 1e-9));
+  for (int i = 0; i <= n; ++i) out.grid.push_back(std::min(hi, lo + i * out.step));
+  std::vector<PlatformLog> work;
+  ShiftCommands(logs, out.grid.front(), &work);
+  std::array<double, 2> floor{};
+  OutputErrorSetup setup = FirstPassSetup(work, data, start, options, &floor);
+  setup.max_iterations = std::min(options.max_iterations, 10);
+  const std::array<double, 6> B0 = setup.B;
+  const std::vector<std::array<double, 2>> x00 = setup.x0;
+  double best = std::numeric_limits<double>::infinity();
+  std::string first_failure;
+  for (std::size_t i = 0; i < out.grid.size(); ++i) {
+    ShiftCommands(logs, out.grid[i], &work);
+    std::ostringstream stage;
+    stage << "input delay profile (d = " << Fmt(out.grid[i]) << " s, " << i + 1 << "/" << out.grid.size() << ")";
+    const std::string stage_name = stage.str();
+    setup.progress = [&](int iteration, double cost) {
+      if (progress) progress({stage_name, iteration, cost});
+    };
+    OutputErrorSolution solution = SolveOutputError(setup, /*compute_covariance=*/false);
+    ThrowIfCancelled();
+    ++out.fits;
+    out.iterations += solution.iterations;
+    const bool ok = !solution.failed && std::isfinite(solution.final_cost);
+    out.cost.push_back(ok ? solution.final_cost : std::numeric_limits<double>::infinity());
+    if (ok) {
+      // Warm start of the next point; a failed point restarts from the start.
+      setup.B = solution.B;
+      setup.x0 = solution.x0;
+      if (solution.final_cost < best) {
+        best = solution.final_cost;
+        out.best = i;
+        out.B = solution.B;
+      }
+    } else {
+      if (first_failure.empty()) first_failure = "(" + solution.termination + "): " + solution.message;
+      setup.B = B0;
+      setup.x0 = x00;
+    }
+  }
+  if (!std::isfinite(best)) {
+    throw IdentificationError("Ceres failed in output error at every point of the input-delay profile " +
+                              first_failure);
+  }
+  return out;
+}
+
+DelayRefinement RefineInputDelay(const std::vector<PlatformLog>& logs, const OutputErrorFit& fit, double d0,
+                                 double step, const IdentificationOptions& options,
+                                 const IdentificationCallback& progress) {
+  DelayRefinement out;
+  const double lo = options.input_delay_bounds[0], hi = options.input_delay_bounds[1];
+  std::vector<PlatformLog> work;
+  ShiftCommands(logs, d0, &work);
+  OutputErrorSetup setup = fit.setup;
+  for (std::size_t l = 0; l < logs.size(); ++l) setup.logs[l] = &work[l];
+  setup.B = fit.solution.B;
+  setup.x0 = fit.solution.x0;
+  std::string stage_name = "input delay refinement";
+  setup.progress = [&](int iteration, double cost) {
+    if (progress) progress({stage_name, iteration, cost});
+  };
+  // The profile cost at d, warm-started from the best point so far.
+  std::array<double, 6> best_B = setup.B;
+  std::vector<std::array<double, 2>> best_x0 = setup.x0;
+  double best_d = d0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  auto profile = [&](double d) {
+    ShiftCommands(logs, d, &work);
+    setup.B = best_B;
+    setup.x0 = best_x0;
+    const OutputErrorSolution s = SolveOutputError(setup, /*compute_covariance=*/false);
+    ThrowIfCancelled();
+    ++out.fits;
+    out.iterations += s.iterations;
+    const double cost = !s.failed && std::isfinite(s.final_cost) ? s.final_cost : std::numeric_limits<double>::infinity();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_d = d;
+      best_B = s.B;
+      best_x0 = s.x0;
+    }
+    return cost;
+  };
+  const double f0 = profile(d0);
+  (void)f0;
+  // Brent's method (Brent 1973, ch. 5: golden section with parabolic
+  // steps) on [a, b], the grid intervals around d0. The cost is continuous
+  // but has a kink wherever a shifted command stamp crosses a measurement
+  // stamp; Brent needs no derivative, only a minimum inside the bracket.
+  double a = std::max(lo, d0 - step), b = std::min(hi, d0 + step);
+  constexpr double kGolden = 0.3819660112501051;
+  constexpr double kTolerance = 1e-5;  // s
+  double x = d0, w = d0, v = d0;
+  double fx = best_cost, fw = fx, fv = fx;
+  double e = 0.0, dstep = 0.0;
+  for (int iteration = 0; iteration < 40; ++iteration) {
+    const double m = 0.5 * (a + b);
+    const double tol1 = kTolerance, tol2 = 2.0 * tol1;
+    if (std::abs(x - m) <= tol2 - 0.5 * (b - a)) break;
+    bool golden = true;
+    if (std::abs(e) > tol1) {
+      double r = (x - w) * (fx - fv);
+      double q = (x - v) * (fx - fw);
+      double p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0) p = -p;
+      q = std::abs(q);
+      const double e_old = e;
+      e = dstep;
+      if (std::abs(p) < std::abs(0.5 * q * e_old) && p > q * (a - x) && p < q * (b - x)) {
+        dstep = p / q;
+        const double u = x + dstep;
+        if (u - a < tol2 || b - u < tol2) dstep = x < m ? tol1 : -tol1;
+        golden = false;
+      }
+    }
+    if (golden) {
+      e = (x < m ? b : a) - x;
+      dstep = kGolden * e;
+    }
+    const double u = std::abs(dstep) >= tol1 ? x + dstep : x + (dstep > 0 ? tol1 : -tol1);
+    const double fu = profile(u);
+    if (fu <= fx) {
+      if (u < x) b = x;
+      else a = x;
+      v = w; fv = fw;
+      w = x; fw = fx;
+      x = u; fx = fu;
+    } else {
+      if (u < x) a = u;
+      else b = u;
+      if (fu <= fw || w == x) {
+        v = w; fv = fw;
+        w = u; fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u; fv = fu;
+      }
+    }
+  }
+  // A bound that closes the bracket is a candidate itself (Brent never
+  // evaluates the ends): a latency-free log has its minimum at d = 0.
+  if (d0 - step <= lo && best_d != lo) profile(lo);
+  if (d0 + step >= hi && best_d != hi) profile(hi);
+
+  // The fit at the chosen d, with the covariance of B, and the column of d.
+  stage_name = "input delay (final fit)";
+  ShiftCommands(logs, best_d, &work);
+  setup.B = best_B;
+  setup.x0 = best_x0;
+  out.solution = SolveOutputError(setup, /*compute_covariance=*/true);
+  ThrowIfCancelled();
+  ++out.fits;
+  out.iterations += out.solution.iterations;
+  if (out.solution.failed) {
+    throw IdentificationError("Ceres failed in the final fit at input delay " + Fmt(best_d) + " s (" +
+                              out.solution.termination + "): " + out.solution.message);
+  }
+  out.delay = best_d;
+  // Central difference over +-h: the residuals are piecewise smooth in d
+  // (kinks where a shifted command crosses a measurement, 50 ms apart per
+  // residual for 20-Hz commands), so h = 0.5 ms averages at most one kink.
+  const double h = 5e-4;
+  ShiftCommands(logs, best_d + h, &work);
+  const Eigen::VectorXd plus = OutputErrorResiduals(setup, out.solution.B, out.solution.x0);
+  ShiftCommands(logs, best_d - h, &work);
+  const Eigen::VectorXd minus = OutputErrorResiduals(setup, out.solution.B, out.solution.x0);
+  out.delay_column = (plus - minus) / (2.0 * h);
+  return out;
+}
+
+Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOptions& options,
+                               const Eigen::VectorXd* delay_column, double delay) {
   const OutputErrorSolution& solution = fit.solution;
   const std::array<double, 6>& B = solution.B;
   Uncertainty out;
@@ -415,7 +664,46 @@ Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOp
   }
 
   // Covariance from Ceres, scaled by the residual variance (the weights make
-  // it ~1 when they match the noise).
+  // it ~1 when they match the noise). With an estimated input delay, the
+  // joint covariance of (B, x0, d) from the Jacobian with d's column
+  // appended (the same (J^T J)^-1 Ceres computes, one column more), so
+  // that B's intervals include what d's uncertainty costs them.
+  Eigen::Matrix<double, 6, 6> cov = solution.covariance;
+  out.input_delay.estimated = delay_column != nullptr;
+  out.input_delay.value = delay;
+  for (int i = 0; i < 6; ++i) out.input_delay.correlation[i] = kNaN;
+  out.input_delay.std_error = delay_column ? kNaN : 0.0;
+  out.input_delay.ci95 = delay_column ? std::array<double, 2>{kNaN, kNaN} : std::array<double, 2>{delay, delay};
+  double var_d = 0.0;
+  Eigen::Matrix<double, 6, 1> cov_dB = Eigen::Matrix<double, 6, 1>::Zero();
+  bool delay_ok = false;
+  if (delay_column && delay_column->size() == J.rows() && delay_column->allFinite() && p > 0) {
+    Eigen::MatrixXd Jd(J.rows(), p + 1);
+    Jd << J, *delay_column;
+    const double norm_d = delay_column->norm();
+    double strongest = 0.0;
+    for (int c = 0; c < p; ++c) strongest = std::max(strongest, J.col(c).norm());
+    // d's effect: a 10 ms change against the strongest parameter's unit change.
+    if (norm_d * 0.01 > kNegligibleEffect * strongest) {
+      const Eigen::MatrixXd JtJ = Jd.transpose() * Jd;
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(JtJ);
+      const Eigen::VectorXd lambda = eig.eigenvalues();
+      const double lmax = lambda.maxCoeff();
+      Eigen::VectorXd inv = Eigen::VectorXd::Zero(lambda.size());
+      for (int k = 0; k < lambda.size(); ++k) inv[k] = lambda[k] > 1e-14 * lmax ? 1.0 / lambda[k] : 0.0;
+      Eigen::MatrixXd C = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+      C = (0.5 * (C + C.transpose())).eval();  // exactly symmetric
+      if (C.allFinite() && C(p, p) > 0) {
+        delay_ok = true;
+        for (int a = 0; a < nb; ++a) {
+          for (int b = 0; b < nb; ++b) cov(solution.free_B[a], solution.free_B[b]) = C(a, b);
+          cov_dB[solution.free_B[a]] = C(a, p);
+        }
+        var_d = C(p, p);
+      }
+    }
+    if (!delay_ok) out.notes.push_back("the input delay is not determined by these logs (the outputs do not change with it)");
+  }
   out.residual_variance = solution.residual_variance;
   out.covariance_ok = solution.covariance_ok;
   out.covariance_message = solution.covariance_message;
@@ -441,7 +729,7 @@ Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOp
       out.not_identifiable.push_back(kParameterNames[i]);
       continue;
     }
-    const double var = out.residual_variance * solution.covariance(i, i);
+    const double var = out.residual_variance * cov(i, i);
     out.std_error[i] = var >= 0 ? std::sqrt(var) : kNaN;
     if (!out.at_bound[i]) {
       out.ci95[i] = {B[i] - kZ95 * out.std_error[i], B[i] + kZ95 * out.std_error[i]};
@@ -454,9 +742,25 @@ Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOp
   for (int i = 0; i < 6; ++i) {
     for (int j = 0; j < 6; ++j) {
       if (!estimated(i) || !estimated(j)) continue;
-      const double d = std::sqrt(solution.covariance(i, i) * solution.covariance(j, j));
-      out.correlation[i][j] = d > 0 ? solution.covariance(i, j) / d : kNaN;
-      out.covariance[i][j] = out.residual_variance * solution.covariance(i, j);
+      const double d = std::sqrt(cov(i, i) * cov(j, j));
+      out.correlation[i][j] = d > 0 ? cov(i, j) / d : kNaN;
+      out.covariance[i][j] = out.residual_variance * cov(i, j);
+    }
+  }
+  if (delay_ok) {
+    IdentificationResult::InputDelay& d = out.input_delay;
+    d.covariance_ok = solution.covariance_ok;
+    d.variance = out.residual_variance * var_d;
+    d.std_error = std::sqrt(d.variance);
+    const double lo = options.input_delay_bounds[0], hi = options.input_delay_bounds[1];
+    d.at_bound = delay - lo <= 1e-9 || hi - delay <= 1e-9;
+    // The normal interval, clipped to the bounds (one-sided at a bound).
+    d.ci95 = {std::max(lo, delay - kZ95 * d.std_error), std::min(hi, delay + kZ95 * d.std_error)};
+    for (int i = 0; i < 6; ++i) {
+      if (!estimated(i)) continue;
+      d.covariance_B[i] = out.residual_variance * cov_dB[i];
+      const double s = std::sqrt(cov(i, i) * var_d);
+      d.correlation[i] = s > 0 ? cov_dB[i] / s : kNaN;
     }
   }
   if (!out.not_identifiable.empty()) {
@@ -532,7 +836,7 @@ ResidualAnalysis AnalyseFitResiduals(const std::vector<PlatformLog>& logs, const
 }
 
 Acceptance Accept(double fit_u, double fit_omega, bool fit_on_validation, std::size_t not_identifiable, int free_b,
-                  const IdentificationOptions& options) {
+                  const IdentificationOptions& options, const ResidualAnalysis& residuals) {
   // A model that does not reproduce the validation data, or whose parameters
   // the data do not determine, must not become a plant.
   Acceptance out;
@@ -549,6 +853,27 @@ Acceptance Accept(double fit_u, double fit_omega, bool fit_on_validation, std::s
   if (free_b > 0 && 2 * static_cast<int>(not_identifiable) > free_b) {
     out.reasons.push_back(std::to_string(not_identifiable) + " of the " + std::to_string(free_b) +
                           " free parameters are not identifiable");
+  }
+  // Residuals that follow the inputs mean the model misses how the inputs
+  // act (a delay, a wrong time base, unmodelled dynamics): its B are biased
+  // however good the fit looks.
+  if (residuals.computed && !residuals.independent_joint) {
+    std::string which;
+    for (const auto& row : residuals.cross) {
+      for (const CorrelationCurve& c : row) {
+        if (!c.joint_pass)
+          which += (which.empty() ? "" : ", ") + c.name + " (joint test S = " + Fmt(c.joint_statistic) +
+                   " above the 99 % limit " + Fmt(c.joint_limit) + " of chi^2(" + std::to_string(c.joint_dof) + "); " +
+                   std::to_string(c.outside) + " of " + std::to_string(c.lags.size()) + " lags beyond the 99 % band)";
+      }
+    }
+    const std::string what = "the residuals are correlated with the inputs: " + which;
+    if (options.accept_correlated_residuals) {
+      out.notes.push_back(what + "; accepted because identification.accept_correlated_residuals is true");
+    } else {
+      out.reasons.push_back(what + " (a timing or model error: try input_delay: estimate, or set "
+                                   "identification.accept_correlated_residuals: true to accept the model anyway)");
+    }
   }
   out.usable = out.reasons.empty();
   return out;
@@ -567,16 +892,54 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
     result.notes.insert(result.notes.end(), notes.begin(), notes.end());
   };
 
-  const internal::StartingPoint start = internal::EquationErrorStart(logs, data, options);
+  // The input delay: the logs with the commands shifted by d, at the fixed
+  // value, or (estimated) from the profile's best grid point, refined after
+  // the output-error passes have set the weights.
+  const bool estimate_delay = options.estimate_input_delay;
+  std::vector<PlatformLog> shifted;
+  internal::ShiftCommands(logs, estimate_delay ? options.input_delay_bounds[0] : options.input_delay, &shifted);
+
+  const internal::StartingPoint start = internal::EquationErrorStart(shifted, data, options);
   result.equation_error = start.equation_error;
   result.start_from_equation_error = start.from_equation_error;
   result.start = start.B;
   add_notes(start.notes);
 
-  const internal::OutputErrorFit fit = internal::FitOutputError(logs, data, start.B, options, progress);
+  std::array<double, 6> fit_start = start.B;
+  double delay = options.input_delay;
+  internal::DelayProfile profile;
+  const auto search_t0 = std::chrono::steady_clock::now();
+  if (estimate_delay) {
+    profile = internal::ProfileInputDelay(logs, data, start.B, options, progress);
+    delay = profile.grid[profile.best];
+    fit_start = profile.B;
+    internal::ShiftCommands(logs, delay, &shifted);
+  }
+
+  internal::OutputErrorFit fit = internal::FitOutputError(shifted, data, fit_start, options, progress);
+  internal::DelayRefinement refinement;
+  if (estimate_delay) {
+    refinement = internal::RefineInputDelay(logs, fit, delay, profile.step, options, progress);
+    delay = refinement.delay;
+    internal::ShiftCommands(logs, delay, &shifted);
+    fit.solution = refinement.solution;
+    fit.iterations += refinement.iterations;
+    // The noise figures at the final d.
+    std::vector<double> ru, rw;
+    for (std::size_t l = 0; l < shifted.size(); ++l) fit.setup.logs[l] = &shifted[l];
+    EstimationResiduals(fit.setup, fit.solution.B, fit.solution.x0, &ru, &rw);
+    fit.noise_sigma = {RobustScale(ru), RobustScale(rw)};
+    fit.residual_std = {StdDev(ru), StdDev(rw)};
+    result.input_delay.grid = profile.grid;
+    result.input_delay.grid_cost = profile.cost;
+    result.input_delay.grid_step = profile.step;
+    result.input_delay.fits = profile.fits + refinement.fits;
+    result.input_delay.search_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - search_t0).count();
+  }
   const internal::OutputErrorSolution& solution = fit.solution;
   result.passes = fit.passes;
-  result.iterations = fit.iterations;
+  result.iterations = fit.iterations + profile.iterations;
   result.B = solution.B;
   result.initial_cost = solution.initial_cost;
   result.final_cost = solution.final_cost;
@@ -586,9 +949,26 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
   result.weights = fit.weights;
   result.loss_scale = fit.loss_scale;
   result.noise_sigma = fit.noise_sigma;
+  result.residual_std = fit.residual_std;
   add_notes(fit.notes);
 
-  internal::Uncertainty u = internal::AnalyseUncertainty(fit, options);
+  internal::Uncertainty u = internal::AnalyseUncertainty(
+      fit, options, estimate_delay ? &refinement.delay_column : nullptr, delay);
+  {
+    // The search's record, then the uncertainty's figures.
+    IdentificationResult::InputDelay d = u.input_delay;
+    d.grid = std::move(result.input_delay.grid);
+    d.grid_cost = std::move(result.input_delay.grid_cost);
+    d.grid_step = result.input_delay.grid_step;
+    d.fits = result.input_delay.fits;
+    d.search_ms = result.input_delay.search_ms;
+    result.input_delay = std::move(d);
+  }
+  if (estimate_delay && result.input_delay.at_bound) {
+    add_notes({"the input delay " + Fmt(delay) + " s is on a bound of input_delay_bounds [" +
+               Fmt(options.input_delay_bounds[0]) + ", " + Fmt(options.input_delay_bounds[1]) +
+               "] s; its interval is one-sided"});
+  }
   result.identifiable = u.identifiable;
   result.std_error = u.std_error;
   result.ci95 = u.ci95;
@@ -605,17 +985,19 @@ IdentificationResult IdentifyPlatform(const std::vector<PlatformLog>& logs,
   result.residual_variance = u.residual_variance;
   add_notes(u.notes);
 
-  internal::ValidationFit validation = internal::ValidateFit(logs, data, result.B, solution.x0, options);
+  internal::ValidationFit validation = internal::ValidateFit(shifted, data, result.B, solution.x0, options);
   result.logs = std::move(validation.logs);
   result.fit_on_validation = validation.fit_on_validation;
   result.fit_u = validation.fit_u;
   result.fit_omega = validation.fit_omega;
   add_notes(validation.notes);
 
-  result.residual_analysis = internal::AnalyseFitResiduals(logs, result.logs, options);
+  result.residual_analysis = internal::AnalyseFitResiduals(shifted, result.logs, options);
 
   internal::Acceptance acceptance = internal::Accept(result.fit_u, result.fit_omega, result.fit_on_validation,
-                                                     result.not_identifiable.size(), data.free_b, options);
+                                                     result.not_identifiable.size(), data.free_b, options,
+                                                     result.residual_analysis);
+  add_notes(acceptance.notes);
   result.usable = acceptance.usable;
   result.unusable_reasons = std::move(acceptance.reasons);
   result.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "cleggtune/ident/identification.h"
 #include "ident/output_error_fit.h"
 
@@ -63,6 +65,10 @@ struct OutputErrorFit {
   std::array<double, 2> weights{};      // w_u, w_omega of the last pass
   std::array<double, 2> loss_scale{};   // c_u, c_omega of the last pass (0 without a loss)
   std::array<double, 2> noise_sigma{};  // robust (MAD) std of the final estimation residuals
+  std::array<double, 2> residual_std{};  // plain std of the final estimation residuals
+  // The last pass's problem (weights, loss, scales; its `logs` point into
+  // the vector the fit was given).
+  OutputErrorSetup setup;
   std::vector<std::string> notes;
 };
 
@@ -71,6 +77,43 @@ struct OutputErrorFit {
 OutputErrorFit FitOutputError(const std::vector<PlatformLog>& logs, const IdentificationData& data,
                               const std::array<double, 6>& start, const IdentificationOptions& options,
                               const IdentificationCallback& progress = {});
+
+// The logs with every command stamp moved by `delay` (s): command c acts
+// from t_c + delay, and (delay > 0) a zero command holds from the first
+// command's stamp until it arrives. `shifted` gets a copy of the logs on
+// the first call; later calls rewrite only the commands.
+void ShiftCommands(const std::vector<PlatformLog>& logs, double delay, std::vector<PlatformLog>* shifted);
+
+// The profile of the input delay: at every grid point d of
+// [input_delay_bounds] (step input_delay_step, or auto), B and x0 are fitted
+// with the first pass's weights (warm-started from the previous point, at
+// most 10 iterations: the profile locates the basin, the refinement the minimum) and the cost recorded.
+struct DelayProfile {
+  std::vector<double> grid, cost;
+  double step = 0.0;
+  std::size_t best = 0;        // index of the least cost
+  std::array<double, 6> B{};   // the fit at the best grid point
+  int fits = 0, iterations = 0;
+};
+DelayProfile ProfileInputDelay(const std::vector<PlatformLog>& logs, const IdentificationData& data,
+                               const std::array<double, 6>& start, const IdentificationOptions& options,
+                               const IdentificationCallback& progress = {});
+
+// The joint refinement of (B, d) from the best grid point: Brent's method
+// on the profile cost (B and x0 refitted with the final pass's weights and
+// loss at each d) over the grid intervals on either side of it, the bounds
+// themselves compared when they close the bracket; then the fit at the
+// chosen d with its covariance, and the Jacobian column of d (central
+// difference).
+struct DelayRefinement {
+  double delay = 0.0;
+  OutputErrorSolution solution;  // at `delay`, with the covariance of B (without d)
+  Eigen::VectorXd delay_column;  // d residuals / d delay at the solution
+  int fits = 0, iterations = 0;
+};
+DelayRefinement RefineInputDelay(const std::vector<PlatformLog>& logs, const OutputErrorFit& fit, double d0,
+                                 double step, const IdentificationOptions& options,
+                                 const IdentificationCallback& progress = {});
 
 struct Uncertainty {
   std::array<bool, 6> identifiable{};
@@ -88,10 +131,15 @@ struct Uncertainty {
   bool covariance_ok = false;
   std::string covariance_message;
   double residual_variance = 0.0;
+  IdentificationResult::InputDelay input_delay;  // std, interval, covariance with B (when estimated)
   std::vector<std::string> notes;
 };
 
-Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOptions& options);
+// With `delay_column` (the Jacobian column of an estimated input delay at
+// `delay`), the covariance is that of (B, x0, d) jointly and `input_delay`
+// is filled in.
+Uncertainty AnalyseUncertainty(const OutputErrorFit& fit, const IdentificationOptions& options,
+                               const Eigen::VectorXd* delay_column = nullptr, double delay = 0.0);
 
 struct ValidationFit {
   std::vector<LogFit> logs;  // IdentificationData::logs with x0, the simulation and fit % added
@@ -113,11 +161,14 @@ ResidualAnalysis AnalyseFitResiduals(const std::vector<PlatformLog>& logs, const
 struct Acceptance {
   bool usable = true;
   std::vector<std::string> reasons;  // why not, with the figures
+  std::vector<std::string> notes;    // accepted with an override
 };
 
-// Not usable when a fit % is below min_fit_percent (or undefined), or more
-// than half of the `free_b` free parameters are not identifiable.
+// Not usable when a fit % is below min_fit_percent (or undefined), when
+// more than half of the `free_b` free parameters are not identifiable, or
+// when the residuals are correlated with the inputs (unless
+// accept_correlated_residuals, which adds a note instead).
 Acceptance Accept(double fit_u, double fit_omega, bool fit_on_validation, std::size_t not_identifiable, int free_b,
-                  const IdentificationOptions& options);
+                  const IdentificationOptions& options, const ResidualAnalysis& residuals = {});
 
 }  // namespace cleggtune::internal

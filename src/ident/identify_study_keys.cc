@@ -204,6 +204,30 @@ struct IdentificationKeys {
              Key().Unit("%").In(Range::AtMost(100)).Doc("acceptance: the validation fit of each output must reach it"));
     a->Visit("residual_max_lag", &o.residual_max_lag,
              Key().In(Range::Closed(1, 1000)).Doc("lags of the residual whiteness and independence tests"));
+    a->Visit("accept_correlated_residuals", &o.accept_correlated_residuals,
+             Key().Doc("acceptance: residuals correlated with the inputs (a timing or model error) still give a usable model (with a note) instead of `usable: false`"));
+    std::optional<double> delay;
+    if (!o.estimate_input_delay) delay = o.input_delay;
+    if constexpr (kReads<Archive>) {
+      // Anything but a number must be the word.
+      if (const ConfigNode n = a->At("input_delay"); n.IsPresent() && n.IsScalar() && n.AsString() != "estimate") {
+        n.AsDouble(Range::NonNegative());
+      }
+    }
+    RefuseNull(a, "input_delay", "estimate or a number of seconds");
+    a->Visit("input_delay", &delay,
+             Key().NullAs("estimate").Unit("s").In(Range::NonNegative()).Doc(
+                 "delay between a command's stamp and its effect on the platform: estimate (jointly with B, within input_delay_bounds) or a fixed value"));
+    o.estimate_input_delay = !delay;
+    if (delay) o.input_delay = *delay;
+    a->Visit("input_delay_bounds", &o.input_delay_bounds,
+             Key().Unit("s").In(Range::NonNegative()).Doc("[min, max] of the estimated input delay"));
+    MapRule(a, [&]() -> std::string {
+      return o.input_delay_bounds[0] < o.input_delay_bounds[1] ? "" : "input_delay_bounds: min must be < max";
+    });
+    a->Visit("input_delay_step", &o.input_delay_step,
+             Key().Unit("s").In(Range::NonNegative()).Doc(
+                 "grid step of the input-delay profile; 0: the median measurement interval (at most 101 grid points)"));
   }
 };
 

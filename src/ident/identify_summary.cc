@@ -137,7 +137,39 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
       matrix.push_back(row);
     }
   }
+  // With an estimated input delay, the joint 7 x 7 covariance of (B1..B6, d).
+  const IdentificationResult::InputDelay& d = r.input_delay;
+  const bool joint = r.covariance_ok && d.estimated && d.covariance_ok;
+  if (joint) {
+    for (int i = 0; i < 6; ++i) matrix[static_cast<std::size_t>(i)].push_back(Number(d.covariance_B[i]));
+    json last = json::array();
+    for (int k = 0; k < 6; ++k) last.push_back(Number(d.covariance_B[k]));
+    last.push_back(Number(d.variance));
+    matrix.push_back(last);
+  }
   j["covariance"]["matrix"] = matrix;
+  j["covariance"]["parameters"] = joint ? json{"B1", "B2", "B3", "B4", "B5", "B6", "input_delay"}
+                                        : json{"B1", "B2", "B3", "B4", "B5", "B6"};
+  json delay = {{"estimated", d.estimated},
+                {"value", d.value},
+                {"std", Number(d.std_error)},
+                {"ci95", std::isfinite(d.ci95[0]) && std::isfinite(d.ci95[1]) ? json{d.ci95[0], d.ci95[1]} : json(nullptr)},
+                {"at_bound", d.at_bound}};
+  if (d.estimated) {
+    delay["bounds"] = {study.options.input_delay_bounds[0], study.options.input_delay_bounds[1]};
+    json corr = json::array();
+    for (int i = 0; i < 6; ++i) corr.push_back(Number(d.correlation[i]));
+    delay["correlation_B"] = corr;
+    delay["profile"] = {{"step", d.grid_step}, {"d", d.grid}, {"cost", json::array()}};
+    for (double c : d.grid_cost) delay["profile"]["cost"].push_back(Number(c));
+    delay["fits"] = d.fits;
+    delay["search_ms"] = d.search_ms;
+  }
+  j["input_delay"] = delay;
+  j["measurement_noise"] = {{"u_std", r.residual_std[0]},
+                            {"omega_std", r.residual_std[1]},
+                            {"u_sigma_robust", r.noise_sigma[0]},
+                            {"omega_sigma_robust", r.noise_sigma[1]}};
   j["identifiability"] = {{"singular_values", r.singular_values},
                           {"condition_number", Number(r.condition_number)},
                           {"max_condition", study.options.max_condition},
@@ -183,27 +215,54 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
   }
   if (!r.usable) {
     y << "# NOT USABLE: the fit failed the acceptance rule (identification.min_fit_percent,\n"
-      << "# identifiability): ";
+      << "# identifiability, residuals independent of the inputs): ";
     for (std::size_t i = 0; i < r.unusable_reasons.size(); ++i) y << (i ? "; " : "") << r.unusable_reasons[i];
     y << ".\n# Studies refuse a plant file marked `usable: false`.\n";
   }
   y << "usable: " << (r.usable ? "true" : "false") << "\n";
   y << "plant:\n  B: " << YamlList(r.B) << "\n";
+  // The delay the model was fitted with (estimated or fixed): a study that
+  // includes this plant simulates it.
+  y << "  input_delay: " << FormatNumber(r.input_delay.value) << "  # s, "
+    << (r.input_delay.estimated ? "estimated" : "fixed (identification.input_delay)") << "\n";
   y << "identification:\n"
     << "  study: " << yaml::QuoteString(study.name) << "\n"
     << "  std: [";
   for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (std::isfinite(r.std_error[i]) ? FormatNumber(r.std_error[i]) : "null");
   y << "]\n";
+  const IdentificationResult::InputDelay& d = r.input_delay;
+  if (d.estimated) {
+    y << "  input_delay: {std: " << (std::isfinite(d.std_error) ? FormatNumber(d.std_error) : "null") << ", ci95: ";
+    if (std::isfinite(d.ci95[0]) && std::isfinite(d.ci95[1]))
+      y << "[" << FormatNumber(d.ci95[0]) << ", " << FormatNumber(d.ci95[1]) << "]";
+    else
+      y << "null";
+    y << ", at_bound: " << (d.at_bound ? "true" : "false") << "}\n";
+  }
+  // Information: the closed loop's measurement noise is the study's
+  // noise.position_std (docs/identification.md), not these velocity figures.
+  y << "  # std of the u and omega residuals (m/s, rad/s): the odometry's velocity noise, for information;\n"
+    << "  # the closed loop's measurement noise is the study's noise.position_std (docs/identification.md)\n"
+    << "  measurement_noise: {u_std: " << FormatNumber(r.residual_std[0]) << ", omega_std: "
+    << FormatNumber(r.residual_std[1]) << "}\n";
   // The full covariance (a robust tuning recipe's plant_uncertainty.from reads it).
+  const bool joint = r.covariance_ok && d.estimated && d.covariance_ok;
   if (r.covariance_ok) {
-    y << "  # Covariance of B1..B6 (row i, column j: cov(Bi, Bj), SI units squared): the output-error fit's,\n"
+    y << "  # Covariance of B1..B6" << (joint ? " and input_delay (7th row and column, s)" : "")
+      << " (row i, column j: cov(Bi, Bj), SI units squared): the output-error fit's,\n"
       << "  # scaled by the residual variance. Rows and columns of fixed parameters (known exactly) and of\n"
       << "  # parameters that are not identifiable (the data say nothing about them) are zero.\n"
       << "  covariance:\n";
     for (int i = 0; i < 6; ++i) {
       y << "    - [";
       for (int j = 0; j < 6; ++j) y << (j ? ", " : "") << FormatNumber(r.covariance[i][j]);
+      if (joint) y << ", " << FormatNumber(d.covariance_B[i]);
       y << "]\n";
+    }
+    if (joint) {
+      y << "    - [";
+      for (int j = 0; j < 6; ++j) y << FormatNumber(d.covariance_B[j]) << ", ";
+      y << FormatNumber(d.variance) << "]\n";
     }
   } else {
     y << "  covariance: null  # not available: " << r.covariance_message << "\n";

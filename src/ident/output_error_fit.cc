@@ -299,4 +299,26 @@ OutputErrorSolution SolveOutputError(const OutputErrorSetup& setup, bool compute
   return out;
 }
 
+Eigen::VectorXd OutputErrorResiduals(const OutputErrorSetup& setup, const std::array<double, 6>& B,
+                                     const std::vector<std::array<double, 2>>& x0) {
+  std::size_t m = 0;
+  for (std::size_t count : setup.counts) m += 2 * count;
+  Eigen::VectorXd out = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(m), std::nan(""));
+  std::size_t row = 0;
+  for (std::size_t l = 0; l < setup.logs.size(); ++l) {
+    const PlatformLog& log = *setup.logs[l];
+    const auto loss_u = MakeLoss(setup.loss, setup.loss_scale[0]);
+    const auto loss_w = MakeLoss(setup.loss, setup.loss_scale[1]);
+    SimulatePlatform<double, double>(B.data(), x0[l][0], x0[l][1], log, setup.counts[l], setup.hold, setup.max_step,
+                                     [&](std::size_t k, double u, double omega) {
+                                       out[static_cast<Eigen::Index>(row + 2 * k)] =
+                                           setup.weights[0] * Robustify(loss_u.get(), u - log.u[k]);
+                                       out[static_cast<Eigen::Index>(row + 2 * k + 1)] =
+                                           setup.weights[1] * Robustify(loss_w.get(), omega - log.omega[k]);
+                                     });
+    row += 2 * setup.counts[l];
+  }
+  return out;
+}
+
 }  // namespace cleggtune::internal

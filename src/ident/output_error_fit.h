@@ -74,4 +74,10 @@ struct OutputErrorSolution {
 // loss scales; never throws for numerical outcomes (see `failed`).
 OutputErrorSolution SolveOutputError(const OutputErrorSetup& setup, bool compute_covariance);
 
+// The weighted, robustified residuals of `setup` at (B, x0), in the order
+// of SolveOutputError's residuals and Jacobian rows (log by log, u then
+// omega at each estimation sample); NaN after a blow-up of the simulation.
+Eigen::VectorXd OutputErrorResiduals(const OutputErrorSetup& setup, const std::array<double, 6>& B,
+                                     const std::vector<std::array<double, 2>>& x0);
+
 }  // namespace cleggtune::internal

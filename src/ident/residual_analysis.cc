@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 namespace cleggtune {
 
 double ChiSquare99(int dof) {
@@ -123,6 +125,11 @@ ResidualAnalysis AnalyseResiduals(const std::vector<ResidualSegment>& segments, 
     r_e[y] = PooledCorrelation(e[y], e[y], max_lag, /*one_sided=*/false);
   }
   for (int u = 0; u < 2; ++u) r_in_full[u] = PooledCorrelation(in[u], in[u], max_lag, /*one_sided=*/false);
+  // The inputs' autocorrelation up to 3M for the joint test's covariance.
+  std::array<std::vector<double>, 2> r_in_long;
+  const int long_lag = std::min<int>(3 * max_lag, static_cast<int>(n) - 1);
+  for (int u = 0; u < 2; ++u) r_in_long[u] = PooledCorrelation(in[u], in[u], long_lag, /*one_sided=*/true);
+  out.independent_joint = true;
   const int allowed = AllowedOutside(2 * max_lag + 1);
   for (int y = 0; y < 2; ++y) {
     for (int u = 0; u < 2; ++u) {
@@ -138,6 +145,38 @@ ResidualAnalysis AnalyseResiduals(const std::vector<ResidualSegment>& segments, 
       c.limit = allowed;
       c.pass = c.outside <= allowed;
       out.independent = out.independent && c.pass;
+      // The joint test: T_jk = sum_m r_e(m) r_u(m + k - j).
+      const int L = 2 * max_lag + 1;
+      auto ru = [&](int lag) {
+        lag = std::abs(lag);
+        return lag < static_cast<int>(r_in_long[u].size()) ? r_in_long[u][static_cast<std::size_t>(lag)] : 0.0;
+      };
+      Eigen::MatrixXd T(L, L);
+      for (int j = 0; j < L; ++j) {
+        for (int k = 0; k < L; ++k) {
+          double t = 0.0;
+          for (int m = -max_lag; m <= max_lag; ++m) t += r_e[y][static_cast<std::size_t>(m + max_lag)] * ru(m + k - j);
+          T(j, k) = t;
+        }
+      }
+      T = (0.5 * (T + T.transpose())).eval();
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(T);
+      const Eigen::VectorXd lambda = eig.eigenvalues();
+      const double lmax = lambda.maxCoeff();
+      const Eigen::VectorXd rv = Eigen::Map<const Eigen::VectorXd>(c.r.data(), L);
+      const Eigen::VectorXd proj = eig.eigenvectors().transpose() * rv;
+      double s = 0.0;
+      int dof = 0;
+      for (int k = 0; k < L; ++k) {
+        if (!(lambda[k] > 1e-2 * lmax)) continue;
+        s += proj[k] * proj[k] / lambda[k];
+        ++dof;
+      }
+      c.joint_statistic = static_cast<double>(n) * s;
+      c.joint_dof = dof;
+      c.joint_limit = ChiSquare99(std::max(dof, 1));
+      c.joint_pass = dof == 0 || c.joint_statistic < c.joint_limit;
+      out.independent_joint = out.independent_joint && c.joint_pass;
     }
   }
   std::ostringstream v;
@@ -147,7 +186,11 @@ ResidualAnalysis AnalyseResiduals(const std::vector<ResidualSegment>& segments, 
     << " the inputs (lags beyond the 99 % bound:";
   for (int y = 0; y < 2; ++y)
     for (int u = 0; u < 2; ++u) v << (y + u ? ", " : " ") << out.cross[y][u].name << " " << out.cross[y][u].outside;
-  v << "; at most " << allowed << " allowed)";
+  v << "; at most " << allowed << " allowed; joint test S/limit:";
+  for (int y = 0; y < 2; ++y)
+    for (int u = 0; u < 2; ++u)
+      v << (y + u ? ", " : " ") << Fmt(out.cross[y][u].joint_statistic) << "/" << Fmt(out.cross[y][u].joint_limit);
+  v << ", " << (out.independent_joint ? "independent" : "CORRELATED") << ")";
   out.verdict = v.str();
   return out;
 }

@@ -53,7 +53,8 @@ TEST(IdentifyKeysDoc, ListsEveryKeyOnceWithTypeAndDoc) {
       "identification.max_step", "identification.max_iterations", "identification.function_tolerance",
       "identification.gradient_tolerance", "identification.parameter_tolerance", "identification.max_condition",
       "identification.reference_B", "identification.fail_if_unidentifiable", "identification.min_fit_percent",
-      "identification.residual_max_lag", "plots"};
+      "identification.residual_max_lag", "identification.accept_correlated_residuals",
+      "identification.input_delay", "identification.input_delay_bounds", "identification.input_delay_step", "plots"};
   EXPECT_EQ(Paths(rows), expected);
   for (const KeyDoc& r : rows) {
     EXPECT_FALSE(r.type.empty()) << r.path;

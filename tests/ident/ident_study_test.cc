@@ -351,9 +351,13 @@ TEST(IdentifyResults, IdentifiedYamlHoldsTheFullCovarianceThatARobustRecipeReads
   }
   Write(dir.path() / "identified.yaml", IdentifiedYaml(s, r));
   const YAML::Node y = YAML::LoadFile((dir.path() / "identified.yaml").string());
-  ASSERT_EQ(y["identification"]["covariance"].size(), 6u);
+  // The input delay is estimated by default: the covariance is 7 x 7.
+  ASSERT_TRUE(r.input_delay.estimated && r.input_delay.covariance_ok);
+  ASSERT_EQ(y["identification"]["covariance"].size(), 7u);
+  EXPECT_EQ(y["plant"]["input_delay"].as<double>(), r.input_delay.value);
   const json j = json::parse(IdentifySummaryJson(s, r));
   EXPECT_EQ(j["covariance"]["matrix"][2][3].get<double>(), r.covariance[2][3]);
+  EXPECT_EQ(j["covariance"]["matrix"][6][6].get<double>(), r.input_delay.variance);
 
   Write(dir.path() / "recipe.yaml", "robust: {plant_uncertainty: {from: identified.yaml}}\n");
   const tuning::TuningRecipe recipe = tuning::LoadTuningRecipe((dir.path() / "recipe.yaml").string());
@@ -365,6 +369,10 @@ TEST(IdentifyResults, IdentifiedYamlHoldsTheFullCovarianceThatARobustRecipeReads
     EXPECT_EQ((*u.mean)[i], r.B[i]);
     for (int k = 0; k < 6; ++k) EXPECT_EQ((*u.covariance)[6 * i + k], r.covariance[i][k]);
   }
+  ASSERT_TRUE(u.input_delay_mean && u.input_delay_covariance);
+  EXPECT_EQ(*u.input_delay_mean, r.input_delay.value);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ((*u.input_delay_covariance)[i], r.input_delay.covariance_B[i]);
+  EXPECT_EQ((*u.input_delay_covariance)[6], r.input_delay.variance);
   EXPECT_NE(u.source.find("identified.yaml"), std::string::npos);
 }
 

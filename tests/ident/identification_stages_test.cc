@@ -197,6 +197,7 @@ TEST(IdentificationStages, ComposedTheyAreIdentifyPlatform) {
   const std::vector<PlatformLog> logs = {GenerateExcitation(c).log};
   IdentificationOptions o;
   o.loss = LossType::kHuber;
+  o.estimate_input_delay = false;  // the stages of a fit at a given delay (input_delay_test.cc: estimated)
   const IdentificationResult whole = IdentifyPlatform(logs, o);
 
   const IdentificationData data = PrepareData(logs, o);

@@ -87,6 +87,23 @@ struct IdentificationOptions {
   double min_fit_percent = 50.0;
   // Lags of the residual analysis (MATLAB resid's default: 25).
   int residual_max_lag = 25;
+  // Acceptance: residuals correlated with the inputs (the residual
+  // analysis' cross-correlation test fails) make the model not usable
+  // unless this is set (then the model is usable with a note).
+  bool accept_correlated_residuals = false;
+
+  // Input delay d (s): the command stamped t_c acts on the platform from
+  // t_c + d. Estimated jointly with B (default) within the bounds, or held
+  // at `input_delay`. Estimation: a profile of the cost over a grid of d
+  // (B and x0 refitted at each point, warm-started), then Brent's method on
+  // the profile in the two grid intervals around the best point (each
+  // evaluation a refit of B), see docs/identification.md.
+  bool estimate_input_delay = true;
+  double input_delay = 0.0;                            // s, used when not estimated
+  std::array<double, 2> input_delay_bounds{0.0, 0.5};  // s, [min, max] of the estimate
+  // Grid step of the profile (s); 0: auto, the median measurement interval,
+  // widened so that the grid has at most 101 points.
+  double input_delay_step = 0.0;
 
   bool IsValid(std::string* error) const;
 };
@@ -154,6 +171,32 @@ struct IdentificationResult {
   // Whiteness of the residuals and their independence of the inputs, on
   // the data the fit is measured on.
   ResidualAnalysis residual_analysis;
+  // The input delay d (s) the model was fitted with: estimated (with its
+  // standard error, 95 % interval and correlations with B1..B6) or fixed.
+  struct InputDelay {
+    bool estimated = false;
+    double value = 0.0;
+    double std_error = 0.0;           // NaN when not determined; 0 when fixed
+    std::array<double, 2> ci95{};     // estimate +- 1.96 std (NaN when not determined)
+    bool at_bound = false;            // the estimate is on a bound of input_delay_bounds
+    std::array<double, 6> correlation{};  // with B1..B6 (NaN where unknown)
+    // cov(d, Bi) and var(d), SI units: the 7th row / column of the joint
+    // covariance of (B1..B6, d); zero where unknown.
+    std::array<double, 6> covariance_B{};
+    double variance = 0.0;
+    bool covariance_ok = false;
+    // The profile: grid points (s) and the cost at each (B refitted, first
+    // pass weights), and what the refinement did.
+    std::vector<double> grid, grid_cost;
+    double grid_step = 0.0;
+    int fits = 0;  // output-error fits of B the search took
+    double search_ms = 0.0;
+  } input_delay;
+  // Measurement noise: the std of the u and omega residuals of the final fit
+  // on the estimation data (plain, not robust; noise_sigma is the robust
+  // MAD scale), m/s and rad/s.
+  std::array<double, 2> residual_std{};
+
   // The acceptance rule (min_fit_percent, identifiability); when false,
   // `unusable_reasons` gives the figures.
   bool usable = true;

@@ -35,6 +35,16 @@ struct CorrelationCurve {
   double statistic = 0.0; // autocorrelation: Q; cross: lags outside
   double limit = 0.0;     // autocorrelation: chi^2_0.99(M); cross: AllowedOutside
   bool pass = true;       // white / independent at 99 %
+  // Cross-correlations only: the joint test of all 2M+1 lags, S = N r^T T^+ r
+  // with T the lags' covariance under independence (Bartlett:
+  // T_jk = sum_m r_e(m) r_u(m + k - j), m = -M..M), chi^2 with `joint_dof`
+  // (the rank of T kept: eigenvalues above 1e-2 of the largest) degrees of
+  // freedom. Unlike the count of lags beyond the band it does not take the
+  // clustered exceedances of a slowly varying input for many independent ones.
+  double joint_statistic = 0.0;
+  int joint_dof = 0;
+  double joint_limit = 0.0;  // chi^2_0.99(joint_dof)
+  bool joint_pass = true;
 };
 
 // One log's part: residuals of both outputs and the inputs at the same
@@ -52,7 +62,8 @@ struct ResidualAnalysis {
   std::array<CorrelationCurve, 2> autocorrelation;   // e_u, e_omega
   std::array<std::array<CorrelationCurve, 2>, 2> cross;  // [output][input]: e_u x u_ref, e_u x omega_ref, ...
   bool white = false;        // both autocorrelations pass
-  bool independent = false;  // all four cross-correlations pass
+  bool independent = false;  // all four cross-correlations pass (the lag count)
+  bool independent_joint = false;  // all four pass the joint test (the acceptance rule uses it)
   std::string verdict;       // one sentence for the report
 };
 

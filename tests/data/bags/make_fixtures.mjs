@@ -28,13 +28,17 @@
 // (receive time) of every message is its stamp plus a 1..4 ms latency.
 // Pose fields are constant (identity) to keep the fixtures small.
 //
-// Two runs:
+// Three runs:
 //   long  (20 s, 400 commands, 1000 odometry): Gaussian noise on u (std
 //         0.003 m/s) and omega (std 0.01 rad/s);
-//   short (2 s, 40 commands, 100 odometry): noise-free.
+//   short (2 s, 40 commands, 100 odometry): noise-free;
+//   latency (60 s, 1200 commands, 3000 odometry, the long run's noise): the
+//         commands act 72 ms after their stamps (input zero before the first
+//         arrives), for the input-delay estimate of `identify`.
 // Files (sizes in fixtures.json):
 //   long_zstd.mcap        zstd chunks, summary with statistics and chunk indexes
 //   long_nosummary.mcap   zstd chunks, no summary section, no indexes
+//   latency_72ms.mcap     the latency run, zstd chunks, summary
 //   long_be_stamped.mcap  big-endian CDR, commands geometry_msgs/msg/TwistStamped
 //                         (header stamp = the switch instant), zstd chunks
 //   short_plain.mcap      uncompressed chunks, summary
@@ -189,7 +193,9 @@ function rk4(x, ur, wr, dt, hmax) {
 }
 
 // Times are integer nanoseconds from T0 (exact), converted to s for the ODE.
-function makeRun({ seconds, noiseU, noiseW, seed }) {
+// delayNs > 0: the platform's input latency; command c acts from t_c + delayNs
+// (its stamp stays t_c), and the input is zero before the first one arrives.
+function makeRun({ seconds, noiseU, noiseW, seed, delayNs = 0 }) {
   const rand = mulberry32(seed);
   const commands = [];  // {t (ns from T0), u_ref, omega_ref}
   let level = 0.8;
@@ -206,21 +212,26 @@ function makeRun({ seconds, noiseU, noiseW, seed }) {
   }
   const odometry = [];  // {t (ns from T0), u, omega (noisy), u_true, omega_true}
   const cmdTimes = new Set(commands.map((c) => c.t));
+  if (delayNs > 0) for (const c of commands) cmdTimes.add(c.t + delayNs);
   for (let j = 0; 13_000_000 + j * 20_000_000 < seconds * 1e9; j++) {
     let t;
     do { t = 13_000_000 + j * 20_000_000 + Math.round((rand() - 0.5) * 4e6); } while (cmdTimes.has(t));
     odometry.push({ t });
   }
-  // Integrate across every command switch exactly.
+  // Integrate across every command switch exactly (with a latency, the
+  // switches are the arrivals, after a zero input until the first one).
+  const inputs = delayNs > 0
+    ? [{ t: 0, u_ref: 0, omega_ref: 0 }, ...commands.map((c) => ({ t: c.t + delayNs, u_ref: c.u_ref, omega_ref: c.omega_ref }))]
+    : commands;
   let x = [0, 0];
   let now = 0, ci = 0;
   for (const o of odometry) {
-    while (ci + 1 < commands.length && commands[ci + 1].t <= o.t) {
-      x = rk4(x, commands[ci].u_ref, commands[ci].omega_ref, (commands[ci + 1].t - now) * 1e-9, 2e-4);
-      now = commands[ci + 1].t;
+    while (ci + 1 < inputs.length && inputs[ci + 1].t <= o.t) {
+      x = rk4(x, inputs[ci].u_ref, inputs[ci].omega_ref, (inputs[ci + 1].t - now) * 1e-9, 2e-4);
+      now = inputs[ci + 1].t;
       ci++;
     }
-    x = rk4(x, commands[ci].u_ref, commands[ci].omega_ref, (o.t - now) * 1e-9, 2e-4);
+    x = rk4(x, inputs[ci].u_ref, inputs[ci].omega_ref, (o.t - now) * 1e-9, 2e-4);
     now = o.t;
     o.u_true = x[0];
     o.omega_true = x[1];
@@ -229,7 +240,7 @@ function makeRun({ seconds, noiseU, noiseW, seed }) {
   }
   // Receive latencies 1..4 ms (the MCAP log time / SQLite timestamp).
   for (const m of [...commands, ...odometry]) m.latency = 1_000_000 + Math.round(rand() * 3e6);
-  return { commands, odometry, seconds, noiseU, noiseW, seed };
+  return { commands, odometry, seconds, noiseU, noiseW, seed, delayNs };
 }
 
 const stamp = (ns) => ({ sec: Number(ns / 1_000_000_000n), nanosec: Number(ns % 1_000_000_000n) });
@@ -353,11 +364,15 @@ await lz4wasm.isLoaded;
 
 const long = makeRun({ seconds: 20, noiseU: 0.003, noiseW: 0.01, seed: 20240611 });
 const short = makeRun({ seconds: 2, noiseU: 0, noiseW: 0, seed: 7 });
+// A platform whose commands take effect 72 ms after their stamp (a typical
+// cmd_vel-to-motor latency), 60 s, the long run's noise.
+const latency = makeRun({ seconds: 60, noiseU: 0.003, noiseW: 0.01, seed: 20261222, delayNs: 72_000_000 });
 
 const longLe = encodeRun(long);
 await writeMcap("long_zstd.mcap", longLe, { compression: "zstd" });
 await writeMcap("long_nosummary.mcap", longLe, { compression: "zstd", summary: false });
 await writeMcap("long_be_stamped.mcap", encodeRun(long, { bigEndian: true, stamped: true }), { compression: "zstd" });
+await writeMcap("latency_72ms.mcap", encodeRun(latency), { compression: "zstd" });
 const shortLe = encodeRun(short);
 await writeMcap("short_plain.mcap", shortLe, {});
 const lz4Bytes = await writeMcap("short_lz4.mcap", shortLe, { compression: "lz4" });
@@ -393,6 +408,7 @@ writeFileSync("kitchen_sink.be.cdr", encode("cleggtune_test/msg/KitchenSink", si
 const size = (p) => statSync(p).size;
 const runJson = (run, full) => ({
   seconds: run.seconds, seed: run.seed, noise_std: { u: run.noiseU, omega: run.noiseW },
+  ...(run.delayNs > 0 ? { input_delay_ns: run.delayNs } : {}),
   commands: run.commands.length, odometry: run.odometry.length,
   first_command_ns: (T0_NS + BigInt(run.commands[0].t)).toString(),
   last_command_ns: (T0_NS + BigInt(run.commands.at(-1).t)).toString(),
@@ -407,13 +423,13 @@ const runJson = (run, full) => ({
   omega: (full ? run.odometry : run.odometry.slice(0, 5)).map((o) => o.omega),
   u_last: run.odometry.at(-1).u, omega_last: run.odometry.at(-1).omega,
 });
-const files = ["long_zstd.mcap", "long_nosummary.mcap", "long_be_stamped.mcap", "short_plain.mcap",
+const files = ["long_zstd.mcap", "long_nosummary.mcap", "long_be_stamped.mcap", "latency_72ms.mcap", "short_plain.mcap",
                "short_lz4.mcap", "short_sqlite/metadata.yaml", "short_sqlite/short_sqlite_0.db3",
                "short_truncated.mcap", "kitchen_sink.le.cdr", "kitchen_sink.be.cdr"];
 const manifest = {
   note: "written by make_fixtures.mjs; times in ns from t0_ns (the first command stamp)",
   B, t0_ns: T0_NS.toString(), odometry_offset_ns: 13000000, integration: "RK4 split at command switches, h <= 0.2 ms",
-  long: runJson(long, false), short: runJson(short, true),
+  long: runJson(long, false), short: runJson(short, true), latency: runJson(latency, false),
   truncated: { file: "short_truncated.mcap", bytes: cut, second_chunk_offset: chunkStarts[1] },
   kitchen_sink: { definition: DEFS["cleggtune_test/msg/KitchenSink"],
                   value: JSON.parse(JSON.stringify(sink, (k, v) => (typeof v === "bigint" ? v.toString() : v))) },
