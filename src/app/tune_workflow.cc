@@ -76,7 +76,7 @@ void CheckSameRobustness(const std::string& dir, const TuningStudy& t, const std
     throw ConfigError(dir + "/evaluations.csv", 0, "",
                       "the evaluations of this directory are on the nominal plant and the study's recipe is robust" +
                           again);
-  if (ReadText(samples_path) != PlantSamplesCsv(samples->B))
+  if (ReadText(samples_path) != PlantSamplesCsv(samples->B, samples->input_delay))
     throw ConfigError(samples_path, 0, "",
                       "the recipe's robust samples, seed or plant_uncertainty give other plant samples than those of "
                       "the evaluations" + again);
@@ -206,7 +206,7 @@ Resume PrepareResultsDirectory(OutputDirectory& out, const TuningStudy& t, const
   WriteFileAtomic(dir + "/recipe.yaml", ToYaml(t.recipe));
   // Before the first evaluation, so that a --resume of a killed session can
   // check what its evaluations were computed on.
-  if (samples) WriteFileAtomic(dir + "/plant_samples.csv", PlantSamplesCsv(samples->B));
+  if (samples) WriteFileAtomic(dir + "/plant_samples.csv", PlantSamplesCsv(samples->B, samples->input_delay));
   return resume;
 }
 

@@ -12,6 +12,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/csv.h"
@@ -106,6 +107,18 @@ void PlantUncertainty::Serialize(Archive* a) {
                                               "semi-definite)"));
   a->Visit("mean", &mean, Key().OmitDefault().Unit("SI units").Doc("the mean of B1..B6 (default: the scenario's B)"));
   a->Visit("scale", &scale, Key().In(Range::NonNegative()).Doc("multiplies every standard deviation"));
+  a->Visit("input_delay_mean", &input_delay_mean,
+           Key().OmitDefault().Unit("s").In(Range::NonNegative()).Doc(
+               "the mean of plant.input_delay drawn jointly with B (set by `from` when the identified.yaml estimated it)"));
+  a->Visit("input_delay_covariance", &input_delay_covariance,
+           Key().OmitDefault().Length(7).Doc(
+               "[cov(d, B1), ..., cov(d, B6), var(d)] of the input delay d (s) with B; with input_delay_mean"));
+  a->Check({"input_delay_covariance"}, [this]() -> std::string {
+    if (input_delay_covariance.has_value() != input_delay_mean.has_value())
+      return "input_delay_mean and input_delay_covariance go together";
+    if (input_delay_covariance && !((*input_delay_covariance)[6] >= 0)) return "var(d), the last entry, must be >= 0";
+    return "";
+  });
   a->Check({"from", "B_std", "covariance"}, [this]() -> std::string {
     const int given = (from ? 1 : 0) + (B_std ? 1 : 0) + (covariance ? 1 : 0);
     if (given == 1) return "";
@@ -158,11 +171,23 @@ void LoadUncertaintyFile(const yaml::ConfigNode& from_node, PlantUncertainty* u)
   std::array<double, 6> mean = B.AsDoubleArray<6>();
   if (!(mean[0] > 0 && mean[1] > 0)) B.Fail("B1 and B2 must be > 0");
   const std::vector<yaml::ConfigNode> rows = cov.Items();
-  if (rows.size() != 6) cov.Fail("expected 6 rows of 6 numbers, got " + std::to_string(rows.size()) + " rows");
-  std::vector<double> c;
-  for (const yaml::ConfigNode& row : rows) {
-    const std::vector<double> r = row.AsDoubles(6);
-    c.insert(c.end(), r.begin(), r.end());
+  // 7 x 7: B1..B6 and the estimated input delay (identify's 7th row and column).
+  const std::size_t n = rows.size();
+  if (n != 6 && n != 7)
+    cov.Fail("expected 6 rows of 6 numbers (7 of 7 with input_delay), got " + std::to_string(rows.size()) + " rows");
+  std::vector<double> c, delay_row;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::vector<double> r = rows[i].AsDoubles(n);
+    if (i < 6) c.insert(c.end(), r.begin(), r.begin() + 6);
+    if (n == 7 && i < 6) delay_row.push_back(r[6]);
+    if (i == 6) {
+      for (std::size_t j = 0; j < 6; ++j) {
+        if (std::abs(r[j] - delay_row[j]) > 1e-9 * std::max({std::abs(r[j]), std::abs(delay_row[j]), 1e-300}))
+          rows[i].Fail("the covariance is not symmetric (row 7, column " + std::to_string(j + 1) + ")");
+      }
+      if (!(r[6] >= 0)) rows[i].Fail("var(input_delay), the last entry, must be >= 0");
+      delay_row.push_back(r[6]);
+    }
   }
   std::array<double, 36> ca{};
   std::copy(c.begin(), c.end(), ca.begin());
@@ -172,6 +197,14 @@ void LoadUncertaintyFile(const yaml::ConfigNode& from_node, PlantUncertainty* u)
   u->covariance = c;
   u->mean = mean;
   u->source = path;
+  u->input_delay_mean.reset();
+  u->input_delay_covariance.reset();
+  if (n == 7) {
+    const yaml::ConfigNode d = doc["plant"]["input_delay"];
+    if (!d.IsPresent()) cov.Fail("a 7 x 7 covariance needs plant.input_delay in '" + path + "'");
+    u->input_delay_mean = d.AsDouble(Range::NonNegative());
+    u->input_delay_covariance = delay_row;
+  }
   if (const yaml::ConfigNode ident = doc["identification"]["identifiable"]; ident.IsPresent() && ident.IsSequence()) {
     std::string held;
     const std::vector<yaml::ConfigNode> items = ident.Items();
@@ -194,6 +227,26 @@ PlantSamples DrawPlantSamples(const RobustOptions& o, const PlatformB& scenario_
   for (int i = 0; i < 6; ++i) out.std[static_cast<std::size_t>(i)] = std::sqrt(std::max(0.0, sigma(i, i)));
   const Matrix6 A = SquareRoot(sigma);
   constexpr int kMaxDraws = 1000;
+  // The delay's conditional normal: gain = Sigma_BB^+ c (pseudo-inverse:
+  // zero rows of fixed or unidentifiable B), variance var(d) - c^T gain.
+  const bool delay = u.input_delay_mean && u.input_delay_covariance && u.input_delay_covariance->size() == 7;
+  Eigen::Matrix<double, 6, 1> gain = Eigen::Matrix<double, 6, 1>::Zero();
+  double sd_d = 0.0;
+  if (delay) {
+    Eigen::Matrix<double, 6, 1> c;
+    for (int i = 0; i < 6; ++i) c[i] = (*u.input_delay_covariance)[static_cast<std::size_t>(i)] * u.scale * u.scale;
+    const double var_d = (*u.input_delay_covariance)[6] * u.scale * u.scale;
+    const Eigen::SelfAdjointEigenSolver<Matrix6> eig(sigma);
+    const Eigen::Matrix<double, 6, 1> lambda = eig.eigenvalues();
+    const double lmax = std::max(lambda.maxCoeff(), 0.0);
+    Eigen::Matrix<double, 6, 1> inv = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int i = 0; i < 6; ++i) inv[i] = lambda[i] > 1e-12 * lmax ? 1.0 / lambda[i] : 0.0;
+    gain = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose() * c;
+    const double conditional = var_d - c.dot(gain);
+    if (conditional < -1e-9 * std::max(var_d, std::numeric_limits<double>::min()))
+      throw std::invalid_argument("robust.plant_uncertainty: the covariance of B and input_delay is not positive semi-definite");
+    sd_d = std::sqrt(std::max(0.0, conditional));
+  }
   for (int s = 0; s < o.samples; ++s) {
     std::uint64_t state = SplitMix64Hash(o.seed ^ SplitMix64Hash(static_cast<std::uint64_t>(s) + 1));
     PlatformB b{};
@@ -211,17 +264,36 @@ PlantSamples DrawPlantSamples(const RobustOptions& o, const PlatformB& scenario_
       ++out.redrawn;
     }
     out.B.push_back(b);
+    if (delay) {
+      // The delay from its normal conditional on this B, drawn after B from
+      // the same generator (so B is what a 6 x 6 covariance gives).
+      Eigen::Matrix<double, 6, 1> dB;
+      for (int i = 0; i < 6; ++i) dB[i] = b[static_cast<std::size_t>(i)] - out.mean[static_cast<std::size_t>(i)];
+      const double mean_d = *u.input_delay_mean + gain.dot(dB);
+      double d = -1.0;
+      for (int draw = 0; draw < kMaxDraws; ++draw) {
+        d = mean_d + sd_d * Normals(&state)[0];
+        if (d >= 0) break;
+        ++out.delay_redrawn;
+      }
+      out.input_delay.push_back(d >= 0 ? d : 0.0);
+    }
   }
   return out;
 }
 
-std::string PlantSamplesCsv(const std::vector<PlatformB>& samples) {
-  std::string s = "sample,B1,B2,B3,B4,B5,B6\n";
+std::string PlantSamplesCsv(const std::vector<PlatformB>& samples, const std::vector<double>& input_delay) {
+  const bool delays = !input_delay.empty() && input_delay.size() == samples.size();
+  std::string s = delays ? "sample,B1,B2,B3,B4,B5,B6,input_delay\n" : "sample,B1,B2,B3,B4,B5,B6\n";
   for (std::size_t i = 0; i < samples.size(); ++i) {
     s += std::to_string(i);
     for (double b : samples[i]) {
       s += ',';
       s += ShortestRoundTrip(b);
+    }
+    if (delays) {
+      s += ',';
+      s += ShortestRoundTrip(input_delay[i]);
     }
     s += "\n";
   }
@@ -236,6 +308,8 @@ std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path) {
   const std::vector<std::string> expected = {"sample", "B1", "B2", "B3", "B4", "B5", "B6"};
   if (csv.header.size() < expected.size() || !std::equal(expected.begin(), expected.end(), csv.header.begin()))
     throw ConfigError(path, 1, "", "expected the header sample,B1,B2,B3,B4,B5,B6");
+  // An 8th column: the samples' input delays (not part of the B returned).
+  const std::size_t fields = csv.header.size() == 8 && csv.header[7] == "input_delay" ? 8 : 7;
   std::vector<PlatformB> out;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     const std::vector<std::string>& cells = csv.rows[r];
@@ -254,8 +328,8 @@ std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path) {
         throw ConfigError(path, line, key, "must be > 0 (it divides eq. 9), got " + cell);
       if (k > 0 && k < 7) b[k - 1] = x;
     }
-    if (cells.size() != 7)
-      throw ConfigError(path, line, "", "expected 7 fields, got " + std::to_string(cells.size()));
+    if (cells.size() != fields)
+      throw ConfigError(path, line, "", "expected " + std::to_string(fields) + " fields, got " + std::to_string(cells.size()));
     out.push_back(b);
   }
   if (out.empty()) throw ConfigError(path, 0, "", "no plant sample");

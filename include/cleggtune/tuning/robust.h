@@ -63,6 +63,12 @@ struct PlantUncertainty {
   // The mean; unset: the scenario's plant.B.
   std::optional<std::array<double, 6>> mean;
   double scale = 1.0;  // multiplies every standard deviation
+  // The input delay drawn jointly with B (an identified.yaml whose
+  // covariance is 7 x 7, the delay estimated): its mean (s) and the 7th row
+  // of the covariance, [cov(d, B1), ..., cov(d, B6), var(d)]. Unset: every
+  // sample keeps the scenario's plant.input_delay.
+  std::optional<double> input_delay_mean;
+  std::optional<std::vector<double>> input_delay_covariance;
 
   std::string source;  // not a key: "B_std", "covariance" or the file `from` named
   std::vector<std::string> notes;  // not a key: e.g. parameters the file could not identify
@@ -91,6 +97,11 @@ struct RobustOptions {
 struct PlantSamples {
   std::vector<PlatformB> B;  // S samples, sample s drawn from its own generator
   int redrawn = 0;           // draws with B1 <= 0 or B2 <= 0, drawn again
+  // plant.input_delay of each sample (s), when the uncertainty has one
+  // (empty otherwise: the scenario's delay for all); draws below 0 are
+  // drawn again (the normal truncated at 0).
+  std::vector<double> input_delay;
+  int delay_redrawn = 0;
   PlatformB mean{};
   std::array<double, 6> std{};  // the standard deviations used (scale included)
 };
@@ -102,11 +113,19 @@ struct PlantSamples {
 // every platform and standard library, and sample s does not depend on S.
 // A draw with B1 <= 0 or B2 <= 0 is drawn again from the same generator;
 // throws std::invalid_argument after 1000 such draws for one sample.
+// With input_delay_mean and input_delay_covariance, the delay of sample s
+// is then drawn from the same generator, from its normal conditional on
+// the sample's B (mean mu_d + c^T Sigma_BB^+ (B - mu_B), variance
+// var(d) - c^T Sigma_BB^+ c, c = cov(B, d), all scaled by scale^2), so
+// that B and d are jointly normal and the B samples are those a 6 x 6
+// covariance gives; a delay below 0 is drawn again (at most 1000 times,
+// then 0).
 PlantSamples DrawPlantSamples(const RobustOptions& options, const PlatformB& scenario_B);
 
-// plant_samples.csv: "sample,B1,B2,B3,B4,B5,B6", samples 0 .. S-1, numbers
-// that read back to the same bits.
-std::string PlantSamplesCsv(const std::vector<PlatformB>& samples);
+// plant_samples.csv: "sample,B1,B2,B3,B4,B5,B6" (and ",input_delay" when
+// the samples have delays), samples 0 .. S-1, numbers that read back to the
+// same bits.
+std::string PlantSamplesCsv(const std::vector<PlatformB>& samples, const std::vector<double>& input_delay = {});
 // Throws std::runtime_error naming the file and line.
 std::vector<PlatformB> ReadPlantSamplesCsv(const std::string& path);
 
