@@ -23,5 +23,10 @@ identification:
   max_step: 0.0025                # s, RK4 step bound of the simulation
   max_iterations: 100
   max_condition: 1.0e8            # identifiability limit on the scaled Jacobian
+  # The log was written by `cleggtune excite` with no latency, so the delay is
+  # fixed at its known 0 (as reference_B states the known B): the committed B
+  # and covariance, which robust_paper draws from, stay those of a 6 x 6 fit.
+  # `input_delay: estimate` (the default) finds 0.14 ms, std 0.13 ms, on it.
+  input_delay: 0                  # s; or estimate (within input_delay_bounds)
   reference_B: [0.2604, 0.2509, -4.99e-4, 0.9965, 0.00263, 1.0768]   # the truth of the synthetic log
 plots: true

@@ -6,6 +6,7 @@
 // before anything is written.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -116,6 +117,15 @@ int RunIdentifyCommand(const IdentifyArgs& args) {
                      << result.ci95[i][0] << ", " << result.ci95[i][1] << "]";
       std::cout << "\n";
     }
+    const IdentificationResult::InputDelay& d = result.input_delay;
+    std::cout << std::setw(4) << "d" << std::setw(15) << std::setprecision(7) << d.value;
+    if (!d.estimated) std::cout << std::setw(13) << "fixed";
+    else if (!std::isfinite(d.std_error)) std::cout << std::setw(13) << "-" << "  not determined";
+    else std::cout << std::setw(13) << std::setprecision(3) << d.std_error << "  [" << std::setprecision(6) << d.ci95[0]
+                   << ", " << d.ci95[1] << "]" << (d.at_bound ? " (at a bound)" : "");
+    std::cout << "  input delay, s\n"
+              << "measurement noise (std of the residuals): u " << std::setprecision(3) << result.residual_std[0]
+              << " m/s, omega " << result.residual_std[1] << " rad/s\n";
     std::cout << "fit on " << (result.fit_on_validation ? "validation" : "estimation") << " data: u "
               << std::setprecision(4) << result.fit_u << " %, omega " << result.fit_omega << " %\n"
               << "wrote " << dir << "/\n";

@@ -59,9 +59,10 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
   if (r.usable) {
     m << "**Usable**: the validation fit of both outputs is at least min_fit_percent = "
       << Sig(study.options.min_fit_percent) << " %, most parameters are identifiable and the residuals are "
-      << (r.residual_analysis.computed && !r.residual_analysis.independent
+      << (!r.residual_analysis.computed ? "not tested (too few samples)"
+          : !r.residual_analysis.independent_joint
               ? "correlated with the inputs, accepted by identification.accept_correlated_residuals"
-              : "independent of the inputs")
+              : "independent of the inputs (joint test)")
       << ".\n\n";
   } else {
     m << "**NOT USABLE** (identified.yaml says `usable: false`, and studies refuse it as a plant):\n\n";
@@ -171,6 +172,9 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
       for (const CorrelationCurve& c : row) {
         m << "| " << c.name << " | lags beyond +-" << Sig(c.bound, 3) << " | " << c.outside << " | "
           << Sig(c.limit, 2) << " | " << c.outside << " | " << (c.pass ? "independent" : "**correlated**") << " |\n";
+        m << "| " << c.name << " | joint: S = N r^T T^+ r, " << c.joint_dof << " dof | " << Sig(c.joint_statistic, 4)
+          << " | " << Sig(c.joint_limit, 4) << " (chi^2) | — | " << (c.joint_pass ? "independent" : "**correlated**")
+          << " |\n";
       }
     }
     if (figure_note.empty()) m << "\n![residual correlations](resid.svg)\n";

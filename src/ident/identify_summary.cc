@@ -43,12 +43,21 @@ json CurveJson(const CorrelationCurve& c) {
 json ResidualJson(const ResidualAnalysis& a) {
   json j = {{"computed", a.computed}, {"samples", a.samples}, {"max_lag", a.max_lag},
             {"sample_interval", a.sample_interval}, {"confidence", kResidualConfidence},
-            {"white", a.white}, {"independent", a.independent}, {"verdict", a.verdict}};
+            {"white", a.white}, {"independent", a.independent}, {"independent_joint", a.independent_joint},
+            {"verdict", a.verdict}};
   if (a.computed) {
     j["autocorrelation"] = {CurveJson(a.autocorrelation[0]), CurveJson(a.autocorrelation[1])};
     j["cross_correlation"] = json::array();
-    for (int y = 0; y < 2; ++y)
-      for (int u = 0; u < 2; ++u) j["cross_correlation"].push_back(CurveJson(a.cross[y][u]));
+    for (int y = 0; y < 2; ++y) {
+      for (int u = 0; u < 2; ++u) {
+        json c = CurveJson(a.cross[y][u]);
+        c["joint_statistic"] = a.cross[y][u].joint_statistic;
+        c["joint_dof"] = a.cross[y][u].joint_dof;
+        c["joint_limit"] = a.cross[y][u].joint_limit;
+        c["joint_pass"] = a.cross[y][u].joint_pass;
+        j["cross_correlation"].push_back(c);
+      }
+    }
   }
   return j;
 }
@@ -241,10 +250,12 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
   }
   // Information: the closed loop's measurement noise is the study's
   // noise.position_std (docs/identification.md), not these velocity figures.
-  y << "  # std of the u and omega residuals (m/s, rad/s): the odometry's velocity noise, for information;\n"
-    << "  # the closed loop's measurement noise is the study's noise.position_std (docs/identification.md)\n"
+  y << "  # std of the u and omega residuals (m/s, rad/s; sigma_robust: 1.4826 MAD, outliers aside): the\n"
+    << "  # odometry's velocity noise, for information; the closed loop's measurement noise is the study's\n"
+    << "  # noise.position_std (docs/identification.md)\n"
     << "  measurement_noise: {u_std: " << FormatNumber(r.residual_std[0]) << ", omega_std: "
-    << FormatNumber(r.residual_std[1]) << "}\n";
+    << FormatNumber(r.residual_std[1]) << ", u_sigma_robust: " << FormatNumber(r.noise_sigma[0])
+    << ", omega_sigma_robust: " << FormatNumber(r.noise_sigma[1]) << "}\n";
   // The full covariance (a robust tuning recipe's plant_uncertainty.from reads it).
   const bool joint = r.covariance_ok && d.estimated && d.covariance_ok;
   if (r.covariance_ok) {

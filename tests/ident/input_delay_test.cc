@@ -6,6 +6,8 @@
 // noise); long_zstd.mcap and short_plain.mcap have no latency.
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -17,7 +19,9 @@
 #include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/ident_study.h"
 #include "cleggtune/ident/identification.h"
+#include "cleggtune/study/study_config.h"
 #include "test_util/expect_contains.h"
+#include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
@@ -224,6 +228,14 @@ TEST_F(LatencyBag, TheOutputsCarryTheDelayItsCovarianceAndTheMeasurementNoise) {
   EXPECT_EQ(y["identification"]["covariance"][6][6].as<double>(), r.input_delay.variance);
   EXPECT_EQ(y["identification"]["input_delay"]["std"].as<double>(), r.input_delay.std_error);
   EXPECT_EQ(y["identification"]["measurement_noise"]["u_std"].as<double>(), r.residual_std[0]);
+  // A study that includes the plant simulates the identified delay.
+  const std::filesystem::path dir = testing_util::FreshTestDirectory("cleggtune-input-delay");
+  std::ofstream(dir / "identified.yaml") << IdentifiedYaml(s, r);
+  std::ofstream(dir / "s.yaml") << "name: x\nplant: identified.yaml\n";
+  const StudyConfig study = LoadStudyConfig((dir / "s.yaml").string());
+  EXPECT_EQ(study.scenario.plant.input_delay, r.input_delay.value);
+  EXPECT_EQ(study.scenario.plant.B, r.B);
+  std::filesystem::remove_all(dir);
   const std::string report = IdentifyReport(s, r, "(no figure)");
   EXPECT_CONTAINS(report, "## Input delay");
   EXPECT_CONTAINS(report, "Estimated jointly with B: **d = 71.");
