@@ -30,4 +30,8 @@ identification:
   fail_if_unidentifiable: false
   min_fit_percent: 50  # %
   residual_max_lag: 25
+  accept_correlated_residuals: false
+  input_delay: 0  # s
+  input_delay_bounds: [0, 0.5]  # s
+  input_delay_step: 0  # s
 plots: true

@@ -1,12 +1,17 @@
 # Platform parameters B1..B6 (eq. 9, docs/model.md) identified by `cleggtune identify`
-# from study 'identify_platform' on 2026-12-16 (cleggtune 0.1.0).
+# from study 'identify_platform' on 2026-12-22 (cleggtune 0.1.0).
 # Use it in a study with `plant: path/to/identified.yaml` (or {include: ..., key: value}).
 usable: true
 plant:
   B: [0.2603100647459039, 0.2507550010375415, -0.0005110327386593449, 0.9965472456756024, 0.0006719776477073509, 1.0778201434291335]
+  input_delay: 0  # s, fixed (identification.input_delay)
 identification:
   study: identify_platform
   std: [0.00033399444682783027, 0.00010736258802305135, 0.00024021311018400577, 0.00040612151472207964, 0.0022369683462137913, 0.0007201735843738704]
+  # std of the u and omega residuals (m/s, rad/s; sigma_robust: 1.4826 MAD, outliers aside): the
+  # odometry's velocity noise, for information; the closed loop's measurement noise is the study's
+  # noise.position_std (docs/identification.md)
+  measurement_noise: {u_std: 0.02782420120812934, omega_std: 0.05050943272150449, u_sigma_robust: 0.003314463848734206, omega_sigma_robust: 0.006882528311778288}
   # Covariance of B1..B6 (row i, column j: cov(Bi, Bj), SI units squared): the output-error fit's,
   # scaled by the residual variance. Rows and columns of fixed parameters (known exactly) and of
   # parameters that are not identifiable (the data say nothing about them) are zero.
