@@ -173,7 +173,7 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
         m << "| " << c.name << " | lags beyond +-" << Sig(c.bound, 3) << " | " << c.outside << " | "
           << Sig(c.limit, 2) << " | " << c.outside << " | " << (c.pass ? "independent" : "**correlated**") << " |\n";
         m << "| " << c.name << " | joint: S = N r^T T^+ r, " << c.joint_dof << " dof | " << Sig(c.joint_statistic, 4)
-          << " | " << Sig(c.joint_limit, 4) << " (chi^2) | — | " << (c.joint_pass ? "independent" : "**correlated**")
+          << " | " << Sig(c.joint_limit, 4) << " (chi^2, 1 % over the 4 pairs) | — | " << (c.joint_pass ? "independent" : "**correlated**")
           << " |\n";
       }
     }

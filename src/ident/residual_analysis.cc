@@ -9,10 +9,14 @@
 namespace cleggtune {
 
 double ChiSquare99(int dof) {
+  // z = 2.326 is the one-sided 99 % point.
+  return ChiSquareQuantile(dof, 2.3263478740408408);
+}
+
+double ChiSquareQuantile(int dof, double z) {
   // Wilson & Hilferty (1931): (X / k)^(1/3) is ~ normal with mean
-  // 1 - 2 / (9k) and variance 2 / (9k); z = 2.326 is the one-sided 99 % point.
+  // 1 - 2 / (9k) and variance 2 / (9k).
   const double k = std::max(1, dof);
-  const double z = 2.3263478740408408;
   const double a = 2.0 / (9.0 * k);
   return k * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
 }
@@ -174,7 +178,7 @@ ResidualAnalysis AnalyseResiduals(const std::vector<ResidualSegment>& segments, 
       }
       c.joint_statistic = static_cast<double>(n) * s;
       c.joint_dof = dof;
-      c.joint_limit = ChiSquare99(std::max(dof, 1));
+      c.joint_limit = ChiSquareQuantile(std::max(dof, 1), kZJointFamily99);
       c.joint_pass = dof == 0 || c.joint_statistic < c.joint_limit;
       out.independent_joint = out.independent_joint && c.joint_pass;
     }

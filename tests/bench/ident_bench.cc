@@ -31,11 +31,14 @@ const PlatformLog& Log(double outlier_fraction) {
   return outlier_fraction > 0 ? outliers : clean;
 }
 
-// range(0): loss 0 none, 1 huber; range(1): 2 % outliers in the log.
+// range(0): loss 0 none, 1 huber; range(1): 2 % outliers in the log;
+// range(2): 1 estimates the input delay (the default), 0 fixes it at 0 (the
+// figures of docs/identification.md's Performance table).
 void BM_Identify60sAt100Hz(benchmark::State& state) {
   const PlatformLog& log = Log(state.range(1) ? 0.02 : 0.0);
   IdentificationOptions options;
   options.loss = state.range(0) ? LossType::kHuber : LossType::kNone;
+  options.estimate_input_delay = state.range(2) != 0;
   IdentificationResult r;
   for (auto _ : state) {
     r = IdentifyPlatform({log}, options);
@@ -52,10 +55,11 @@ void BM_Identify60sAt100Hz(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Identify60sAt100Hz)
-    ->ArgNames({"huber", "outliers"})
-    ->Args({0, 0})
-    ->Args({1, 0})
-    ->Args({1, 1})
+    ->ArgNames({"huber", "outliers", "delay"})
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({0, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Repetitions(7)
     ->ReportAggregatesOnly(true);

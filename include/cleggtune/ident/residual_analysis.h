@@ -43,7 +43,7 @@ struct CorrelationCurve {
   // clustered exceedances of a slowly varying input for many independent ones.
   double joint_statistic = 0.0;
   int joint_dof = 0;
-  double joint_limit = 0.0;  // chi^2_0.99(joint_dof)
+  double joint_limit = 0.0;  // chi^2 quantile 1 - 0.01/4 of joint_dof (family-wise 1 % over the 4 pairs)
   bool joint_pass = true;
 };
 
@@ -70,6 +70,12 @@ struct ResidualAnalysis {
 // Upper 99 % quantile of chi^2 with `dof` degrees of freedom (Wilson-Hilferty,
 // relative error < 0.5 % for dof >= 5).
 double ChiSquare99(int dof);
+// Upper quantile of chi^2(dof) at the one-sided normal quantile z (z = 2.326:
+// 99 %), Wilson-Hilferty.
+double ChiSquareQuantile(int dof, double z);
+// One-sided normal quantile of 1 - 0.01 / 4: the joint cross-correlation
+// tests of the four output-input pairs hold a family-wise 1 % (Bonferroni).
+inline constexpr double kZJointFamily99 = 2.8070337683438042;
 
 // Normalised correlation of a with b at lags -max_lag..max_lag (or
 // 0..max_lag when `one_sided`), pooled over the segments; returns R(0) of a
