@@ -87,7 +87,8 @@ SensitivityResult RunSensitivity(const StudyConfig& study, const SensitivityOpti
   std::vector<std::string> gains = options.gains;
   if (gains.empty()) {
     if (const ControllerTypeInfo* t = FindControllerType(c.type))
-      for (const TunableGain& g : t->tunable) gains.push_back(g.name);
+      for (const TunableGain& g : t->tunable)
+        if (!g.opt_in) gains.push_back(g.name);
   }
   for (const std::string& g : gains) {
     if (!c.HasKey(g)) throw std::invalid_argument("sensitivity: '" + g + "' is not a gain of " + c.name + " (" + c.type + ")");

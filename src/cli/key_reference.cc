@@ -56,7 +56,8 @@ KeySection ControllerSection() {
     }
     for (const TunableGain& g : t.tunable) {
       spaces << "| " << t.name << " | " << g.name << " | " << Number(g.min) << " | " << Number(g.max) << " | "
-             << (g.log_scale ? "log" : "linear") << (g.zero_case ? " (and 0)" : "") << " |\n";
+             << (g.log_scale ? "log" : "linear") << (g.zero_case ? " (and 0)" : "")
+             << (g.opt_in ? "; opt-in: searched only when a recipe names it" : "") << " |\n";
     }
   }
   s.outro = spaces.str();

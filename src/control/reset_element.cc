@@ -12,6 +12,9 @@ bool ResetElementParams::IsValid(std::string* error) const {
   if (!(pole >= 0) || !std::isfinite(pole)) why << "pole = " << pole << " must be >= 0 and finite (1/s); ";
   if (!(gamma >= -1 && gamma <= 1)) why << "gamma = " << gamma << " must be in [-1, 1]; ";
   if (window < 1) why << "reset_filter_window = " << window << " must be >= 1; ";
+  if (!(dwell >= 0) || !std::isfinite(dwell)) why << "reset_dwell = " << dwell << " must be >= 0 and finite (s); ";
+  if (!(deadband >= 0) || !std::isfinite(deadband))
+    why << "reset_deadband = " << deadband << " must be >= 0 and finite (m/s); ";
   const std::string s = why.str();
   if (s.empty()) return true;
   if (error) *error = s.substr(0, s.size() - 2);
@@ -27,6 +30,11 @@ ResetElement::ResetElement(const ResetElementParams& params, double sample_time)
     why << "reset element: sample time = " << sample_time << " must be > 0 and finite (s)";
     throw std::invalid_argument(why.str());
   }
+  // The dwell in whole samples: resets happen only at sample instants, so a
+  // dwell of D s forbids the next N_D - 1 samples. The 1e-9 keeps a dwell
+  // that is a multiple of Ts in decimal (0.05 s at Ts = 0.01 s: 5.000...01
+  // in binary) at that multiple.
+  if (params.dwell > 0) dwell_samples_ = static_cast<long>(std::ceil(params.dwell / sample_time - 1e-9));
   if (params.pole == 0.0) {
     a_ = 1.0;
     b_ = sample_time;
@@ -68,15 +76,23 @@ unsigned ResetElement::Step(ResetElementState& st, const TaskVector& e) const {
     for (long j = 0; j < count; ++j) sum += st.history[static_cast<std::size_t>(j)];
     st.dbar_prev = st.dbar;
     st.dbar = sum / static_cast<double>(count);
-    if (st.k >= 2) {
-      for (int i = 0; i < kTaskSize; ++i) {
-        if ((st.dbar_prev[i] > 0.0) != (st.dbar[i] > 0.0)) {
-          // gamma = 0 stores +0.0 (gamma * R would give -0.0 for R < 0).
-          st.value[i] = params_.gamma == 0.0 ? 0.0 : params_.gamma * st.value[i];
-          fired |= 1u << i;
-          ++st.resets;
-        }
-      }
+    // The side of each axis' dbar. With b = 0 it is the sign test of the
+    // plain rule (dbar > 0 against dbar <= 0), so side_{k-1} != side_k is
+    // exactly (dbar_{k-1} > 0) != (dbar_k > 0).
+    const double band = params_.deadband;
+    for (int i = 0; i < kTaskSize; ++i) {
+      const std::size_t a = static_cast<std::size_t>(i);
+      const double x = st.dbar[i];
+      const int was = st.side[a];
+      const int now = band == 0.0 ? (x > 0.0 ? 1 : -1) : (x > band ? 1 : (x < -band ? -1 : was));
+      st.side[a] = now;
+      if (st.k < 2 || was == 0 || now == was) continue;
+      if (st.last_reset[a] >= 0 && st.k - st.last_reset[a] < dwell_samples_) continue;  // within the dwell
+      // gamma = 0 stores +0.0 (gamma * R would give -0.0 for R < 0).
+      st.value[i] = params_.gamma == 0.0 ? 0.0 : params_.gamma * st.value[i];
+      st.last_reset[a] = st.k;
+      fired |= 1u << i;
+      ++st.resets;
     }
   }
   st.e_prev = e;

@@ -113,6 +113,19 @@ ControllerKey ResetFilterWindowKey() {
   return {"reset_filter_window", &ControllerConfig::reset_filter_window,
           Key().Unit("samples").In(Range::AtLeast(1)).Doc("moving-average window W of the error derivative that times the resets")};
 }
+// The reset rule's regularisation (reset_element.h). OmitDefault: a written
+// config of a law without it is the one written before the keys existed.
+ControllerKey ResetDwellKey() {
+  return {"reset_dwell", &ControllerConfig::reset_dwell,
+          Key().OmitDefault().Unit("s").In(Range::NonNegative()).Doc(
+              "least time between two resets of one axis (temporal regularisation); 0: none")};
+}
+ControllerKey ResetDeadbandKey() {
+  return {"reset_deadband", &ControllerConfig::reset_deadband,
+          Key().OmitDefault().Unit("m/s").In(Range::NonNegative()).Doc(
+              "an axis resets only when its filtered error derivative goes from beyond +b to beyond -b or back; 0: "
+              "the sign test")};
+}
 ControllerKey SigmaMinKey() {
   return {"sigma_min", &ControllerConfig::sigma_min,
           Key().In(Range::NonNegative()).Doc("below this singular value of J the damped pseudoinverse is used")};
@@ -137,5 +150,16 @@ TunableGain KclBounds() { return {"K_Cl", 0.0, 1.0, false, false}; }
 // surface is then SMC's), negative values reverse part of the state.
 TunableGain PoleBounds() { return {"pole", 0.05, 50.0, true, true}; }
 TunableGain GammaBounds() { return {"gamma", -0.5, 1.0, false, false}; }
+// The regularisation, opt-in (searched only when a recipe names it). The
+// dwell log-scaled over [0.02, 0.5] s (2 to 50 samples at Ts = 0.01 s: below
+// 2 samples it changes nothing, above 0.5 s the Clegg integral can no longer
+// follow the square's 10-s edges with its disturbance) plus 0. The deadband
+// over [1e-4, 0.1] m/s plus 0: dbar is the mean of W differences, so white
+// position noise of std sigma gives it a std of sqrt(2) sigma / (W Ts),
+// 5.7 mm/s for sigma = 0.2 mm and 28 mm/s for 1 mm at W = 5, Ts = 0.01 s; a
+// band of 2-3 of those stds keeps such noise from crossing, and the range
+// covers that for sigma from 5 um to 1.7 mm.
+TunableGain ResetDwellBounds() { return {"reset_dwell", 0.02, 0.5, true, true, true}; }
+TunableGain ResetDeadbandBounds() { return {"reset_deadband", 1e-4, 0.1, true, true, true}; }
 
 }  // namespace cleggtune

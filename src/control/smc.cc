@@ -16,7 +16,11 @@ std::unique_ptr<Controller> MakeBoundaryLayerLaw(const ControllerConfig& c, doub
   SlidingModeLaw law;
   law.lambda1 = c.lambda1;
   law.k_cl = c.EffectiveKcl();
-  law.reset = ResetElementParams{.pole = pole, .gamma = gamma, .window = c.reset_filter_window};
+  law.reset = ResetElementParams{.pole = pole,
+                                 .gamma = gamma,
+                                 .window = c.reset_filter_window,
+                                 .dwell = c.reset_dwell,
+                                 .deadband = c.reset_deadband};
   law.switching = SwitchingTerm::kBoundaryLayer;
   law.k_d = c.k_d;
   law.delta = c.delta;
@@ -48,8 +52,9 @@ std::vector<ControllerTypeInfo> SmcTypes() {
   ControllerTypeInfo clegg;
   clegg.name = "smc_clegg";
   clegg.doc = "SMC+Clegg, eqs. 27-28: s = e + lambda1 ((1 - K_Cl) I_all + K_Cl I_reset), I_reset reset per axis";
-  clegg.keys = {Lambda1Key(), KdKey(), DeltaKey(), KclKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
-  clegg.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds()};
+  clegg.keys = {Lambda1Key(),      KdKey(),          DeltaKey(),  KclKey(),    ResetFilterWindowKey(),
+                ResetDwellKey(),   ResetDeadbandKey(), SigmaMinKey(), DampingKey()};
+  clegg.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds(), ResetDwellBounds(), ResetDeadbandBounds()};
   clegg.make = MakeSmc;
   clegg.baselines = {"smc"};
   clegg.resets = true;
@@ -58,9 +63,10 @@ std::vector<ControllerTypeInfo> SmcTypes() {
   reset.name = "smc_reset";
   reset.doc = "SMC with a reset element: s = e + lambda1 ((1 - K_Cl) I_all + K_Cl R), R = 1/(s + pole) reset to "
               "gamma R; pole = gamma = 0 is smc_clegg";
-  reset.keys = {Lambda1Key(), KdKey(),   DeltaKey(),   KclKey(),    PoleKey(),
-                GammaKey(),   ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
-  reset.tunable = {Lambda1Bounds(), KdBounds(), DeltaBounds(), KclBounds(), PoleBounds(), GammaBounds()};
+  reset.keys = {Lambda1Key(), KdKey(),         DeltaKey(),         KclKey(),      PoleKey(),   GammaKey(),
+                ResetFilterWindowKey(), ResetDwellKey(), ResetDeadbandKey(), SigmaMinKey(), DampingKey()};
+  reset.tunable = {Lambda1Bounds(), KdBounds(),    DeltaBounds(),      KclBounds(),
+                   PoleBounds(),    GammaBounds(), ResetDwellBounds(), ResetDeadbandBounds()};
   reset.make = MakeSmcReset;
   reset.baselines = {"smc", "smc_clegg"};  // the base law, then the Clegg integrator it generalises
   reset.resets = true;

@@ -15,7 +15,11 @@ std::unique_ptr<Controller> MakeSuperTwistingLaw(const ControllerConfig& c, doub
   SlidingModeLaw law;
   law.lambda1 = c.lambda1;
   law.k_cl = c.EffectiveKcl();
-  law.reset = ResetElementParams{.pole = pole, .gamma = gamma, .window = c.reset_filter_window};
+  law.reset = ResetElementParams{.pole = pole,
+                                 .gamma = gamma,
+                                 .window = c.reset_filter_window,
+                                 .dwell = c.reset_dwell,
+                                 .deadband = c.reset_deadband};
   law.switching = SwitchingTerm::kSuperTwisting;
   law.delta = c.delta;
   law.twisting = SuperTwistingParams{.k1 = c.k1, .k2 = c.k2, .delta = c.delta};
@@ -71,9 +75,10 @@ std::vector<ControllerTypeInfo> SuperTwistingTypes() {
   ControllerTypeInfo reset;
   reset.name = "sta_reset";
   reset.doc = "super-twisting on the reset surface of smc_reset (K_Cl, pole, gamma); v is never reset";
-  reset.keys = {Lambda1Key(), K1Key(),    K2Key(),    StaDeltaKey(),          KclKey(),
-                PoleKey(),    GammaKey(), ResetFilterWindowKey(), SigmaMinKey(), DampingKey()};
-  reset.tunable = {Lambda1Bounds(), K1Bounds(), K2Bounds(), DeltaBounds(), KclBounds(), PoleBounds(), GammaBounds()};
+  reset.keys = {Lambda1Key(), K1Key(),    K2Key(),    StaDeltaKey(),          KclKey(),        PoleKey(),
+                GammaKey(),   ResetFilterWindowKey(), ResetDwellKey(), ResetDeadbandKey(), SigmaMinKey(), DampingKey()};
+  reset.tunable = {Lambda1Bounds(), K1Bounds(),    K2Bounds(),         DeltaBounds(),
+                   KclBounds(),     PoleBounds(),  GammaBounds(),      ResetDwellBounds(), ResetDeadbandBounds()};
   reset.make = MakeStaReset;
   reset.baselines = {"sta"};
   reset.resets = true;

@@ -9,12 +9,15 @@
 namespace cleggtune::tuning {
 
 const std::vector<std::string>& ClosedLoopProblem::GainNames() {
-  // The union of the registered types' searchable gains, the paper's four first.
+  // The union of the registered types' searchable gains, the paper's four
+  // first, the opt-in ones (TunableGain::opt_in) last.
   static const std::vector<std::string> names = [] {
     std::vector<std::string> n = {"lambda1", "kD", "delta", "K_Cl"};
-    for (const ControllerTypeInfo& t : ControllerTypes()) {
-      for (const TunableGain& g : t.tunable)
-        if (std::find(n.begin(), n.end(), g.name) == n.end()) n.push_back(g.name);
+    for (bool opt_in : {false, true}) {
+      for (const ControllerTypeInfo& t : ControllerTypes()) {
+        for (const TunableGain& g : t.tunable)
+          if (g.opt_in == opt_in && std::find(n.begin(), n.end(), g.name) == n.end()) n.push_back(g.name);
+      }
     }
     return n;
   }();

@@ -26,7 +26,7 @@ std::vector<std::string> MethodNames() {
 }
 
 GainRange DefaultGain(const std::string& name) {
-  for (const GainRange& g : TuningRecipe::DefaultGains()) {
+  for (const GainRange& g : TuningRecipe::SearchableGains()) {
     if (g.name == name) return g;
   }
   return GainRange{name, 0.0, 1.0, GainScale::kLinear};
@@ -40,7 +40,7 @@ GainRange FromTunable(const TunableGain& t) {
 // types), each a GainRange declaration laid over the gain's default.
 std::vector<GainRange> ReadGains(const ConfigNode& node) {
   std::vector<std::string> names;
-  for (const GainRange& g : TuningRecipe::DefaultGains()) names.push_back(g.name);
+  for (const GainRange& g : TuningRecipe::SearchableGains()) names.push_back(g.name);
   node.CheckKeys(names);
   if (node.size() == 0) node.Fail("expected at least one gain to search, got an empty map");
   std::vector<GainRange> out;
@@ -214,19 +214,31 @@ TuningRecipe ReadStudyRecipe(const ConfigNode& node) {
 
 }  // namespace
 
-std::vector<GainRange> TuningRecipe::DefaultGains() {
-  // The union of the registered types' default search spaces, in
-  // registration order (a gain two types share keeps the first's bounds).
+namespace {
+
+// The registered types' tunable gains, in registration order (a gain two
+// types share keeps the first's bounds), with or without the opt-in ones
+// (after all others, as in ClosedLoopProblem::GainNames()).
+std::vector<GainRange> RegisteredGains(bool with_opt_in) {
   std::vector<GainRange> out;
-  for (const ControllerTypeInfo& t : ControllerTypes()) {
-    for (const TunableGain& g : t.tunable) {
-      bool seen = false;
-      for (const GainRange& o : out) seen = seen || o.name == g.name;
-      if (!seen) out.push_back(FromTunable(g));
+  for (bool opt_in : {false, true}) {
+    if (opt_in && !with_opt_in) break;
+    for (const ControllerTypeInfo& t : ControllerTypes()) {
+      for (const TunableGain& g : t.tunable) {
+        if (g.opt_in != opt_in) continue;
+        bool seen = false;
+        for (const GainRange& o : out) seen = seen || o.name == g.name;
+        if (!seen) out.push_back(FromTunable(g));
+      }
     }
   }
   return out;
 }
+
+}  // namespace
+
+std::vector<GainRange> TuningRecipe::DefaultGains() { return RegisteredGains(false); }
+std::vector<GainRange> TuningRecipe::SearchableGains() { return RegisteredGains(true); }
 
 SearchSpace TuningRecipe::SearchSpaceFor(const ControllerConfig& controller) const {
   SearchSpace space;
@@ -249,7 +261,8 @@ SearchSpace TuningRecipe::SearchSpaceFor(const ControllerConfig& controller) con
   }
   if (gains_from_types) {
     if (const ControllerTypeInfo* t = FindControllerType(controller.type)) {
-      for (const TunableGain& g : t->tunable) space.gains.push_back(FromTunable(g));
+      for (const TunableGain& g : t->tunable)
+        if (!g.opt_in) space.gains.push_back(FromTunable(g));
     }
     return space;
   }

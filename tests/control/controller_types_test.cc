@@ -43,11 +43,13 @@ ControllerConfig Config(const std::string& type) {
 TEST(ControllerTypes, TheFamilyIsRegisteredWithItsKeys) {
   EXPECT_EQ(ControllerTypeNames(), (std::vector<std::string>{"smc", "smc_clegg", "smc_reset", "sta", "sta_reset"}));
   EXPECT_EQ(KeysOf("smc_reset"), (std::vector<std::string>{"lambda1", "kD", "delta", "K_Cl", "pole", "gamma",
-                                                           "reset_filter_window", "sigma_min", "damping"}));
+                                                           "reset_filter_window", "reset_dwell", "reset_deadband",
+                                                           "sigma_min", "damping"}));
   EXPECT_EQ(KeysOf("sta"),
             (std::vector<std::string>{"lambda1", "k1", "k2", "delta", "reset_filter_window", "sigma_min", "damping"}));
   EXPECT_EQ(KeysOf("sta_reset"), (std::vector<std::string>{"lambda1", "k1", "k2", "delta", "K_Cl", "pole", "gamma",
-                                                           "reset_filter_window", "sigma_min", "damping"}));
+                                                           "reset_filter_window", "reset_dwell", "reset_deadband",
+                                                           "sigma_min", "damping"}));
   // kD is not a key of the super-twisting types; K_Cl only of the reset types.
   EXPECT_FALSE(Config("sta").HasKey("kD"));
   EXPECT_FALSE(Config("sta_reset").HasKey("kD"));
@@ -91,10 +93,12 @@ TEST(ControllerTypes, DefaultSearchSpacesOfTheNewGains) {
   }
   EXPECT_EQ(Tunable("sta", "pole"), nullptr);
   EXPECT_EQ(Tunable("smc_clegg", "pole"), nullptr);
-  // The paper's types keep their spaces.
+  // The paper's types keep their spaces (the reset rule's regularisation
+  // follows, opt-in: searched only when a recipe names it).
   const ControllerTypeInfo* clegg = FindControllerType("smc_clegg");
-  ASSERT_EQ(clegg->tunable.size(), 4u);
+  ASSERT_EQ(clegg->tunable.size(), 6u);
   EXPECT_EQ(clegg->tunable[3].name, "K_Cl");
+  for (std::size_t i = 0; i < clegg->tunable.size(); ++i) EXPECT_EQ(clegg->tunable[i].opt_in, i >= 4) << i;
 }
 
 TEST(ControllerTypes, OutOfRangeGainsAreNamedWithTheirRange) {

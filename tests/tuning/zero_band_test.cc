@@ -195,7 +195,10 @@ TEST_F(ZeroBandRecipes, EachTypeSearchesItsOwnDefaultSpace) {
   std::vector<std::string> names;
   for (const GainRange& g : TuningRecipe::DefaultGains()) names.push_back(g.name);
   EXPECT_EQ(names, (std::vector<std::string>{"lambda1", "kD", "delta", "K_Cl", "pole", "gamma", "k1", "k2"}));
-  EXPECT_EQ(names, ClosedLoopProblem::GainNames());
+  // GainNames() adds the opt-in gains (the reset rule's regularisation) after them.
+  std::vector<std::string> all = names;
+  all.insert(all.end(), {"reset_dwell", "reset_deadband"});
+  EXPECT_EQ(all, ClosedLoopProblem::GainNames());
 }
 
 TEST_F(ZeroBandRecipes, GainsByControllerChooseEachControllersGains) {

@@ -45,6 +45,8 @@ struct ControllerConfig {
   int reset_filter_window = 5;  // moving-average window W on the error derivative
   double pole = 0.0;            // reset element pole (1/s): 0 = integrator, > 0 FORE
   double gamma = 0.0;           // reset value factor in [-1, 1]: 0 full reset, 1 none
+  double reset_dwell = 0.0;     // least time between two resets of one axis (s); 0: none
+  double reset_deadband = 0.0;  // hysteresis b on the filtered error derivative (m/s); 0: none
   double k1 = 1.0;              // super-twisting sqrt gain (m^1/2/s)
   double k2 = 0.5;              // super-twisting integral gain (m/s^2)
   double sigma_min = 1e-3;      // below this singular value of J: damped least squares
@@ -153,19 +155,23 @@ struct ControllerKey {
 // A gain a tuner may search by default: [min, max] on a log or linear scale;
 // `zero_case`: the value 0 is a search point too (a log scale cannot reach
 // it), e.g. the pole of a reset element, whose 0 is the Clegg integrator.
+// `opt_in`: searched only when a recipe names it (`gains:` or
+// `gains_by_controller:`), never by the type's default space, so that adding
+// such a gain (the reset rule's regularisation) changes no existing study.
 struct TunableGain {
   std::string name;
   double min = 0.0;
   double max = 1.0;
   bool log_scale = true;
   bool zero_case = false;
+  bool opt_in = false;
 };
 
 struct ControllerTypeInfo {
   std::string name;  // as written in `type:`
   std::string doc;   // one line
   std::vector<ControllerKey> keys;  // besides name and type, in writing order
-  std::vector<TunableGain> tunable;  // the default search space
+  std::vector<TunableGain> tunable;  // the default search space (and the opt-in gains)
   // The types this one is judged against by default (`compare`'s pairs), in
   // order: e.g. smc_clegg against smc; none for a base law.
   std::vector<std::string> baselines;

@@ -67,17 +67,23 @@ ControllerKey GammaKey();
 ControllerKey K1Key();
 ControllerKey K2Key();
 ControllerKey ResetFilterWindowKey();
+ControllerKey ResetDwellKey();
+ControllerKey ResetDeadbandKey();
 ControllerKey SigmaMinKey();
 ControllerKey DampingKey();
 
 // Their default search bounds (ControllerTypeInfo::tunable), each declared
 // once: lambda1 [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl
-// [0, 1] linear, pole [0.05, 50] log plus pole = 0, gamma [-0.5, 1] linear.
+// [0, 1] linear, pole [0.05, 50] log plus pole = 0, gamma [-0.5, 1] linear;
+// the reset rule's regularisation, opt-in: reset_dwell [0.02, 0.5] s log plus
+// 0, reset_deadband [1e-4, 0.1] m/s log plus 0.
 TunableGain Lambda1Bounds();
 TunableGain KdBounds();
 TunableGain DeltaBounds();
 TunableGain KclBounds();
 TunableGain PoleBounds();
 TunableGain GammaBounds();
+TunableGain ResetDwellBounds();
+TunableGain ResetDeadbandBounds();
 
 }  // namespace cleggtune

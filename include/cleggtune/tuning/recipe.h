@@ -66,6 +66,9 @@ struct TuningRecipe {
   // The union of the registered types' default search spaces: lambda1
   // [1, 40] log, kD [0.1, 20] log, delta [0.05, 2] log, K_Cl [0, 1] linear, ...
   static std::vector<GainRange> DefaultGains();
+  // DefaultGains and the opt-in gains (TunableGain::opt_in: the reset
+  // rule's reset_dwell and reset_deadband), which a recipe may name.
+  static std::vector<GainRange> SearchableGains();
   SearchSpace SearchSpaceFor(const ControllerConfig& controller) const;
   // Throws ConfigError (at the entry's file:line) when gains_by_controller
   // names a controller `controllers` lacks or a gain its type does not have.
