@@ -250,7 +250,7 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   const double t0 = NowMs();
   const std::string out_dir = opt.out_dir.empty() ? "results/" + t.study.scenario.name : opt.out_dir;
   const std::vector<ControllerConfig> tuned = TunedControllers(t);
-  const std::vector<std::string> parameter_names = StudyParameterNames(tuned);
+  const std::vector<std::string> parameter_names = StudyParameterNames(tuned, &t.recipe);
   const std::vector<std::string> metric_names = ClosedLoopProblem::RunMetricNames();
   TaskExecutor& executor = opt.executor ? *opt.executor : ProcessExecutor();
   if (!executor.is_root()) {

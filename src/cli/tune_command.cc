@@ -129,6 +129,8 @@ int RunTune(const TuneArgs& args) {
               << " row(s) of evaluations.csv failed the resume checks (sample count, finite and "
                  "non-negative metrics) and were evaluated again\n";
 
+  // What the study could not do as asked (also in summary.json's "warnings").
+  for (const std::string& w : result.warnings) std::cerr << "warning: " << w << "\n";
   if (args.json) {
     std::cout << TuningJson(result) << "\n";
   } else {

@@ -1,6 +1,7 @@
 // summary.json of a tuning study (TuningJson, also the --json object).
 #include "cleggtune/report/tuning_report.h"
 
+#include <cmath>
 #include <initializer_list>
 
 #include <nlohmann/json.hpp>
@@ -91,7 +92,10 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
     j["robust"]["redrawn"] = r.plant_samples->redrawn;
     j["robust"]["notes"] = o.plant_uncertainty.notes;
     j["robust"]["plant_samples"] = "plant_samples.csv";
+    // robust.noise_seeds: the seeds every plant sample ran under.
+    if (!r.noise_seeds.empty()) j["robust"]["noise_seeds"] = r.noise_seeds;
   }
+  j["warnings"] = r.warnings;
   j["controllers"] = json::array();
   for (const ControllerTuning& c : r.controllers) {
     json jc;
@@ -133,6 +137,14 @@ std::string TuningJson(const TuningStudyResult& r, int indent) {
         nominal["sampled_infeasible"] = rc.nominal_sampled_infeasible;
         nominal["dominated_by_robust"] = rc.nominal_dominated_by_robust;
         nominal["robust_dominated_by_nominal"] = rc.robust_dominated_by_nominal;
+        // Whether the samples can matter (null: a sample did not complete).
+        nominal["largest_spread"] = json::object();
+        for (std::size_t o = 0; o < 2; ++o) {
+          const double x = rc.largest_spread[o];
+          nominal["largest_spread"][recipe.objectives[o]] = std::isfinite(x) ? json(x) : json(nullptr);
+        }
+        nominal["spread_threshold"] = RobustComparison::kSpreadThreshold;
+        nominal["samples_cannot_matter"] = rc.samples_cannot_matter;
         nominal["front"] = json::array();
         for (std::size_t k = 0; k < rc.nominal_front.size(); ++k) {
           json p = PointJson(rc.nominal_front[k], r.parameter_names, r.metric_names);

@@ -51,12 +51,18 @@ struct Member {
 
 }  // namespace
 
-BatchedClosedLoop::BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members)
-    : loop_(scenario), members_(Validated(loop_.scenario(), std::move(members))) {}
+BatchedClosedLoop::BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members,
+                                     std::vector<std::uint64_t> noise_seeds)
+    : loop_(scenario), members_(Validated(loop_.scenario(), std::move(members))), noise_seeds_(std::move(noise_seeds)) {
+  if (!noise_seeds_.empty() && noise_seeds_.size() != members_.size())
+    throw std::invalid_argument("a batched run needs one noise seed per plant sample (" +
+                                std::to_string(members_.size()) + "), got " + std::to_string(noise_seeds_.size()));
+}
 
 Scenario BatchedClosedLoop::MemberScenario(int member) const {
   Scenario s = scenario();
   s.plant.B = members_.at(static_cast<std::size_t>(member));
+  if (!noise_seeds_.empty()) s.noise.seed = noise_seeds_.at(static_cast<std::size_t>(member));
   return s;
 }
 
@@ -115,6 +121,14 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
 
   std::mt19937_64 rng(sc.noise.seed);  // the standalone runs' noise sequence
   std::normal_distribution<double> normal(0.0, 1.0);
+  // Per-member noise seeds: each member its own generator (and its own
+  // normal_distribution, which keeps the second value of each pair).
+  std::vector<std::mt19937_64> member_rng;
+  std::vector<std::normal_distribution<double>> member_normal;
+  for (std::uint64_t seed : noise_seeds_) {
+    member_rng.emplace_back(seed);
+    member_normal.emplace_back(0.0, 1.0);
+  }
   std::vector<const Disturbance*> disturbances;
   disturbances.reserve(sc.disturbances.size());
   std::vector<double> z_start(kMember * Su);  // states at t_k, for retries
@@ -133,7 +147,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
     const ReferenceSample ref = loop_.reference().At(t);
     // Noise on the measured position: every member's standalone run draws
     // the same three normals at sample k, so they are drawn once here.
-    const TaskVector noise = DrawNoise(sc.noise, rng, normal);
+    const TaskVector noise = noise_seeds_.empty() ? DrawNoise(sc.noise, rng, normal) : TaskVector::Zero();
     ActiveDisturbances(sc, t, &disturbances);
 
     double* z = integrator->state();
@@ -146,8 +160,11 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
           stop(m, halt->status, halt->why);
           continue;
         }
+        const std::size_t mi = static_cast<std::size_t>(m);
+        const TaskVector member_noise =
+            noise_seeds_.empty() ? noise : DrawNoise(sc.noise, member_rng[mi], member_normal[mi]);
         const SampleOutcome sample =
-            TakeSample(sc, controller, mb.controller_state, mb.q, ref, noise, disturbances, &mb.metrics);
+            TakeSample(sc, controller, mb.controller_state, mb.q, ref, member_noise, disturbances, &mb.metrics);
         if (sample.output.damped) ++mb.damped_samples;
         if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
         ++mb.k;

@@ -137,6 +137,15 @@ void RobustOptions::Serialize(Archive* a) {
                "cvar: the share of worst samples averaged (ceil(alpha S) of them)"));
   a->Visit("nominal_front", &nominal_front,
            Key().Doc("also search the nominal front (the scenario's B) and evaluate it under the same samples"));
+  a->Visit("noise_seeds", &noise_seeds,
+           Key().OmitDefault().In(Range::Closed(0, 4096)).Doc(
+               "noise sequences N (noise.seed, noise.seed + 1, ...): each plant sample runs under each of them, S x N "
+               "robust samples, the same for every candidate; 0: the scenario's noise sequence only"));
+  a->Check({"noise_seeds"}, [this]() -> std::string {
+    return Members() > 4096 ? "samples x noise_seeds = " + std::to_string(Members()) +
+                                  " robust samples; the batched run holds at most 4096"
+                            : "";
+  });
 }
 CLEGGTUNE_SERIALIZE(RobustOptions);
 
@@ -182,6 +191,27 @@ void LoadUncertaintyFile(const yaml::ConfigNode& from_node, PlantUncertainty* u)
       u->notes.push_back(held + " not identifiable in " + path +
                          ": their rows and columns of the covariance are zero, so they keep the identified values");
   }
+}
+
+std::vector<std::uint64_t> RobustNoiseSeeds(const RobustOptions& o, std::uint64_t scenario_seed) {
+  std::vector<std::uint64_t> seeds;
+  for (int j = 0; j < o.noise_seeds; ++j) seeds.push_back(scenario_seed + static_cast<std::uint64_t>(j));
+  return seeds;
+}
+
+RobustMembers RobustMembersOf(const std::vector<PlatformB>& plants, const std::vector<std::uint64_t>& noise_seeds) {
+  RobustMembers m;
+  if (noise_seeds.empty()) {
+    m.B = plants;
+    return m;
+  }
+  for (std::uint64_t seed : noise_seeds) {
+    for (const PlatformB& b : plants) {
+      m.B.push_back(b);
+      m.noise_seeds.push_back(seed);
+    }
+  }
+  return m;
 }
 
 PlantSamples DrawPlantSamples(const RobustOptions& o, const PlatformB& scenario_B) {

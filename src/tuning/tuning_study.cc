@@ -6,8 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iomanip>
+#include <limits>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 
 #include "cleggtune/common/byte_codec.h"
@@ -45,11 +48,34 @@ TunedPoint MakePoint(const ClosedLoopProblem& problem, const FrontSearchResult& 
 
 // A controller under the plant samples (no early stop: the whole record).
 SampledPoint Sampled(const RobustClosedLoopProblem& problem, const ControllerConfig& controller,
-                     const std::vector<MetricConstraint>& constraints, const std::vector<std::string>& metric_names) {
+                     const std::vector<MetricConstraint>& constraints, const std::vector<std::string>& metric_names,
+                     BatchRunResult* runs = nullptr) {
   SampledPoint p;
-  p.evaluation = problem.EvaluateController(controller);
+  p.evaluation = problem.EvaluateController(controller, {}, runs);
   p.feasible = SatisfiesConstraints(p.evaluation, constraints, metric_names);
   return p;
+}
+
+// SampledPoint::spread of objective `name` over the samples' runs, relative
+// to the nominal value.
+double RelativeSpread(const BatchRunResult& runs, const std::vector<std::string>& metric_names,
+                      const std::string& name, double nominal, double sample_time) {
+  const auto it = std::find(metric_names.begin(), metric_names.end(), name);
+  const int index = static_cast<int>(it - metric_names.begin());
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const RunResult& r : runs.members) {
+    if (r.status != RunStatus::kOk) return std::numeric_limits<double>::infinity();
+    const double v = index < ClosedLoopProblem::kSamplesIndex
+                         ? ClosedLoopProblem::RunMetric(r.metrics, index, sample_time)
+                         : static_cast<double>(r.samples);
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  if (runs.members.empty()) return 0.0;
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return std::numeric_limits<double>::infinity();
+  const double scale = std::abs(nominal);
+  if (hi == lo) return 0.0;
+  return scale > 0 ? (hi - lo) / scale : std::numeric_limits<double>::infinity();
 }
 
 // The nominal front of a robust study's controller (the same recipe on the
@@ -91,9 +117,14 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
     jobs[k].cost = 1.0;
     jobs[k].run = [&, k](TaskContext&) {
       if (CancellationRequested()) return;  // the comparison is dropped (below)
-      out.nominal_sampled[k] = Sampled(robust, out.nominal_front[k].controller, so.constraints, metric_names);
+      BatchRunResult runs;
+      SampledPoint& p = out.nominal_sampled[k];
+      p = Sampled(robust, out.nominal_front[k].controller, so.constraints, metric_names, &runs);
+      const double Ts = robust.batch().scenario().simulation.sample_time;
+      for (std::size_t o = 0; o < 2; ++o)
+        p.spread[o] = RelativeSpread(runs, metric_names, so.objectives[o], out.nominal_front[k].objectives[o], Ts);
     };
-    jobs[k].result = [&point](ByteCodec& c) { CodeAll(c, point.evaluation, point.feasible); };
+    jobs[k].result = [&point](ByteCodec& c) { CodeAll(c, point.evaluation, point.feasible, point.spread); };
   }
   SearchProgress sampling;  // no budget: a step of its own
   sampling.front_size = out.nominal_front.size();
@@ -129,7 +160,33 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
   out.nominal_sampled_hypervolume = hv[1];
   out.nominal_dominated_by_robust = DominatedShare(sampled, robust_front);
   out.robust_dominated_by_nominal = DominatedShare(robust_front, sampled);
+  // Can the samples matter? The largest spread of each objective over the
+  // nominal front (NaN spreads, of points not evaluated, count as unknown:
+  // no verdict).
+  bool known = !out.nominal_sampled.empty();
+  for (const SampledPoint& p : out.nominal_sampled) {
+    for (std::size_t o = 0; o < 2; ++o) {
+      if (std::isnan(p.spread[o])) known = false;
+      else out.largest_spread[o] = std::max(out.largest_spread[o], p.spread[o]);
+    }
+  }
+  out.samples_cannot_matter = known && out.largest_spread[0] <= RobustComparison::kSpreadThreshold &&
+                              out.largest_spread[1] <= RobustComparison::kSpreadThreshold;
   return out;
+}
+
+std::string SamplesCannotMatterWarning(const std::string& controller, const RobustComparison& r, int samples,
+                                       const FrontSearchOptions& so) {
+  const auto percent = [](double x) {
+    std::ostringstream s;
+    s << std::setprecision(2) << 100.0 * x << " %";
+    return s.str();
+  };
+  return controller + ": the " + std::to_string(samples) + " robust samples move no objective of the nominal front by " +
+         "more than " + percent(RobustComparison::kSpreadThreshold) + " (largest spread over the samples: " +
+         so.objectives[0] + " " + percent(r.largest_spread[0]) + ", " + so.objectives[1] + " " +
+         percent(r.largest_spread[1]) + " of the nominal value): the robust front is the nominal front at " +
+         std::to_string(samples) + " times the cost; widen robust.plant_uncertainty (scale) or tune without `robust:`";
 }
 
 // The search options of the recipe with the command line's overrides.
@@ -180,7 +237,8 @@ std::vector<double> CommonHypervolumes(const std::vector<std::vector<ObjectivePo
   return hv;
 }
 
-std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>& controllers) {
+std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>& controllers,
+                                             const TuningRecipe* recipe) {
   // The gains of the registry's default search spaces that some tuned
   // controller's type has, in the registry's order: for SMC and SMC+Clegg
   // lambda1, kD, delta, K_Cl.
@@ -200,6 +258,20 @@ std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>
       if (g.name == "K_Cl") names.push_back("K_Cl");
     }
   }
+  // The opt-in gains only where the recipe searches them for some tuned
+  // controller: a study that does not keeps its columns.
+  if (recipe) {
+    for (const GainRange& g : TuningRecipe::SearchableGains()) {
+      if (std::find(names.begin(), names.end(), g.name) != names.end()) continue;
+      for (const ControllerConfig& c : controllers) {
+        const SearchSpace space = recipe->SearchSpaceFor(c);
+        if (std::any_of(space.gains.begin(), space.gains.end(), [&](const GainRange& r) { return r.name == g.name; })) {
+          names.push_back(g.name);
+          break;
+        }
+      }
+    }
+  }
   return names;
 }
 
@@ -210,14 +282,21 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
   res.out_dir = opt.out_dir.empty() ? "results/" + t.study.scenario.name : opt.out_dir;
   const ClosedLoop loop(t.study.scenario);
   const std::vector<ControllerConfig> tuned = TunedControllers(t);
-  res.parameter_names = StudyParameterNames(tuned);
+  res.parameter_names = StudyParameterNames(tuned, &t.recipe);
 
   // A robust study: the plant samples, drawn once (common random numbers),
   // and the batch that runs every candidate on all of them.
   std::unique_ptr<BatchedClosedLoop> batch;
   if (t.recipe.robust) {
     res.plant_samples = DrawPlantSamples(*t.recipe.robust, t.study.scenario.plant.B);
-    batch = std::make_unique<BatchedClosedLoop>(t.study.scenario, res.plant_samples->B);
+    // With robust.noise_seeds: every plant sample under each noise sequence.
+    res.noise_seeds = RobustNoiseSeeds(*t.recipe.robust, t.study.scenario.noise.seed);
+    RobustMembers members = RobustMembersOf(res.plant_samples->B, res.noise_seeds);
+    if (!res.noise_seeds.empty() && !(t.study.scenario.noise.position_std > 0))
+      res.warnings.push_back("robust.noise_seeds = " + std::to_string(res.noise_seeds.size()) +
+                             " but noise.position_std is 0: every noise seed gives the same run, at " +
+                             std::to_string(res.noise_seeds.size()) + " times the cost");
+    batch = std::make_unique<BatchedClosedLoop>(t.study.scenario, std::move(members.B), std::move(members.noise_seeds));
   }
   // One problem per tuned controller (and its nominal twin in a robust study).
   std::vector<std::unique_ptr<ClosedLoopProblem>> problems, nominal_problems;
@@ -294,6 +373,8 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
           // As when the main search is interrupted: no comparison in the set.
           c.robust.reset();
           res.status = SearchStatus::kInterrupted;
+        } else if (c.robust->samples_cannot_matter) {
+          res.warnings.push_back(SamplesCannotMatterWarning(name, *c.robust, robust_problem.batch().size(), so));
         }
       }
     }

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -66,12 +67,19 @@ class BatchedClosedLoop {
  public:
   // Throws std::invalid_argument when the scenario is invalid, the list is
   // empty, or a member's B is invalid (B1 <= 0, B2 <= 0, non-finite).
-  BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members);
+  // `noise_seeds`: empty, every member draws the scenario's noise sequence
+  // (noise.seed); else one seed per member, whose sequence is the one its
+  // standalone run with that noise.seed draws (robust tuning's noise
+  // samples); throws std::invalid_argument when the sizes differ.
+  BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members,
+                    std::vector<std::uint64_t> noise_seeds = {});
 
   const Scenario& scenario() const { return loop_.scenario(); }
   int size() const { return static_cast<int>(members_.size()); }
   const std::vector<PlatformB>& members() const { return members_; }
-  // The scenario of member m alone: the scenario with plant.B = members()[m].
+  const std::vector<std::uint64_t>& noise_seeds() const { return noise_seeds_; }
+  // The scenario of member m alone: the scenario with plant.B = members()[m]
+  // (and noise.seed = noise_seeds()[m] when given).
   Scenario MemberScenario(int member) const;
 
   // One lockstep run of all members. Never throws for numerical outcomes;
@@ -84,6 +92,7 @@ class BatchedClosedLoop {
  private:
   ClosedLoop loop_;  // the nominal loop: scenario, geometry, reference
   std::vector<PlatformB> members_;
+  std::vector<std::uint64_t> noise_seeds_;  // empty: the scenario's for all
 };
 
 }  // namespace cleggtune

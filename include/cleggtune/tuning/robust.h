@@ -11,12 +11,21 @@
 //       scale: 1.0                # multiplies every standard deviation
 //     statistic: max              # mean | max | cvar
 //     alpha: 0.25                 # cvar: mean of the worst ceil(alpha S) samples
+//     noise_seeds: 4              # N noise sequences: every plant sample under each
 //
 // The samples are drawn once from the seed (common random numbers: every
 // candidate sees the same plants, so the search stays deterministic) and
 // every candidate's S closed loops run as one batched lockstep run
 // (sim/batched_closed_loop.h). A sample that stops early makes the
 // candidate infeasible.
+//
+// With noise_seeds N >= 1 the measurement noise (the scenario's
+// noise.position_std) is sampled too, by common random numbers as well: the
+// robust samples are the product of the S plant samples and the N noise
+// sequences of noise.seed, noise.seed + 1, ..., noise.seed + N - 1 (sample
+// m = j S + s: plant sample s under seed noise.seed + j), the same for
+// every candidate, so a noisy front is deterministic, and each sample's run
+// is the `simulate` run with that B and that noise.seed.
 #pragma once
 
 #include <array>
@@ -83,10 +92,28 @@ struct RobustOptions {
   // Also search the nominal front (the scenario's B) and evaluate it under
   // the same samples, for the comparison in report.md.
   bool nominal_front = true;
+  // Noise sequences per plant sample (0: the scenario's one sequence, as
+  // before the key existed).
+  int noise_seeds = 0;
+
+  // The robust samples per candidate: samples x max(1, noise_seeds).
+  int Members() const { return samples * (noise_seeds > 0 ? noise_seeds : 1); }
 
   template <typename Archive>
   void Serialize(Archive* a);
 };
+
+// The noise seeds of the robust samples: empty without noise_seeds, else
+// scenario_seed + j for j = 0 .. N - 1 (wrapping modulo 2^64).
+std::vector<std::uint64_t> RobustNoiseSeeds(const RobustOptions& options, std::uint64_t scenario_seed);
+
+// The batch's members: every plant sample under each noise seed, seed-major
+// (member m = j S + s), and the per-member seeds (empty without noise seeds).
+struct RobustMembers {
+  std::vector<PlatformB> B;
+  std::vector<std::uint64_t> noise_seeds;
+};
+RobustMembers RobustMembersOf(const std::vector<PlatformB>& plants, const std::vector<std::uint64_t>& noise_seeds);
 
 struct PlantSamples {
   std::vector<PlatformB> B;  // S samples, sample s drawn from its own generator

@@ -18,7 +18,9 @@
 //                        robust.svg, robust.png (robust and nominal fronts under the samples)
 #pragma once
 
+#include <array>
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <memory>
@@ -70,6 +72,11 @@ struct TunedPoint {
 struct SampledPoint {
   Evaluation evaluation;  // metrics: the statistic over the samples
   bool feasible = false;  // completed and every constraint satisfied
+  // Per objective, the spread over the robust samples relative to the
+  // point's nominal value, (max_m f - min_m f) / |f_nominal|; +inf when a
+  // sample did not complete (the samples decide the run's fate). Set for the
+  // nominal front's points (RobustComparison), NaN elsewhere.
+  std::array<double, 2> spread{std::nan(""), std::nan("")};
 };
 
 // What a robust study adds per controller: the nominal front (searched on
@@ -89,6 +96,16 @@ struct RobustComparison {
   // front, and the converse (both in the statistic's units).
   double nominal_dominated_by_robust = 0.0;
   double robust_dominated_by_nominal = 0.0;
+  // Whether the robust samples can matter: per objective the largest
+  // SampledPoint::spread over the nominal front, against the search's
+  // noise, a relative kSpreadThreshold (a deterministic simulation
+  // reproduces a metric to the integrator's tolerance, 1e-6 relative or
+  // better at the default rtol; compare counts 1 % as a tie). All spreads
+  // at or below it: the robust front is the nominal front at the samples'
+  // cost, and RunTuning adds a warning.
+  static constexpr double kSpreadThreshold = 1e-3;
+  std::array<double, 2> largest_spread{0.0, 0.0};
+  bool samples_cannot_matter = false;
 };
 
 struct ControllerTuning {
@@ -120,6 +137,14 @@ struct TuningStudyResult {
   // Robust studies (recipe.robust): the plant samples every candidate was
   // evaluated on (plant_samples.csv).
   std::optional<PlantSamples> plant_samples;
+  // robust.noise_seeds: the noise seeds each plant sample ran under (the
+  // batch's member m = j S + s: plant sample s, noise_seeds[j]); empty: the
+  // scenario's noise.seed only.
+  std::vector<std::uint64_t> noise_seeds;
+  // What the study could not do as asked, for the user (`tune` prints each
+  // as "warning: ..."; summary.json's "warnings"): e.g. robust samples whose
+  // spread moves no objective of the nominal front beyond the search's noise.
+  std::vector<std::string> warnings;
   // Normalisation of the union of all fronts and the common reference point
   // (1.1, 1.1) in its units; `hypervolume` unused (see common_hypervolume).
   HypervolumeReport common;
@@ -162,8 +187,10 @@ bool SatisfiesConstraints(const Evaluation& e, const std::vector<MetricConstrain
 
 // The gains every evaluation of a study records (evaluations.csv's and the
 // fronts' columns): those of the registry's default search spaces that a
-// tuned controller's type has, in the registry's order, and K_Cl.
-std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>& controllers);
+// tuned controller's type has, in the registry's order, and K_Cl; then the
+// opt-in gains (reset_dwell, ...) that `recipe` searches for some of them.
+std::vector<std::string> StudyParameterNames(const std::vector<ControllerConfig>& controllers,
+                                             const TuningRecipe* recipe = nullptr);
 
 // The hypervolumes of `fronts` on their common reference point: the
 // normalisation of the union of the fronts, reference (1 + margin, 1 + margin).
