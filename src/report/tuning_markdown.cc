@@ -50,6 +50,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
   if (recipe.robust) md << " Every metric is the " << StatisticText(r) << " (see *Robust objectives*).";
   doc.Paragraph(md.str());
   md.str("");
+  // What the study could not do as asked (summary.json's "warnings").
+  for (const std::string& w : r.warnings) doc.Paragraph("**Warning:** " + w + ".");
   if (recipe.search == SearchKind::kSurrogate)
     md << "Method: surrogate search (Gaussian-process models of the objectives and constraints, batches chosen by "
           "expected hypervolume improvement; docs/tuning.md), NLopt "

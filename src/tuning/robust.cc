@@ -375,7 +375,17 @@ Evaluation RobustClosedLoopProblem::Summarise(const BatchRunResult& runs) const 
     const RunResult& f = runs.members[static_cast<std::size_t>(first)];
     e.status = ToString(f.status);
     e.progress = n > 0 ? static_cast<double>(min_samples) / static_cast<double>(n) : 1.0;
-    e.message = "plant sample " + std::to_string(first) + ": " + f.message;
+    // With noise seeds the members are seed-major (RobustMembersOf): name
+    // the plant sample and the noise.seed, each as a user can rerun it.
+    const std::vector<std::uint64_t>& seeds = batch_.noise_seeds();
+    std::string which = "plant sample " + std::to_string(first);
+    if (!seeds.empty()) {
+      std::size_t plants = 0;
+      while (plants < seeds.size() && seeds[plants] == seeds[0]) ++plants;
+      which = "plant sample " + std::to_string(static_cast<std::size_t>(first) % plants) + " under noise.seed " +
+              std::to_string(seeds[static_cast<std::size_t>(first)]);
+    }
+    e.message = which + ": " + f.message;
   }
   const std::vector<std::string> names = RunMetricNames();
   e.metrics.assign(names.size(), 0.0);

@@ -103,6 +103,37 @@ TEST(NoiseSeeds, EachSampleIsTheStandaloneRunWithItsSeed) {
   EXPECT_NEAR(e.metrics[2], *std::max_element(tvu.begin(), tvu.end()), 1e-12 * tvu[0]);
 }
 
+TEST(NoiseSeeds, AFailedSampleIsNamedByItsPlantSampleAndNoiseSeed) {
+  // Plant 1 is a far slower platform (B1, B2 x 60) that diverges (the limit
+  // between the two plants' largest errors, as in robust_test.cc).
+  Scenario sc = testing_util::ShortScenario(PlatformMode::kDynamic);
+  sc.noise.position_std = 1e-4;
+  PlatformB slow = sc.plant.B;
+  slow[0] *= 60;
+  slow[1] *= 60;
+  const ControllerConfig c = testing_util::ShortController("smc");
+  Scenario slow_sc = sc;
+  slow_sc.plant.B = slow;
+  const double e_nominal = ClosedLoop(sc).Run(c).metrics[Metric::kMaxError];
+  const double e_slow = ClosedLoop(slow_sc).Run(c).metrics[Metric::kMaxError];
+  ASSERT_GT(e_slow, 1.5 * e_nominal);
+  sc.simulation.divergence_error = 0.5 * (e_nominal + e_slow);
+  const RobustMembers members = RobustMembersOf({sc.plant.B, slow}, {5, 6});
+  const BatchedClosedLoop batch(sc, members.B, members.noise_seeds);
+  const ClosedLoop loop(sc);
+  SearchSpace space;
+  space.gains = {GainRange{"lambda1", 1, 40, GainScale::kLog}};
+  const RobustClosedLoopProblem problem(loop, batch, RobustStatistic::kMean, 0.25, c, space);
+  BatchRunResult runs;
+  const Evaluation e = problem.EvaluateController(c, {}, &runs);
+  EXPECT_FALSE(e.completed);
+  EXPECT_EQ(runs.members[1].status, RunStatus::kDiverged);
+  EXPECT_EQ(runs.members[3].status, RunStatus::kDiverged);
+  const bool named = e.message.rfind("plant sample 1 under noise.seed 5: ", 0) == 0 ||
+                     e.message.rfind("plant sample 1 under noise.seed 6: ", 0) == 0;
+  EXPECT_TRUE(named) << e.message;
+}
+
 TEST(NoiseSeeds, TheRecipeKeyIsReadAndBoundedByTheBatchSize) {
   const fs::path dir = fs::temp_directory_path() / ("cleggtune-noise-recipe-" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -219,6 +250,13 @@ TEST_F(NoisyStudy, RobustSamplesThatCannotMatterAreWarnedAboutInTheCliAndSummary
   EXPECT_LE(nominal["largest_spread"]["IAE"].get<double>(), 1e-3);
   EXPECT_LE(nominal["largest_spread"]["TVu"].get<double>(), 1e-3);
   EXPECT_EQ(nominal["spread_threshold"].get<double>(), 1e-3);
+  EXPECT_NE(ReadText(dir_ / "out" / "report.md").find("**Warning:** SMC+Clegg: the 3 robust samples move no objective"),
+            std::string::npos);
+  // Nothing was written outside the output directory (the study file, stderr.txt and out/).
+  std::vector<std::string> entries;
+  for (const auto& e : fs::directory_iterator(dir_)) entries.push_back(e.path().filename().string());
+  std::sort(entries.begin(), entries.end());
+  EXPECT_EQ(entries, (std::vector<std::string>{"out", "stderr.txt", "study.yaml"}));
 }
 
 TEST_F(NoisyStudy, NoiseSeedsWithoutNoiseAreWarnedAbout) {
