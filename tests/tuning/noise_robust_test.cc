@@ -230,7 +230,8 @@ TEST_F(NoisyStudy, TwoTunesOfTheSameNoisyStudyGiveIdenticalFronts) {
   EXPECT_TRUE(a.warnings.empty()) << a.warnings.front();
   ASSERT_TRUE(a.controllers[0].robust);
   EXPECT_FALSE(a.controllers[0].robust->samples_cannot_matter);
-  EXPECT_GT(a.controllers[0].robust->largest_spread[1], RobustComparison::kSpreadThreshold);
+  EXPECT_GT(std::max(a.controllers[0].robust->largest_spread[0], a.controllers[0].robust->largest_spread[1]),
+            RobustComparison::kSpreadThreshold);
 }
 
 TEST_F(NoisyStudy, RobustSamplesThatCannotMatterAreWarnedAboutInTheCliAndSummaryJson) {
@@ -239,7 +240,7 @@ TEST_F(NoisyStudy, RobustSamplesThatCannotMatterAreWarnedAboutInTheCliAndSummary
                                    "    plant_uncertainty: {B_std: [2.6e-9, 2.5e-9, 5.0e-12, 1.0e-8, 3.0e-11, 1.0e-8]}\n");
   const testing_util::Output o = RunCli("tune '" + study.string() + "' --out '" + (dir_ / "out").string() + "' --no-figure", dir_);
   ASSERT_EQ(o.code, 0) << o.err;
-  EXPECT_NE(o.err.find("warning: SMC+Clegg: the 3 robust samples move no objective of the nominal front by more than 0.1 %"),
+  EXPECT_NE(o.err.find("warning: SMC+Clegg: the 3 robust samples move no objective of the nominal front by more than 1 %"),
             std::string::npos)
       << o.err;
   const nlohmann::json j = nlohmann::json::parse(ReadText(dir_ / "out" / "summary.json"));
@@ -247,9 +248,9 @@ TEST_F(NoisyStudy, RobustSamplesThatCannotMatterAreWarnedAboutInTheCliAndSummary
   EXPECT_NE(j["warnings"][0].get<std::string>().find("robust samples move no objective"), std::string::npos);
   const nlohmann::json& nominal = j["controllers"][0]["nominal"];
   EXPECT_TRUE(nominal["samples_cannot_matter"].get<bool>());
-  EXPECT_LE(nominal["largest_spread"]["IAE"].get<double>(), 1e-3);
-  EXPECT_LE(nominal["largest_spread"]["TVu"].get<double>(), 1e-3);
-  EXPECT_EQ(nominal["spread_threshold"].get<double>(), 1e-3);
+  EXPECT_LE(nominal["largest_spread"]["IAE"].get<double>(), 1e-2);
+  EXPECT_LE(nominal["largest_spread"]["TVu"].get<double>(), 1e-2);
+  EXPECT_EQ(nominal["spread_threshold"].get<double>(), 1e-2);
   EXPECT_NE(ReadText(dir_ / "out" / "report.md").find("**Warning:** SMC+Clegg: the 3 robust samples move no objective"),
             std::string::npos);
   // Nothing was written outside the output directory (the study file, stderr.txt and out/).

@@ -98,12 +98,14 @@ struct RobustComparison {
   double robust_dominated_by_nominal = 0.0;
   // Whether the robust samples can matter: per objective the largest
   // SampledPoint::spread over the nominal front, against the search's
-  // noise, a relative kSpreadThreshold (a deterministic simulation
-  // reproduces a metric to the integrator's tolerance, 1e-6 relative or
-  // better at the default rtol; compare counts 1 % as a tie). All spreads
-  // at or below it: the robust front is the nominal front at the samples'
+  // noise, a relative kSpreadThreshold of 1 %: the simulation is
+  // deterministic (a metric reproduces to the integrator's tolerance, 1e-6
+  // relative or better), so what scatters a front is the search itself (the
+  // same study with another Sobol seed moves fronts by 0.1-0.6 %,
+  // docs/reset_family.md), and compare counts 1 % as a tie. All spreads at
+  // or below it: the robust front is the nominal front at the samples'
   // cost, and RunTuning adds a warning.
-  static constexpr double kSpreadThreshold = 1e-3;
+  static constexpr double kSpreadThreshold = 1e-2;
   std::array<double, 2> largest_spread{0.0, 0.0};
   bool samples_cannot_matter = false;
 };
