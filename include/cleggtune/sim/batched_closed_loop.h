@@ -32,6 +32,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -72,15 +73,21 @@ class BatchedClosedLoop {
   // empty, or a member's B is invalid (B1 <= 0, B2 <= 0, non-finite).
   // input_delays: one plant.input_delay (s, finite, >= 0) per member, or
   // empty for the scenario's own for all (std::invalid_argument otherwise).
+  // `noise_seeds`: empty, every member draws the scenario's noise sequence
+  // (noise.seed); else one seed per member, whose sequence is the one its
+  // standalone run with that noise.seed draws (robust tuning's noise
+  // samples); throws std::invalid_argument when the sizes differ.
   BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members,
-                    std::vector<double> input_delays = {});
+                    std::vector<double> input_delays = {}, std::vector<std::uint64_t> noise_seeds = {});
 
   const Scenario& scenario() const { return loop_.scenario(); }
   int size() const { return static_cast<int>(members_.size()); }
   const std::vector<PlatformB>& members() const { return members_; }
   const std::vector<double>& input_delays() const { return input_delays_; }
-  // The scenario of member m alone: the scenario with plant.B = members()[m]
-  // and plant.input_delay = input_delays()[m].
+  const std::vector<std::uint64_t>& noise_seeds() const { return noise_seeds_; }
+  // The scenario of member m alone: the scenario with plant.B = members()[m],
+  // plant.input_delay = input_delays()[m] (and noise.seed = noise_seeds()[m]
+  // when given).
   Scenario MemberScenario(int member) const;
 
   // One lockstep run of all members. Never throws for numerical outcomes;
@@ -94,6 +101,7 @@ class BatchedClosedLoop {
   ClosedLoop loop_;  // the nominal loop: scenario, geometry, reference
   std::vector<PlatformB> members_;
   std::vector<double> input_delays_;  // one per member
+  std::vector<std::uint64_t> noise_seeds_;  // empty: the scenario's for all
 };
 
 }  // namespace cleggtune
