@@ -232,15 +232,21 @@ std::vector<std::uint64_t> RobustNoiseSeeds(const RobustOptions& o, std::uint64_
   return seeds;
 }
 
-RobustMembers RobustMembersOf(const std::vector<PlatformB>& plants, const std::vector<std::uint64_t>& noise_seeds) {
+RobustMembers RobustMembersOf(const std::vector<PlatformB>& plants, const std::vector<std::uint64_t>& noise_seeds,
+                              const std::vector<double>& input_delays) {
+  if (!input_delays.empty() && input_delays.size() != plants.size())
+    throw std::invalid_argument("one input delay per plant sample (" + std::to_string(plants.size()) + "), got " +
+                                std::to_string(input_delays.size()));
   RobustMembers m;
   if (noise_seeds.empty()) {
     m.B = plants;
+    m.input_delay = input_delays;
     return m;
   }
   for (std::uint64_t seed : noise_seeds) {
-    for (const PlatformB& b : plants) {
-      m.B.push_back(b);
+    for (std::size_t s = 0; s < plants.size(); ++s) {
+      m.B.push_back(plants[s]);
+      if (!input_delays.empty()) m.input_delay.push_back(input_delays[s]);
       m.noise_seeds.push_back(seed);
     }
   }

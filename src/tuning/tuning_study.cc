@@ -291,12 +291,13 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     res.plant_samples = DrawPlantSamples(*t.recipe.robust, t.study.scenario.plant.B);
     // With robust.noise_seeds: every plant sample under each noise sequence.
     res.noise_seeds = RobustNoiseSeeds(*t.recipe.robust, t.study.scenario.noise.seed);
-    RobustMembers members = RobustMembersOf(res.plant_samples->B, res.noise_seeds);
+    RobustMembers members = RobustMembersOf(res.plant_samples->B, res.noise_seeds, res.plant_samples->input_delay);
     if (!res.noise_seeds.empty() && !(t.study.scenario.noise.position_std > 0))
       res.warnings.push_back("robust.noise_seeds = " + std::to_string(res.noise_seeds.size()) +
                              " but noise.position_std is 0: every noise seed gives the same run, at " +
                              std::to_string(res.noise_seeds.size()) + " times the cost");
-    batch = std::make_unique<BatchedClosedLoop>(t.study.scenario, std::move(members.B), std::move(members.noise_seeds));
+    batch = std::make_unique<BatchedClosedLoop>(t.study.scenario, std::move(members.B), std::move(members.input_delay),
+                                                std::move(members.noise_seeds));
   }
   // One problem per tuned controller (and its nominal twin in a robust study).
   std::vector<std::unique_ptr<ClosedLoopProblem>> problems, nominal_problems;

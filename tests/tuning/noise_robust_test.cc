@@ -70,7 +70,7 @@ TEST(NoiseSeeds, EachSampleIsTheStandaloneRunWithItsSeed) {
   const std::vector<std::uint64_t> seeds = RobustNoiseSeeds(o, sc.noise.seed);
   ASSERT_EQ(seeds, (std::vector<std::uint64_t>{11, 12, 13}));
   RobustMembers members = RobustMembersOf(ps.B, seeds);
-  const BatchedClosedLoop batch(sc, members.B, members.noise_seeds);
+  const BatchedClosedLoop batch(sc, members.B, members.input_delay, members.noise_seeds);
   const ClosedLoop loop(sc);
   const ControllerConfig c = testing_util::ShortController("smc_clegg");
   SearchSpace space;
@@ -119,7 +119,7 @@ TEST(NoiseSeeds, AFailedSampleIsNamedByItsPlantSampleAndNoiseSeed) {
   ASSERT_GT(e_slow, 1.5 * e_nominal);
   sc.simulation.divergence_error = 0.5 * (e_nominal + e_slow);
   const RobustMembers members = RobustMembersOf({sc.plant.B, slow}, {5, 6});
-  const BatchedClosedLoop batch(sc, members.B, members.noise_seeds);
+  const BatchedClosedLoop batch(sc, members.B, members.input_delay, members.noise_seeds);
   const ClosedLoop loop(sc);
   SearchSpace space;
   space.gains = {GainRange{"lambda1", 1, 40, GainScale::kLog}};

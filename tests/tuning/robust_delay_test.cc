@@ -14,6 +14,7 @@
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/recipe.h"
+#include "cleggtune/sim/batched_closed_loop.h"
 #include "cleggtune/tuning/robust.h"
 #include "test_util/expect_contains.h"
 
@@ -156,6 +157,30 @@ TEST_F(RecipeFrom, ABrokenSeventhRowIsRefusedWithTheFileAndKey) {
                   "not symmetric (row 7, column 1)");
   EXPECT_CONTAINS(Load(Identified("  input_delay: 0.072\n", "[0.000002, 0, 0, 0, 0, 0, -0.000004]", 0.000002)),
                   "identified.yaml:");
+}
+
+// The drawn delays reach the batch that robust tuning runs: member m of
+// S plant samples x N noise seeds (seed-major) keeps its plant sample's B
+// and delay, and its scenario alone is the one `simulate` would run.
+TEST(PlantSamplesWithDelay, EveryBatchMemberRunsItsSamplesDelay) {
+  const PlantSamples p = DrawPlantSamples(WithDelay(3, 0.03, 0.004, 0.5), kB);
+  ASSERT_EQ(p.input_delay.size(), 3u);
+  const RobustMembers m = RobustMembersOf(p.B, {7, 8}, p.input_delay);
+  ASSERT_EQ(m.B.size(), 6u);
+  ASSERT_EQ(m.input_delay.size(), 6u);
+  Scenario sc;
+  sc.simulation.duration = 0.1;
+  const BatchedClosedLoop batch(sc, m.B, m.input_delay, m.noise_seeds);
+  for (int j = 0; j < 2; ++j) {
+    for (int s = 0; s < 3; ++s) {
+      const int member = 3 * j + s;
+      const Scenario alone = batch.MemberScenario(member);
+      EXPECT_EQ(alone.plant.B, p.B[static_cast<std::size_t>(s)]);
+      EXPECT_EQ(alone.plant.input_delay, p.input_delay[static_cast<std::size_t>(s)]);
+      EXPECT_EQ(alone.noise.seed, static_cast<std::uint64_t>(7 + j));
+    }
+  }
+  EXPECT_THROW(RobustMembersOf(p.B, {}, {0.01}), std::invalid_argument);
 }
 
 }  // namespace

@@ -117,9 +117,12 @@ std::vector<std::uint64_t> RobustNoiseSeeds(const RobustOptions& options, std::u
 // (member m = j S + s), and the per-member seeds (empty without noise seeds).
 struct RobustMembers {
   std::vector<PlatformB> B;
+  std::vector<double> input_delay;  // empty: every member keeps the scenario's
   std::vector<std::uint64_t> noise_seeds;
 };
-RobustMembers RobustMembersOf(const std::vector<PlatformB>& plants, const std::vector<std::uint64_t>& noise_seeds);
+// input_delays: one per plant sample (PlantSamples::input_delay), or empty.
+RobustMembers RobustMembersOf(const std::vector<PlatformB>& plants, const std::vector<std::uint64_t>& noise_seeds,
+                              const std::vector<double>& input_delays = {});
 
 struct PlantSamples {
   std::vector<PlatformB> B;  // S samples, sample s drawn from its own generator
