@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(cleggtune VERSION 0.1.0 LANGUAGES CXX)
+project(cleggtune VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -48,11 +48,52 @@ if(CLEGGTUNE_WITH_MPI)
 endif()
 message(STATUS "cleggtune: MPI ${CLEGGTUNE_MPI}")
 
+# The controller runtime (docs/runtime.md): the laws, the manipulator's
+# kinematics, the reference generators and the C API of
+# include/cleggtune/runtime.h, on Eigen and the standard library alone, for a
+# robot to link. Built once (one object library) into a shared and a static
+# library; the main library links the static one, so the simulator runs
+# exactly this code. Besides src/model, src/control, src/task and
+# src/runtime it takes the two standard-library-only files the key ranges
+# need (schema.cc: Range; number_format.cc: how a number is written).
+file(GLOB_RECURSE CLEGGTUNE_RUNTIME_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/model/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/control/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/task/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/runtime/*.cc)
+list(APPEND CLEGGTUNE_RUNTIME_SOURCES
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/schema/schema.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/common/number_format.cc)
+add_library(cleggtune_runtime_objects OBJECT ${CLEGGTUNE_RUNTIME_SOURCES})
+target_include_directories(cleggtune_runtime_objects PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(cleggtune_runtime_objects PRIVATE ${CLEGGTUNE_WARNINGS} -Wpedantic)
+target_link_libraries(cleggtune_runtime_objects PUBLIC Eigen3::Eigen)
+foreach(kind SHARED STATIC)
+  set(target cleggtune_runtime)
+  if(kind STREQUAL "STATIC")
+    set(target cleggtune_runtime_static)
+  endif()
+  add_library(${target} ${kind} $<TARGET_OBJECTS:cleggtune_runtime_objects>)
+  add_library(cleggtune::${target} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES OUTPUT_NAME cleggtune_runtime)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen)
+endforeach()
+set_target_properties(cleggtune_runtime PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# Nothing but libstdc++, libm and libc: an undefined symbol is a link error.
+target_link_options(cleggtune_runtime PRIVATE -Wl,--no-undefined)
+
 # The library: every .cc under src/ except the CLI. Each folder mirrors
 # include/cleggtune/<folder>; a new capability adds files, not CMake edits.
 file(GLOB_RECURSE CLEGGTUNE_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/cli/")
+list(REMOVE_ITEM CLEGGTUNE_LIB_SOURCES ${CLEGGTUNE_RUNTIME_SOURCES})  # one copy: the runtime's
 if(CLEGGTUNE_MPI)
   list(FILTER CLEGGTUNE_LIB_SOURCES EXCLUDE REGEX "/src/exec/mpi_stub\\.cc$")
 else()
@@ -69,7 +110,7 @@ target_compile_options(cleggtune PRIVATE ${CLEGGTUNE_WARNINGS} -Wpedantic)
 # Public headers use only Eigen; SUNDIALS, NLopt, Ceres, yaml-cpp, zstd, lz4,
 # SQLite stay private.
 target_link_libraries(cleggtune
-  PUBLIC Eigen3::Eigen Threads::Threads
+  PUBLIC cleggtune_runtime_static Eigen3::Eigen Threads::Threads
   PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
           yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Ceres::ceres
           PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::SQLITE3)
@@ -79,6 +120,16 @@ if(CLEGGTUNE_MPI)
   target_link_libraries(cleggtune PRIVATE MPI::MPI_CXX)
   target_compile_definitions(cleggtune PRIVATE CLEGGTUNE_HAVE_MPI=1)
 endif()
+
+# The whole C API in one shared library (the runtime and the study loader,
+# cleggtune_controller_load, from the main library): what Python's ctypes, a
+# MATLAB MEX or a C program that reads study files loads.
+add_library(cleggtune_c SHARED $<TARGET_OBJECTS:cleggtune_runtime_objects>)
+target_include_directories(cleggtune_c PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(cleggtune_c PRIVATE cleggtune)
+target_link_options(cleggtune_c PRIVATE -Wl,--undefined=cleggtune_controller_load -Wl,--no-undefined)
 
 file(GLOB_RECURSE CLEGGTUNE_CLI_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cc)
@@ -102,7 +153,30 @@ add_custom_command(OUTPUT ${CLEGGTUNE_BASH_COMPLETION}
 add_custom_target(cleggtune_bash_completion ALL DEPENDS ${CLEGGTUNE_BASH_COMPLETION})
 
 # ---- install + package config ------------------------------------------------
-install(TARGETS cleggtune EXPORT cleggtuneTargets
+# The runtime is a package of its own (find_package(cleggtune_runtime):
+# cleggtune::cleggtune_runtime, cleggtune::cleggtune_runtime_static; only
+# Eigen is looked for) and a pkg-config file, cleggtune_runtime.pc; the
+# cleggtune package finds it as a dependency of the main library.
+install(TARGETS cleggtune_runtime cleggtune_runtime_static EXPORT cleggtune_runtimeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT cleggtune_runtimeTargets NAMESPACE cleggtune::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cleggtune_runtime)
+configure_package_config_file(cmake/cleggtune_runtimeConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/cleggtune_runtimeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cleggtune_runtime)
+write_basic_package_version_file(
+  ${CMAKE_CURRENT_BINARY_DIR}/cleggtune_runtimeConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cleggtune_runtimeConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/cleggtune_runtimeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cleggtune_runtime)
+file(RELATIVE_PATH CLEGGTUNE_PC_PREFIX /prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig /prefix)
+configure_file(cmake/cleggtune_runtime.pc.in ${CMAKE_CURRENT_BINARY_DIR}/cleggtune_runtime.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cleggtune_runtime.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+install(TARGETS cleggtune cleggtune_c EXPORT cleggtuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -126,6 +200,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/cleggtuneConfig.cmake
 if(CLEGGTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(examples)
 endif()
 
 # ---- fuzzing (docs/fuzzing.md) -------------------------------------------------

@@ -67,6 +67,9 @@ add_test(NAME Install.ConsumerFindsPackage
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
 set_tests_properties(Install.ConsumerFindsPackage PROPERTIES TIMEOUT 600)
 
+# The runtime as a robot's build links it (C99, C++17, cleggtune_runtime alone).
+add_subdirectory(runtime_link)
+
 if(CLEGGTUNE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -11,8 +11,8 @@ void Code(ByteCodec& c, Metrics& m) {
 void Code(ByteCodec& c, IntegratorStats& s) { CodeAll(c, s.steps, s.rhs_evals, s.error_test_failures); }
 
 void Code(ByteCodec& c, RunLog& log) {
-  CodeAll(c, log.t, log.hd, log.hd_dot, log.h, log.e, log.s, log.dbar, log.U, log.U_D, log.U_applied, log.q,
-          log.resets, log.damped);
+  CodeAll(c, log.t, log.hd, log.hd_dot, log.h, log.e, log.e_measured, log.s, log.dbar, log.U, log.U_D,
+          log.U_applied, log.q, log.resets, log.damped);
 }
 
 void Code(ByteCodec& c, RunTail& tail) { CodeAll(c, tail.t, tail.e); }

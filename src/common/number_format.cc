@@ -55,4 +55,26 @@ std::string ShortestRoundTrip(double v) {
   return std::string(buffer, result.ptr);
 }
 
+void AppendShortest(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";
+  } else if (std::isinf(v)) {
+    out += v > 0 ? "inf" : "-inf";
+  } else {
+    char buffer[64];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
+    out.append(buffer, result.ptr);
+  }
+}
+
+std::string YamlNumber(double value) {
+  std::string s = ShortestRoundTrip(value);
+  if (s == "inf") return ".inf";
+  if (s == "-inf") return "-.inf";
+  if (s == "nan" || s == "-nan") return ".nan";
+  const std::size_t e = s.find('e');
+  if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
+  return s;
+}
+
 }  // namespace cleggtune

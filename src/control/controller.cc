@@ -1,12 +1,12 @@
 #include "cleggtune/control/controller.h"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/control/smc.h"
 #include "cleggtune/control/super_twisting_smc.h"
-#include "schema/archives.h"
-#include "schema/json_archive.h"
 
 namespace cleggtune {
 namespace {
@@ -83,18 +83,6 @@ void ControllerConfig::Set(std::string_view key, double value) {
   });
 }
 
-template <typename Archive>
-void ControllerConfig::Serialize(Archive* a) {
-  a->Visit("name", &name, Key().Doc("unique name (results and `tune:` refer to it; it names the log files)"));
-  a->Visit("type", &type, Key().Choices(ControllerTypeNames()).Doc("the controller type (see the types' table)"));
-  const ControllerTypeInfo* t = FindControllerType(type);
-  if (!t) return;  // the reader reported it; IsValid reports it
-  for (const ControllerKey& key : t->keys) {
-    WithMember(key, [&](auto member) { a->Visit(key.name, &(this->*member), key.spec); });
-  }
-}
-CLEGGTUNE_SERIALIZE(ControllerConfig);
-
 std::string ControllerConfig::ExplainUnknownKey(const std::string& key) const {
   std::string types;
   for (const ControllerTypeInfo& t : ControllerTypes()) {
@@ -106,20 +94,29 @@ std::string ControllerConfig::ExplainUnknownKey(const std::string& key) const {
   return key + " applies only to " + types + ", not to type " + type;
 }
 
-bool ControllerConfig::IsValid(std::string* error) const {
-  if (!FindControllerType(type)) {
-    if (error) *error = "controller '" + name + "': unknown type '" + type + "'";
+bool CheckControllerConfig(const ControllerConfig& c, std::string* error) {
+  const ControllerTypeInfo* t = FindControllerType(c.type);
+  if (!t) {
+    if (error) *error = "controller '" + c.name + "': unknown type '" + c.type + "'";
     return false;
   }
+  // The rule of the schema's validator, key by key in declaration order
+  // (the same words as ControllerConfig::IsValid).
   std::string why;
-  if (config::ValidateStruct(*this, "", &why)) return true;
-  if (error) *error = "controller '" + name + "': " + why;
+  for (const ControllerKey& key : t->keys) {
+    const double v = WithMember(key, [&c](auto member) { return static_cast<double>(c.*member); });
+    if (key.spec.range.Contains(v) && std::isfinite(v)) continue;
+    why += (why.empty() ? "" : "; ") + std::string(key.name) + " = " + YamlNumber(v) + " must be " +
+           (key.spec.range.IsAny() ? std::string("finite") : key.spec.range.Describe());
+  }
+  if (why.empty()) return true;
+  if (error) *error = "controller '" + c.name + "': " + why;
   return false;
 }
 
 std::unique_ptr<Controller> MakeController(const ControllerConfig& config, double sample_time) {
   std::string error;
-  if (!config.IsValid(&error)) throw std::invalid_argument(error);
+  if (!CheckControllerConfig(config, &error)) throw std::invalid_argument(error);
   if (!(sample_time > 0)) throw std::invalid_argument("sample time must be > 0");
   return TypeOf(config).make(config, sample_time);
 }

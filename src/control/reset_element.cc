@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace cleggtune {
 
@@ -44,6 +46,13 @@ ResetElementState ResetElement::MakeState() const {
   ResetElementState st;
   st.history.assign(static_cast<std::size_t>(params_.window), TaskVector::Zero());
   return st;
+}
+
+void ResetElement::ResetState(ResetElementState& st) const {
+  std::vector<TaskVector> history = std::move(st.history);
+  std::fill(history.begin(), history.end(), TaskVector::Zero());
+  st = ResetElementState{};  // every other member to its initial value
+  st.history = std::move(history);
 }
 
 unsigned ResetElement::Step(ResetElementState& st, const TaskVector& e) const {

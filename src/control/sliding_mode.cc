@@ -37,6 +37,13 @@ ControllerState SlidingModeController::MakeState() const {
   return ControllerState(std::move(memory));
 }
 
+void SlidingModeController::ResetState(ControllerState& state) const {
+  SlidingModeMemory& st = state.memory<SlidingModeMemory>();
+  st.integral_all.setZero();
+  reset_.ResetState(st.reset);
+  st.twisting = twisting_.MakeState();
+}
+
 TaskVector* SlidingModeController::SurfaceIntegral(ControllerState& state) const {
   return &state.memory<SlidingModeMemory>().integral_all;
 }

@@ -8,7 +8,7 @@ namespace {
 
 const ManipulatorParameters& Validated(const ManipulatorParameters& params) {
   std::string error;
-  if (!params.IsValid(&error)) throw std::invalid_argument("invalid plant: " + error);
+  if (!CheckManipulatorParameters(params, &error)) throw std::invalid_argument("invalid plant: " + error);
   return params;
 }
 

@@ -1,52 +1,41 @@
 #include "cleggtune/model/parameters.h"
 
 #include <cmath>
-#include <sstream>
+#include <cstddef>
+#include <string>
 
-#include "schema/archives.h"
-#include "schema/json_archive.h"
+#include "cleggtune/common/number_format.h"
 
 namespace cleggtune {
+namespace {
 
-template <typename Archive>
-void ManipulatorParameters::Serialize(Archive* ar) {  // (`a` is a key here)
-  // l2 and l3 are the arm links the Jacobian divides by in the pseudoinverse;
-  // the offsets may be zero.
-  ar->Visit("l1", &l1, Key().Unit("m").In(Range::NonNegative()).Doc("arm link 1 (shoulder height above the base)"));
-  ar->Visit("l2", &l2, Key().Unit("m").In(Range::Positive()).Doc("arm link 2"));
-  ar->Visit("l3", &l3, Key().Unit("m").In(Range::Positive()).Doc("arm link 3"));
-  ar->Visit("lm", &lm, Key().Unit("m").In(Range::NonNegative()).Doc("height of the arm's base on the platform"));
-  ar->Visit("a", &a, Key().Unit("m").In(Range::NonNegative()).Doc("point of interest ahead of the wheel axis"));
-  ar->Visit("b", &b, Key().Unit("m").In(Range::NonNegative()).Doc("arm offset from the point of interest"));
-  ar->Visit("B", &B, Key().Unit("SI units (m, s, rad)").Doc("platform dynamics B1..B6 of eq. 9 (Martins et al. 2008); B1, B2 > 0"));
-  // B1 and B2 divide eq. 9.
-  for (int i = 0; i < 2; ++i) {
-    ar->Check({i == 0 ? "B[0]" : "B[1]"}, [this, i]() -> std::string {
-      if (B[static_cast<std::size_t>(i)] > 0) return "";
-      return "must be > 0, got " + yaml::FormatNumber(B[static_cast<std::size_t>(i)]) + " (B" +
-             (i == 0 ? "1" : "2") + " divides eq. 9)";
-    });
-  }
-  ar->Visit("platform", &platform, Key().Doc("how u_c, omega_c reach the platform"));
-  ar->Visit("velocity_loop_gain", &velocity_loop_gain,
-           Key().Unit("1/s").In(Range::Positive()).Doc("kv of the `compensated` inner loop"));
-  ar->Visit("nominal_B", &nominal_B,
-            Key().OmitDefault().Unit("SI units (m, s, rad)").Doc(
-                "the B the `compensated` inner loop cancels eq. 9 with (default: the plant's own B)"));
-  ar->Visit("input_delay", &input_delay,
-            Key().OmitDefault().Unit("s").In(Range::NonNegative()).Doc(
-                "latency from a command's sample to its effect on the platform and the arm"));
-  ar->Check({"nominal_B"}, [this]() -> std::string {
-    if (nominal_B && !((*nominal_B)[0] > 0 && (*nominal_B)[1] > 0))
-      return "B1 and B2 of nominal_B must be > 0 (they scale the inner loop's gain)";
-    return "";
-  });
+// "plant.l2 = -1 must be > 0": the schema validator's words.
+void Require(bool ok, const std::string& key, double value, const char* rule, std::string* why) {
+  if (ok && std::isfinite(value)) return;
+  *why += (why->empty() ? "" : "; ") + ("plant." + key) + " = " + YamlNumber(value) + " must be " + rule;
 }
-CLEGGTUNE_SERIALIZE(ManipulatorParameters);
 
-bool ManipulatorParameters::IsValid(std::string* error) const {
+}  // namespace
+
+bool CheckManipulatorParameters(const ManipulatorParameters& p, std::string* error) {
   std::string why;
-  if (config::ValidateStruct(*this, "plant", &why)) return true;
+  Require(p.l1 >= 0, "l1", p.l1, ">= 0", &why);
+  Require(p.l2 > 0, "l2", p.l2, "> 0", &why);
+  Require(p.l3 > 0, "l3", p.l3, "> 0", &why);
+  Require(p.lm >= 0, "lm", p.lm, ">= 0", &why);
+  Require(p.a >= 0, "a", p.a, ">= 0", &why);
+  Require(p.b >= 0, "b", p.b, ">= 0", &why);
+  for (std::size_t i = 0; i < p.B.size(); ++i)
+    Require(i >= 2 || p.B[i] > 0, "B[" + std::to_string(i) + "]", p.B[i], i < 2 ? "> 0 (it divides eq. 9)" : "finite",
+            &why);
+  Require(p.velocity_loop_gain > 0, "velocity_loop_gain", p.velocity_loop_gain, "> 0", &why);
+  if (p.nominal_B) {
+    for (std::size_t i = 0; i < p.nominal_B->size(); ++i)
+      Require(i >= 2 || (*p.nominal_B)[i] > 0, "nominal_B[" + std::to_string(i) + "]", (*p.nominal_B)[i],
+              i < 2 ? "> 0 (it scales the inner loop's gain)" : "finite", &why);
+  }
+  Require(p.input_delay >= 0, "input_delay", p.input_delay, ">= 0", &why);
+  if (why.empty()) return true;
   if (error) *error = why;
   return false;
 }

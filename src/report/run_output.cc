@@ -46,7 +46,8 @@ nlohmann::json RunResultJson(const RunResult& r) {
 const std::vector<std::string>& RunLogColumns() {
   static const std::vector<std::string> columns{
       "t",      "hd_x",   "hd_y",   "hd_z",    "hd_dot_x", "hd_dot_y", "hd_dot_z", "h_x",
-      "h_y",    "h_z",    "e_x",    "e_y",     "e_z",      "s_x",      "s_y",      "s_z",
+      "h_y",    "h_z",    "e_x",    "e_y",     "e_z",      "em_x",     "em_y",     "em_z",
+      "s_x",    "s_y",    "s_z",
       "dbar_x", "dbar_y", "dbar_z", "U_u",     "U_omega",  "U_dth1",   "U_dth2",   "U_dth3",
       "UD_u",   "UD_omega", "UD_dth1", "UD_dth2", "UD_dth3", "Uapp_u", "Uapp_omega", "Uapp_dth1",
       "Uapp_dth2", "Uapp_dth3", "x",  "y",     "psi",      "u",        "omega",    "theta1",
@@ -66,15 +67,19 @@ void FormatRunLogCsv(const RunResult& result, const std::function<void(const std
     return;
   }
   const RunLog& log = *result.log;
+  // Every number round-trip exact (the fewest digits that read back to the
+  // same double): the runtime's replay (tests/runtime) feeds a log's q, hd,
+  // hd_dot (and em) to the C API and compares its commands with U bit for bit.
   auto put = [&](double v) {
-    AppendSignificant(out, v, 10);
+    AppendShortest(out, v);
     out += ',';
   };
   // In chunks of ~1 MB, so that a long run's log is never held as one string.
   constexpr std::size_t kChunk = 1 << 20;
   for (std::size_t k = 0; k < log.t.size(); ++k) {
     put(log.t[k]);
-    for (const TaskVector* v : {&log.hd[k], &log.hd_dot[k], &log.h[k], &log.e[k], &log.s[k],
+    const TaskVector& em = k < log.e_measured.size() ? log.e_measured[k] : log.e[k];
+    for (const TaskVector* v : {&log.hd[k], &log.hd_dot[k], &log.h[k], &log.e[k], &em, &log.s[k],
                                 &log.dbar[k]})
       for (int i = 0; i < 3; ++i) put((*v)[i]);
     for (const Input* v : {&log.U[k], &log.U_D[k], &log.U_applied[k]})
@@ -84,7 +89,7 @@ void FormatRunLogCsv(const RunResult& result, const std::function<void(const std
     put(log.damped[k]);
     put(log.U[k].norm());
     put(log.U_D[k].norm());
-    AppendSignificant(out, log.e[k].norm(), 10);
+    AppendShortest(out, log.e[k].norm());
     out += '\n';
     if (out.size() >= kChunk) {
       sink(out);

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
-#include "schema/yaml_reader.h"
+#include "cleggtune/common/number_format.h"
 
 namespace cleggtune {
 
@@ -45,11 +47,11 @@ bool Range::Contains(double value) const {
 
 std::string Range::Describe() const {
   auto bound = [](double v, const std::string& name) {
-    return name.empty() ? yaml::FormatNumber(v) : name + " (" + yaml::FormatNumber(v) + ")";
+    return name.empty() ? YamlNumber(v) : name + " (" + YamlNumber(v) + ")";
   };
   if (lo_ && hi_ && lo_name_.empty() && hi_name_.empty()) {
-    return std::string("in ") + (lo_open_ ? "(" : "[") + yaml::FormatNumber(*lo_) + ", " +
-           yaml::FormatNumber(*hi_) + (hi_open_ ? ")" : "]");
+    return std::string("in ") + (lo_open_ ? "(" : "[") + YamlNumber(*lo_) + ", " +
+           YamlNumber(*hi_) + (hi_open_ ? ")" : "]");
   }
   std::string out;
   if (lo_) out += std::string(lo_open_ ? "> " : ">= ") + bound(*lo_, lo_name_);

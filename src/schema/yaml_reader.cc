@@ -289,15 +289,9 @@ class Composer {
 // ---------------------------------------------------------------------------
 // Free helpers
 
-std::string FormatNumber(double value) {
-  std::string s = ShortestRoundTrip(value);
-  if (s == "inf") return ".inf";
-  if (s == "-inf") return "-.inf";
-  if (s == "nan" || s == "-nan") return ".nan";
-  const std::size_t e = s.find('e');
-  if (e != std::string::npos && s.find('.') == std::string::npos) s.insert(e, ".0");
-  return s;
-}
+// (common/number_format.h: the controller runtime writes numbers in its
+// messages too and carries no YAML.)
+std::string FormatNumber(double value) { return YamlNumber(value); }
 
 std::string QuoteString(const std::string& text) {
   bool plain = !text.empty() && !LooksSpecial(text) &&

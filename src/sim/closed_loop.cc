@@ -53,7 +53,7 @@ ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& con
     RunLog& log = *result_.log;
     const auto n = static_cast<std::size_t>(n_);
     log.t.reserve(n); log.hd.reserve(n); log.hd_dot.reserve(n); log.h.reserve(n);
-    log.e.reserve(n); log.s.reserve(n); log.dbar.reserve(n); log.U.reserve(n);
+    log.e.reserve(n); log.e_measured.reserve(n); log.s.reserve(n); log.dbar.reserve(n); log.U.reserve(n);
     log.U_D.reserve(n); log.U_applied.reserve(n); log.q.reserve(n); log.resets.reserve(n);
     log.damped.reserve(n);
   }
@@ -128,6 +128,7 @@ bool ClosedLoopRun::Step() {
       log.hd_dot.push_back(ref.velocity);
       log.h.push_back(sample.h);
       log.e.push_back(e);
+      log.e_measured.push_back(sample.e_measured);
       log.s.push_back(last_output_.s);
       log.dbar.push_back(last_output_.dbar);
       log.U.push_back(U);

@@ -1,6 +1,6 @@
 #include "sim/sample_step.h"
 
-#include "cleggtune/model/kinematics.h"
+#include "cleggtune/runtime/measured_step.h"
 
 namespace cleggtune {
 
@@ -24,16 +24,15 @@ SampleOutcome TakeSample(const Scenario& sc, const Controller& controller, Contr
                          const State& q, const ReferenceSample& ref, const TaskVector& noise,
                          const std::vector<const Disturbance*>& disturbances, MetricsAccumulator* metrics) {
   SampleOutcome out;
-  TaskJacobian J;
-  EndEffectorKinematics<double>(sc.plant, q, &out.h, &J);
-  out.e = ref.position - out.h;
-  TaskVector e_measured = out.e;
-  if (sc.noise.position_std > 0) {
-    for (int i = 0; i < kTaskSize; ++i) e_measured[i] -= noise[i];
-  }
-  out.output = controller.Step(state, e_measured, ref.velocity, J);
-  Input& U = out.output.U;
-  if (sc.limits) U = U.cwiseMax(-*sc.limits).cwiseMin(*sc.limits);
+  // The runtime's step (runtime/measured_step.h): what a robot runs.
+  MeasuredSample m = StepAtMeasurement(controller, state, sc.plant, q, ref.position, ref.velocity,
+                                       sc.noise.position_std > 0 ? &noise : nullptr,
+                                       sc.limits ? &*sc.limits : nullptr);
+  out.h = m.h;
+  out.e = m.e;
+  out.e_measured = m.e_measured;
+  out.output = m.output;
+  const Input& U = out.output.U;
   metrics->Add(out.e, U, out.output.U_D, out.output.resets);
   out.U_applied = U;
   for (const Disturbance* d : disturbances) out.U_applied += d->input;

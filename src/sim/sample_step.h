@@ -29,6 +29,7 @@ struct RunStop {
 struct SampleOutcome {
   TaskVector h;          // end effector at t_k
   TaskVector e;          // true tracking error hd(t_k) - h
+  TaskVector e_measured; // the error the controller was given: e minus the noise
   ControlOutput output;  // output.U: the controller's U within the input limits
   Input U_applied;       // output.U plus the disturbances active at t_k
 };

@@ -3,14 +3,33 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+
+#include "cleggtune/common/number_format.h"
 
 namespace cleggtune {
+
+bool CheckReferenceOptions(const ReferenceOptions& o, std::string* error) {
+  std::string why;
+  const auto require = [&why](bool ok, const char* key, double value, const char* rule) {
+    if (ok && std::isfinite(value)) return;
+    why += (why.empty() ? "reference." : "; reference.") + std::string(key) + " = " + YamlNumber(value) +
+           " must be " + rule;
+  };
+  if (o.type != "inclined_square") why = "reference.type = '" + o.type + "' must be one of the allowed values";
+  require(o.side > 0, "side", o.side, "> 0");
+  require(true, "tilt_deg", o.tilt_deg, "finite");
+  require(o.edge_time > 0, "edge_time", o.edge_time, "> 0");
+  if (why.empty()) return true;
+  if (error) *error = why;
+  return false;
+}
 
 InclinedSquareReference::InclinedSquareReference(const ReferenceOptions& options,
                                                  const TaskVector& start)
     : options_(options), start_(start) {
   std::string error;
-  if (!options_.IsValid(&error)) throw std::invalid_argument(error);
+  if (!CheckReferenceOptions(options_, &error)) throw std::invalid_argument(error);
   const double tilt = options_.tilt_deg * std::numbers::pi / 180.0;
   const double speed = options_.side / options_.edge_time;
   const TaskVector edge1(1.0, 0.0, 0.0);

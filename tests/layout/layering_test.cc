@@ -156,7 +156,9 @@ TEST(Layering, PublicHeadersNeedNothingButTheStandardLibraryAndEigen) {
       std::smatch m;
       if (!std::regex_search(line, m, kSystem)) continue;
       const std::string header = m[1];
-      const bool standard = header.find('/') == std::string::npos && header.find('.') == std::string::npos;
+      // (The C API, cleggtune/runtime.h, is plain C: its standard header is <stddef.h>.)
+      const bool standard =
+          (header.find('/') == std::string::npos && header.find('.') == std::string::npos) || header == "stddef.h";
       if (!standard && header.rfind("Eigen/", 0) != 0)
         bad.push_back(fs::relative(entry.path(), kSource).string() + ":" + std::to_string(line_no) + ": <" +
                       header + ">");

@@ -32,5 +32,10 @@ std::string Fixed(double v, int digits, std::string_view non_finite);
 
 // std::to_chars (shortest round trip); "nan", "inf", "-inf" for non-finite v.
 std::string ShortestRoundTrip(double v);
+// Appends ShortestRoundTrip(v) to `out` (no temporary string).
+void AppendShortest(std::string& out, double v);
+// ShortestRoundTrip as a YAML number: ".inf", "-.inf", ".nan", and "1.0e-08"
+// for an exponent without a point (the YAML writer's and the messages' form).
+std::string YamlNumber(double v);
 
 }  // namespace cleggtune

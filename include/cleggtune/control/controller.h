@@ -121,6 +121,10 @@ class Controller {
   const ControllerConfig& config() const { return config_; }
   double sample_time() const { return sample_time_; }
   virtual ControllerState MakeState() const = 0;
+  // Back to MakeState()'s state in place: integrals, reset filter, history.
+  // A type that overrides it does so without allocating (the runtime's reset
+  // is real-time safe); the default makes a new state.
+  virtual void ResetState(ControllerState& state) const { state = MakeState(); }
   // One sample k: e_k = hd(t_k) - h_ee (measured), hd_dot at t_k and J at
   // q(t_k). Forms the memory from e_0..e_{k-1}, computes U_k and then
   // accumulates e_k for the next sample.
@@ -183,6 +187,11 @@ const ControllerTypeInfo* FindControllerType(std::string_view name);
 std::vector<std::string> ControllerTypeNames();
 // Whether `name` is a registered type that resets (ControllerTypeInfo::resets).
 bool IsResetType(std::string_view name);
+
+// The runtime's own check of `config` (no schema reader): its type is
+// registered and each of the type's keys is finite and in its range; false
+// with the message of ControllerConfig::IsValid otherwise.
+bool CheckControllerConfig(const ControllerConfig& config, std::string* error);
 
 // The law of `config` (throws std::invalid_argument when the config is
 // invalid, its type unknown, or Ts <= 0).

@@ -45,6 +45,9 @@ class ResetElement {
   ResetElement(const ResetElementParams& params, double sample_time);
 
   ResetElementState MakeState() const;
+  // `state` back to MakeState()'s, in place: its ring buffer is kept (and
+  // zeroed), so nothing is allocated.
+  void ResetState(ResetElementState& state) const;
 
   // Sample k with error e_k. Afterwards state.value is R_k, formed from the
   // errors before k, and the return value has bit i set when axis i was at a

@@ -44,6 +44,7 @@ class SlidingModeController : public Controller {
   SlidingModeController(const ControllerConfig& config, const SlidingModeLaw& law, double sample_time);
 
   ControllerState MakeState() const override;
+  void ResetState(ControllerState& state) const override;  // no allocation
   ControlOutput Step(ControllerState& state, const TaskVector& e, const TaskVector& hd_dot,
                      const TaskJacobian& J) const override;
   // I_all of the memory.

@@ -67,12 +67,20 @@ struct ManipulatorParameters {
   // The inner loop's B: nominal_B, or B.
   const std::array<double, 6>& CompensationB() const { return nominal_B ? *nominal_B : B; }
 
-  // Ceres-style validation: false with a reason when a value cannot be simulated.
+  // Ceres-style validation through the key declaration (the schema's
+  // validator; defined outside the runtime): false with a reason when a
+  // value cannot be simulated.
   bool IsValid(std::string* error) const;
 
   // The keys of a study's `plant:` block (schema/schema.h).
   template <typename Archive>
   void Serialize(Archive* a);
 };
+
+// The controller runtime's own check of the same rules (no schema reader):
+// every value finite, the lengths l2, l3 and B1, B2 (and nominal_B's) > 0,
+// the other lengths and input_delay >= 0; false with "plant.<key> = <value>
+// must be ..." for each bad key otherwise.
+bool CheckManipulatorParameters(const ManipulatorParameters& p, std::string* error);
 
 }  // namespace cleggtune

@@ -57,6 +57,7 @@ struct RunLog {
   std::vector<TaskVector> hd_dot;  // reference velocity (m/s)
   std::vector<TaskVector> h;       // true end-effector position (m)
   std::vector<TaskVector> e;       // true tracking error hd - h (m)
+  std::vector<TaskVector> e_measured;  // what the controller was given: e minus the noise (m)
   std::vector<TaskVector> s;       // sliding surface (m)
   std::vector<TaskVector> dbar;    // filtered error derivative (m/s)
   std::vector<Input> U;            // controller output U = U_C + U_D (after limits)

@@ -23,6 +23,11 @@ struct ReferenceOptions {
   void Serialize(Archive* a);
 };
 
+// The runtime's own check of `options` (no schema reader): a known type,
+// side and edge_time > 0, every number finite; false with
+// "reference.<key> = <value> must be ..." otherwise.
+bool CheckReferenceOptions(const ReferenceOptions& options, std::string* error);
+
 struct ReferenceSample {
   TaskVector position;  // hd (m)
   TaskVector velocity;  // hd_dot (m/s), the current edge's constant velocity

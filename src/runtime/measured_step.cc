@@ -1,0 +1,39 @@
+#include "cleggtune/runtime/measured_step.h"
+
+#include "cleggtune/model/kinematics.h"
+
+namespace cleggtune {
+namespace {
+
+void Limit(const Input* limits, Input* U) {
+  if (limits) *U = U->cwiseMax(-*limits).cwiseMin(*limits);
+}
+
+}  // namespace
+
+MeasuredSample StepAtMeasurement(const Controller& law, ControllerState& state, const ManipulatorParameters& plant,
+                                 const State& q, const TaskVector& hd, const TaskVector& hd_dot,
+                                 const TaskVector* error_offset, const Input* limits) {
+  MeasuredSample out;
+  TaskJacobian J;
+  EndEffectorKinematics<double>(plant, q, &out.h, &J);
+  out.e = hd - out.h;
+  out.e_measured = out.e;
+  if (error_offset) {
+    for (int i = 0; i < kTaskSize; ++i) out.e_measured[i] -= (*error_offset)[i];
+  }
+  out.output = law.Step(state, out.e_measured, hd_dot, J);
+  Limit(limits, &out.output.U);
+  return out;
+}
+
+ControlOutput StepOnMeasuredError(const Controller& law, ControllerState& state, const ManipulatorParameters& plant,
+                                  const State& q, const TaskVector& e, const TaskVector& hd_dot, const Input* limits) {
+  TaskJacobian J;
+  EndEffectorKinematics<double>(plant, q, nullptr, &J);
+  ControlOutput out = law.Step(state, e, hd_dot, J);
+  Limit(limits, &out.U);
+  return out;
+}
+
+}  // namespace cleggtune
