@@ -14,6 +14,7 @@
 
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace cleggtune {
@@ -29,17 +30,23 @@ struct EnumEntry {
 template <typename E>
 struct EnumTable;
 
+// Whether E has a table (C++17: the header is part of the controller
+// runtime, whose public headers stay within C++17).
+template <typename E, typename = void>
+struct HasEnumTableTrait : std::false_type {};
 template <typename E>
-concept HasEnumTable = requires { EnumTable<E>::kEntries; };
+struct HasEnumTableTrait<E, std::void_t<decltype(EnumTable<E>::kEntries)>> : std::true_type {};
+template <typename E>
+inline constexpr bool HasEnumTable = HasEnumTableTrait<E>::value;
 
-template <HasEnumTable E>
+template <typename E, std::enable_if_t<HasEnumTable<E>, int> = 0>
 const char* ToString(E value) {
   for (const auto& entry : EnumTable<E>::kEntries)
     if (entry.value == value) return entry.name;
   return "?";
 }
 
-template <HasEnumTable E>
+template <typename E, std::enable_if_t<HasEnumTable<E>, int> = 0>
 bool ParseEnum(std::string_view name, E* value) {
   for (const auto& entry : EnumTable<E>::kEntries) {
     if (name == entry.name) {
@@ -50,14 +57,14 @@ bool ParseEnum(std::string_view name, E* value) {
   return false;
 }
 
-template <HasEnumTable E>
+template <typename E, std::enable_if_t<HasEnumTable<E>, int> = 0>
 std::vector<std::string> EnumNames() {
   std::vector<std::string> names;
   for (const auto& entry : EnumTable<E>::kEntries) names.emplace_back(entry.name);
   return names;
 }
 
-template <HasEnumTable E>
+template <typename E, std::enable_if_t<HasEnumTable<E>, int> = 0>
 const char* EnumDoc(E value) {
   for (const auto& entry : EnumTable<E>::kEntries)
     if (entry.value == value) return entry.doc;

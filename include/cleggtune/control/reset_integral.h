@@ -15,7 +15,7 @@ class ResetIntegral {
   // window W >= 1 samples of the moving average; sample_time Ts > 0.
   // Throws std::invalid_argument otherwise.
   ResetIntegral(int window, double sample_time)
-      : law_(ResetElementParams{.pole = 0.0, .gamma = 0.0, .window = window}, sample_time),
+      : law_(CleggParams(window), sample_time),
         state_(law_.MakeState()) {}
 
   // Sample k with error e_k. Afterwards value() is I_reset_k, the integral of
@@ -31,6 +31,15 @@ class ResetIntegral {
   long resets() const { return state_.resets; }
 
  private:
+  // pole = 0, gamma = 0 (no designated initializers: C++17 header).
+  static ResetElementParams CleggParams(int window) {
+    ResetElementParams p;
+    p.pole = 0.0;
+    p.gamma = 0.0;
+    p.window = window;
+    return p;
+  }
+
   ResetElement law_;
   ResetElementState state_;
 };
