@@ -1,9 +1,10 @@
 /* The paper's closed loop on a robot's terms, in plain C99: each controller
  * of a study file (e.g. studies/paper.yaml or the picked.yaml that `pick`
  * writes) runs 40 s against a tiny kinematic platform of this program's own,
- * through the C API of cleggtune/runtime.h, and the IAE of the run is
+ * through the C API of cleggtune/runtime.h, with the paper's disturbance
+ * on the applied input over [15, 15.5) s, and the IAE of the run is
  * printed. The plant is not the simulator's (no platform dynamics, explicit
- * Euler): the numbers are close to, not equal to, `cleggtune simulate`'s.
+ * Euler): the numbers are not `cleggtune simulate`'s.
  *
  *   paper_loop STUDY [CONTROLLER...]
  */
@@ -34,6 +35,8 @@ static void end_effector(const double q[6], double h[3]) {
   h[2] = 0.6 + 0.25 * sin(q[4]) + 0.25 * sin(q[4] + q[5]);
 }
 
+static const double kDisturbance[5] = {0.3, 0.5, 0.3, -0.3, 0.3};
+
 static int run(const char* study, const char* name) {
   char error[512];
   cleggtune_controller* c = cleggtune_controller_load(study, name, error, sizeof error);
@@ -57,9 +60,12 @@ static int run(const char* study, const char* name) {
     end_effector(q, h);
     for (i = 0; i < 3; ++i) e2 += (h_ref[i] - h[i]) * (h_ref[i] - h[i]);
     iae += sqrt(e2) * ts;
+    /* The paper's disturbance: added to the applied input on [15, 15.5) s. */
+    if (k >= 1500 && k < 1550)
+      for (i = 0; i < 5; ++i) command[i] += kDisturbance[i];
     advance(command, ts, 0.13, q);
   }
-  printf("%s: IAE %.5f m s over %d samples\n", name ? name : "(first)", iae, n);
+  printf("%s: IAE %.6g m s over %d samples\n", name ? name : "(first)", iae, n);
   cleggtune_controller_free(c);
   return 0;
 }

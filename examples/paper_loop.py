@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The paper's closed loop from Python through ctypes: each named controller
 of a study file runs 40 s against a tiny kinematic platform of this script's
-own, through the C API of include/cleggtune/runtime.h, and the IAE is
-printed (the same plant as examples/paper_loop.c, so the same numbers).
+own, through the C API of include/cleggtune/runtime.h, with the paper's
+disturbance over [15, 15.5) s, and the IAE is printed (the same plant and
+operations as examples/paper_loop.c, so the same numbers).
 
     paper_loop.py LIBRARY STUDY [CONTROLLER...]
 
@@ -10,6 +11,9 @@ LIBRARY is libcleggtune_c.so (the runtime with the study loader)."""
 import ctypes
 import math
 import sys
+
+
+DISTURBANCE = (0.3, 0.5, 0.3, -0.3, 0.3)
 
 
 def bind(path):
@@ -52,6 +56,9 @@ def run(lib, study, name):
                 sys.exit("paper_loop.py: step %d refused its input" % k)
             h = end_effector(q)
             iae += math.sqrt(sum((h_ref[i] - h[i]) ** 2 for i in range(3))) * ts
+            if 1500 <= k < 1550:  # the paper's disturbance on [15, 15.5) s
+                for i in range(5):
+                    command[i] += DISTURBANCE[i]
             # The kinematic platform (examples/paper_loop.c's advance).
             u, omega = command[0], command[1]
             q[0] += ts * (u * math.cos(q[2]) - 0.13 * omega * math.sin(q[2]))
@@ -61,7 +68,7 @@ def run(lib, study, name):
                 q[3 + i] += ts * command[2 + i]
     finally:
         lib.cleggtune_controller_free(c)
-    print("%s: IAE %.5f m s over %d samples" % (name or "(first)", iae, n))
+    print("%s: IAE %.6g m s over %d samples" % (name or "(first)", iae, n))
 
 
 def main(argv):

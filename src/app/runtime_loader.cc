@@ -2,6 +2,7 @@
 // study reader (a YAML reader: the main library, not the runtime), then the
 // runtime's own construction from plain data. Not real-time.
 #include <exception>
+#include <stdexcept>
 #include <string>
 
 #include "cleggtune/model/kinematics.h"

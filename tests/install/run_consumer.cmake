@@ -37,3 +37,44 @@ endif()
 if(NOT out MATCHES "ok IAE=0\\.2")
   message(FATAL_ERROR "unexpected consumer output: ${out}")
 endif()
+
+# The runtime alone: find_package(cleggtune_runtime), shared and static.
+set(runtime_build ${BINARY_DIR}/install-test/runtime_consumer)
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/install/runtime_consumer
+                        -B ${runtime_build} -DCMAKE_PREFIX_PATH=${prefix}
+                        -DCMAKE_BUILD_TYPE=Release
+                RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "configuring the runtime consumer failed: ${rc}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${runtime_build} -j2 RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "building the runtime consumer failed: ${rc}")
+endif()
+foreach(program runtime_consumer runtime_consumer_static)
+  execute_process(COMMAND ${runtime_build}/${program} RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "runtime ok")
+    message(FATAL_ERROR "${program} failed (${rc}): ${out}")
+  endif()
+endforeach()
+# The pkg-config file points into the installed tree.
+find_program(PKG_CONFIG_EXECUTABLE pkg-config)
+if(PKG_CONFIG_EXECUTABLE)
+  set(ENV{PKG_CONFIG_PATH} ${prefix}/lib/pkgconfig)
+  execute_process(COMMAND ${PKG_CONFIG_EXECUTABLE} --cflags --libs cleggtune_runtime
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE flags OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(NOT rc EQUAL 0 OR NOT flags MATCHES "-lcleggtune_runtime")
+    message(FATAL_ERROR "pkg-config cleggtune_runtime failed (${rc}): ${flags}")
+  endif()
+  separate_arguments(flag_list UNIX_COMMAND "${flags}")
+  execute_process(COMMAND cc -std=c99 ${SOURCE_DIR}/tests/install/runtime_consumer/main.c ${flag_list} -lm
+                          -Wl,-rpath,${prefix}/lib -o ${runtime_build}/pkg_config_consumer
+                  RESULT_VARIABLE rc ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "cc with pkg-config's flags failed: ${err}")
+  endif()
+  execute_process(COMMAND ${runtime_build}/pkg_config_consumer RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "runtime ok")
+    message(FATAL_ERROR "the pkg-config consumer failed (${rc}): ${out}")
+  endif()
+endif()

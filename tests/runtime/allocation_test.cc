@@ -49,14 +49,15 @@ void* AlignedNewOrThrow(std::size_t n, std::align_val_t a) {
 
 }  // namespace
 
+// (glibc declares these noexcept in C++.)
 extern "C" {
-void* malloc(size_t n) { return Counted(__libc_malloc(n)); }
-void* calloc(size_t n, size_t size) { return Counted(__libc_calloc(n, size)); }
-void* realloc(void* p, size_t n) { return Counted(__libc_realloc(p, n)); }
-void free(void* p) { __libc_free(p); }
-void* aligned_alloc(size_t a, size_t n) { return Counted(__libc_memalign(a, n)); }
-void* memalign(size_t a, size_t n) { return Counted(__libc_memalign(a, n)); }
-int posix_memalign(void** out, size_t a, size_t n) {
+void* malloc(size_t n) noexcept { return Counted(__libc_malloc(n)); }
+void* calloc(size_t n, size_t size) noexcept { return Counted(__libc_calloc(n, size)); }
+void* realloc(void* p, size_t n) noexcept { return Counted(__libc_realloc(p, n)); }
+void free(void* p) noexcept { __libc_free(p); }
+void* aligned_alloc(size_t a, size_t n) noexcept { return Counted(__libc_memalign(a, n)); }
+void* memalign(size_t a, size_t n) noexcept { return Counted(__libc_memalign(a, n)); }
+int posix_memalign(void** out, size_t a, size_t n) noexcept {
   void* p = __libc_memalign(a, n);
   if (!p) return ENOMEM;
   *out = Counted(p);

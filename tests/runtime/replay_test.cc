@@ -98,14 +98,16 @@ long ReplayAll(const fs::path& dir, bool noisy) {
       // The study's reference is the logged one.
       double h_ref[3], v_ref[3];
       cleggtune_controller_reference(c, log.At(k, "t"), h_ref, v_ref);
-      ASSERT_EQ(std::memcmp(h_ref, hd, sizeof hd), 0) << "reference position at sample " << k;
-      ASSERT_EQ(std::memcmp(v_ref, hd_dot, sizeof hd_dot), 0) << "reference velocity at sample " << k;
       double command[5];
       const int rc = noisy ? cleggtune_controller_step_error(c, q, em, hd_dot, command)
                            : cleggtune_controller_step(c, q, hd, hd_dot, command);
-      ASSERT_EQ(rc, 0) << "sample " << k;
-      ASSERT_EQ(std::memcmp(command, logged, sizeof logged), 0)
-          << "sample " << k << ": U_u " << command[0] << " vs logged " << logged[0];
+      const bool same = std::memcmp(h_ref, hd, sizeof hd) == 0 && std::memcmp(v_ref, hd_dot, sizeof hd_dot) == 0 &&
+                        rc == 0 && std::memcmp(command, logged, sizeof logged) == 0;
+      if (!same) {  // the first difference only
+        ADD_FAILURE() << "sample " << k << ": rc " << rc << ", U_u " << command[0] << " vs logged " << logged[0]
+                      << ", hd_x " << h_ref[0] << " vs logged " << hd[0];
+        break;
+      }
       ++compared;
     }
     cleggtune_controller_free(c);
