@@ -63,6 +63,12 @@ struct ReferenceOptions {
 // of the offending point (or -1 for the count).
 std::string WaypointsProblem(const std::vector<Waypoint>& points, long* row);
 
+// The runtime's own check of `options` (no schema reader): a known type,
+// side and edge_time > 0, every number finite, the points (when given) a
+// path (WaypointsProblem); false with
+// "reference.<key> = <value> must be ..." otherwise.
+bool CheckReferenceOptions(const ReferenceOptions& options, std::string* error);
+
 struct ReferenceSample {
   TaskVector position;  // hd (m)
   TaskVector velocity;  // hd_dot (m/s), the current edge's constant velocity
