@@ -14,6 +14,8 @@ smc_clegg_controller:
     delta: 2.0  # m
     K_Cl: 3.51717531504e-19
     reset_filter_window: 5  # samples
+    reset_dwell: 0.0  # s
+    reset_deadband: 0.0  # m/s
     sigma_min: 0.001
     damping: 0.01  # m
     sample_time: 0.01  # s

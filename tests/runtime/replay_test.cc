@@ -6,6 +6,8 @@
 // v_ref); with measurement noise (noise on the measured end-effector
 // position, hence on e, not on q) it is cleggtune_controller_step_error on
 // the logged em, what the simulated controller saw.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -164,6 +166,79 @@ TEST_F(RuntimeReplay, LoadNamesTheStudyAndTheMissingController) {
   cleggtune_controller* c = cleggtune_controller_load((dir_ / "out" / "config.yaml").c_str(), nullptr, error, sizeof error);
   ASSERT_NE(c, nullptr) << error;
   cleggtune_controller_free(c);
+}
+
+// Issue 22 item 4: the picked study and the ROS 2 parameter file `pick`
+// wrote beside it (results/robust_paper_pick) load to the same law: the
+// same reference and, on one trajectory of measurements, the same commands
+// bit for bit.
+TEST(RuntimeLoad, PickedStudyAndRos2ParameterFileGiveTheSameCommands) {
+  const std::string dir = std::string(CLEGGTUNE_SOURCE_DIR) + "/results/robust_paper_pick/";
+  for (const char* knee : {"smc_knee", "smc_clegg_knee"}) {
+    char error[512] = "";
+    cleggtune_controller* study = cleggtune_controller_load((dir + knee + ".yaml").c_str(), nullptr, error, sizeof error);
+    ASSERT_NE(study, nullptr) << error;
+    cleggtune_controller* ros =
+        cleggtune_controller_load((dir + knee + "_ros2_params.yaml").c_str(), nullptr, error, sizeof error);
+    ASSERT_NE(ros, nullptr) << error;
+    EXPECT_EQ(cleggtune_controller_sample_time(study), cleggtune_controller_sample_time(ros));
+    const double Ts = cleggtune_controller_sample_time(study);
+    for (int k = 0; k < 2000; ++k) {
+      const double t = k * Ts;
+      double h1[3], v1[3], h2[3], v2[3];
+      cleggtune_controller_reference(study, t, h1, v1);
+      cleggtune_controller_reference(ros, t, h2, v2);
+      ASSERT_EQ(std::memcmp(h1, h2, sizeof h1), 0) << knee << " t = " << t;
+      ASSERT_EQ(std::memcmp(v1, v2, sizeof v1), 0) << knee << " t = " << t;
+      // A platform and arm that wander off the reference, so every term acts.
+      const double q[6] = {0.05 * std::sin(t), 0.03 * std::cos(0.7 * t), 0.2 * std::sin(0.3 * t),
+                           0.1 * std::sin(1.3 * t), 0.7853981633974483 + 0.05 * std::cos(t),
+                           -1.5707963267948966 + 0.04 * std::sin(2 * t)};
+      double u1[5], u2[5];
+      ASSERT_EQ(cleggtune_controller_step(study, q, h1, v1, u1), 0);
+      ASSERT_EQ(cleggtune_controller_step(ros, q, h2, v2, u2), 0);
+      ASSERT_EQ(std::memcmp(u1, u2, sizeof u1), 0) << knee << " sample " << k;
+    }
+    cleggtune_controller_free(study);
+    cleggtune_controller_free(ros);
+  }
+}
+
+// The plain-C parameters take waypoints and native-unit limits: a straight
+// line at constant speed gives its exact position and velocity; a wheel
+// speed limit scales (u, omega) together.
+TEST(RuntimeCreate, WaypointsAndWheelLimitsFromPlainParameters) {
+  cleggtune_controller_params p;
+  cleggtune_controller_params_init(&p);
+  const double points[] = {0.0, 0.5, 0.0, 0.6,   // t, x, y, z
+                           4.0, 0.9, 0.2, 0.6};
+  p.points = points;
+  p.point_count = 2;
+  p.interpolation = 1;  // linear
+  p.wheel_speed_limit = 2.0;
+  p.wheel_radius = 0.1;
+  p.track_width = 0.4;
+  char error[512] = "";
+  cleggtune_controller* c = cleggtune_controller_create(&p, error, sizeof error);
+  ASSERT_NE(c, nullptr) << error;
+  double h[3], v[3];
+  cleggtune_controller_reference(c, 1.0, h, v);
+  EXPECT_NEAR(h[0], 0.6, 1e-15);
+  EXPECT_NEAR(h[1], 0.05, 1e-15);
+  EXPECT_NEAR(v[0], 0.1, 1e-15);
+  EXPECT_NEAR(v[1], 0.05, 1e-15);
+  EXPECT_EQ(v[2], 0.0);
+  // Far from the reference: the command saturates at the wheel limit, the
+  // faster wheel at exactly 2 rad/s.
+  const double q[6] = {-1.0, 1.0, 0.3, 0.0, 0.7853981633974483, -1.5707963267948966};
+  double u[5];
+  ASSERT_EQ(cleggtune_controller_step(c, q, h, v, u), 0);
+  const double right = (u[0] + 0.5 * u[1] * 0.4) / 0.1, left = (u[0] - 0.5 * u[1] * 0.4) / 0.1;
+  EXPECT_NEAR(std::max(std::abs(right), std::abs(left)), 2.0, 1e-12);
+  cleggtune_controller_free(c);
+  p.interpolation = 7;
+  EXPECT_EQ(cleggtune_controller_create(&p, error, sizeof error), nullptr);
+  EXPECT_NE(std::string(error).find("interpolation"), std::string::npos) << error;
 }
 
 TEST(RuntimeCreate, InvalidParametersAreRefusedWithTheKey) {
