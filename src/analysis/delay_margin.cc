@@ -90,26 +90,6 @@ double RadiusExcludingNeutral(const Eigen::MatrixXd& A, double neutral_tolerance
   return r;
 }
 
-// Whether a run at this total delay tracks; `why` says why not.
-bool Tracks(const Scenario& scenario, const ControllerConfig& controller, double delay, double bound,
-            std::string* why) {
-  Scenario s = scenario;
-  s.plant.input_delay = delay;
-  RunOptions options;  // Ctrl-C ends the run (cancelled: not tracking; the caller checks the flag)
-  // max_error only grows: a run past the bound cannot track, stop it there.
-  options.stop_after_sample = [bound](const Metrics& m) -> std::string {
-    return m[Metric::kMaxError] > bound ? "max_error above the bound" : "";
-  };
-  const RunResult r = ClosedLoop(s).Run(controller, options);
-  if (r.status == RunStatus::kOk && r.metrics[Metric::kMaxError] <= bound) return true;
-  if (r.status == RunStatus::kConstraint || r.status == RunStatus::kOk) {
-    *why = "max_error " + std::to_string(r.metrics[Metric::kMaxError]) + " m > " + std::to_string(bound) + " m";
-  } else {
-    *why = std::string(ToString(r.status)) + ": " + r.message;
-  }
-  return false;
-}
-
 void CheckOptions(const DelayMarginOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument(error);
@@ -128,6 +108,14 @@ bool DelayMarginOptions::IsValid(std::string* error) const {
   if (why.empty()) return true;
   if (error) *error = why.substr(0, why.size() - 2);
   return false;
+}
+
+SimulatedDelayMarginOptions DelayMarginOptions::Simulated() const {
+  SimulatedDelayMarginOptions o;
+  o.max_delay = max_delay;
+  o.tolerance = tolerance;
+  o.max_error_bound = max_error_bound;
+  return o;
 }
 
 std::optional<double> DelayMargin::Linearised() const {
@@ -191,38 +179,7 @@ double DelayedSpectralRadius(const Scenario& scenario, const ControllerConfig& c
 SimulatedDelayMargin ComputeSimulatedDelayMargin(const Scenario& scenario, const ControllerConfig& controller,
                                                  const DelayMarginOptions& options) {
   CheckOptions(options);
-  std::string error;
-  if (!controller.IsValid(&error)) throw std::invalid_argument(error);
-  SimulatedDelayMargin r;
-  r.max_error_bound = options.max_error_bound;
-  const double d0 = scenario.plant.input_delay;
-  std::string why;
-  ++r.runs;
-  if (!Tracks(scenario, controller, d0, options.max_error_bound, &why)) {
-    r.tracks_without = false;
-    r.lost = why;
-    return r;
-  }
-  ++r.runs;
-  if (Tracks(scenario, controller, d0 + options.max_delay, options.max_error_bound, &why)) {
-    r.beyond_bracket = true;
-    r.margin = options.max_delay;
-    return r;
-  }
-  r.lost = why;
-  double lo = 0.0, hi = options.max_delay;
-  while (hi - lo > options.tolerance) {
-    const double mid = 0.5 * (lo + hi);
-    ++r.runs;
-    if (Tracks(scenario, controller, d0 + mid, options.max_error_bound, &why)) {
-      lo = mid;
-    } else {
-      hi = mid;
-      r.lost = why;
-    }
-  }
-  r.margin = lo;
-  return r;
+  return ComputeSimulatedDelayMargin(scenario, controller, options.Simulated());
 }
 
 LinearisedDelayMargin ComputeLinearisedDelayMargin(const Scenario& scenario, const ControllerConfig& controller,

@@ -2,14 +2,9 @@
 // margin"): how much input latency, beyond the plant's own
 // plant.input_delay, the loop tolerates. Two readings:
 //
-//  - simulated: bisection on full closed-loop runs of the study's scenario
-//    over the extra delay x in [0, max_delay]: the largest x at which the
-//    run still tracks, i.e. ends `ok` (no divergence, no non-finite state,
-//    no integrator failure) with max_error <= max_error_bound (the recipe's
-//    max_error bound when it has one, else 0.2 m, the recipes' default).
-//    It assumes that tracking is lost once and for all as x grows (the
-//    bisection finds one loss point of a non-monotone response);
-//    `tolerance` bounds the width of the final bracket.
+//  - simulated: bisection on full closed-loop runs (sim/simulated_delay_margin.h,
+//    where it lives so that a tuning recipe may constrain it): the largest
+//    extra delay at which the run still tracks.
 //
 //  - linearised: the sampled loop's one-step map at the operating point of
 //    the stability map (analysis/stability.h: at rest at the initial
@@ -36,6 +31,7 @@
 #include "cleggtune/analysis/stability.h"
 #include "cleggtune/control/controller.h"
 #include "cleggtune/sim/scenario.h"
+#include "cleggtune/sim/simulated_delay_margin.h"
 
 namespace cleggtune {
 
@@ -46,15 +42,8 @@ struct DelayMarginOptions {
   double scan_step = 0.5;         // in Ts: the linearised scan's step
   StabilityOptions stability;     // the linearisation (epsilon, tight integrator)
   bool IsValid(std::string* error) const;
-};
-
-struct SimulatedDelayMargin {
-  double margin = 0.0;          // s of extra delay (the last tracking one)
-  bool tracks_without = true;   // at the plant's own delay; false: margin 0
-  bool beyond_bracket = false;  // still tracks at max_delay: margin >= max_delay
-  double max_error_bound = 0.0;  // m
-  std::string lost;              // why the first non-tracking delay fails
-  int runs = 0;
+  // The simulated reading's options (max_delay, tolerance, max_error_bound).
+  SimulatedDelayMarginOptions Simulated() const;
 };
 
 struct LinearisedDelayMargin {
