@@ -251,7 +251,9 @@ TuningStudyResult RunTuningStudy(const TuningStudy& t, const TuneOptions& opt) {
   const std::string out_dir = opt.out_dir.empty() ? "results/" + t.study.scenario.name : opt.out_dir;
   const std::vector<ControllerConfig> tuned = TunedControllers(t);
   const std::vector<std::string> parameter_names = StudyParameterNames(tuned, &t.recipe);
-  const std::vector<std::string> metric_names = ClosedLoopProblem::RunMetricNames();
+  // delay_margin is a column only of a study that constrains it.
+  const std::vector<std::string> metric_names =
+      ClosedLoopProblem::RunMetricNames(ConstrainsDelayMargin(t.recipe.constraints));
   TaskExecutor& executor = opt.executor ? *opt.executor : ProcessExecutor();
   if (!executor.is_root()) {
     // Another rank of a distributed study: the same searches from the

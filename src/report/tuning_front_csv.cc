@@ -16,13 +16,15 @@ std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& 
                      const std::vector<std::string>& metric_names) {
   FrontTable t;
   t.gain_names = parameter_names;
-  t.metric_names = PointMetrics();
+  // The catalogue's metrics, then delay_margin (a study that constrains it):
+  // a column the other studies lack.
+  t.metric_names = PointColumns(metric_names);
   for (std::size_t k = 0; k < c.front.size(); ++k) {
     const TunedPoint& p = c.front[k];
     FrontRow row;
     row.rank = static_cast<int>(k + 1);
     row.gains = p.gains;
-    for (const std::string& m : PointMetrics()) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
+    for (const std::string& m : PointColumns(metric_names)) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
     row.on_bound = p.on_bound;
     row.knee = c.knee && c.knee->archive_index == p.archive_index;
     row.subproblem = c.search.archive[p.archive_index].subproblem;

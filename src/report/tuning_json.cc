@@ -24,6 +24,7 @@ namespace {
 
 using tuning_report::ConfiguredGains;
 using tuning_report::MetricValue;
+using tuning_report::PointColumns;
 using tuning_report::PointMetrics;
 
 json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_names,
@@ -31,9 +32,10 @@ json PointJson(const TunedPoint& p, const std::vector<std::string>& parameter_na
   json j;
   // A gain the controller's type does not have is NaN: null in JSON.
   for (std::size_t i = 0; i < parameter_names.size() && i < p.gains.size(); ++i) j[parameter_names[i]] = p.gains[i];
-  for (const std::string& m : PointMetrics()) {
+  for (const std::string& m : PointColumns(metric_names)) {
     const double v = MetricValue(metric_names, p.metrics, m);
-    if (FindMetric(m)->whole) j[m] = static_cast<long>(v);  // a count stays an integer
+    const MetricInfo* info = FindMetric(m);  // null for delay_margin
+    if (info && info->whole) j[m] = static_cast<long>(v);  // a count stays an integer
     else j[m] = v;
   }
   j["on_bound"] = !p.on_bound.empty();

@@ -19,6 +19,13 @@ namespace tuning_report {
 // stop_time, which stay in evaluations.csv).
 const std::vector<std::string>& PointMetrics() { return MetricNames(); }
 
+std::vector<std::string> PointColumns(const std::vector<std::string>& metric_names) {
+  std::vector<std::string> columns = PointMetrics();
+  if (std::find(metric_names.begin(), metric_names.end(), kDelayMarginMetric) != metric_names.end())
+    columns.emplace_back(kDelayMarginMetric);
+  return columns;
+}
+
 // A run's metrics in PointMetrics() order.
 std::vector<double> ValuesOf(const Metrics& m) { return {m.values.begin(), m.values.end()}; }
 

@@ -33,6 +33,8 @@ namespace cleggtune::tuning::tuning_report {
 // The catalogue's run metrics (the problem also reports samples and
 // stop_time, which stay in evaluations.csv).
 const std::vector<std::string>& PointMetrics();
+// PointMetrics(), then delay_margin when `metric_names` (the study's) has it.
+std::vector<std::string> PointColumns(const std::vector<std::string>& metric_names);
 // A run's metrics in PointMetrics() order.
 std::vector<double> ValuesOf(const Metrics& m);
 // values[i] of names[i] == name; NaN when absent.

@@ -5,8 +5,28 @@
 #include <stdexcept>
 
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning {
+
+bool ConstrainsDelayMargin(const std::vector<MetricConstraint>& constraints) {
+  return std::any_of(constraints.begin(), constraints.end(),
+                     [](const MetricConstraint& c) { return c.metric == kDelayMarginMetric; });
+}
+
+std::optional<DelayMarginCheck> DelayMarginCheckOf(const std::vector<MetricConstraint>& constraints) {
+  if (!ConstrainsDelayMargin(constraints)) return std::nullopt;
+  DelayMarginCheck check;
+  check.options.cancellable = false;  // an evaluation is never a run cut off halfway
+  std::optional<double> bound;  // the tightest max_error max: the tracking criterion
+  for (const MetricConstraint& c : constraints) {
+    if (c.metric == kDelayMarginMetric) continue;
+    check.others.push_back(c);
+    if (c.metric == InfoOf(Metric::kMaxError).name && c.max && *c.max > 0) bound = bound ? std::min(*bound, *c.max) : *c.max;
+  }
+  if (bound) check.options.max_error_bound = *bound;
+  return check;
+}
 
 const std::vector<std::string>& ClosedLoopProblem::GainNames() {
   // The union of the registered types' searchable gains, the paper's four
@@ -90,11 +110,22 @@ std::vector<double> ClosedLoopProblem::ScaledOf(const ControllerConfig& controll
   return space_.ToScaled(values);
 }
 
-std::vector<std::string> ClosedLoopProblem::RunMetricNames() {
+std::vector<std::string> ClosedLoopProblem::RunMetricNames(bool with_delay_margin) {
   std::vector<std::string> names = cleggtune::MetricNames();
   names.push_back("samples");
   names.push_back("stop_time");
+  if (with_delay_margin) names.push_back(kDelayMarginMetric);
   return names;
+}
+
+void ClosedLoopProblem::AddDelayMargin(const ControllerConfig& controller, Evaluation* e) const {
+  if (!delay_margin_) return;
+  double margin = std::nan("");
+  const bool exceeded = std::any_of(e->exceeded.begin(), e->exceeded.end(), [](double p) { return !std::isnan(p); });
+  if (!exceeded && SatisfiesConstraints(*e, delay_margin_->others, RunMetricNames())) {
+    margin = ComputeSimulatedDelayMargin(loop_.scenario(), controller, delay_margin_->options).margin;
+  }
+  e->metrics.push_back(margin);
 }
 
 double ClosedLoopProblem::RunMetric(const Metrics& m, int index, double sample_time) {
@@ -137,6 +168,7 @@ Evaluation ClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const
   const Metrics& m = r.metrics;
   e.metrics = RunMetricValues(m, r.samples, r.stop_time);
   if (!limits.max_bounds.empty()) e.exceeded = watch.exceeded();
+  AddDelayMargin(Controller(x), &e);
   return e;
 }
 

@@ -7,6 +7,7 @@
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/metrics/metric_catalogue.h"
+#include "cleggtune/tuning/closed_loop_problem.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -201,6 +202,13 @@ bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_nam
   for (std::size_t i = 0; i < metric_names.size(); ++i) {
     const double v = row.evaluation.metrics[i];
     const std::string& name = metric_names[i];
+    // delay_margin is NaN ("nan") where it was not computed: a candidate
+    // that fails another constraint.
+    if (name == kDelayMarginMetric) {
+      if (std::isnan(v)) continue;
+      if (!std::isfinite(v) || v < 0) return false;
+      continue;
+    }
     if (!std::isfinite(v)) return false;
     const MetricInfo* metric = FindMetric(name);
     if (((metric && metric->nonnegative) || name == "stop_time") && v < 0) return false;

@@ -158,6 +158,12 @@ struct RecipeKeys {
     a->Visit("robust", &r->robust,
              Key().OmitDefault().Doc("robust objectives: every metric a statistic over plant samples of B "
                                      "(docs/robust_tuning.md); null: the scenario's plant only"));
+    a->Check({"constraints"}, [this]() -> std::string {
+      return r->robust && ConstrainsDelayMargin(r->constraints)
+                 ? "a delay_margin constraint is for nominal studies (robust: the margin of every plant sample "
+                   "would cost ~10 runs each); drop robust or check the picked point with pick --delay-margin"
+                 : "";
+    });
     a->Visit("threads", &r->threads, Key().In(Range::NonNegative()).Doc("worker threads; 0 = all cores"));
     a->Check({"threads"}, [this]() -> std::string {
       return r->threads > 1024 ? "must be <= 1024 (0 = all cores), got " + std::to_string(r->threads) : "";

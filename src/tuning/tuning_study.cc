@@ -311,6 +311,12 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     else
       problems.push_back(
           std::make_unique<ClosedLoopProblem>(loop, c, t.recipe.SearchSpaceFor(c), res.parameter_names));
+    // A delay_margin constraint (nominal studies only: the recipe refuses it
+    // with robust) adds the margin to every otherwise feasible evaluation.
+    if (!batch) {
+      if (std::optional<DelayMarginCheck> check = DelayMarginCheckOf(t.recipe.constraints))
+        problems.back()->ConstrainDelayMargin(std::move(*check));
+    }
   }
   res.metric_names = problems.front()->MetricNames();
 
@@ -361,6 +367,7 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
       Evaluation e;
       e.completed = c.configured_run.status == RunStatus::kOk;
       e.metrics = values;
+      problem.AddDelayMargin(c.configured, &e);
       c.configured_feasible = SatisfiesConstraints(e, base.constraints, res.metric_names);
     }
     if (batch) {

@@ -3,15 +3,39 @@
 // makes its own run state, so evaluations run in parallel.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cleggtune/control/controller.h"
 #include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/sim/simulated_delay_margin.h"
+#include "cleggtune/tuning/front_search.h"
 #include "cleggtune/tuning/problem.h"
 #include "cleggtune/tuning/search_space.h"
 
 namespace cleggtune::tuning {
+
+// The name of the delay margin as a constraint metric ("delay_margin", in s
+// beyond plant.input_delay): not a per-sample metric of the catalogue but a
+// bisection on ~10 full runs (sim/simulated_delay_margin.h), so it is a
+// column of evaluations.csv and the fronts only in a study whose recipe
+// constrains it, and it is computed only for a candidate that meets every
+// other constraint (NaN, an unknown margin, otherwise).
+inline constexpr const char* kDelayMarginMetric = "delay_margin";
+// Whether `constraints` name the delay margin.
+bool ConstrainsDelayMargin(const std::vector<MetricConstraint>& constraints);
+
+// What ClosedLoopProblem needs to evaluate a delay_margin constraint.
+struct DelayMarginCheck {
+  SimulatedDelayMarginOptions options;  // max_error_bound: the recipe's max_error bound
+  // The recipe's other constraints: the margin is computed only when the
+  // run completed and meets all of them.
+  std::vector<MetricConstraint> others;
+};
+// The check of a recipe's constraints (the tracking criterion is its
+// max_error bound, else 0.2 m), or nullopt when they do not name the margin.
+std::optional<DelayMarginCheck> DelayMarginCheckOf(const std::vector<MetricConstraint>& constraints);
 
 class ClosedLoopProblem : public Problem {
  public:
@@ -31,12 +55,23 @@ class ClosedLoopProblem : public Problem {
   std::vector<double> Parameters(const std::vector<double>& x) const override;
   // The catalogue's metrics in order (MetricCatalogue(): IAE, ISE, ...),
   // then samples and stop_time.
-  std::vector<std::string> MetricNames() const override { return RunMetricNames(); }
-  static std::vector<std::string> RunMetricNames();
+  // And delay_margin last when the margin is constrained (ConstrainDelayMargin).
+  std::vector<std::string> MetricNames() const override { return RunMetricNames(delay_margin_.has_value()); }
+  static std::vector<std::string> RunMetricNames(bool with_delay_margin = false);
   // Positions of samples and stop_time in RunMetricNames(); the catalogue's
   // metric m is at static_cast<int>(m).
   static constexpr int kSamplesIndex = static_cast<int>(kMetricCount);
   static constexpr int kStopTimeIndex = kSamplesIndex + 1;
+  static constexpr int kDelayMarginIndex = kStopTimeIndex + 1;  // when constrained
+
+  // Every evaluation then records delay_margin (MetricNames()).
+  void ConstrainDelayMargin(DelayMarginCheck check) { delay_margin_ = std::move(check); }
+  bool delay_margin_constrained() const { return delay_margin_.has_value(); }
+  // With the margin constrained, appends it to e->metrics (which hold
+  // RunMetricNames()'s values): the simulated margin of `controller` when e
+  // completed with no `max` bound exceeded and meets the other constraints,
+  // NaN otherwise; nothing when the margin is not constrained.
+  void AddDelayMargin(const ControllerConfig& controller, Evaluation* e) const;
   Evaluation Evaluate(const std::vector<double>& x) const override;
   // The run watches the bounds sample by sample (every run metric only
   // grows with time) and, with limits.early_stop, ends at the first sample
@@ -78,6 +113,7 @@ class ClosedLoopProblem : public Problem {
   SearchSpace space_;
   std::vector<std::string> parameter_names_;
   long samples_ = 0;  // N of a complete run
+  std::optional<DelayMarginCheck> delay_margin_;
 };
 
 }  // namespace cleggtune::tuning
