@@ -3,6 +3,7 @@
 #include "cleggtune/report/tuning_report.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/tuning/front_file.h"
@@ -13,18 +14,21 @@ namespace cleggtune::tuning {
 namespace tuning_report {
 
 std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
-                     const std::vector<std::string>& metric_names) {
+                     const std::vector<std::string>& metric_names, const std::vector<std::string>& peak_names) {
   FrontTable t;
   t.gain_names = parameter_names;
-  // The catalogue's metrics, then delay_margin (a study that constrains it):
-  // a column the other studies lack.
+  // The catalogue's metrics, then delay_margin (a study that constrains it)
+  // and the peaks (a study with limits): columns the other studies lack.
   t.metric_names = PointColumns(metric_names);
+  for (const std::string& n : peak_names) t.metric_names.push_back(n);
   for (std::size_t k = 0; k < c.front.size(); ++k) {
     const TunedPoint& p = c.front[k];
     FrontRow row;
     row.rank = static_cast<int>(k + 1);
     row.gains = p.gains;
     for (const std::string& m : PointColumns(metric_names)) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
+    for (std::size_t i = 0; i < peak_names.size(); ++i)
+      row.metrics.push_back(i < p.peaks.size() ? p.peaks[i] : std::nan(""));
     row.on_bound = p.on_bound;
     row.knee = c.knee && c.knee->archive_index == p.archive_index;
     row.subproblem = c.search.archive[p.archive_index].subproblem;

@@ -32,7 +32,8 @@ std::vector<std::string> TuningResultFiles(const TuningStudy& t) {
 
 void WriteTuningResults(TuningStudyResult& res, bool draw_figure, OutputDirectory::Transaction& files) {
   for (const ControllerTuning& c : res.controllers)
-    files.Write("front_" + SafeFileName(c.configured.name) + ".csv", FrontCsv(c, res.parameter_names, res.metric_names));
+    files.Write("front_" + SafeFileName(c.configured.name) + ".csv",
+                FrontCsv(c, res.parameter_names, res.metric_names, res.peak_names));
   files.Write("knee.yaml", KneeStudyYaml(res));
   bool any_nominal = false;
   for (const ControllerTuning& c : res.controllers) {

@@ -51,9 +51,10 @@ std::vector<double> ConfiguredGains(const ControllerConfig& c, const std::vector
 
 // ---- the artefacts ----
 
-// front_<controller>.csv (tuning_front_csv.cc).
+// front_<controller>.csv (tuning_front_csv.cc); peak_names: the study's
+// peak columns (TuningStudyResult::peak_names).
 std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
-                     const std::vector<std::string>& metric_names);
+                     const std::vector<std::string>& metric_names, const std::vector<std::string>& peak_names = {});
 // front_<controller>_nominal.csv: the nominal front with its metrics under the samples.
 std::string NominalFrontCsv(const ControllerTuning& c, const std::vector<std::string>& parameter_names,
                             const std::vector<std::string>& metric_names);

@@ -46,6 +46,21 @@ TunedPoint MakePoint(const ClosedLoopProblem& problem, const FrontSearchResult& 
   return p;
 }
 
+// The peaks of each front point of a study with limits: one nominal run each
+// (the scenario's plant, its noise and latency), logged. A run cut off by
+// Ctrl-C leaves NaN peaks (the study is then interrupted anyway).
+void AddPeaks(const ClosedLoop& loop, std::vector<TunedPoint>* points) {
+  const std::vector<std::string> names = PeakNames(loop.scenario());
+  if (names.empty()) return;
+  RunOptions options;
+  options.record_log = true;
+  for (TunedPoint& p : *points) {
+    const RunResult r = loop.Run(p.controller, options);
+    if (r.status == RunStatus::kCancelled || !r.log) p.peaks.assign(names.size(), std::nan(""));
+    else p.peaks = InputPeaks(loop.scenario(), *r.log);
+  }
+}
+
 // A controller under the plant samples (no early stop: the whole record).
 SampledPoint Sampled(const RobustClosedLoopProblem& problem, const ControllerConfig& controller,
                      const std::vector<MetricConstraint>& constraints, const std::vector<std::string>& metric_names,
@@ -226,6 +241,32 @@ bool SatisfiesConstraints(const Evaluation& e, const std::vector<MetricConstrain
   return true;
 }
 
+std::vector<std::string> PeakNames(const Scenario& scenario) {
+  if (!scenario.limits && !scenario.actuator_limits.IsSet()) return {};
+  std::vector<std::string> names = {"peak_u", "peak_omega", "peak_dth1", "peak_dth2", "peak_dth3"};
+  if (scenario.actuator_limits.wheel_speed) {
+    names.emplace_back("peak_wheel_R");
+    names.emplace_back("peak_wheel_L");
+  }
+  return names;
+}
+
+std::vector<double> InputPeaks(const Scenario& scenario, const RunLog& log) {
+  const std::size_t n = PeakNames(scenario).size();
+  std::vector<double> peaks(n, 0.0);
+  if (n == 0) return peaks;
+  const bool wheels = scenario.actuator_limits.wheel_speed.has_value();
+  for (const Input& U : log.U) {
+    for (int i = 0; i < kInputSize; ++i) peaks[static_cast<std::size_t>(i)] = std::max(peaks[static_cast<std::size_t>(i)], std::abs(U[i]));
+    if (wheels) {
+      const Eigen::Vector2d w = scenario.actuator_limits.WheelSpeeds(U[0], U[1]);
+      peaks[kInputSize] = std::max(peaks[kInputSize], std::abs(w[0]));
+      peaks[kInputSize + 1] = std::max(peaks[kInputSize + 1], std::abs(w[1]));
+    }
+  }
+  return peaks;
+}
+
 std::vector<double> CommonHypervolumes(const std::vector<std::vector<ObjectivePoint>>& fronts,
                                        HypervolumeReport* common) {
   std::vector<ObjectivePoint> all;
@@ -319,6 +360,7 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     }
   }
   res.metric_names = problems.front()->MetricNames();
+  res.peak_names = PeakNames(t.study.scenario);
 
   const FrontSearchOptions base = SearchOptionsOf(t, opt);
   res.evaluations_budget = base.max_evaluations;
@@ -353,6 +395,7 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     if (new_left >= 0) new_left = std::max(0L, new_left - c.search.simulations);
     res.threads = c.search.threads;
     for (std::size_t k : c.search.front) c.front.push_back(MakePoint(problem, c.search, k));
+    AddPeaks(loop, &c.front);
     if (c.search.knee) c.knee = MakePoint(problem, c.search, *c.search.knee);
     for (int a = 0; a < 2; ++a) {
       if (c.search.anchors[a]) c.anchors[a] = MakePoint(problem, c.search, *c.search.anchors[a]);

@@ -66,7 +66,19 @@ struct TunedPoint {
   ObjectivePoint objectives{0.0, 0.0};
   std::vector<std::string> on_bound;  // "lambda1=min", ...
   bool feasible = false;
+  // TuningStudyResult::peak_names' values (front points of a study with
+  // limits only): max_k |U_k[i]| of a nominal run of the point, U after the
+  // limits, and the wheel speeds' max_k |omega_R,L| with limits.wheel_speed.
+  std::vector<double> peaks;
 };
+
+// The peak columns of a study's fronts: empty unless the scenario declares
+// limits (the per-input clip or the native-unit map form); else peak_u (m/s),
+// peak_omega, peak_dth1..3 (rad/s) and, with limits.wheel_speed,
+// peak_wheel_R, peak_wheel_L (rad/s).
+std::vector<std::string> PeakNames(const Scenario& scenario);
+// Those peaks of a run's log (U after the limits), in PeakNames() order.
+std::vector<double> InputPeaks(const Scenario& scenario, const RunLog& log);
 
 // A point's evaluation under the plant samples of a robust study.
 struct SampledPoint {
@@ -135,6 +147,10 @@ struct TuningStudyResult {
   std::string out_dir;
   std::vector<std::string> parameter_names;  // the gains of every point, evaluations.csv's columns
   std::vector<std::string> metric_names;
+  // The fronts' peak columns (PeakNames: empty without limits), computed
+  // from one nominal run per front point after the search (never stored in
+  // evaluations.csv, so --resume and the MPI codec do not see them).
+  std::vector<std::string> peak_names;
   std::vector<ControllerTuning> controllers;
   // Robust studies (recipe.robust): the plant samples every candidate was
   // evaluated on (plant_samples.csv).
