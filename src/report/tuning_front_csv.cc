@@ -26,7 +26,8 @@ std::string FrontCsv(const ControllerTuning& c, const std::vector<std::string>& 
     FrontRow row;
     row.rank = static_cast<int>(k + 1);
     row.gains = p.gains;
-    for (const std::string& m : PointColumns(metric_names)) row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
+    for (const std::string& m : PointColumns(metric_names))
+      row.metrics.push_back(MetricValue(metric_names, p.metrics, m));
     for (std::size_t i = 0; i < peak_names.size(); ++i)
       row.metrics.push_back(i < p.peaks.size() ? p.peaks[i] : std::nan(""));
     row.on_bound = p.on_bound;

@@ -22,7 +22,8 @@ std::optional<DelayMarginCheck> DelayMarginCheckOf(const std::vector<MetricConst
   for (const MetricConstraint& c : constraints) {
     if (c.metric == kDelayMarginMetric) continue;
     check.others.push_back(c);
-    if (c.metric == InfoOf(Metric::kMaxError).name && c.max && *c.max > 0) bound = bound ? std::min(*bound, *c.max) : *c.max;
+    if (c.metric == InfoOf(Metric::kMaxError).name && c.max && *c.max > 0)
+      bound = bound ? std::min(*bound, *c.max) : *c.max;
   }
   if (bound) check.options.max_error_bound = *bound;
   return check;
