@@ -202,11 +202,12 @@ bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_nam
   for (std::size_t i = 0; i < metric_names.size(); ++i) {
     const double v = row.evaluation.metrics[i];
     const std::string& name = metric_names[i];
-    // delay_margin is NaN ("nan") where it was not computed: a candidate
-    // that fails another constraint.
+    // delay_margin is NaN ("nan") where it was not computed (checked below);
+    // a value recorded against other `max` bounds may have had another
+    // tracking criterion (the max_error bound): computed again.
     if (name == kDelayMarginMetric) {
       if (std::isnan(v)) continue;
-      if (!std::isfinite(v) || v < 0) return false;
+      if (!std::isfinite(v) || v < 0 || !row.exceeded_known) return false;
       continue;
     }
     if (!std::isfinite(v)) return false;
@@ -242,6 +243,16 @@ bool PlausibleRow(EvaluationRow& row, const std::vector<std::string>& metric_nam
       if (m >= row.evaluation.metrics.size() || !(row.evaluation.metrics[m] <= b.max)) return false;
     }
     row.exceeded_known = true;
+  }
+  // A margin not computed is on record only for a run that failed or
+  // exceeded a `max` bound; any other (e.g. a row of a file written before
+  // the recipe constrained the margin) is evaluated again, not replayed as
+  // infeasible.
+  for (std::size_t i = 0; i < metric_names.size(); ++i) {
+    if (metric_names[i] != kDelayMarginMetric || !std::isnan(row.evaluation.metrics[i])) continue;
+    const bool exceeded = std::any_of(row.evaluation.exceeded.begin(), row.evaluation.exceeded.end(),
+                                      [](double x) { return !std::isnan(x); });
+    if (row.evaluation.completed && !exceeded) return false;
   }
   for (std::size_t i = 0; i < row.parameters.size(); ++i) {
     if (i < absent.size() && absent[i]) {

@@ -213,6 +213,49 @@ TEST(DelayMarginConstraint, TuneKeepsOnlyGainsWithTheMarginAndResumes) {
   fs::remove_all(dir);
 }
 
+// Every row of an evaluations.csv that completed within the max_error bound
+// has a margin; the rest have "nan".
+void ExpectMarginsWhereNeeded(const fs::path& csv, double max_error) {
+  for (const auto& row : Rows(csv)) {
+    const bool tracks = row.at("status") == "ok" && std::stod(row.at("max_error")) <= max_error;
+    if (tracks) EXPECT_NE(row.at("delay_margin"), "nan");
+    else EXPECT_EQ(row.at("delay_margin"), "nan");
+  }
+}
+
+TEST(DelayMarginConstraint, ResumeAfterTheRecipeChangesEvaluatesTheUnknownMarginsAgain) {
+  const fs::path dir = testing_util::FreshTestDirectory("cleggtune-dm-change");
+  const fs::path out = dir / "results";
+  // A study without the constraint, then resumed with it: the rows that
+  // tracked have no margin on record, so they are evaluated again (not
+  // replayed as infeasible); those that failed are replayed.
+  const fs::path plain = WriteStudy(dir, "[{metric: max_error, max: 0.2}]", 20);
+  ASSERT_EQ(RunCli("tune '" + plain.string() + "' --out '" + out.string() + "' --no-figure", dir).code, 0);
+  long tracked = 0, failed = 0;
+  for (const auto& row : Rows(out / "evaluations.csv"))
+    (row.at("status") == "ok" && std::stod(row.at("max_error")) <= 0.2 ? tracked : failed) += 1;
+  ASSERT_GT(tracked, 0);
+  ASSERT_GT(failed, 0);
+  const fs::path constrained =
+      WriteStudy(dir, "[{metric: max_error, max: 0.2}, {metric: delay_margin, min: 0.05}]", 20);
+  const Output r = RunCli("tune '" + constrained.string() + "' --out '" + out.string() + "' --no-figure --resume --json", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("resume_rejected").get<long>(), tracked);
+  EXPECT_EQ(j.at("preloaded_evaluations").get<long>(), failed);
+  ExpectMarginsWhereNeeded(out / "evaluations.csv", 0.2);
+
+  // The tracking criterion changes with the max_error bound: margins
+  // recorded under 0.2 m are computed again under 0.15 m.
+  const fs::path tighter =
+      WriteStudy(dir, "[{metric: max_error, max: 0.15}, {metric: delay_margin, min: 0.05}]", 20);
+  const Output t = RunCli("tune '" + tighter.string() + "' --out '" + out.string() + "' --no-figure --resume --json", dir);
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_GT(nlohmann::json::parse(t.out).at("resume_rejected").get<long>(), 0);
+  ExpectMarginsWhereNeeded(out / "evaluations.csv", 0.15);
+  fs::remove_all(dir);
+}
+
 TEST(DelayMarginConstraint, StudyWithoutItHasNoColumn) {
   const fs::path dir = testing_util::FreshTestDirectory("cleggtune-dm-none");
   const fs::path study = WriteStudy(dir, "[{metric: max_error, max: 0.2}]", 12);
