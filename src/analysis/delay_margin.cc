@@ -9,6 +9,7 @@
 
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/sim/input_delay.h"
+#include "analysis/surface_equivalent.h"
 
 namespace cleggtune {
 namespace {
@@ -28,14 +29,6 @@ Scenario RestScenario(const Scenario& scenario, const IntegratorOptions& integra
   const long m = SplitDelay(delay, rest.simulation.sample_time).whole_samples;
   rest.simulation.duration = static_cast<double>(m + 4) * rest.simulation.sample_time;
   return rest;
-}
-
-// As in stability.cc: the SMC law with the integrals folded into w.
-ControllerConfig SurfaceEquivalent(const ControllerConfig& controller) {
-  ControllerConfig c = controller;
-  c.type = "smc";
-  c.name = controller.name + " (linearised)";
-  return c;
 }
 
 // The commands in flight in the lifted state: U_{k-1} .. U_{k-m-1}.

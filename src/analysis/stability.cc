@@ -11,6 +11,7 @@
 
 #include "cleggtune/common/number_format.h"
 #include "cleggtune/sim/closed_loop.h"
+#include "analysis/surface_equivalent.h"
 
 namespace cleggtune {
 namespace {
@@ -30,17 +31,6 @@ Scenario RestScenario(const Scenario& scenario, const IntegratorOptions& integra
   rest.simulation.integrator = integrator;
   rest.simulation.duration = 4.0 * rest.simulation.sample_time;
   return rest;
-}
-
-// The law with the memory folded into one integral: U depends on the
-// integrals only through w = (1 - K_Cl) I_all + K_Cl I_reset (eq. 27), so an
-// SMC-law run whose I_all holds w computes exactly the U of the Clegg law,
-// with no reset decision involved.
-ControllerConfig SurfaceEquivalent(const ControllerConfig& controller) {
-  ControllerConfig c = controller;
-  c.type = "smc";
-  c.name = controller.name + " (linearised)";
-  return c;
 }
 
 MapVector Step(const ClosedLoop& loop, const ControllerConfig& smc_law, double k_cl,
