@@ -61,7 +61,9 @@ set(fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined
 file(GLOB fuzz_core_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/common/*.cc ${PROJECT_SOURCE_DIR}/src/exec/*.cc ${PROJECT_SOURCE_DIR}/src/render/*.cc
      ${PROJECT_SOURCE_DIR}/src/schema/*.cc ${PROJECT_SOURCE_DIR}/src/study/study_config.cc
-     ${PROJECT_SOURCE_DIR}/src/control/*.cc ${PROJECT_SOURCE_DIR}/src/ident/bag/*.cc)
+     ${PROJECT_SOURCE_DIR}/src/study/reference_points.cc
+     ${PROJECT_SOURCE_DIR}/src/control/*.cc ${PROJECT_SOURCE_DIR}/src/ident/bag/*.cc
+     ${PROJECT_SOURCE_DIR}/src/keys/*.cc ${PROJECT_SOURCE_DIR}/src/task/*.cc ${PROJECT_SOURCE_DIR}/src/runtime/*.cc)
 list(FILTER fuzz_core_sources EXCLUDE REGEX "/src/exec/mpi_executor\\.cc$")
 list(APPEND fuzz_core_sources ${PROJECT_SOURCE_DIR}/src/ident/platform_log.cc ${PROJECT_SOURCE_DIR}/src/sim/scenario.cc
      ${PROJECT_SOURCE_DIR}/src/ident/csv_log_reader.cc ${PROJECT_SOURCE_DIR}/src/ident/csv_log_writer.cc
@@ -115,6 +117,9 @@ file(GLOB sanitized_test_sources CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/tests/ident/sqlite*_test.cc ${PROJECT_SOURCE_DIR}/tests/ident/platform_log*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/ident/log_reader*_test.cc ${PROJECT_SOURCE_DIR}/tests/study/*_test.cc
      ${PROJECT_SOURCE_DIR}/tests/common/csv*_test.cc)
+# These two write their inputs with the report and tuning writers (a run log,
+# a front file), which this build leaves out; the normal build runs them.
+list(FILTER sanitized_test_sources EXCLUDE REGEX "/tests/study/(reference_file|ros2_parameters)_test\\.cc$")
 # What those tests reach beyond the readers (a bag test reads an identify
 # study: the identification, the simulator, the model), for the tests only.
 file(GLOB sanitized_extra_sources CONFIGURE_DEPENDS
