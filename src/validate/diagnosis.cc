@@ -192,8 +192,7 @@ Diagnosis DiagnoseModel(const std::vector<PlatformLog>& logs, const ValidatedMod
 
   std::vector<std::string> model_moved, noise_moved, descriptions, untested;
   for (const ParameterCheck& c : d.checks) {
-    if (!c.tested && c.name.rfind("noise", 0) != 0 && c.note != "held fixed by the identification options")
-      untested.push_back(c.name);
+    if (!c.tested) untested.push_back(c.name + " (" + c.note + ")");
     if (!c.moved) continue;
     d.moved.push_back(c.name);
     (c.name.rfind("noise", 0) == 0 ? noise_moved : model_moved).push_back(c.name);
@@ -227,7 +226,7 @@ Diagnosis DiagnoseModel(const std::vector<PlatformLog>& logs, const ValidatedMod
         break;
     }
   }
-  if (!untested.empty()) s += " Not tested (the recording does not determine them): " + Join(untested) + ".";
+  if (!untested.empty()) s += " Not tested: " + Join(untested) + ".";
   if (r.residual_analysis.computed && (!r.residual_analysis.white || !r.residual_analysis.independent_joint))
     s += " The refit's residuals are not white or not independent of the commands, so its stds are "
          "optimistic (a coloured noise or a disturbance the controller reacted to).";

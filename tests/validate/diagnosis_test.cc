@@ -151,6 +151,7 @@ TEST(Diagnosis, NextStepFollowsTheMetricsWhenNothingMoved) {
   window.window = std::array<double, 2>{0.0, 20.0};
   const std::vector<PlatformLog> logs{Recording("inside", window)};
   IdentificationOptions options;
+  options.estimate_input_delay = false;  // (the delay profile is most of a refit's time)
   const ValidatedModel model = ModelUnderTest();
   const Diagnosis worse = DiagnoseModel(logs, model, options, MetricsOutcome::kOutsideWorse);
   ASSERT_TRUE(worse.ran) << worse.why_not;
@@ -164,6 +165,31 @@ TEST(Diagnosis, NextStepFollowsTheMetricsWhenNothingMoved) {
   ASSERT_TRUE(noisy.ran) << noisy.why_not;
   EXPECT_EQ(noisy.moved, (std::vector<std::string>{"noise_u", "noise_omega"})) << noisy.summary;
   EXPECT_EQ(noisy.next_step, "widen the robust spread");
+}
+
+TEST(Diagnosis, ChecksThatCannotBeMadeAreNotTested) {
+  BagLogOptions window;
+  window.window = std::array<double, 2>{0.0, 20.0};
+  ValidatedModel model = ModelUnderTest();
+  model.residual_std = {NAN, NAN};  // a model file without measurement noise
+  IdentificationOptions options;
+  options.estimate_input_delay = false;  // the delay held at 0
+  options.fixed[2] = true;               // B3 held at the model's value
+  options.fixed_value[2] = model.B[2];
+  const Diagnosis d = DiagnoseModel({Recording("inside", window)}, model, options);
+  ASSERT_TRUE(d.ran) << d.why_not;
+  for (const char* name : {"B3", "input_delay", "noise_u", "noise_omega"}) {
+    const ParameterCheck& c = Check(d, name);
+    EXPECT_FALSE(c.tested) << name;
+    EXPECT_FALSE(c.moved) << name;
+    EXPECT_TRUE(std::isnan(c.z)) << name;
+    EXPECT_FALSE(c.note.empty()) << name;
+  }
+  EXPECT_TRUE(Check(d, "B1").tested);
+  EXPECT_TRUE(d.moved.empty()) << d.summary;
+  EXPECT_EQ(d.next_step, "none");
+  EXPECT_NE(d.summary.find("Not tested: B3 (held fixed"), std::string::npos) << d.summary;
+  EXPECT_NE(d.summary.find("noise_u (the model reports no measurement noise)"), std::string::npos) << d.summary;
 }
 
 TEST(Diagnosis, TooShortRecordingDoesNotRun) {
