@@ -252,6 +252,10 @@ TEST(ValidateFixtures, BagReaderReadsTheSimulateLog) {
     for (const BagSeries& series : s) ASSERT_EQ(series.stamp_ns.size(), n) << series.topic;
     EXPECT_TRUE(s[0].header_stamps);
     EXPECT_FALSE(s[2].header_stamps);  // Twist: the log time
+    // Every message of every topic at its control instant t_k = k Ts (integer ns).
+    for (const BagSeries& series : s)
+      for (std::size_t k = 0; k < n; ++k)
+        ASSERT_EQ(series.stamp_ns[k], t0 + static_cast<std::int64_t>(k) * 10'000'000) << series.topic << " " << k;
     for (const nlohmann::json& row : f["rows"]) {
       const std::size_t k = row["k"].get<std::size_t>();
       const auto v = [&](const char* c) { return row[c].get<double>(); };

@@ -27,11 +27,11 @@
 //                            (the command the controller sent at t_k, before any latency)
 //   /arm_controller/commands std_msgs/msg/Float64MultiArray: data = U_dth1..3
 //   /ee_target               geometry_msgs/msg/PointStamped: point = hd (the reference)
-// The MCAP log time of the stamped messages (/odom, /joint_states,
-// /ee_target) is their stamp T0 + t_k plus a receive latency of 1, 2, 3 or
-// 4 ms (seeded); the two command topics have no header, and their log time
-// is T0 + t_k exactly, the instant the controller sent them (what a reader
-// takes as their stamp).
+// The MCAP log time (and publish time) of every message is T0 + t_k too: the
+// stamped topics' header stamp, and for the two command topics, which have
+// no header, the instant the controller sent them (what a reader takes as
+// their stamp). validate reads the header stamps and the commands' log
+// times, so either way the recording's times are the simulate log's.
 import { writeFileSync, readFileSync, statSync } from "node:fs";
 import { McapWriter } from "@mcap/core";
 import { parse } from "@foxglove/rosmsg";
@@ -126,7 +126,6 @@ function recording(log, seed) {
     // t_k in ns: the log's t is k Ts to the last bit; round to whole ns.
     const ns = T0_NS + BigInt(Math.round(g("t") * 1e9));
     const header = (frame) => ({ stamp: stamp(ns), frame_id: frame });
-    const lat = () => BigInt(1_000_000 * (1 + Math.floor(rand() * 4)));  // whole ms: keeps the files small
     const psi = g("psi");
     const u = g("u") + NOISE.u * gaussian(rand), omega = g("omega") + NOISE.omega * gaussian(rand);
     noisy.push([u, omega]);
@@ -135,20 +134,19 @@ function recording(log, seed) {
     out.push({ topic: "/arm_controller/commands", type: "std_msgs/msg/Float64MultiArray", logTime: ns,
                msg: { layout: { dim: [{ label: "joints", size: 3, stride: 3 }], data_offset: 0 },
                       data: new Float64Array([g("U_dth1"), g("U_dth2"), g("U_dth3")]) } });
-    out.push({ topic: "/odom", type: "nav_msgs/msg/Odometry", logTime: ns + lat(),
+    out.push({ topic: "/odom", type: "nav_msgs/msg/Odometry", logTime: ns,
                msg: { header: header("odom"), child_frame_id: "base_link",
                       pose: { pose: { position: vec(g("x"), g("y"), 0),
                                       orientation: { x: 0, y: 0, z: Math.sin(psi / 2), w: Math.cos(psi / 2) } },
                               covariance: zeros36() },
                       twist: { twist: { linear: vec(u, 0, 0), angular: vec(0, 0, omega) }, covariance: zeros36() } } });
-    out.push({ topic: "/joint_states", type: "sensor_msgs/msg/JointState", logTime: ns + lat(),
+    out.push({ topic: "/joint_states", type: "sensor_msgs/msg/JointState", logTime: ns,
                msg: { header: header("base_link"), name: ["joint1", "joint2", "joint3"],
                       position: new Float64Array([g("theta1"), g("theta2"), g("theta3")]),
                       velocity: new Float64Array(0), effort: new Float64Array(0) } });
-    out.push({ topic: "/ee_target", type: "geometry_msgs/msg/PointStamped", logTime: ns + lat(),
+    out.push({ topic: "/ee_target", type: "geometry_msgs/msg/PointStamped", logTime: ns,
                msg: { header: header("odom"), point: vec(g("hd_x"), g("hd_y"), g("hd_z")) } });
   }
-  out.sort((a, b) => (a.logTime < b.logTime ? -1 : a.logTime > b.logTime ? 1 : 0));
   return { messages: out, noisy };
 }
 
