@@ -11,8 +11,10 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
@@ -20,6 +22,8 @@
 
 #include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/identification.h"
+#include "test_util/cli_runner.h"
+#include "test_util/test_dir.h"
 
 namespace cleggtune {
 namespace {
@@ -289,6 +293,45 @@ TEST(ValidateFixtures, BagReaderReadsTheSimulateLog) {
     EXPECT_EQ(log.command.t.front(), 0.0);
     EXPECT_NEAR(log.t.back(), f["duration"].get<double>(), 1e-9);
   }
+}
+
+// The fixtures are what the committed truth studies simulate: the rows kept in
+// fixtures.json against a fresh `cleggtune simulate` of each (to the
+// integrator's rounding, should the loop's arithmetic change by an ulp).
+TEST(ValidateFixtures, ComeFromTheTruthStudies) {
+  const std::filesystem::path dir = testing_util::FreshTestDirectory("validate-fixtures");
+  for (const std::string name : {"inside", "outside"}) {
+    SCOPED_TRACE(name);
+    const std::filesystem::path out = dir / name;
+    const testing_util::Output o =
+        testing_util::RunCli("simulate '" + kDir + "truth_" + name + ".yaml' --out '" + out.string() + "'", dir);
+    ASSERT_EQ(o.code, 0) << o.err;
+    std::istringstream csv(testing_util::ReadText(out / "SMC_Clegg.csv"));
+    std::string line;
+    std::getline(csv, line);
+    std::vector<std::string> header;
+    for (std::istringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+    std::vector<std::vector<double>> rows;
+    while (std::getline(csv, line)) {
+      std::vector<double> row;
+      for (std::istringstream r(line); std::getline(r, line, ',');) row.push_back(std::stod(line));
+      rows.push_back(std::move(row));
+    }
+    const nlohmann::json& f = Manifest()["fixtures"][name];
+    ASSERT_EQ(rows.size(), f["samples"].get<std::size_t>());
+    for (const nlohmann::json& kept : f["rows"]) {
+      const std::size_t k = kept["k"].get<std::size_t>();
+      for (const auto& [column, value] : kept.items()) {
+        if (column == "k" || column.rfind("odom_", 0) == 0) continue;
+        const auto at = std::find(header.begin(), header.end(), column);
+        ASSERT_NE(at, header.end()) << column;
+        const double v = value.get<double>();
+        EXPECT_NEAR(rows[k][static_cast<std::size_t>(at - header.begin())], v, 1e-9 * (1.0 + std::abs(v)))
+            << column << " row " << k;
+      }
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
