@@ -101,7 +101,10 @@ std::string Join(const std::vector<std::string>& names) {
 }
 
 std::string Describe(const ParameterCheck& c) {
-  const std::string unit = c.name == "input_delay" ? " s" : "";
+  const std::string unit = c.name == "input_delay" ? " s"
+                           : c.name == "noise_u"   ? " m/s"
+                           : c.name == "noise_omega" ? " rad/s"
+                                                     : "";
   return c.name + " " + Num(c.refit) + unit + " (model " + Num(c.model) + unit + ", z = " +
          (std::isinf(c.z) ? std::string("inf") : Fixed(c.z, 1)) + ")";
 }
@@ -230,6 +233,8 @@ Diagnosis DiagnoseModel(const std::vector<PlatformLog>& logs, const ValidatedMod
   if (r.residual_analysis.computed && (!r.residual_analysis.white || !r.residual_analysis.independent_joint))
     s += " The refit's residuals are not white or not independent of the commands, so its stds are "
          "optimistic (a coloured noise or a disturbance the controller reacted to).";
+  if (!r.usable && !r.unusable_reasons.empty())
+    s += " The refit itself fails identify's acceptance (" + r.unusable_reasons.front() + ").";
   d.summary = s;
   return d;
 }

@@ -21,7 +21,9 @@
 // B2 of a closed loop that accelerates, a latency of a few samples) is tens
 // of stds away. The stds are the Gauss-Newton ones of the fits: when the
 // refit's residuals are not white (its residual analysis says so) they are
-// optimistic and the summary says so.
+// optimistic and the summary says so; a refit that fails identify's
+// acceptance (IdentificationResult::usable) still gives its checks, and the
+// summary names the first reason.
 //
 // The noise checks ("noise_u", "noise_omega") compare the refit's residual
 // std (estimation data, plain std) with the model's measurement noise; the
