@@ -7,6 +7,7 @@
 #include "cleggtune/ident/ident_study.h"
 #include "cleggtune/report/reproduce_config.h"
 #include "cleggtune/tuning/recipe.h"
+#include "cleggtune/validate/validate.h"
 #include "schema/yaml_reader.h"
 
 namespace cleggtune::cli {
@@ -114,6 +115,13 @@ std::vector<KeySection> KeyReference() {
                       "inputs, the noise, and the CSV log written. `plant:` may also be the path of a file with a "
                       "top-level `plant:` block (e.g. an identified.yaml).",
                       ExciteKeysDoc(),
+                      ""});
+  sections.push_back({"validate", "Validate study",
+                      "The keys of a study given to `cleggtune validate`: a study (every key of `study`; "
+                      "`scenario:` names the picked study, `plant:` the identified.yaml) plus the keys below: which "
+                      "controller ran, the task's start, the band, and the closed-loop recordings. See "
+                      "docs/validate.md.",
+                      ValidateKeysDoc(),
                       ""});
   return sections;
 }

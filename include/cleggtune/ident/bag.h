@@ -110,6 +110,13 @@ struct BagSeriesRequest {
   std::string fields_key;
   std::string topic_key;  // e.g. "logs[0].topics.command"
   BagStamps stamps = BagStamps::kAuto;
+  // Elements of a numeric array chosen by name (sensor_msgs/JointState's
+  // position by its `name` strings): when `names` is set, `fields` is
+  // ignored and the values read are array_field[i] for the i at which
+  // names_field holds each of `names`, looked up in every message (an
+  // absent name is a ConfigError at names_key listing the names there).
+  std::vector<std::string> names;
+  std::string names_field = "name", array_field = "position", names_key;
 };
 
 struct BagSeries {

@@ -258,7 +258,47 @@ struct TopicDecoder {
   std::unique_ptr<bag::CdrFieldReader> reader;
   std::vector<double> values;
   bool ready = false;
+  std::vector<std::string> names;  // requests by name: the names the reader was built for
 };
+
+// For a request by name: the names of this message, and (when they are not
+// those of the previous message) the reader of the elements at those names.
+void SelectByName(const std::string& path, const std::string& key, const std::string& where, const std::uint8_t* data,
+                  std::size_t size, TopicDecoder* d) {
+  const BagSeriesRequest& r = *d->request;
+  std::vector<std::string> names;
+  std::string error;
+  const std::string at = r.names_key.empty() ? key : r.names_key;
+  if (!bag::ExtractStrings(d->schema, r.names_field, data, size, &names, &error)) {
+    throw ConfigError(path, 0, at, where + ": topic " + Printable(r.topic) + " (" + Printable(d->series->type) +
+                                       "): cannot read its " + r.names_field + " strings: " + error);
+  }
+  if (d->reader && names == d->names) return;
+  std::vector<std::string> paths;
+  for (const std::string& wanted : r.names) {
+    const auto it = std::find(names.begin(), names.end(), wanted);
+    if (it == names.end()) {
+      std::string listed;
+      for (const std::string& n : names) listed += (listed.empty() ? "'" : ", '") + Printable(n) + "'";
+      throw ConfigError(path, 0, at, where + ": topic " + Printable(r.topic) + " has no " + r.names_field + " '" +
+                                         Printable(wanted) + "'; its " + r.names_field + "s: " +
+                                         (listed.empty() ? "none" : listed));
+    }
+    paths.push_back(r.array_field + "[" + std::to_string(it - names.begin()) + "]");
+  }
+  d->series->fields = paths;
+  if (d->series->header_stamps) {
+    paths.push_back("header.stamp.sec");
+    paths.push_back("header.stamp.nanosec");
+  }
+  try {
+    d->reader = std::make_unique<bag::CdrFieldReader>(d->schema, paths);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(path, 0, at, "topic " + Printable(r.topic) + ": " + e.what());
+  }
+  d->values.resize(paths.size());
+  d->names = std::move(names);
+}
 
 }  // namespace
 
@@ -340,6 +380,16 @@ std::vector<BagSeries> ReadBagSeries(const std::string& path, const std::vector<
       throw ConfigError(path, 0, where, "the message definition of " + Printable(ts.type) + " (topic " +
                                             Printable(r.topic) + "): " + e.what());
     }
+    if (!r.names.empty()) {
+      // Chosen by name in each message (on_message builds the reader).
+      bool header = false;
+      if (r.stamps == BagStamps::kHeader || r.stamps == BagStamps::kAuto) header = d.schema.HasHeader();
+      d.series->type = ts.type;
+      d.series->header_stamps = header;
+      d.series->values.assign(r.names.size(), {});
+      d.ready = true;
+      return;
+    }
     // Fields not given ("" or none at all) come from the type's defaults.
     std::vector<std::string> fields = r.fields;
     const bool any_missing = fields.empty() || std::any_of(fields.begin(), fields.end(),
@@ -399,6 +449,7 @@ std::vector<BagSeries> ReadBagSeries(const std::string& path, const std::vector<
                            const std::string& where) {
     TopicDecoder& d = decoders[i];
     std::string error;
+    if (!d.request->names.empty()) SelectByName(path, key, where, data, size, &d);
     if (!d.reader->Extract(data, size, d.values.data(), &error)) {
       throw ConfigError(path, 0, key, where + ": topic " + Printable(d.request->topic) + " (" +
                                           Printable(d.series->type) + "): cannot decode the CDR message: " + error);

@@ -94,6 +94,7 @@ class Cursor {
   }
   std::size_t pos() const { return pos_; }
   std::size_t left() const { return size_ - pos_; }
+  const std::uint8_t* here() const { return data_ + pos_; }
 
  private:
   bool Fail(std::size_t need, std::string* error) {
@@ -341,6 +342,40 @@ bool CdrFieldReader::Extract(const std::uint8_t* data, std::size_t size, double*
   Walker walker{*schema_, nodes_, Cursor(data, size, data[1] == 1), values, error, static_cast<int>(slots_)};
   if (slots_ == 0) return true;
   return walker.WalkNode(0, 0);
+}
+
+bool ExtractStrings(const MsgSchema& schema, const std::string& field, const std::uint8_t* data, std::size_t size,
+                    std::vector<std::string>* out, std::string* error) {
+  out->clear();
+  if (size < kHeaderBytes || data[0] != 0 || data[1] > 1) {
+    *error = "not a plain CDR message";
+    return false;
+  }
+  const std::vector<CdrFieldReader::Node> none;
+  Walker walker{schema, none, Cursor(data, size, data[1] == 1), nullptr, error, 0};
+  for (const MsgField& f : schema.types[0].fields) {
+    if (f.name != field) {
+      if (!walker.SkipField(f, 0)) return false;
+      continue;
+    }
+    if (f.primitive != Primitive::kString || f.array == ArrayKind::kScalar) {
+      *error = "field '" + Printable(field) + "' is not an array of strings";
+      return false;
+    }
+    std::uint32_t n = 0;
+    if (!walker.ElementCount(f, &n) || !walker.ElementsFit(f, n)) return false;
+    for (std::uint32_t e = 0; e < n; ++e) {
+      std::uint32_t length = 0;
+      if (!walker.cursor.Count(&length, error)) return false;
+      const char* text = reinterpret_cast<const char*>(walker.cursor.here());
+      // (the length counts the terminating NUL)
+      out->emplace_back(text, length > 0 ? length - 1 : 0);
+      if (!walker.cursor.Skip(length, error)) return false;
+    }
+    return true;
+  }
+  *error = schema.types[0].name + " has no field '" + Printable(field) + "'";
+  return false;
 }
 
 }  // namespace cleggtune::bag

@@ -123,6 +123,12 @@ class CdrFieldReader {
   std::size_t slots_ = 0;
 };
 
+// The strings of the root type's string-array field `field` of one CDR
+// message (sensor_msgs/JointState's `name`). False with *error when the
+// field is not an array of strings or the data are bad.
+bool ExtractStrings(const MsgSchema& schema, const std::string& field, const std::uint8_t* data, std::size_t size,
+                    std::vector<std::string>* out, std::string* error);
+
 struct CdrFieldReader::Node {
   struct Want {
     int field = 0;          // index in the type's fields
