@@ -136,7 +136,7 @@ Recording ReadCsvRecording(const RecordingSource& s) {
   if (r.pose_t.size() < 2)
     throw ConfigError(s.path, 0, s.key + (s.window ? ".window" : ".path"), "fewer than 2 rows to compare");
   r.stamps = "CSV rows: every signal at the row's time (column " + FieldOr(s, kFt, "t") + ", s)";
-  if (!velocity) r.notes.push_back("no u, omega columns: the prediction starts from u = omega = 0 and no diagnosis is made");
+  if (!velocity) r.notes.push_back("no u, omega columns: no diagnosis is made (and task.initial_velocity: measured takes the study's)");
   return r;
 }
 

@@ -206,7 +206,11 @@ LogValidation ValidateLog(const ValidateStudy& v, const RecordingSource& src, co
   if (recorded < base.simulation.NumSamples())
     out.notes.push_back("the recording covers " + std::to_string(n) + " of the task's " +
                         std::to_string(base.simulation.NumSamples()) + " samples: both sides compare those");
-  const Sampled s = SampleRecording(rec, start, n, ts);
+  Sampled s = SampleRecording(rec, start, n, ts);
+  if (!v.measured_initial_velocity || !rec.has_velocity) {
+    s.q.front()[kU] = base.initial_state[kU];
+    s.q.front()[kOmega] = base.initial_state[kOmega];
+  }
   out.initial_state = s.q.front();
 
   // The prediction: the study's task from the recorded initial state.

@@ -121,8 +121,13 @@ struct RecordingKeys {
 
 struct TaskKeys {
   std::optional<double>* start = nullptr;
+  std::string* initial_velocity = nullptr;
   template <typename Archive>
   void Serialize(Archive* a) {
+    a->Visit("initial_velocity", initial_velocity,
+             Key().Choices({"study", "measured"}).Doc(
+                 "the prediction's initial u, omega: study (the study's plant.initial_state, e.g. at rest) or measured "
+                 "(the odometry twist at the start, with its noise); x, y, psi and the joints are always the recording's"));
     a->Visit("start", start,
              Key().NullAs("first_command").Unit("s").In(Range::NonNegative()).Doc(
                  "when the task started on the robot (t = 0 of the reference), s from the first command; "
@@ -165,6 +170,7 @@ struct ValidateKeys {
   ValidateStudy* s = nullptr;
   std::string controller;  // as written ("" = the only one)
   std::optional<double> start;
+  std::string initial_velocity = "study";
   std::string model = "plant";
   std::vector<RecordingKeys> logs;
   template <typename Archive>
@@ -172,7 +178,7 @@ struct ValidateKeys {
     a->Visit("controller", &controller,
              Key().Doc("the controller that ran: the name of one of the study's controllers (the picked study's, "
                        "or `controllers:` given here); \"\": the only one"));
-    TaskKeys task{&start};
+    TaskKeys task{&start, &initial_velocity};
     a->Visit("task", &task, Key().Doc("the task on the robot (its other keys are the study's: reference, disturbances, ...)"));
     BandKeys band{&s->band, &model};
     a->Visit("band", &band, Key().Doc("the prediction's band"));
@@ -221,6 +227,7 @@ ValidateStudy ReadValidateStudy(const ConfigNode& root) {
     v.logs.push_back(keys.logs[i].s);
   }
   v.start = keys.start.value_or(0.0);
+  v.measured_initial_velocity = keys.initial_velocity == "measured";
   // The controller that ran.
   const std::vector<ControllerConfig>& cs = v.study.controllers;
   if (keys.controller.empty()) {
@@ -286,6 +293,7 @@ std::string ValidateStudyYaml(const ValidateStudy& study, const std::string& dir
   ValidateKeys keys{&copy};
   keys.controller = study.controller.name;
   keys.start = study.start;
+  keys.initial_velocity = study.measured_initial_velocity ? "measured" : "study";
   keys.model = study.model_file.empty() ? "none" : relative(study.model_file);
   for (const RecordingSource& r : study.logs) keys.logs.push_back(RecordingKeys{r, relative(r.path)});
   out += config::WriteYaml(keys);

@@ -78,6 +78,10 @@ struct ValidateStudy {
   StudyConfig study;   // scenario (the task and the model) and its controllers
   ControllerConfig controller;  // the one that ran
   double start = 0.0;  // task.start: s from the first command
+  // task.initial_velocity: the prediction starts from the measured u, omega
+  // (else from the study's plant.initial_state ones; pose and joints are
+  // always the recording's).
+  bool measured_initial_velocity = false;
   BandOptions band;
   std::vector<RecordingSource> logs;
   // The identified.yaml the plant came from ("" for a plant block) and what
