@@ -122,13 +122,11 @@ Band RunBand(const ValidateStudy& v, const Scenario& scenario, bool logs, std::s
     std::vector<double> c;
     for (const auto& row : v.model.covariance) c.insert(c.end(), row.begin(), row.end());
     u.covariance = c;
-    if (v.model.input_delay_std > 0) {
-      // The delay's variance alone (identified.yaml's 7th row; its
-      // correlation with B is not kept in the model): drawn independently.
-      std::vector<double> row(7, 0.0);
-      row[6] = v.model.input_delay_std * v.model.input_delay_std;
+    if (v.input_delay_covariance.size() == 7 && v.input_delay_covariance[6] > 0) {
+      // A 7 x 7 covariance: the delay drawn jointly with B (its normal
+      // conditional on the sample's B), as robust tuning draws it.
       u.input_delay_mean = v.model.input_delay;
-      u.input_delay_covariance = row;
+      u.input_delay_covariance = v.input_delay_covariance;
       *delay_drawn = true;
     }
     *source = "the covariance of " + v.model_file + " (scale " + std::to_string(b.scale) + ")" +

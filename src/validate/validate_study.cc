@@ -188,7 +188,7 @@ struct ValidateKeys {
 };
 
 // The identified.yaml's uncertainty (has_covariance false without one).
-void ReadModelFile(const std::string& path, const ConfigNode& where, ValidatedModel* m) {
+void ReadModelFile(const std::string& path, const ConfigNode& where, ValidatedModel* m, std::vector<double>* delay_row) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) where.Fail("cannot open '" + path + "': no such file");
   const ConfigNode doc = yaml::LoadFile(path, "identified plant");
@@ -203,7 +203,10 @@ void ReadModelFile(const std::string& path, const ConfigNode& where, ValidatedMo
     for (std::size_t i = 0; i < n; ++i) {
       const std::vector<double> r = rows[i].AsDoubles(n);
       for (std::size_t j = 0; j < 6 && i < 6; ++j) m->covariance[i][j] = r[j];
-      if (n == 7 && i == 6) m->input_delay_std = std::sqrt(std::max(0.0, r[6]));
+      if (n == 7 && i == 6) {
+        m->input_delay_std = std::sqrt(std::max(0.0, r[6]));
+        delay_row->assign(r.begin(), r.end());
+      }
     }
     m->has_covariance = true;
   }
@@ -259,7 +262,8 @@ ValidateStudy ReadValidateStudy(const ConfigNode& root) {
     v.model_file = model_node.ResolvePath(keys.model);
   }
   if (!v.model_file.empty())
-    ReadModelFile(v.model_file, model_node.IsPresent() ? model_node : root["plant"], &v.model);
+    ReadModelFile(v.model_file, model_node.IsPresent() ? model_node : root["plant"], &v.model,
+                  &v.input_delay_covariance);
   return v;
 }
 

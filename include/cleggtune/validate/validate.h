@@ -88,6 +88,9 @@ struct ValidateStudy {
   // it says of the uncertainty.
   std::string model_file;
   ValidatedModel model;
+  // The 7th row of a 7 x 7 covariance, [cov(d, B1) .. cov(d, B6), var(d)]
+  // (empty otherwise): the band draws the delay jointly with B.
+  std::vector<double> input_delay_covariance;
   bool plots = true;
 };
 
