@@ -4,7 +4,8 @@
 
 namespace cleggtune {
 
-Diagnosis DiagnoseModel(const std::vector<PlatformLog>& logs, const ValidatedModel&, const IdentificationOptions&) {
+Diagnosis DiagnoseModel(const std::vector<PlatformLog>& logs, const ValidatedModel&, const IdentificationOptions&,
+                        MetricsOutcome) {
   Diagnosis d;
   d.ran = false;
   d.why_not = logs.empty() ? "no recording with commands and odometry twist"

@@ -329,11 +329,24 @@ ValidateResult RunValidate(const ValidateStudy& study) {
   // The diagnosis: the platform identified again from the recordings.
   IdentificationOptions options;
   options.estimate_input_delay = true;
-  try {
-    result.diagnosis = DiagnoseModel(platform, study.model, options);
-  } catch (const std::invalid_argument& e) {
+  bool worse = false;
+  for (const LogValidation& l : result.logs) {
+    for (const MetricVerdict& m : l.metrics) worse = worse || (m.recorded && m.verdict == Verdict::kWorse);
+  }
+  const MetricsOutcome outcome = result.inside ? MetricsOutcome::kInsideBand
+                                 : worse       ? MetricsOutcome::kOutsideWorse
+                                               : MetricsOutcome::kOutsideBetter;
+  if (platform.empty()) {
     result.diagnosis.ran = false;
-    result.diagnosis.why_not = e.what();
+    result.diagnosis.why_not = "no recording has the platform's measured velocities (u, omega)";
+    result.diagnosis.next_step = "none";
+  } else {
+    try {
+      result.diagnosis = DiagnoseModel(platform, study.model, options, outcome);
+    } catch (const std::invalid_argument& e) {
+      result.diagnosis.ran = false;
+      result.diagnosis.why_not = e.what();
+    }
   }
   ThrowIfCancelled();
   result.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

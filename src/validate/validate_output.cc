@@ -39,7 +39,7 @@ json DiagnosisJson(const Diagnosis& d) {
     j["checks"].push_back({{"name", c.name}, {"model", Number(c.model)}, {"model_std", Number(c.model_std)},
                            {"refit", Number(c.refit)}, {"refit_std", Number(c.refit_std)},
                            {"refit_ci95", {Number(c.refit_ci95[0]), Number(c.refit_ci95[1])}},
-                           {"z", Number(c.z)}, {"moved", c.moved}});
+                           {"z", Number(c.z)}, {"moved", c.moved}, {"tested", c.tested}, {"note", c.note}});
   }
   return j;
 }
@@ -152,7 +152,7 @@ Document ReportDocument(const ValidateResult& r, const std::string& figure_note,
     std::vector<std::vector<std::string>> rows{{"parameter", "model", "model std", "refit", "refit std", "z", "moved"}};
     for (const ParameterCheck& c : g.checks) {
       rows.push_back({c.name, Sig(c.model, 6), Sig(c.model_std, 3), Sig(c.refit, 6), Sig(c.refit_std, 3), Sig(c.z, 3),
-                      c.moved ? "yes" : "no"});
+                      !c.tested ? "not tested" + (c.note.empty() ? "" : ": " + c.note) : c.moved ? "yes" : "no"});
     }
     d.Table(rows);
     d.Paragraph("Next step: **" + g.next_step + "** (docs/diagnosis.md).");
