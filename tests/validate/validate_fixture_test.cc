@@ -4,6 +4,7 @@
 // inside its band, the other plant outside, and a joint name the
 // recording lacks is an error naming the key and the names it has.
 // (Skipped where the fixtures are not in the tree.)
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -52,6 +53,9 @@ TEST_F(ValidateFixtureTest, ExactlyTheModelIsInsideAndAchievedEqualsPredicted) {
     EXPECT_NEAR(a, p, 1e-6 * std::max(1.0, std::abs(p))) << m["name"];
     EXPECT_EQ(m["verdict"], "inside") << m["name"];
   }
+  // The diagnosis (valf's DiagnoseModel): the recording agrees with the model.
+  EXPECT_TRUE(j["diagnosis"]["ran"].get<bool>()) << j["diagnosis"];
+  EXPECT_TRUE(j["diagnosis"]["moved"].empty()) << j["diagnosis"];
 }
 
 TEST_F(ValidateFixtureTest, AnotherPlantIsOutsideAndFailsTheBench) {
@@ -60,6 +64,12 @@ TEST_F(ValidateFixtureTest, AnotherPlantIsOutsideAndFailsTheBench) {
   const nlohmann::json j = nlohmann::json::parse(o.out);
   EXPECT_EQ(j["verdict"], "outside");
   EXPECT_EQ(j["logs"][0]["metrics"][0]["verdict"], "worse");
+  // The diagnosis names what the truth changed: B1, B2 and the latency.
+  ASSERT_TRUE(j["diagnosis"]["ran"].get<bool>()) << j["diagnosis"];
+  const auto& moved = j["diagnosis"]["moved"];
+  for (const char* name : {"B1", "B2", "input_delay"})
+    EXPECT_NE(std::find(moved.begin(), moved.end(), name), moved.end()) << name << " in " << moved;
+  EXPECT_EQ(j["diagnosis"]["next_step"], "re-identify");
 }
 
 TEST_F(ValidateFixtureTest, AJointNameTheRecordingLacksNamesTheKeyAndItsNames) {
