@@ -262,7 +262,6 @@ Recording ReadBagRecording(const RecordingSource& s) {
              describe(series[2]) + ", " + describe(series[3]) + (has_reference ? ", " + describe(series[4]) : "");
   if (!has_reference)
     r.notes.push_back("the bag has no topic " + Printable(s.topics.reference) + ": the error is against the study's reference");
-  r.notes.push_back("TVu_D and the reset count are not recorded in a bag: not compared");
   r.notes.insert(r.notes.end(), info.warnings.begin(), info.warnings.end());
   return r;
 }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/model/kinematics.h"
+#include "cleggtune/runtime/measured_step.h"
 #include "cleggtune/sim/batched_closed_loop.h"
 #include "cleggtune/tuning/robust.h"
 #include "cleggtune/validate/validate.h"
@@ -234,9 +236,40 @@ LogValidation ValidateLog(const ValidateStudy& v, const RecordingSource& src, co
                                                  : loop.reference().At(static_cast<double>(k) * ts).position;
     e[static_cast<std::size_t>(k)] = hd - h;
   }
-  const std::vector<Input> ud = s.U_D.empty() ? std::vector<Input>(e.size(), Input::Zero()) : s.U_D;
-  const std::vector<int> resets = s.resets.empty() ? std::vector<int>(e.size(), 0) : s.resets;
-  out.achieved = ComputeMetrics(ts, e, s.U, ud, resets);
+  // U_D and the resets, when the recording does not carry them, are
+  // revealed by replaying the law (the runtime's step, what the robot runs)
+  // on the recorded pose and joints; its commands against the recorded
+  // ones say whether the robot ran this law on this task.
+  const bool replay_ud = s.U_D.empty(), replay_resets = s.resets.empty();
+  if (replay_ud || replay_resets) {
+    const std::unique_ptr<Controller> law = MakeController(v.controller, ts);
+    ControllerState state = law->MakeState();
+    std::vector<Input> ud;
+    std::vector<int> fired;
+    double worst = 0.0, scale = 0.0;
+    for (long k = 0; k < n; ++k) {
+      const std::size_t i = static_cast<std::size_t>(k);
+      const TaskVector hd = s.hd.empty() ? loop.reference().At(static_cast<double>(k) * ts).position : s.hd[i];
+      const TaskVector hd_dot = loop.reference().At(static_cast<double>(k) * ts).velocity;
+      const MeasuredSample m = StepAtMeasurement(*law, state, scenario.plant, s.q[i], hd, hd_dot, nullptr,
+                                                 scenario.limits ? &*scenario.limits : nullptr,
+                                                 &scenario.actuator_limits);
+      ud.push_back(m.output.U_D);
+      fired.push_back(m.output.resets);
+      worst = std::max(worst, (m.output.U - s.U[i]).cwiseAbs().maxCoeff());
+      scale = std::max(scale, s.U[i].cwiseAbs().maxCoeff());
+    }
+    if (s.U_D.empty()) s.U_D = ud;
+    if (s.resets.empty()) s.resets = fired;
+    out.replay_max_difference = worst;
+    const bool same = worst <= 1e-6 * std::max(1.0, scale);
+    out.notes.push_back(std::string("TVu_D and resets revealed by replaying the law on the recorded pose and joints; ") +
+                        "its commands differ from the recorded ones by at most " + std::to_string(worst) +
+                        (same ? " (the robot ran this law on this task)"
+                              : ": the robot did not run exactly this law on this task (other gains, a latency "
+                                "before the command was logged, or noise on the pose): TVu_D and resets are the replay's"));
+  }
+  out.achieved = ComputeMetrics(ts, e, s.U, s.U_D, s.resets);
 
   const Band band = RunBand(v, scenario, logs, band_source, delay_drawn);
   out.band_members = band.members;
@@ -247,7 +280,7 @@ LogValidation ValidateLog(const ValidateStudy& v, const RecordingSource& src, co
   for (const MetricInfo& info : MetricCatalogue()) {
     MetricVerdict mv;
     mv.name = info.name;
-    mv.recorded = !((info.id == Metric::kTVuD && s.U_D.empty()) || (info.id == Metric::kResets && s.resets.empty()));
+    mv.replayed = (info.id == Metric::kTVuD && replay_ud) || (info.id == Metric::kResets && replay_resets);
     mv.achieved = out.achieved[info.id];
     mv.predicted = out.predicted.metrics[info.id];
     double lo = mv.predicted, hi = mv.predicted;

@@ -130,7 +130,7 @@ Document ReportDocument(const ValidateResult& r, const std::string& figure_note,
                 std::to_string(l.band_members) + " band samples. Verdict: **" + (l.inside ? "inside" : "outside") + "**.");
     std::vector<std::vector<std::string>> rows{{"metric", "achieved", "predicted", "band lo", "band hi", "verdict"}};
     for (const MetricVerdict& m : l.metrics) {
-      rows.push_back({MetricLabel(m.name), m.recorded ? Sig(m.achieved, 6) : "not recorded", Sig(m.predicted, 6),
+      rows.push_back({MetricLabel(m.name) + (m.replayed ? " (replayed)" : ""), m.recorded ? Sig(m.achieved, 6) : "not recorded", Sig(m.predicted, 6),
                       Sig(m.band[0], 6), Sig(m.band[1], 6), m.recorded ? VerdictName(m.verdict) : "-"});
     }
     d.Table(rows);
@@ -180,9 +180,10 @@ std::string ValidateSummaryJson(const ValidateResult& r, int indent) {
                {"initial_state", std::vector<double>(l.initial_state.data(), l.initial_state.data() + kStateSize)},
                {"verdict", l.inside ? "inside" : "outside"}, {"band_members", l.band_members},
                {"band_stopped", l.band_stopped}, {"predicted_status", ToString(l.predicted.status)},
+               {"replay_max_difference", Number(l.replay_max_difference)},
                {"notes", l.notes}, {"metrics", json::array()}};
     for (const MetricVerdict& m : l.metrics) {
-      lj["metrics"].push_back({{"name", m.name}, {"unit", MetricUnit(m.name)}, {"recorded", m.recorded},
+      lj["metrics"].push_back({{"name", m.name}, {"unit", MetricUnit(m.name)}, {"recorded", m.recorded}, {"replayed", m.replayed},
                                {"achieved", m.recorded ? Number(m.achieved) : json(nullptr)},
                                {"predicted", Number(m.predicted)}, {"band", {Number(m.band[0]), Number(m.band[1])}},
                                {"verdict", m.recorded ? json(VerdictName(m.verdict)) : json(nullptr)}});

@@ -46,8 +46,11 @@ TEST_F(ValidateFixtureTest, ExactlyTheModelIsInsideAndAchievedEqualsPredicted) {
   const nlohmann::json j = nlohmann::json::parse(o.out);
   EXPECT_EQ(j["verdict"], "inside");
   EXPECT_EQ(j["logs"][0]["reference"], "recorded");
+  // TVu_D and resets from the law replayed on the bag's pose and joints, whose
+  // commands are the recorded ones (the fixture's robot ran this law).
+  EXPECT_LT(j["logs"][0]["replay_max_difference"].get<double>(), 1e-9);
   for (const auto& m : j["logs"][0]["metrics"]) {
-    if (!m["recorded"].get<bool>()) continue;  // TVu_D and resets: not in a bag
+    EXPECT_TRUE(m["recorded"].get<bool>()) << m["name"];
     const double a = m["achieved"], p = m["predicted"];
     // Stamps at the controller instants, float64 fields: the solver's tolerance.
     EXPECT_NEAR(a, p, 1e-6 * std::max(1.0, std::abs(p))) << m["name"];

@@ -100,6 +100,23 @@ TEST_F(ValidateTest, AchievedMetricsOfASimulateLogAreSimulates) {
   }
 }
 
+TEST_F(ValidateTest, WithoutUDAndResetsTheLawReplayedOnTheRecordingRevealsThem) {
+  const SimulationResult sim = Record(kModelB, 0.0, "inside.csv");
+  // The U_D and resets columns renamed away: the recording does not carry them.
+  const ValidateResult r = RunValidate(LoadValidateStudy(
+      Study("v", "inside.csv\n    fields: {UD_u: a, UD_omega: b, UD_dth1: c, UD_dth2: d, UD_dth3: e, resets: f}")
+          .string()));
+  const LogValidation& l = r.logs[0];
+  // The runtime's step on the recorded pose and joints is the simulation's
+  // step: the same commands, hence the same U_D and resets.
+  EXPECT_LE(l.replay_max_difference, 1e-12);
+  EXPECT_EQ(l.achieved[Metric::kTVuD], sim.runs[0].metrics[Metric::kTVuD]);
+  EXPECT_EQ(l.achieved[Metric::kResets], sim.runs[0].metrics[Metric::kResets]);
+  EXPECT_TRUE(l.metrics[static_cast<std::size_t>(Metric::kTVuD)].replayed);
+  EXPECT_TRUE(l.metrics[static_cast<std::size_t>(Metric::kResets)].replayed);
+  EXPECT_FALSE(l.metrics[static_cast<std::size_t>(Metric::kIAE)].replayed);
+}
+
 TEST_F(ValidateTest, ARecordingOfExactlyTheModelIsInside) {
   Record(kModelB, 0.0, "inside.csv");
   const ValidateResult r = RunValidate(LoadValidateStudy(Study("v", "inside.csv").string()));

@@ -17,6 +17,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -139,7 +140,8 @@ const char* VerdictName(Verdict v);
 
 struct MetricVerdict {
   std::string name;        // the catalogue's
-  bool recorded = true;    // false: the recording cannot tell (TVu_D, resets without U_D / resets)
+  bool recorded = true;    // false: the recording cannot tell (no verdict)
+  bool replayed = false;   // TVu_D, resets: from the law replayed on the recording (no U_D / resets in it)
   double achieved = 0.0, predicted = 0.0;
   std::array<double, 2> band{};  // [lo, hi], the nominal prediction included
   Verdict verdict = Verdict::kInside;
@@ -167,6 +169,10 @@ struct LogValidation {
   int band_stopped = 0;   // members that stopped early (diverged): their metrics bound nothing
   ValidateSeries series;
   std::vector<std::string> notes;
+  // Without recorded U_D / resets: the largest difference between the
+  // commands of the law replayed on the recording and the recorded ones
+  // (NaN when the recording carries U_D and resets).
+  double replay_max_difference = NAN;
 };
 
 struct ValidateResult {
