@@ -10,7 +10,7 @@
 //   tuning_robust_report.cc  the statistic in words, robust.svg/png, report.md's
 //                            *Robust objectives*
 //   tuning_markdown.cc       report.md
-//   tuning_html.cc           report.html
+//   tuning_html.cc           report.html (front_explorer.h: the explorable fronts)
 //   tuning_json.cc           summary.json (TuningJson)
 //   tuning_table.cc          the table `cleggtune tune` prints (TuningTable)
 //   tuning_report_parts.cc   the helpers below
@@ -24,6 +24,7 @@
 #include "cleggtune/metrics/metrics.h"
 #include "cleggtune/render/document.h"
 #include "cleggtune/render/gnuplot.h"
+#include "cleggtune/report/front_explorer.h"
 #include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning::tuning_report {
@@ -79,5 +80,9 @@ void AddRobustSection(const TuningStudyResult& r, Document* doc);
 // report.md (tuning_markdown.cc) and report.html (tuning_html.cc).
 std::string ReportMarkdown(const TuningStudyResult& r);
 std::string TuningHtml(const TuningStudyResult& r);
+// report.html's explorable series (tuning_html.cc): per controller its
+// front (rank = the row of front_<controller>.csv, as `pick --rank` counts),
+// in a robust study its nominal front under the samples, its configured gains.
+std::vector<ExplorerSeries> ExplorerSeriesOf(const TuningStudyResult& r);
 
 }  // namespace cleggtune::tuning::tuning_report

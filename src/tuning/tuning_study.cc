@@ -46,18 +46,27 @@ TunedPoint MakePoint(const ClosedLoopProblem& problem, const FrontSearchResult& 
   return p;
 }
 
-// The peaks of each front point of a study with limits: one nominal run each
-// (the scenario's plant, its noise and latency), logged. A run cut off by
-// Ctrl-C leaves NaN peaks (the study is then interrupted anyway).
-void AddPeaks(const ClosedLoop& loop, std::vector<TunedPoint>* points) {
+// One logged nominal run (the scenario's plant, its noise and latency) per
+// front point that needs one: every point's peaks in a study with limits,
+// the thinned time response of TunedPoint::kResponsePoints points spread
+// over the front's ranks and of the knee. A run cut off by Ctrl-C leaves NaN
+// peaks and no response (the study is then interrupted anyway).
+void AddNominalRuns(const ClosedLoop& loop, std::vector<TunedPoint>* points, std::optional<std::size_t> knee_archive) {
   const std::vector<std::string> names = PeakNames(loop.scenario());
-  if (names.empty()) return;
+  const std::size_t n = points->size();
+  const std::size_t m = std::min<std::size_t>(n, TunedPoint::kResponsePoints);
+  std::vector<bool> respond(n, false);
+  for (std::size_t i = 0; i < m; ++i) respond[m > 1 ? (i * (n - 1) + (m - 1) / 2) / (m - 1) : 0] = true;
   RunOptions options;
   options.record_log = true;
-  for (TunedPoint& p : *points) {
+  for (std::size_t k = 0; k < n; ++k) {
+    TunedPoint& p = (*points)[k];
+    const bool want = respond[k] || (knee_archive && *knee_archive == p.archive_index);
+    if (names.empty() && !want) continue;
     const RunResult r = loop.Run(p.controller, options);
-    if (r.status == RunStatus::kCancelled || !r.log) p.peaks.assign(names.size(), std::nan(""));
-    else p.peaks = InputPeaks(loop.scenario(), *r.log);
+    const bool ok = r.status != RunStatus::kCancelled && r.log;
+    if (!names.empty()) p.peaks = ok ? InputPeaks(loop.scenario(), *r.log) : std::vector<double>(names.size(), std::nan(""));
+    if (want && ok) p.response = ThinResponse(loop.scenario(), *r.log, TunedPoint::kResponseIntervals);
   }
 }
 
@@ -395,7 +404,7 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     if (new_left >= 0) new_left = std::max(0L, new_left - c.search.simulations);
     res.threads = c.search.threads;
     for (std::size_t k : c.search.front) c.front.push_back(MakePoint(problem, c.search, k));
-    AddPeaks(loop, &c.front);
+    AddNominalRuns(loop, &c.front, c.search.knee);
     if (c.search.knee) c.knee = MakePoint(problem, c.search, *c.search.knee);
     for (int a = 0; a < 2; ++a) {
       if (c.search.anchors[a]) c.anchors[a] = MakePoint(problem, c.search, *c.search.anchors[a]);

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "cleggtune/sim/closed_loop.h"
+#include "cleggtune/sim/thinned_response.h"
 #include "cleggtune/tuning/front_search.h"
 #include "cleggtune/tuning/pareto.h"
 #include "cleggtune/tuning/recipe.h"
@@ -70,6 +71,12 @@ struct TunedPoint {
   // limits only): max_k |U_k[i]| of a nominal run of the point, U after the
   // limits, and the wheel speeds' max_k |omega_R,L| with limits.wheel_speed.
   std::vector<double> peaks;
+  // The time response of that nominal run, thinned (sim/thinned_response.h),
+  // for report.html: set for at most kResponsePoints points of each front,
+  // spread evenly over its ranks, and its knee.
+  std::optional<ThinnedResponse> response;
+  static constexpr int kResponsePoints = 30;
+  static constexpr int kResponseIntervals = 150;
 };
 
 // The peak columns of a study's fronts: empty unless the scenario declares
