@@ -24,9 +24,19 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     const ControllerTuning& c = r.controllers[i];
     const std::string colour = kColours[i % 6];
     std::ostringstream front, bound, knee, conf;
-    for (const TunedPoint& p : c.front) {
+    for (const TunedPoint& p : c.front)
       front << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
-      if (!p.on_bound.empty()) bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+    // Only the ends of the front whose gains sit on a search bound: there
+    // the box cuts the front (widening that bound may extend it). Inside a
+    // front most points sit on some bound (668 of 674 of a robust study's),
+    // which a marker per point would not tell apart; the CSV's bounds
+    // column has them all.
+    std::string bound_text;
+    for (std::size_t k : {std::size_t{0}, c.front.size() - 1}) {
+      if (c.front.empty() || (k > 0 && c.front.size() == 1) || c.front[k].on_bound.empty()) continue;
+      const TunedPoint& p = c.front[k];
+      bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
+      bound_text += (bound_text.empty() ? "" : "; ") + JoinStrings(p.on_bound, " ");
     }
     if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
     const double c1 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[0]);
@@ -53,10 +63,9 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     plots_front << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 1.2" << lc << " t '" << name
                 << " front (" << c.front.size() << " points)' noenhanced"
                 << ", datadir.'/front_" << tag << ".dat' u 1:2 w p pt 7 ps 0.35" << lc << " notitle"
-                << ", datadir.'/bound_" << tag << ".dat' u 1:2 w p pt 6 ps 0.9" << lc << " t '" << name
-                << ": gains on a bound' noenhanced"
-                << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.6" << lc << " t '" << name
-                << " knee' noenhanced";
+                << ", datadir.'/bound_" << tag << ".dat' u 1:2 w p pt 6 ps 2.0" << lc
+                << (bound_text.empty() ? std::string(" notitle") : " t '" + name + ": end on a bound (" + GnuplotEscape(bound_text) + ")' noenhanced")
+                << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.6" << lc << " notitle";
     plots_all << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 2" << lc << " t '" << name
               << " front' noenhanced"
               << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.2" << lc << " notitle"
@@ -78,14 +87,17 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
        << GnuplotEscape(obj[0]) << " and " << GnuplotEscape(obj[1]) << " (feasible evaluations)' noenhanced\n"
        // `set key default` first: the body runs once per terminal (SVG, then
        // PNG), and the second panel's `at` would otherwise carry over.
-       << "set grid\nset key default\nset key bottom left font ',9'\n"
+       // The fronts fall from the top left to the bottom right: the key
+       // (one entry per front, the knee's marker once) in the free top-right
+       // corner, opaque so that a long front stays readable behind it.
+       << "set grid\nset key default\nset key top right Left reverse box opaque font ',9'\n"
        << "set xlabel '" << GnuplotEscape(MetricLabel(obj[0])) << ", log scale' noenhanced\nset ylabel '"
        << GnuplotEscape(MetricLabel(obj[1])) << ", log scale' noenhanced\n"
-       << "set title 'fronts (open circles: a gain on its search bound)'\n" << FittedLogAxes(front_v)
-       << "plot " << plots_front.str() << "\n"
+       << "set title 'fronts (open circle: an end of a front with gains on a search bound)'\n" << FittedLogAxes(front_v)
+       << "plot " << plots_front.str() << ", NaN w p pt 9 ps 2.0 lc rgb 'black' t 'knee (triangle, each front''s colour)'\n"
        // The configured gains sit far up and right of the fronts, which fall
        // from the left: the key goes into the top-left corner, where neither is.
-       << "set title 'with the configured gains (squares)'\nset key at graph 0.02, graph 0.98 left top Left reverse font ',9'\n"
+       << "set title 'with the configured gains (squares)'\nset key at graph 0.02, graph 0.98 left top Left reverse box opaque font ',9'\n"
        << FittedLogAxes(all_v)
        << "plot " << plots_all.str() << "\n"
        << "unset multiplot\n";

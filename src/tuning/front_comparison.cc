@@ -404,7 +404,9 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
     const std::string xrange = "[" + ShortestRoundTrip(x_lo / 1.15) + ":" + ShortestRoundTrip(x_hi * 1.15) + "]";
     const std::string xtics = LogTics(x_lo / 1.15, x_hi * 1.15), ytics = LogTics(y_lo / 1.15, y_hi * 1.15);
     std::ostringstream t;
-    t << "unset logscale\nset logscale xy\nset grid\nset key top right font ',9'\n"
+    // The fronts fall from the top left: the key in the free top-right
+    // corner, opaque over any curve that reaches it.
+    t << "unset logscale\nset logscale xy\nset grid\nset key top right box opaque font ',9'\n"
       << (xtics.empty() ? "set xtics auto\n" : "set xtics " + xtics + "\n")
       << (ytics.empty() ? "set ytics auto\n" : "set ytics " + ytics + "\n")
       << "set xrange " << xrange << "\nset yrange [" << ShortestRoundTrip(y_lo / 1.15) << ":" << ShortestRoundTrip(y_hi * 1.15)
