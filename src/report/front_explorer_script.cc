@@ -195,6 +195,7 @@ const char* const kExplorerScript = R"JS(
         } else {
           e = el('circle', {cx: r1(x), cy: r1(y), r: p.k ? 7 : 3.5}, g);
           if (p.k) { e.setAttribute('fill-opacity', '0.5'); e.setAttribute('stroke', 'black'); }
+          else if (s.dashed) { e.setAttribute('fill', 'white'); e.setAttribute('stroke', s.colour); }
         }
         if (picked) { e.setAttribute('stroke', 'black'); e.setAttribute('stroke-width', '2.5'); }
         e.setAttribute('data-series', s.key);
@@ -207,7 +208,8 @@ const char* const kExplorerScript = R"JS(
 
   D.series.forEach(function (s) {
     var item = h('span', {'data-legend': s.key, 'class': s.hidden ? 'off' : '', title: 'click: hide or show'}, legend);
-    h('i', {style: 'background:' + s.colour + (s.square ? ';border-radius:0' : '')}, item);
+    h('i', {style: (s.dashed ? 'border:2px solid ' + s.colour + ';width:8px;height:8px' : 'background:' + s.colour) +
+                   (s.square ? ';border-radius:0' : '')}, item);
     item.appendChild(document.createTextNode(s.name));
     item.addEventListener('click', function () {
       s.hidden = !s.hidden;

@@ -18,7 +18,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
   f.stem = stem;
   f.width = 1300;
   f.height = 560;
-  std::ostringstream plots_front, plots_all;
+  std::ostringstream plots_front, plots_all, bound_labels;
   std::vector<std::pair<double, double>> configured_points;
   for (std::size_t i = 0; i < r.controllers.size(); ++i) {
     const ControllerTuning& c = r.controllers[i];
@@ -31,12 +31,21 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
     // front most points sit on some bound (668 of 674 of a robust study's),
     // which a marker per point would not tell apart; the CSV's bounds
     // column has them all.
-    std::string bound_text;
+    // Each such end is labelled with its bounds, beside the marker.
+    bool any_bound = false;
     for (std::size_t k : {std::size_t{0}, c.front.size() - 1}) {
       if (c.front.empty() || (k > 0 && c.front.size() == 1) || c.front[k].on_bound.empty()) continue;
       const TunedPoint& p = c.front[k];
+      any_bound = true;
       bound << ShortestRoundTrip(p.objectives[0]) << " " << ShortestRoundTrip(p.objectives[1]) << "\n";
-      bound_text += (bound_text.empty() ? "" : "; ") + JoinStrings(p.on_bound, " ");
+      // The first end (least objective 1) sits top left: its label goes
+      // right of it; the last end bottom right: its label left of it, above
+      // (stacked by controller: the fronts' ends often meet).
+      bound_labels << "set label '" << GnuplotEscape(JoinStrings(p.on_bound, " ")) << "' at "
+                   << ShortestRoundTrip(p.objectives[0]) << ", " << ShortestRoundTrip(p.objectives[1])
+                   << (k == 0 ? " left offset char 1.5, char " : " right offset char -1.5, char ")
+                   << Fixed((k == 0 ? 0.2 : 0.8) + 1.1 * static_cast<double>(i), 1)
+                   << " font ',8' tc rgb '" << colour << "' noenhanced front\n";
     }
     if (c.knee) knee << ShortestRoundTrip(c.knee->objectives[0]) << " " << ShortestRoundTrip(c.knee->objectives[1]) << "\n";
     const double c1 = MetricValue(PointMetrics(), ValuesOf(c.configured_run.metrics), obj[0]);
@@ -64,7 +73,7 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
                 << " front (" << c.front.size() << " points)' noenhanced"
                 << ", datadir.'/front_" << tag << ".dat' u 1:2 w p pt 7 ps 0.35" << lc << " notitle"
                 << ", datadir.'/bound_" << tag << ".dat' u 1:2 w p pt 6 ps 2.0" << lc
-                << (bound_text.empty() ? std::string(" notitle") : " t '" + name + ": end on a bound (" + GnuplotEscape(bound_text) + ")' noenhanced")
+                << (any_bound ? " t '" + name + ": end on a search bound' noenhanced" : std::string(" notitle"))
                 << ", datadir.'/knee_" << tag << ".dat' u 1:2 w p pt 9 ps 2.6" << lc << " notitle";
     plots_all << sep << "datadir.'/front_" << tag << ".dat' u 1:2 w steps lw 2" << lc << " t '" << name
               << " front' noenhanced"
@@ -94,7 +103,9 @@ Figure ParetoFigure(const TuningStudyResult& r, const std::string& stem) {
        << "set xlabel '" << GnuplotEscape(MetricLabel(obj[0])) << ", log scale' noenhanced\nset ylabel '"
        << GnuplotEscape(MetricLabel(obj[1])) << ", log scale' noenhanced\n"
        << "set title 'fronts (open circle: an end of a front with gains on a search bound)'\n" << FittedLogAxes(front_v)
-       << "plot " << plots_front.str() << ", NaN w p pt 9 ps 2.0 lc rgb 'black' t 'knee (triangle, each front''s colour)'\n"
+       << "unset label\n" << bound_labels.str()
+       << "plot " << plots_front.str() << ", keyentry w p pt 9 ps 2.0 lc rgb 'black' t 'knee (in the front''s colour)'\n"
+       << "unset label\n"
        // The configured gains sit far up and right of the fronts, which fall
        // from the left: the key goes into the top-left corner, where neither is.
        << "set title 'with the configured gains (squares)'\nset key at graph 0.02, graph 0.98 left top Left reverse box opaque font ',9'\n"

@@ -5,6 +5,8 @@
 // which picks that very row when run; a click on the knee shows its time
 // response; a click on a legend entry hides that series only. The page
 // loads nothing from outside itself.
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -15,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "cleggtune/common/csv.h"
+#include "cleggtune/sim/thinned_response.h"
 #include "test_util/cli_runner.h"
 #include "test_util/test_dir.h"
 
@@ -203,6 +206,71 @@ TEST_F(ExplorerReport, PageIsSelfContainedAndSmall) {
   EXPECT_EQ(rest.find("https://"), std::string::npos);
   // 2 fronts of about 130 points, 31 responses each: well under a megabyte.
   EXPECT_LT(html.size(), 700u * 1000u);
+}
+
+// The envelope keeps every peak: a one-sample spike survives 1000 samples
+// thinned to 150 intervals, each input carries its limit and its unit.
+TEST(ThinResponse, KeepsEachIntervalsMinimumAndMaximumAndTheLimits) {
+  RunLog log;
+  for (int k = 0; k < 1000; ++k) {
+    log.t.push_back(0.01 * k);
+    TaskVector e = TaskVector::Constant(0.001 * std::sin(0.01 * k));
+    if (k == 537) e[1] = 0.25;
+    log.e.push_back(e);
+    Input u = Input::Constant(0.1);
+    if (k == 12) u[3] = -0.7;
+    log.U.push_back(u);
+  }
+  Scenario sc;
+  sc.limits = (Input() << 0.5, 1.0, 0.8, 0.8, 0.8).finished();
+  sc.actuator_limits.joint_velocity = Eigen::Vector3d(0.9, 0.6, 0.9);
+  const ThinnedResponse r = ThinResponse(sc, log, 150);
+  EXPECT_DOUBLE_EQ(r.t0, 0.0);
+  EXPECT_DOUBLE_EQ(r.t1, 9.99);
+  ASSERT_EQ(r.errors.size(), 3u);
+  ASSERT_EQ(r.inputs.size(), 5u);  // no wheel_speed: no wheel signals
+  EXPECT_EQ(r.errors[1].hi.size(), 150u);
+  double hi = 0, lo = 0;
+  for (double v : r.errors[1].hi) hi = std::max(hi, v);
+  for (double v : r.inputs[3].lo) lo = std::min(lo, v);
+  EXPECT_DOUBLE_EQ(hi, 0.25);
+  EXPECT_DOUBLE_EQ(lo, -0.7);
+  EXPECT_EQ(r.inputs[0].name, "u");
+  EXPECT_EQ(r.inputs[0].unit, "m/s");
+  EXPECT_EQ(r.inputs[1].unit, "rad/s");
+  EXPECT_DOUBLE_EQ(r.inputs[0].limit, 0.5);
+  EXPECT_DOUBLE_EQ(r.inputs[3].limit, 0.6);  // the tighter of limits and joint_velocity
+  EXPECT_DOUBLE_EQ(r.inputs[2].limit, 0.8);
+  // Fewer samples than intervals: one interval per sample.
+  log.t.resize(20);
+  log.e.resize(20);
+  log.U.resize(20);
+  EXPECT_EQ(ThinResponse(sc, log, 150).inputs[0].lo.size(), 20u);
+  EXPECT_TRUE(ThinResponse(sc, RunLog{}, 150).errors.empty());
+}
+
+// A robust study's page says so (the statistic, the number of plants) and
+// draws each controller's nominal front beside its robust one.
+TEST(ExplorerRobustReport, SaysRobustWithTheStatisticAndDrawsTheNominalFrontBeside) {
+  const fs::path dir = testing_util::FreshTestDirectory("cleggtune-explorer-robust");
+  const fs::path out = dir / "robust_ci";
+  const Output o = RunCli("tune '" + (fs::path(CLEGGTUNE_SOURCE_DIR) / "studies/robust_ci.yaml").string() + "' --out '" +
+                              out.string() + "' --no-figure",
+                          dir);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::string html = ReadText(out / "report.html");
+  EXPECT_NE(html.find("<strong>Robust study</strong>: every metric of a front point (objectives and constraints) is "
+                      "the max over 4 plant samples (the worst of 4 plants)."),
+            std::string::npos);
+  EXPECT_NE(html.find("Pareto fronts of IAE and TVu (max over 4 plant samples)"), std::string::npos);
+  for (const char* c : {"SMC", "SMC+Clegg"}) {
+    EXPECT_NE(html.find(std::string("{\"key\":\"") + c + " nominal\",\"name\":\"" + c + " nominal front under the samples ("),
+              std::string::npos)
+        << c;
+    EXPECT_NE(html.find(std::string("{\"key\":\"") + c + "\",\"name\":\"" + c + " robust front ("), std::string::npos) << c;
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
 }
 
 }  // namespace

@@ -49,7 +49,7 @@ struct ExplorerSeries {
   std::string colour;  // CSS colour
   bool staircase = true;  // a front: joined by its attained staircase, and the view is fitted to it
   bool square = false;    // square markers (e.g. the configured gains), else circles
-  bool dashed = false;    // dashed staircase (e.g. a comparison front)
+  bool dashed = false;    // dashed staircase and open circles (e.g. a comparison front)
   bool hidden = false;    // hidden at first (its legend entry shows it)
   // The command of a point without its own, "{rank}" replaced by its rank
   // (written once for the series: a page of a thousand points stays small);
