@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/report/comparison_html.h"
 #include "cleggtune/tuning/compare_results.h"
 #include "cli/command.h"
 #include "cli/overwrite_flag.h"
@@ -29,6 +30,7 @@ int RunCompare(const CompareArgs& args) {
   options.draw_figure = !args.no_figure;
   options.overwrite = args.overwrite;
   options.front.tie = args.tie;
+  options.html = [](const ComparisonResult& r) { return ComparisonHtml(r); };
   for (const std::string& p : args.pairs) {
     const std::size_t colon = p.find(':');
     if (colon == std::string::npos || colon == 0 || colon + 1 == p.size())

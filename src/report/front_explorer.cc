@@ -129,7 +129,7 @@ std::string Response(const ThinnedResponse& r) {
 std::string DataJson(const std::vector<ExplorerSeries>& series, const ExplorerOptions& o) {
   std::ostringstream s;
   s << "{\"title\":" << Json(o.title) << ",\"x\":" << Json(o.x_label) << ",\"y\":" << Json(o.y_label)
-    << ",\"resp\":" << Json(o.response_label) << ",\"series\":[";
+    << ",\"resp\":" << Json(o.response_label) << ",\"help\":" << Json(o.help) << ",\"series\":[";
   for (std::size_t i = 0; i < series.size(); ++i) {
     const ExplorerSeries& f = series[i];
     // The column names the series' points share, once.

@@ -123,9 +123,7 @@ const char* const kExplorerScript = R"JS(
   var layer = el('g', {}, svg);
   var legend = h('div', {'class': 'cg-legend'}, box);
   h('div', {'class': 'cg-help'}, box, 'Wheel or +/-: zoom; drag: pan; double-click or "reset view": refit. ' +
-    'Click a legend entry to hide or show its series, a point to see its gains, metrics, time response and ' +
-    'the command that picks it. Large marker: the knee; square: the configured gains (an arrow at the edge ' +
-    'when off the axes, which are fitted to the fronts).');
+    'Click a legend entry to hide or show its series, a point to see its details. ' + (D.help || ''));
   var panel = h('div', {'class': 'cg-details', 'data-role': 'details'}, box,
                 'Click a point of a front to see its details here.');
   var sel = null, moved = false;

@@ -174,6 +174,8 @@ std::string TuningHtml(const TuningStudyResult& r) {
   eo.x_label = MetricLabel(obj[0]) + (robust ? std::string(", ") + ToString(r.study.recipe.robust->statistic) : std::string());
   eo.y_label = MetricLabel(obj[1]) + (robust ? std::string(", ") + ToString(r.study.recipe.robust->statistic) : std::string());
   eo.response_label = "one run on the scenario's nominal plant";
+  eo.help = "Large marker: the knee; square: the configured gains (an arrow at the edge when off the axes, which "
+            "are fitted to the fronts)" + std::string(robust ? "; open circles, dashed: the nominal front" : "") + ".";
   // Where scripts do not run: the static figure beside the page (a second
   // inline copy would double the page of a thousand-point front).
   eo.fallback_html = "<p>The interactive figure needs JavaScript; the static figure is <a href=\"pareto.svg\">pareto.svg</a> "

@@ -77,6 +77,7 @@ std::size_t ReadFrontFile(const std::string& dir, const std::string& name, const
     }
     front->points.push_back(p);
     front->gains.push_back(std::move(gains));
+    front->ranks.push_back(row.rank);
   }
   return skipped;
 }
@@ -155,6 +156,7 @@ TunedResults LoadTunedResults(const std::string& dir) {
   r.scenario_key = ToYaml(study);
   for (ComparedFront& f : r.fronts) {
     const std::string name = "front_" + SafeFileName(f.name) + ".csv";
+    f.dir = dir;
     if (const std::size_t skipped = ReadFrontFile(dir, name, r.objectives, &f); skipped > 0)
       r.notes.push_back(std::to_string(skipped) + " row(s) of " + dir + "/" + name +
                         " skipped: an objective or a gain is not a finite number");
@@ -305,7 +307,7 @@ std::string ComparisonJson(const ComparisonResult& r, int indent) {
 
 void WriteComparison(ComparisonResult& r, const CompareOptions& options) {
   OutputDirectory out = OutputDirectory::Open(options.out_dir, "compare", {.overwrite = options.overwrite});
-  out.CheckTargets({"report.md", "comparison.json", "fronts.svg", "fronts.png"});
+  out.CheckTargets({"report.md", "report.html", "comparison.json", "fronts.svg", "fronts.png"});
   OutputDirectory::Transaction set = out.Begin();
   if (!options.draw_figure) {
     r.figure = "not drawn (disabled)";
@@ -328,6 +330,7 @@ void WriteComparison(ComparisonResult& r, const CompareOptions& options) {
     }
   }
   set.Write("report.md", ComparisonReport(r));
+  if (options.html) set.Write("report.html", options.html(r));
   set.Write("comparison.json", ComparisonJson(r) + "\n");
   ThrowIfCancelled();  // Ctrl-C: nothing is committed
   set.Commit();

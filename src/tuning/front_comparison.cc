@@ -415,7 +415,9 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       << "plot " << plot.str() << "\n";
     top.push_back(t.str());
     std::ostringstream b;
-    b << "unset logscale\nset logscale x\nset grid\nset key top left font ',9'\nset ytics auto\n"
+    // The ratios fall to 1 towards the low-objective-2 end (right): the key
+    // top right, over no curve.
+    b << "unset logscale\nset logscale x\nset grid\nset key top right box opaque font ',9'\nset ytics auto\n"
       << "set xrange " << xrange << "\nset yrange [0.95:" << ShortestRoundTrip(std::min(r_hi * 1.05, 3.0)) << "]\n"
       << "set xlabel '" << o1 << "' noenhanced\nset ylabel '" << GnuplotEscape(c.objectives[1])
       << " / best " << GnuplotEscape(c.objectives[1]) << " at equal " << GnuplotEscape(c.objectives[0]) << "' noenhanced\n"

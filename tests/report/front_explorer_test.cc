@@ -92,9 +92,11 @@ class ExplorerReport : public ::testing::Test {
   // report.html copied with `script` appended, opened in headless Chromium;
   // the DOM after the scripts ran (--dump-dom prints it once the page has
   // loaded, i.e. after every inline script, the appended one last).
-  static std::string DumpAfter(const std::string& name, const std::string& script) {
+  static std::string DumpAfter(const std::string& name, const std::string& script,
+                               const fs::path& report = fs::path()) {
     const fs::path page = *dir_ / (name + ".html");
-    std::ofstream(page) << ReadText(*results_ / "report.html") << "<script>\n" << script << "\n</script>\n";
+    std::ofstream(page) << ReadText(report.empty() ? *results_ / "report.html" : report) << "<script>\n" << script
+                        << "\n</script>\n";
     const std::string cmd = std::string("timeout 120 ") + kChromium +
                             " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
                             " --disable-background-networking --disable-component-update --disable-sync"
@@ -189,6 +191,27 @@ TEST_F(ExplorerReport, LegendClickHidesThatSeriesOnly) {
   EXPECT_EQ(shown, (std::vector<std::string>{"SMC configured", "SMC+Clegg", "SMC+Clegg configured"}));
   EXPECT_NE(dom.find("<g data-series-group=\"SMC\" fill=\"#1f77b4\" style=\"display:none\""), std::string::npos);
   EXPECT_NE(dom.find("data-legend=\"SMC\" class=\"off\""), std::string::npos);
+}
+
+// compare's report.html: the same component, one figure per group; a
+// click shows the point's gains and the pick command of its directory.
+TEST_F(ExplorerReport, CompareReportClickShowsThePointOfItsDirectory) {
+  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed (" << kChromium << "): scripts/setup installs it";
+  const fs::path out = *dir_ / "compared";
+  const Output o = RunCli("compare '" + results_->string() + "' --out '" + out.string() + "' --no-figure", *dir_);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const Csv front = ReadCsv(*results_ / "front_SMC.csv");
+  const std::size_t row = front.rows.size() / 3;
+  const std::string rank = front.rows[row][front.Column("rank")];
+  const std::string dom =
+      DumpAfter("compare", ClickScript("[data-series=\"SMC\"][data-rank=\"" + rank + "\"]"), out / "report.html");
+  EXPECT_NE(dom.find("data-selected=\"SMC " + rank + "\""), std::string::npos);
+  const std::string panel = Inner(dom, "<div class=\"cg-details\" data-role=\"details\"", "</div></div>");
+  for (const char* gain : {"lambda1", "kD", "delta"})
+    EXPECT_EQ(Inner(panel, std::string("<td data-gain=\"") + gain + "\"", "</td>"), front.rows[row][front.Column(gain)])
+        << gain;
+  EXPECT_EQ(Inner(panel, "<code data-role=\"pick\"", "</code>"),
+            "cleggtune pick " + results_->string() + " --controller SMC --rank " + rank + " --out picked.yaml");
 }
 
 TEST_F(ExplorerReport, PageIsSelfContainedAndSmall) {

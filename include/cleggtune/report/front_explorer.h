@@ -61,6 +61,7 @@ struct ExplorerSeries {
 struct ExplorerOptions {
   std::string id = "explorer";  // the element id prefix (unique in the page)
   std::string title, x_label, y_label;
+  std::string help;  // a sentence after the figure's own help, e.g. what the markers mean
   std::string response_label;  // heading of the time response, e.g. "nominal run (the scenario's plant)"
   // Shown instead of the interactive figure where scripts do not run (e.g.
   // the static FrontSvg); "" = a sentence saying scripts are needed.

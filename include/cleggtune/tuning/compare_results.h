@@ -9,10 +9,12 @@
 // differ) are compared together, as one set of fronts on one normalisation;
 // other directories form groups of their own (e.g. the dynamic and the
 // compensated platform), each with its own section and panel. Files of
-// out_dir: report.md, comparison.json, fronts.svg and fronts.png.
+// out_dir: report.md, report.html (CompareOptions::html), comparison.json,
+// fronts.svg and fronts.png.
 #pragma once
 
 #include <array>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -46,6 +48,8 @@ struct TunedResults {
 // skipped and counted in `notes`.
 TunedResults LoadTunedResults(const std::string& dir);
 
+struct ComparisonResult;
+
 struct CompareOptions {
   std::string out_dir;
   // Pairs "variant:base" by controller name; empty: DefaultPairs of each
@@ -55,6 +59,9 @@ struct CompareOptions {
   // Accept an out_dir whose set another command wrote (OutputDirectory).
   bool overwrite = false;
   FrontComparisonOptions front;
+  // report.html of the comparison (the command sets report/comparison_html.h's
+  // ComparisonHtml: the page lives in a higher layer); null: none.
+  std::function<std::string(const ComparisonResult&)> html;
 };
 
 struct ComparisonGroup {

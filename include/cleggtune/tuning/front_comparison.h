@@ -57,6 +57,10 @@ struct ComparedFront {
   std::vector<ObjectivePoint> points;
   std::vector<std::string> gain_names;
   std::vector<std::vector<double>> gains;
+  // Where the points come from (compare's report.html: `pick DIR --rank N`):
+  // the results directory and each point's `rank` in its front CSV.
+  std::string dir;
+  std::vector<int> ranks;
 };
 
 enum class FrontRegion { kLowObjective1End = 0, kKnee = 1, kLowObjective2End = 2 };
