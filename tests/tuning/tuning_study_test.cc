@@ -198,20 +198,25 @@ TEST_F(CiStudy, WritesTheResultFiles) {
   // (its CSV column holds 0), SMC+Clegg does.
   EXPECT_NE(report.find("| SMC | lambda1 28, kD 11.5, delta 0.8 |"), std::string::npos) << report;
   EXPECT_NE(report.find("| SMC+Clegg | lambda1 28, kD 11.5, delta 0.8, K_Cl 0.5 |"), std::string::npos) << report;
-  // report.html: the fronts as inline SVG, one hover title (the gains) per front point.
+  // report.html: the explorable fronts (report/front_explorer.h), one point
+  // of the page's data per front point and per configured controller, its
+  // gains as the CSV writes them (tests/report/front_explorer_test.cc clicks them).
   const std::string html = ReadText(*dir_ / "two" / "report.html");
-  std::size_t points = 0, titles = 0;
-  for (const auto& c : Two().controllers) points += c.front.size();
-  for (std::size_t p = html.find("</title></circle>"); p != std::string::npos; p = html.find("</title></circle>", p + 1))
-    ++titles;
-  EXPECT_EQ(titles, points);
-  EXPECT_NE(html.find("<figure id=\"fronts\"><svg xmlns="), std::string::npos);
+  std::size_t points = 0, rows = 0;
+  for (const auto& c : Two().controllers) points += c.front.size() + 1;
+  for (std::size_t p = html.find("{\"x\":"); p != std::string::npos; p = html.find("{\"x\":", p + 1)) ++rows;
+  EXPECT_EQ(rows, points);
+  EXPECT_NE(html.find("<figure id=\"fronts\"><div class=\"cg-explorer\""), std::string::npos);
   const TunedPoint& first = Two().controllers[0].front[0];
-  EXPECT_NE(html.find("<title>SMC #1" + std::string(Two().controllers[0].knee &&
-                                                        Two().controllers[0].knee->archive_index == first.archive_index
-                                                    ? " (knee)"
-                                                    : "") +
-                      ": lambda1 " + Significant(first.gains[0], 4)),
+  EXPECT_NE(html.find("\"r\":1,\"l\":\"SMC #1" + std::string(Two().controllers[0].knee &&
+                                                             Two().controllers[0].knee->archive_index == first.archive_index
+                                                         ? " (knee)"
+                                                         : "") +
+                      "\"" + std::string(Two().controllers[0].knee &&
+                                         Two().controllers[0].knee->archive_index == first.archive_index
+                                     ? ",\"k\":1"
+                                     : "") +
+                      ",\"g\":[\"" + ShortestRoundTrip(first.gains[0]) + "\""),
             std::string::npos);
   EXPECT_EQ(html.find("<img "), std::string::npos);  // nothing to load
   // Front CSVs read back to the fronts found.
