@@ -54,7 +54,7 @@ int RunCompare(const CompareArgs& args) {
         std::cout << "  " << text << "\n";
       }
     }
-    std::cout << "wrote " << args.out << "/ (report.md, comparison.json; figure: " << result.figure << ")\n";
+    std::cout << "wrote " << args.out << "/ (report.md, report.html, comparison.json; figure: " << result.figure << ")\n";
   }
   return 0;
 }
@@ -68,7 +68,7 @@ CLEGGTUNE_REGISTER_COMMAND(compare, [](CLI::App& app) -> cleggtune::cli::Action 
       "Compare the Pareto fronts of finished tuning studies: hypervolumes, dominated shares, verdicts (front rows "
       "whose objectives or gains are not finite are skipped and reported)");
   sub->add_option("results", args->dirs, "Results directories written by `cleggtune tune`")->required();
-  sub->add_option("--out", args->out, "Where to write report.md, comparison.json and fronts.svg/png")
+  sub->add_option("--out", args->out, "Where to write report.md, report.html, comparison.json and fronts.svg/png")
       ->required()
       ->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--pair", args->pairs,
