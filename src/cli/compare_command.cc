@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cleggtune/common/config_error.h"
+#include "cleggtune/report/comparison_html.h"
 #include "cleggtune/tuning/compare_results.h"
 #include "cli/command.h"
 #include "cli/overwrite_flag.h"
@@ -29,6 +30,7 @@ int RunCompare(const CompareArgs& args) {
   options.draw_figure = !args.no_figure;
   options.overwrite = args.overwrite;
   options.front.tie = args.tie;
+  options.html = [](const ComparisonResult& r) { return ComparisonHtml(r); };
   for (const std::string& p : args.pairs) {
     const std::size_t colon = p.find(':');
     if (colon == std::string::npos || colon == 0 || colon + 1 == p.size())
@@ -52,7 +54,7 @@ int RunCompare(const CompareArgs& args) {
         std::cout << "  " << text << "\n";
       }
     }
-    std::cout << "wrote " << args.out << "/ (report.md, comparison.json; figure: " << result.figure << ")\n";
+    std::cout << "wrote " << args.out << "/ (report.md, report.html, comparison.json; figure: " << result.figure << ")\n";
   }
   return 0;
 }
@@ -66,7 +68,7 @@ CLEGGTUNE_REGISTER_COMMAND(compare, [](CLI::App& app) -> cleggtune::cli::Action 
       "Compare the Pareto fronts of finished tuning studies: hypervolumes, dominated shares, verdicts (front rows "
       "whose objectives or gains are not finite are skipped and reported)");
   sub->add_option("results", args->dirs, "Results directories written by `cleggtune tune`")->required();
-  sub->add_option("--out", args->out, "Where to write report.md, comparison.json and fronts.svg/png")
+  sub->add_option("--out", args->out, "Where to write report.md, report.html, comparison.json and fronts.svg/png")
       ->required()
       ->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--pair", args->pairs,

@@ -404,7 +404,9 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
     const std::string xrange = "[" + ShortestRoundTrip(x_lo / 1.15) + ":" + ShortestRoundTrip(x_hi * 1.15) + "]";
     const std::string xtics = LogTics(x_lo / 1.15, x_hi * 1.15), ytics = LogTics(y_lo / 1.15, y_hi * 1.15);
     std::ostringstream t;
-    t << "unset logscale\nset logscale xy\nset grid\nset key top right font ',9'\n"
+    // The fronts fall from the top left: the key in the free top-right
+    // corner, opaque over any curve that reaches it.
+    t << "unset logscale\nset logscale xy\nset grid\nset key top right box opaque font ',9'\n"
       << (xtics.empty() ? "set xtics auto\n" : "set xtics " + xtics + "\n")
       << (ytics.empty() ? "set ytics auto\n" : "set ytics " + ytics + "\n")
       << "set xrange " << xrange << "\nset yrange [" << ShortestRoundTrip(y_lo / 1.15) << ":" << ShortestRoundTrip(y_hi * 1.15)
@@ -413,7 +415,9 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       << "plot " << plot.str() << "\n";
     top.push_back(t.str());
     std::ostringstream b;
-    b << "unset logscale\nset logscale x\nset grid\nset key top left font ',9'\nset ytics auto\n"
+    // The ratios fall to 1 towards the low-objective-2 end (right): the key
+    // top right, over no curve.
+    b << "unset logscale\nset logscale x\nset grid\nset key top right box opaque font ',9'\nset ytics auto\n"
       << "set xrange " << xrange << "\nset yrange [0.95:" << ShortestRoundTrip(std::min(r_hi * 1.05, 3.0)) << "]\n"
       << "set xlabel '" << o1 << "' noenhanced\nset ylabel '" << GnuplotEscape(c.objectives[1])
       << " / best " << GnuplotEscape(c.objectives[1]) << " at equal " << GnuplotEscape(c.objectives[0]) << "' noenhanced\n"
