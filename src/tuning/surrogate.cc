@@ -171,10 +171,15 @@ GaussianProcess::GaussianProcess(Eigen::MatrixXd x, Eigen::VectorXd y, GpHyperpa
 
 GaussianProcess GaussianProcess::Fit(const Eigen::MatrixXd& x, const Eigen::VectorXd& y, const GpFitOptions& options,
                                      const GpHyperparameters* warm) {
+  return GaussianProcess(x, y, FitHyperparameters(x, y, options, warm));
+}
+
+GpHyperparameters GaussianProcess::FitHyperparameters(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
+                                                      const GpFitOptions& options, const GpHyperparameters* warm) {
   const int d = static_cast<int>(x.cols());
   const Eigen::Index n = x.rows();
   GpHyperparameters best = GpHyperparameters::Default(d);
-  if (n < 3) return GaussianProcess(x, y, best);
+  if (n < 3) return best;
   // The likelihood on every k-th row (a deterministic, spread-out subset).
   const Eigen::Index stride = (n + options.max_fit_points - 1) / options.max_fit_points;
   const Eigen::Index m = (n + stride - 1) / stride;
@@ -229,7 +234,7 @@ GaussianProcess GaussianProcess::Fit(const Eigen::MatrixXd& x, const Eigen::Vect
       best = GpHyperparameters::FromVector(seen_x);
     }
   }
-  return GaussianProcess(x, y, best);
+  return best;
 }
 
 void GaussianProcess::CrossCovariance(const double* x, Eigen::VectorXd* k) const {
@@ -269,6 +274,30 @@ void GaussianProcess::Predict(const double* x, double* mean, double* variance, E
   if (v) *v = std::move(w);
 }
 
+void GaussianProcess::PredictBlock(const Eigen::MatrixXd& points, Eigen::VectorXd* mean, Eigen::VectorXd* variance,
+                                   Eigen::MatrixXd* v) const {
+  const Eigen::Index n = x_.rows(), c = points.cols();
+  const double prior = std::exp(h_.log_signal_variance);
+  mean->resize(c);
+  variance->resize(c);
+  if (n == 0) {
+    mean->setConstant(mean_);
+    variance->setConstant(prior * scale_ * scale_);
+    if (v) v->resize(0, c);
+    return;
+  }
+  Eigen::MatrixXd k(n, c);
+  Eigen::VectorXd column(n);
+  for (Eigen::Index j = 0; j < c; ++j) {
+    CrossCovariance(points.col(j).data(), &column);
+    k.col(j) = column;
+    (*mean)[j] = mean_ + scale_ * column.dot(alpha_);
+  }
+  llt_.matrixL().solveInPlace(k);
+  for (Eigen::Index j = 0; j < c; ++j) (*variance)[j] = std::max(0.0, prior - k.col(j).squaredNorm()) * scale_ * scale_;
+  if (v) *v = std::move(k);
+}
+
 double GaussianProcess::PredictMean(const double* x) const {
   if (x_.rows() == 0) return mean_;
   Eigen::VectorXd k(x_.rows());
@@ -280,6 +309,14 @@ double GaussianProcess::PosteriorCovariance(const double* a, const Eigen::Vector
                                             const Eigen::VectorXd& vb) const {
   const double prior = Kernel(a, b, d_, h_);
   const double explained = va.size() > 0 ? va.dot(vb) : 0.0;
+  return (prior - explained) * scale_ * scale_;
+}
+
+double GaussianProcess::PosteriorCovariance(const double* a, const double* va, const double* b,
+                                            const double* vb) const {
+  const double prior = Kernel(a, b, d_, h_);
+  const Eigen::Index n = x_.rows();
+  const double explained = n > 0 ? Eigen::Map<const Eigen::VectorXd>(va, n).dot(Eigen::Map<const Eigen::VectorXd>(vb, n)) : 0.0;
   return (prior - explained) * scale_ * scale_;
 }
 

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -19,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "cleggtune/common/byte_codec.h"
 #include "cleggtune/common/rng.h"
 #include "cleggtune/exec/task_executor.h"
 #include "cleggtune/exec/thread_pool.h"
@@ -48,6 +50,40 @@ constexpr double kConstraintCap = 2.0;
 constexpr double kInitialLocalShare = 0.3;
 constexpr double kMinLocalShare = 0.2;
 constexpr double kMaxLocalShare = 0.8;
+
+// The batch is chosen greedily among the candidates of highest acquisition
+// before the first pick (the shortlist): this many per pick of the batch,
+// at least kMinShortlist. The acquisition of the others is scored once.
+constexpr std::size_t kShortlistPerPick = 2;
+constexpr std::size_t kMinShortlist = 64;
+// Midpoints of neighbouring front points among the candidates, at most.
+constexpr std::size_t kMaxMidpoints = 128;
+// Candidates are predicted in blocks of this many (one blocked triangular
+// solve per block and model; a block is one task of the executor).
+constexpr std::size_t kPredictionBlock = 64;
+
+// Runs job(i) for i < n once through the executor: on this process's
+// threads, or split over the ranks of a distributed search (each job on one
+// rank; `code(c, i)` writes job i's outputs there and reads them on the
+// others), so the model's work is shared instead of repeated on every rank.
+// Every job runs even when an interruption is requested (they are short):
+// the round that follows ends as interrupted.
+void Distribute(SearchRounds& search, std::size_t n, const std::function<double(std::size_t)>& cost,
+                const std::function<void(std::size_t)>& job, const std::function<void(ByteCodec&, std::size_t)>& code) {
+  if (n == 0) return;
+  std::vector<ExecutorTask> tasks(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    tasks[i].cost = cost(i);
+    tasks[i].run = [&job, i](TaskContext&) { job(i); };
+    tasks[i].result = [&code, i](ByteCodec& c) { code(c, i); };
+  }
+  RunSpec spec;
+  spec.threads = search.threads();
+  spec.stop_on_cancel = false;
+  search.executor().Run(tasks, spec);
+}
+
+void CodeDoubles(ByteCodec& c, double* data, std::size_t n) { c.Raw(data, n * sizeof(double)); }
 
 double EpsilonDistance(const ObjectivePoint& f, const std::vector<ObjectivePoint>& front) {
   double best = std::numeric_limits<double>::infinity();
@@ -194,30 +230,44 @@ SurrogateStrategy::Models SurrogateStrategy::FitModels() {
     targets.push_back(std::move(t));
   }
 
-  // The fits are independent: in parallel, each written by index.
-  std::vector<MetricModel> fitted(targets.size());
-  std::vector<std::pair<GpHyperparameters, long>> refits(targets.size());
-  std::vector<bool> refitted(targets.size(), false);
-  ParallelFor(targets.size(), search_->threads(), [&](std::size_t j) {
+  // The hyperparameter fits are independent: one task each (split over the
+  // ranks of a distributed search), each written by index; then every rank
+  // builds the posteriors from them.
+  std::vector<Eigen::MatrixXd> inputs(targets.size());
+  std::vector<GpHyperparameters> chosen(targets.size());
+  std::vector<std::size_t> refit;  // targets whose hyperparameters are refitted
+  for (std::size_t j = 0; j < targets.size(); ++j) {
     const Target& t = targets[j];
-    Eigen::MatrixXd x(static_cast<Eigen::Index>(t.rows->size()), d());
+    Eigen::MatrixXd& x = inputs[j];
+    x.resize(static_cast<Eigen::Index>(t.rows->size()), d());
     for (std::size_t r = 0; r < t.rows->size(); ++r)
       for (int c = 0; c < d(); ++c) x(static_cast<Eigen::Index>(r), c) = archive()[(*t.rows)[r]].x[static_cast<std::size_t>(c)];
     const auto it = warm_.find(t.name);
     const long n = static_cast<long>(t.rows->size());
     if (it != warm_.end() && static_cast<double>(n) < kRefitGrowth * static_cast<double>(it->second.second)) {
-      fitted[j].gp = GaussianProcess(x, t.y, it->second.first);
+      chosen[j] = it->second.first;
     } else {
-      fitted[j].gp = GaussianProcess::Fit(x, t.y, GpFitOptions{}, it != warm_.end() ? &it->second.first : nullptr);
-      refits[j] = {fitted[j].gp.hyperparameters(), n};
-      refitted[j] = true;
+      refit.push_back(j);
     }
-    fitted[j].log_scale = t.log_scale;
-  });
-  for (std::size_t j = 0; j < targets.size(); ++j) {
-    if (refitted[j]) warm_[targets[j].name] = refits[j];
-
   }
+  Distribute(
+      *search_, refit.size(), [&](std::size_t i) { return static_cast<double>(targets[refit[i]].rows->size()); },
+      [&](std::size_t i) {
+        const std::size_t j = refit[i];
+        const auto it = warm_.find(targets[j].name);
+        chosen[j] = GaussianProcess::FitHyperparameters(inputs[j], targets[j].y, GpFitOptions{},
+                                                        it != warm_.end() ? &it->second.first : nullptr);
+      },
+      [&](ByteCodec& c, std::size_t i) {
+        GpHyperparameters& h = chosen[refit[i]];
+        CodeAll(c, h.log_length, h.log_signal_variance, h.log_noise_variance);
+      });
+  std::vector<MetricModel> fitted(targets.size());
+  ParallelFor(targets.size(), search_->threads(), [&](std::size_t j) {
+    fitted[j].gp = GaussianProcess(inputs[j], targets[j].y, chosen[j]);
+    fitted[j].log_scale = targets[j].log_scale;
+  });
+  for (std::size_t j : refit) warm_[targets[j].name] = {fitted[j].gp.hyperparameters(), static_cast<long>(targets[j].rows->size())};
   Models models;
   models.objectives = {std::move(fitted[0]), std::move(fitted[1])};
   for (std::size_t j = 2; j < fitted.size(); ++j) models.constraints.push_back(std::move(fitted[j]));
@@ -327,8 +377,13 @@ bool SurrogateStrategy::SurrogateRound(long batch) {
       }
     }
   }
+  // Midpoints of neighbours on the front: of at most kMaxMidpoints pairs,
+  // evenly along it (a front of a large budget has hundreds of points).
   making = "midpoint";
-  for (std::size_t k = 0; k + 1 < front_rows.size(); ++k) {
+  const std::size_t pairs = front_rows.size() > 1 ? front_rows.size() - 1 : 0;
+  const std::size_t shown_pairs = std::min(pairs, kMaxMidpoints);
+  for (std::size_t p = 0; p < shown_pairs; ++p) {
+    const std::size_t k = shown_pairs > 1 ? p * (pairs - 1) / (shown_pairs - 1) : 0;
     std::vector<double> x = archive()[front_rows[k]].x;
     for (int i = 0; i < d(); ++i)
       x[static_cast<std::size_t>(i)] = 0.5 * (x[static_cast<std::size_t>(i)] + archive()[front_rows[k + 1]].x[static_cast<std::size_t>(i)]);
@@ -378,7 +433,7 @@ bool SurrogateStrategy::SurrogateRound(long batch) {
       g.bounded = fa[1] - fb[1] > fb[0] - fa[0] ? 0 : 1;
       g.epsilon = 0.5 * (fa[static_cast<std::size_t>(g.bounded)] + fb[static_cast<std::size_t>(g.bounded)]);
     }
-    ParallelFor(gaps.size(), search_->threads(), [&](std::size_t g) {
+    Distribute(*search_, gaps.size(), [](std::size_t) { return 1.0; }, [&](std::size_t g) {
       const int bounded = gaps[g].bounded;
       const double epsilon = gaps[g].epsilon;
       NloptProblem p;
@@ -418,21 +473,68 @@ bool SurrogateStrategy::SurrogateRound(long batch) {
       };
       NloptMinimise(p);
       solved[g] = best_x;
-    });
+    }, [&](ByteCodec& c, std::size_t g) { Code(c, solved[g]); });
     making = "predicted front";
     for (const auto& x : solved) {
       if (!x.empty()) add(x);
     }
   }
 
-  // Predictions, with L^-1 k for the batch's variance updates.
+  // One slot of each round for the expected improvement of one extreme of
+  // the front (objective k below the front's minimum, times P(feasible)),
+  // alternating k: the hypervolume counts improvements inside the
+  // reference box of the current front only, so a front whose end lies
+  // beyond it (a disconnected part, a longer tail) is found this way.
+  const int extreme = search_->rounds() % 2;
+  auto extreme_score = [&](const double* mean, const double* var) {
+    PredictiveMarginal mk{models.objectives[static_cast<std::size_t>(extreme)].log_scale, mean[extreme],
+                          std::sqrt(std::max(var[extreme], 0.0)), norm.ideal[extreme], norm.Scale(extreme)};
+    double a = mk.ExpectedShortfall(0.0);
+    for (std::size_t k = 2; k < n_models; ++k) a *= NormalCdf(-mean[k] / std::sqrt(std::max(var[k], 1e-12)));
+    return a;
+  };
+
+  // Predictions and both scores before any pick, in blocks of candidates
+  // (one task each, split over the ranks of a distributed search).
   const std::size_t m = candidates.size();
-  std::vector<std::vector<double>> mean(m, std::vector<double>(n_models)), var(m, std::vector<double>(n_models));
-  std::vector<std::vector<Eigen::VectorXd>> v(m, std::vector<Eigen::VectorXd>(n_models));
-  ParallelFor(m, search_->threads(), [&](std::size_t j) {
-    for (std::size_t k = 0; k < n_models; ++k) model(k).gp.Predict(candidates[j].data(), &mean[j][k], &var[j][k], &v[j][k]);
-  });
   if (m == 0) return false;
+  std::vector<std::vector<double>> mean(m, std::vector<double>(n_models)), var(m, std::vector<double>(n_models));
+  std::vector<double> first_score(m), first_extreme(m);
+  const std::size_t blocks = (m + kPredictionBlock - 1) / kPredictionBlock;
+  auto block_points = [&](std::size_t first, std::size_t end, const std::vector<std::size_t>* which) {
+    Eigen::MatrixXd points(d(), static_cast<Eigen::Index>(end - first));
+    for (std::size_t j = first; j < end; ++j) {
+      const std::vector<double>& x = candidates[which ? (*which)[j] : j];
+      for (int c = 0; c < d(); ++c) points(c, static_cast<Eigen::Index>(j - first)) = x[static_cast<std::size_t>(c)];
+    }
+    return points;
+  };
+  Distribute(
+      *search_, blocks, [](std::size_t) { return 1.0; },
+      [&](std::size_t b) {
+        const std::size_t first = b * kPredictionBlock, end = std::min(m, first + kPredictionBlock);
+        const Eigen::MatrixXd points = block_points(first, end, nullptr);
+        Eigen::VectorXd mu, s2;
+        for (std::size_t k = 0; k < n_models; ++k) {
+          model(k).gp.PredictBlock(points, &mu, &s2);
+          for (std::size_t j = first; j < end; ++j) {
+            mean[j][k] = mu[static_cast<Eigen::Index>(j - first)];
+            var[j][k] = s2[static_cast<Eigen::Index>(j - first)];
+          }
+        }
+        for (std::size_t j = first; j < end; ++j) {
+          first_score[j] = acquisition(mean[j].data(), var[j].data(), front);
+          first_extreme[j] = extreme_score(mean[j].data(), var[j].data());
+        }
+      },
+      [&](ByteCodec& c, std::size_t b) {
+        const std::size_t first = b * kPredictionBlock, end = std::min(m, first + kPredictionBlock);
+        for (std::size_t j = first; j < end; ++j) {
+          CodeDoubles(c, mean[j].data(), n_models);
+          CodeDoubles(c, var[j].data(), n_models);
+          CodeAll(c, first_score[j], first_extreme[j]);
+        }
+      });
 
   // ---- local searches on the true problem: COBYLA on the epsilon
   // subproblems of the longest untried gaps, started from the surrogate's
@@ -462,39 +564,69 @@ bool SurrogateStrategy::SurrogateRound(long batch) {
   // ---- the batch: greedy EHVI with a Kriging believer (the fantasy value is
   // the posterior mean, so means stay and variances shrink by the rank-one
   // update cov(j, c)^2 / var(c); the front takes the believed point) ----
-  std::vector<ObjectivePoint> believed = front;
-  std::vector<std::size_t> picks;
-  // cov_l[k][j]: posterior covariance (after picks < l) of candidate j with pick l, model k.
-  std::vector<std::vector<std::vector<double>>> covs;
-  std::vector<double> score(m);
-  std::vector<bool> taken(m, false);
-  // One slot of each round for the expected improvement of one extreme of
-  // the front (objective k below the front's minimum, times P(feasible)),
-  // alternating k: the hypervolume counts improvements inside the
-  // reference box of the current front only, so a front whose end lies
-  // beyond it (a disconnected part, a longer tail) is found this way.
-  const int extreme = search_->rounds() % 2;
-  auto extreme_score = [&](std::size_t j) {
-    PredictiveMarginal mk{models.objectives[static_cast<std::size_t>(extreme)].log_scale, mean[j][static_cast<std::size_t>(extreme)],
-                          std::sqrt(std::max(var[j][static_cast<std::size_t>(extreme)], 0.0)), norm.ideal[extreme], norm.Scale(extreme)};
-    double a = mk.ExpectedShortfall(0.0);
-    for (std::size_t k = 2; k < n_models; ++k) a *= NormalCdf(-mean[j][k] / std::sqrt(std::max(var[j][k], 1e-12)));
-    return a;
-  };
-  bool extreme_pick = false;
-  for (long b = 0; b < batch && static_cast<std::size_t>(b) < m; ++b) {
-    const bool extreme_slot = b == 0 && batch > 1 && !front.empty();
-    extreme_pick = extreme_pick || extreme_slot;
-    ParallelFor(m, search_->threads(), [&](std::size_t j) {
-      score[j] = taken[j] ? -1.0 : extreme_slot ? extreme_score(j) : acquisition(mean[j].data(), var[j].data(), believed);
+  // The shortlist: the extreme slot's pick (the best extreme score of all
+  // candidates) and the candidates of highest acquisition before any pick;
+  // the greedy selection below looks at these only (in candidate order).
+  const bool has_extreme_slot = batch > 1 && !front.empty();
+  std::size_t extreme_best = 0;
+  for (std::size_t j = 1; j < m; ++j) {
+    if (first_extreme[j] > first_extreme[extreme_best]) extreme_best = j;
+  }
+  std::vector<std::size_t> shortlist;
+  {
+    std::vector<std::size_t> order(m);
+    for (std::size_t j = 0; j < m; ++j) order[j] = j;
+    const std::size_t keep = std::min(m, std::max(kMinShortlist, kShortlistPerPick * static_cast<std::size_t>(std::max(batch, 1L))));
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return first_score[a] > first_score[b]; });
+    order.resize(keep);
+    if (has_extreme_slot) order.push_back(extreme_best);
+    std::sort(order.begin(), order.end());
+    order.erase(std::unique(order.begin(), order.end()), order.end());
+    shortlist = std::move(order);
+  }
+  const std::size_t s = shortlist.size();
+  // L^-1 k of the shortlist for the batch's variance updates (every rank).
+  std::vector<Eigen::MatrixXd> v(n_models, Eigen::MatrixXd());
+  {
+    const Eigen::MatrixXd points = block_points(0, s, &shortlist);
+    ParallelFor(n_models, search_->threads(), [&](std::size_t k) {
+      Eigen::VectorXd mu, s2;
+      model(k).gp.PredictBlock(points, &mu, &s2, &v[k]);
     });
-    std::size_t c = 0;
-    for (std::size_t j = 1; j < m; ++j) {
-      if (score[j] > score[c]) c = j;
+  }
+  auto column = [&](std::size_t k, std::size_t j) -> const double* {
+    return v[k].rows() > 0 ? v[k].col(static_cast<Eigen::Index>(j)).data() : nullptr;
+  };
+
+  std::vector<ObjectivePoint> believed = front;
+  std::vector<std::size_t> picks;      // candidate indices
+  std::vector<std::size_t> pick_slot;  // their shortlist positions
+  // cov_l[k][j]: posterior covariance (after picks < l) of shortlist entry j with pick l, model k.
+  std::vector<std::vector<std::vector<double>>> covs;
+  std::vector<double> score(s);
+  std::vector<bool> taken(s, false);
+  bool extreme_pick = false;
+  for (long b = 0; b < batch && static_cast<std::size_t>(b) < s; ++b) {
+    const bool extreme_slot = b == 0 && has_extreme_slot;
+    extreme_pick = extreme_pick || extreme_slot;
+    std::size_t slot = 0;
+    if (extreme_slot) {
+      slot = static_cast<std::size_t>(std::lower_bound(shortlist.begin(), shortlist.end(), extreme_best) - shortlist.begin());
+    } else {
+      ParallelFor(s, search_->threads(), [&](std::size_t j) {
+        const std::size_t i = shortlist[j];
+        score[j] = taken[j] ? -1.0 : covs.empty() ? first_score[i] : acquisition(mean[i].data(), var[i].data(), believed);
+      });
+      for (std::size_t j = 1; j < s; ++j) {
+        if (score[j] > score[slot]) slot = j;
+      }
+      if (taken[slot]) break;
     }
-    if (taken[c]) break;
-    taken[c] = true;
+    taken[slot] = true;
+    const std::size_t c = shortlist[slot];
     picks.push_back(c);
+    pick_slot.push_back(slot);
     double pof = 1.0;
     for (std::size_t k = 2; k < n_models; ++k) pof *= NormalCdf(-mean[c][k] / std::sqrt(std::max(var[c][k], 1e-12)));
     if (pof >= 0.5) {
@@ -503,23 +635,26 @@ bool SurrogateStrategy::SurrogateRound(long batch) {
       believed.push_back({m1.Median(), m2.Median()});
       believed = EhviFront(believed, reference);
     }
-    // Condition every model on the pick.
-    std::vector<std::vector<double>> cov(n_models, std::vector<double>(m));
-    ParallelFor(m, search_->threads(), [&](std::size_t j) {
+    // Condition every model on the pick (the shortlist's variances).
+    std::vector<std::vector<double>> cov(n_models, std::vector<double>(s));
+    ParallelFor(s, search_->threads(), [&](std::size_t j) {
       for (std::size_t k = 0; k < n_models; ++k) {
-        double cjc = model(k).gp.PosteriorCovariance(candidates[j].data(), v[j][k], candidates[c].data(), v[c][k]);
+        double cjc = model(k).gp.PosteriorCovariance(candidates[shortlist[j]].data(), column(k, j), candidates[c].data(),
+                                                     column(k, slot));
         for (std::size_t l = 0; l < covs.size(); ++l) {
-          const std::size_t pl = picks[l];
-          const double vl = covs[l][k][pl];
-          if (vl > 1e-300) cjc -= covs[l][k][j] * covs[l][k][c] / vl;
+          const double vl = covs[l][k][pick_slot[l]];
+          if (vl > 1e-300) cjc -= covs[l][k][j] * covs[l][k][slot] / vl;
         }
         cov[k][j] = cjc;
       }
     });
     for (std::size_t k = 0; k < n_models; ++k) {
-      const double vc = cov[k][c];
+      const double vc = cov[k][slot];
       if (!(vc > 1e-300)) continue;
-      for (std::size_t j = 0; j < m; ++j) var[j][k] = std::max(0.0, var[j][k] - cov[k][j] * cov[k][j] / vc);
+      for (std::size_t j = 0; j < s; ++j) {
+        double& vj = var[shortlist[j]][k];
+        vj = std::max(0.0, vj - cov[k][j] * cov[k][j] / vc);
+      }
     }
     covs.push_back(std::move(cov));
   }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/number_format.h"
 #include "cleggtune/sim/closed_loop.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/front_search.h"
@@ -57,8 +58,8 @@ inline void WriteReferenceFront(const std::string& path, const std::string& head
   out << header << "\n";
   for (const FrontRow& r : rows) {
     std::string line;
-    for (double v : r.parameters) line += (line.empty() ? "" : ",") + internal::FormatDouble(v);
-    for (double v : r.metrics) line += "," + internal::FormatDouble(v);
+    for (double v : r.parameters) line += (line.empty() ? "" : ",") + ShortestRoundTrip(v);
+    for (double v : r.metrics) line += "," + ShortestRoundTrip(v);
     out << line << "\n";
   }
   std::ofstream file(path, std::ios::binary);
@@ -69,7 +70,32 @@ inline void WriteReferenceFront(const std::string& path, const std::string& head
 // The objective points (columns `objective1`, `objective2`) of a reference front.
 inline std::vector<ObjectivePoint> ReadReferenceFront(const std::string& path, const std::string& objective1,
                                                       const std::string& objective2) {
-  return ReadFrontCsv(path, objective1, objective2);
+  // The file is a plain CSV (gains, then metrics) written by WriteReferenceFront,
+  // not a results front.csv (no rank column): read the two columns by name.
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(file, line);
+  auto split = [](const std::string& text) {
+    std::vector<std::string> cells;
+    std::stringstream in(text);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  std::size_t c1 = header.size(), c2 = header.size();
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == objective1) c1 = i;
+    if (header[i] == objective2) c2 = i;
+  }
+  if (c1 == header.size() || c2 == header.size()) throw std::runtime_error(path + ": no column " + objective1 + " or " + objective2);
+  std::vector<ObjectivePoint> points;
+  while (std::getline(file, line)) {
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = split(line);
+    points.push_back({std::stod(cells.at(c1)), std::stod(cells.at(c2))});
+  }
+  return points;
 }
 
 // Hypervolume of `front` as a fraction of the reference front's, both on the

@@ -66,6 +66,11 @@ class GaussianProcess {
   // and, when given, `warm` (e.g. the previous round's), the better kept.
   static GaussianProcess Fit(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
                              const GpFitOptions& options = {}, const GpHyperparameters* warm = nullptr);
+  // The hyperparameters Fit chooses, without the posterior (a distributed
+  // search fits on one rank and sends them; every rank builds the posterior).
+  static GpHyperparameters FitHyperparameters(const Eigen::MatrixXd& x, const Eigen::VectorXd& y,
+                                              const GpFitOptions& options = {},
+                                              const GpHyperparameters* warm = nullptr);
 
   // Log marginal likelihood of standardised targets (and its gradient with
   // respect to theta when `gradient` is not null).
@@ -75,11 +80,19 @@ class GaussianProcess {
   // Posterior of the latent function (no noise) in target units. `v`, when
   // given, receives L^-1 k(X, x) for PosteriorCovariance.
   void Predict(const double* x, double* mean, double* variance, Eigen::VectorXd* v = nullptr) const;
+  // Predict for the columns of `points` (d x c) at once: one blocked
+  // triangular solve for all of them instead of c (same values to rounding;
+  // the same for the same block, whatever else runs). `v` (n x c), when
+  // given, receives L^-1 k(X, points).
+  void PredictBlock(const Eigen::MatrixXd& points, Eigen::VectorXd* mean, Eigen::VectorXd* variance,
+                    Eigen::MatrixXd* v = nullptr) const;
   // The posterior mean alone: O(n) instead of the variance's O(n^2).
   double PredictMean(const double* x) const;
   // Posterior covariance of the latent function at a and b, from their `v`.
   double PosteriorCovariance(const double* a, const Eigen::VectorXd& va, const double* b,
                              const Eigen::VectorXd& vb) const;
+  // The same with `va`, `vb` as pointers to size() values (columns of PredictBlock's v).
+  double PosteriorCovariance(const double* a, const double* va, const double* b, const double* vb) const;
 
   const GpHyperparameters& hyperparameters() const { return h_; }
   int size() const { return static_cast<int>(x_.rows()); }
