@@ -43,10 +43,20 @@ Eigen::MatrixXd Covariance(const Eigen::MatrixXd& x, const GpHyperparameters& h)
   const Eigen::Index n = x.rows();
   const int d = static_cast<int>(x.cols());
   Eigen::MatrixXd k(n, n);
-  const Eigen::MatrixXd xt = x.transpose();  // columns are points (contiguous)
+  // Columns are points divided by the length scales (contiguous): one exp
+  // per pair instead of d + 1.
+  Eigen::VectorXd inverse_length(d);
+  for (int i = 0; i < d; ++i) inverse_length[i] = std::exp(-h.log_length[static_cast<std::size_t>(i)]);
+  const Eigen::MatrixXd xt = inverse_length.asDiagonal() * x.transpose();
+  const double sf2 = std::exp(h.log_signal_variance);
   for (Eigen::Index j = 0; j < n; ++j) {
+    const double* xj = xt.col(j).data();
     for (Eigen::Index i = j; i < n; ++i) {
-      const double v = GaussianProcess::Kernel(xt.col(i).data(), xt.col(j).data(), d, h);
+      const double* xi = xt.col(i).data();
+      double r2 = 0.0;
+      for (int c = 0; c < d; ++c) r2 += (xi[c] - xj[c]) * (xi[c] - xj[c]);
+      const double r = std::sqrt(r2);
+      const double v = sf2 * (1.0 + kSqrt5 * r + 5.0 / 3.0 * r2) * std::exp(-kSqrt5 * r);
       k(i, j) = v;
       k(j, i) = v;
     }

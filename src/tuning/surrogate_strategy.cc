@@ -66,8 +66,8 @@ constexpr std::size_t kPredictionBlock = 64;
 // threads, or split over the ranks of a distributed search (each job on one
 // rank; `code(c, i)` writes job i's outputs there and reads them on the
 // others), so the model's work is shared instead of repeated on every rank.
-// Every job runs even when an interruption is requested (they are short):
-// the round that follows ends as interrupted.
+// Every job runs even when an interruption is requested (they are short);
+// the steps after it see the cancellation flag as before.
 void Distribute(SearchRounds& search, std::size_t n, const std::function<double(std::size_t)>& cost,
                 const std::function<void(std::size_t)>& job, const std::function<void(ByteCodec&, std::size_t)>& code) {
   if (n == 0) return;
