@@ -703,9 +703,10 @@ StrategyOutcome SurrogateStrategy::Run(SearchRounds& rounds) {
   const long e = options().max_evaluations;
   search_->Design(std::min<long>(search_->remaining(), std::clamp<long>(e / 12, 2L * d() + 2, 10L * d())));
   design_size_ = static_cast<long>(archive().size());
-  // E/40 per round up to 24 (E = 960); beyond E = 1920, E/80 (fewer,
-  // larger rounds: the model's cost per round grows with the archive).
-  const long batch = std::clamp<long>(std::max(std::min<long>(e / 40, 24), e / 80), 4, 64);
+  // E/40 per round up to 24 (E = 960); beyond E = 1920, 24 + (E - 1920)/30
+  // (60 at E = 3000; fewer, larger rounds: the model's cost per round does
+  // not shrink with the batch, and at such budgets the front is mostly found).
+  const long batch = std::clamp<long>(e > 1920 ? 24 + (e - 1920) / 30 : std::min<long>(e / 40, 24), 4, 64);
   while (!search_->Stopping() && search_->remaining() > 0) {
     // Every rank of a distributed search takes the same branch.
     if (search_->executor().AnyRank(search_->SecondsLeft() <= 0)) {
