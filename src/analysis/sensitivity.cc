@@ -129,7 +129,11 @@ SensitivityResult RunSensitivity(const StudyConfig& study, const SensitivityOpti
     const Job& job = jobs[j];
     ControllerConfig cc = c;
     if (job.step < 0) {
-      res.centre = ToRecord(platform, loop.Run(cc, run_options));
+      RunOptions centre_options = run_options;
+      centre_options.tail_seconds = res.settle.tail_window;  // the evidence of settling, not the metrics
+      const RunResult centre = loop.Run(cc, centre_options);
+      res.centre = ToRecord(platform, centre);
+      res.centre_evidence = ComputeEvidence(centre, res.settle);
       return;
     }
     GainSensitivity& s = res.gains[job.gain];

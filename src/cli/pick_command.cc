@@ -42,6 +42,9 @@ struct PickArgs {
 };
 
 // STUDY.yaml -> STUDY_ros2_params.yaml beside it.
+// The node of a parameter file written without --ros2-params.
+constexpr const char* kEveryNode = "/**";
+
 std::string Ros2Path(const std::string& out) {
   fs::path p(out);
   return (p.parent_path() / (p.stem().string() + "_ros2_params.yaml")).string();
@@ -66,7 +69,12 @@ int RunPick(const PickArgs& args) {
     if (!args.where.empty()) rule.where = ParsePickCondition(args.where, "--where");
     rule.minimise = args.minimise;
   }
-  if (!args.ros2_node.empty()) CheckRos2NodeName(args.ros2_node);
+  // The study and its parameter file are one pair: both are written by every
+  // pick, so a parameter file is never left beside a study it does not
+  // describe. Without --ros2-params the file's node is "/**" (every node:
+  // ROS 2 applies it to whichever node loads it).
+  const std::string ros2_node = args.ros2_node.empty() ? std::string(kEveryNode) : args.ros2_node;
+  CheckRos2NodeName(ros2_node);
   const Pick pick = PickFromResults(args.results, args.controller, rule);
 
   // Both targets are checked before either is written (a device or link
@@ -82,7 +90,7 @@ int RunPick(const PickArgs& args) {
                             (fs::exists(fs::symlink_status(parent, ec)) ? " is not a directory" : " does not exist"));
   }
   CheckReplaceable(args.out);
-  if (!args.ros2_node.empty()) CheckReplaceable(ros2_path);
+  CheckReplaceable(ros2_path);
   std::optional<OutputDirectory> sens_dir;
   std::string sens_out = args.sensitivity_out;
   if (args.sensitivity) {
@@ -120,6 +128,8 @@ int RunPick(const PickArgs& args) {
     study.scenario.name = pick.study.scenario.name + "_pick";
     study.controllers = {pick.controller};
     sensitivity = RunSensitivity(study, options);
+    if (const std::string w = SensitivityCentreWarning(*sensitivity); !w.empty())
+      std::cerr << "warning: " << w << " (the elasticities describe the gains around that run)\n";
     files.emplace(sens_dir->Begin());
     WriteSensitivity(*sensitivity, *files);
   }
@@ -134,14 +144,16 @@ int RunPick(const PickArgs& args) {
   ThrowIfCancelled();
   std::string study_yaml = PickStudyYaml(pick, args.command_line);
   if (!margin_line.empty()) study_yaml += "# " + margin_line + "\n";
+  // Both contents are made before either is written; the parameter file (what
+  // a robot loads) is replaced first, then the study, each atomically.
+  const std::string ros2_yaml = Ros2ParamsYaml(pick, ros2_node);
+  WriteFileAtomic(ros2_path, ros2_yaml);
   WriteFileAtomic(args.out, study_yaml);
-  if (!args.ros2_node.empty()) WriteFileAtomic(ros2_path, Ros2ParamsYaml(pick, args.ros2_node));
 
   std::cout << PickSummaryText(pick);
   if (!margin_line.empty()) std::cout << margin_line << "\n";
-  std::cout << "wrote " << args.out;
-  if (!args.ros2_node.empty()) std::cout << " and " << ros2_path << " (node " << args.ros2_node << ")";
-  std::cout << "\n";
+  std::cout << "wrote " << args.out << " and " << ros2_path << " (node " << ros2_node
+            << (args.ros2_node.empty() ? ": every node; --ros2-params NODE names one" : "") << ")\n";
   if (files) {
     files->Commit();
     std::cout << SensitivityTable(*sensitivity) << "wrote " << sens_out << "/ (" << sensitivity->figures << ")\n";
@@ -155,7 +167,7 @@ CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
   auto args = std::make_shared<PickArgs>();
   CLI::App* sub = app.add_subcommand(
       "pick",
-      "Pick a point of a tuned front and write it as a study (and a ROS 2 parameter file). Rows with values that "
+      "Pick a point of a tuned front and write it as a study and a ROS 2 parameter file (always both). Rows with values that "
       "are not finite are skipped (and counted); the picked gains must satisfy the controller type's ranges");
   sub->add_option("results", args->results, "Results directory of `cleggtune tune`")->required();
   sub->add_option("--controller", args->controller, "The tuned controller to pick from")->required();
@@ -168,7 +180,8 @@ CLEGGTUNE_REGISTER_COMMAND(pick, [](CLI::App& app) -> cleggtune::cli::Action {
   sub->add_option("--where", args->where, "Keep the rows satisfying METRIC OP NUMBER, e.g. 'IAE<=0.02' (with --minimise)");
   sub->add_option("--minimise", args->minimise, "Pick the row with the least value of this metric (among --where's)");
   sub->add_option("--ros2-params", args->ros2_node,
-                  "Also write STUDY_ros2_params.yaml beside --out: NODE's ros__parameters with the picked gains");
+                  "The node of STUDY_ros2_params.yaml, written beside --out by every pick (NODE's ros__parameters with "
+                  "the picked gains; default /**, every node)");
   sub->add_flag("--sensitivity", args->sensitivity,
                 "Also run `cleggtune sensitivity` on the pick (and box plots over the plant samples of a robust study)");
   sub->add_option("--sensitivity-out", args->sensitivity_out, "Its results directory (default: STUDY_sensitivity/ beside --out)")

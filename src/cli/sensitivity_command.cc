@@ -46,11 +46,6 @@ int RunSensitivityCommand(const SensitivityArgs& args) {
     }
     options.metrics.push_back(m);
   }
-  if (!args.controller.empty()) {
-    bool found = false;
-    for (const ControllerConfig& c : study.controllers) found = found || c.name == args.controller;
-    if (!found) throw ConfigError(args.study, 0, "--controller", "no controller named '" + args.controller + "'");
-  }
   if (!args.plant_samples.empty()) {
     try {
       options.plant_samples = tuning::ReadPlantSamplesCsv(args.plant_samples);
@@ -61,11 +56,28 @@ int RunSensitivityCommand(const SensitivityArgs& args) {
     }
     options.box_controllers = study.controllers;  // each of the study's controllers over the samples
   }
+  // Which controller is perturbed is the user's choice, never a silent
+  // "the first": a study of several (a tune's knee.yaml) needs --controller.
+  std::string names;
+  for (const ControllerConfig& c : study.controllers) names += (names.empty() ? "" : ", ") + c.name;
+  if (!args.controller.empty()) {
+    bool found = false;
+    for (const ControllerConfig& c : study.controllers) found = found || c.name == args.controller;
+    if (!found)
+      throw ConfigError(args.study, 0, "--controller",
+                        "no controller named '" + args.controller + "' (the study's: " + names + ")");
+  } else if (study.controllers.size() > 1) {
+    throw ConfigError(args.study, 0, "--controller",
+                      "the study has " + std::to_string(study.controllers.size()) +
+                          " controllers: say which to perturb with --controller NAME (one of " + names + ")");
+  }
   const std::string out_dir = args.out.empty() ? "results/" + study.scenario.name + "_sensitivity" : args.out;
   cli::NoteOverwrite(args.overwrite, out_dir, "sensitivity");
   OutputDirectory dir = OutputDirectory::Open(out_dir, "sensitivity", {.overwrite = args.overwrite});
   dir.CheckTargets(SensitivityResultFiles());
   SensitivityResult result = RunSensitivity(study, options);
+  if (const std::string w = SensitivityCentreWarning(result); !w.empty())
+    std::cerr << "warning: " << w << " (the elasticities describe the gains around that run)\n";
   OutputDirectory::Transaction files = dir.Begin();
   WriteSensitivity(result, files, !args.no_figure);
   ThrowIfCancelled();  // Ctrl-C: nothing is committed
@@ -83,7 +95,7 @@ CLEGGTUNE_REGISTER_COMMAND(sensitivity, [](CLI::App& app) -> cleggtune::cli::Act
   CLI::App* sub = app.add_subcommand(
       "sensitivity", "Each gain of a controller at -10, -5, +5, +10 %: metrics, elasticities, a tornado figure");
   sub->add_option("study", args->study, "Study config (YAML), e.g. one written by `cleggtune pick`")->required();
-  sub->add_option("--controller", args->controller, "The controller to perturb (default: the study's first)");
+  sub->add_option("--controller", args->controller, "The controller to perturb (needed when the study has several)");
   sub->add_option("--out", args->out, "Results directory (default results/<study name>_sensitivity)")
       ->check(cleggtune::cli::NonEmptyPath());
   sub->add_option("--metrics", args->metrics, "Metrics of the tornado figure, comma-separated (default IAE,TVu)");

@@ -12,6 +12,7 @@
 #include "cleggtune/render/plot_data.h"
 #include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/metrics/metrics.h"
+#include "cleggtune/report/run_output.h"
 #include "report/json_output.h"
 
 namespace cleggtune {
@@ -306,6 +307,15 @@ std::string SensitivityTable(const SensitivityResult& r) {
     out << (s.note.empty() ? "" : "  (" + s.note + ")") << "\n";
   }
   return out.str();
+}
+
+std::string SensitivityCentreWarning(const SensitivityResult& result) {
+  RunResult run;
+  run.controller = result.controller.name;
+  run.status = result.centre.status;
+  run.message = result.centre.message;
+  run.stop_time = result.centre.stop_time;
+  return SettleWarning(run, result.centre_evidence, result.settle);
 }
 
 }  // namespace cleggtune

@@ -236,7 +236,7 @@ std::string ComparisonReport(const ComparisonResult& r) {
   if (r.figure.find("fronts.png") != std::string::npos)
     md << "![All fronts, one panel per scenario](fronts.png)\n\n"
        << "Figure: every front as its attained staircase on log axes (decimated for drawing), dots at each front's "
-          "knee (in log coordinates). Vector version: fronts.svg.\n\n";
+          "log knee (farthest below the chord in log coordinates; not tune's knee, which pick --knee picks). Vector version: fronts.svg.\n\n";
   else
     md << "Figure: " << r.figure << ".\n\n";
   for (const ComparisonGroup& g : r.groups) {
@@ -289,8 +289,8 @@ std::string ComparisonJson(const ComparisonResult& r, int indent) {
                              {"share_b_dominated_by_a", v.share_b_dominated_by_a},
                              {"share_a_dominated_by_b", v.share_a_dominated_by_b},
                              {"union_points", v.local.union_points},
-                             {"knee", {v.local.knee[0], v.local.knee[1]}},
-                             {"knee_t", v.local.knee_t},
+                             {"log_knee", {v.local.knee[0], v.local.knee[1]}},
+                             {"log_knee_t", v.local.knee_t},
                              {"regions", regions},
                              {"verdict", v.text}});
     }
@@ -298,7 +298,9 @@ std::string ComparisonJson(const ComparisonResult& r, int indent) {
   }
   j["definitions"] = {
       {"gap", "gap_F(p) = min over q in F of max(q1/p1, q2/p2), p on the non-dominated union U of the pair"},
-      {"regions", "t = (u1 + 1 - u2)/2, u = log-normalised over U; knee region |t - t_knee| <= w"},
+      {"regions", "t = (u1 + 1 - u2)/2, u = log-normalised over U; log-knee region |t - t_knee| <= w"},
+      {"log_knee", "the point of U farthest below the chord between U's ends in log coordinates (tune's knee: in "
+                   "linear coordinates normalised to [0, 1])"},
       {"advantage", "G_B / G_A - 1, G = geometric mean of gap over U's points in the region"}};
   return j.dump(indent);
 }

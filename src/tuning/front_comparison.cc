@@ -75,9 +75,9 @@ std::string RegionSentence(const PairVerdict& v, const FrontComparison& c, Front
   const RegionGap& g = v.local.regions[static_cast<int>(region)];
   const std::string& a = c.fronts[v.a].name;
   const std::string& b = c.fronts[v.b].name;
-  const std::string where = (region == FrontRegion::kKnee ? "at the " : "at the ") + RegionName(region, c.objectives);
+  const std::string where = "at the " + RegionName(region, c.objectives);
   const std::string both = c.objectives[0] + " and " + c.objectives[1];
-  if (g.points == 0) return where + " the union front has no points (the knee lies at that end)";
+  if (g.points == 0) return where + " the union front has no points (the log knee lies at that end)";
   if (std::abs(g.advantage) <= c.options.tie)
     return where + " they agree within " + Percent(c.options.tie) + " (" + a + " " + Number(g.gap_a, 4) + ", " + b +
            " " + Number(g.gap_b, 4) + ")";
@@ -221,7 +221,7 @@ std::string RegionName(FrontRegion region, const std::array<std::string, 2>& obj
     case FrontRegion::kLowObjective1End:
       return "low-" + objectives[0] + " end";
     case FrontRegion::kKnee:
-      return "knee";
+      return "log knee";  // not tune's knee: in log coordinates (docs/tuning.md)
     case FrontRegion::kLowObjective2End:
       return "low-" + objectives[1] + " end";
   }
@@ -259,7 +259,7 @@ std::string ComparisonMarkdown(const FrontComparison& c, const std::string& titl
     md << "\n| A vs B | outcome | HV change | ";
     for (int r = 0; r < kFrontRegions; ++r)
       md << RegionName(static_cast<FrontRegion>(r), c.objectives) << ": G_A / G_B (points) | ";
-    md << "knee of the union (" << o1 << ", " << o2 << ") |\n|---|---|---|---|---|---|---|\n";
+    md << "log knee of the union (" << o1 << ", " << o2 << ") |\n|---|---|---|---|---|---|---|\n";
     for (const PairVerdict& v : c.pairs) {
       md << "| " << c.fronts[v.a].name << " vs " << c.fronts[v.b].name << " | " << v.outcome << " | "
          << Signed(v.hypervolume_change) << " | ";
@@ -272,9 +272,11 @@ std::string ComparisonMarkdown(const FrontComparison& c, const std::string& titl
     md << "\nHow the verdicts are computed: for the two fronts A and B of a pair, U is the non-dominated union of "
           "both. For a point p of U, gap_F(p) = min over the points q of F of max(q_1 / p_1, q_2 / p_2) is the factor "
           "by which F must shrink in both objectives at once to reach p (1 when F attains p). U is cut into three "
-          "regions along t = (u_1 + 1 - u_2) / 2, with u_i = log f_i normalised to [0, 1] over U: the knee region "
+          "regions along t = (u_1 + 1 - u_2) / 2, with u_i = log f_i normalised to [0, 1] over U: the log-knee region "
           "|t - t_knee| <= "
-       << Number(c.options.knee_half_width, 3) << " around U's knee (farthest below the chord in log coordinates), "
+       << Number(c.options.knee_half_width, 3) << " around U's log knee (the point farthest below the chord in log "
+       << "coordinates; not tune's and pick's knee, which is farthest below the chord in the front's linear units "
+       << "normalised to [0, 1]), "
        << "the low-" << o1 << " end below it and the low-" << o2 << " end above it. G_F is the geometric mean of "
        << "gap_F over U's points in a region; \"B needs x % more\" means G_B / G_A = 1 + x. Differences within "
        << Percent(c.options.tie) << " count as none. A pair's outcome is *helps* when some region favours A beyond "
@@ -409,7 +411,7 @@ Figure ComparisonFigure(const std::vector<FrontComparison>& comparisons, const s
       << (ytics.empty() ? "set ytics auto\n" : "set ytics " + ytics + "\n")
       << "set xrange " << xrange << "\nset yrange [" << ShortestRoundTrip(y_lo / 1.15) << ":" << ShortestRoundTrip(y_hi * 1.15)
       << "]\nset xlabel '" << o1 << "' noenhanced\nset ylabel '" << o2 << "' noenhanced\n"
-      << "set title '" << GnuplotEscape(g < titles.size() ? titles[g] : "") << ": fronts (dots: knees)' noenhanced\n"
+      << "set title '" << GnuplotEscape(g < titles.size() ? titles[g] : "") << ": fronts (dots: log knees)' noenhanced\n"
       << "plot " << plot.str() << "\n";
     top.push_back(t.str());
     std::ostringstream b;

@@ -17,6 +17,7 @@
 #include "cleggtune/common/file_name.h"
 #include "cleggtune/common/input_file.h"
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/control/effective_type.h"
 #include "cleggtune/control/gain_value.h"
 #include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/metrics/metrics.h"
@@ -277,6 +278,11 @@ Pick PickFromResults(const std::string& dir, const std::string& controller, cons
   return p;
 }
 
+std::string EffectiveText(const Pick& pick) {
+  const SimulationOptions& sim = pick.study.scenario.simulation;
+  return EffectiveControllerOf(pick.controller, sim.duration, sim.integrator.rtol).Text(pick.controller);
+}
+
 std::string PickStudyYaml(const Pick& pick, const std::string& command_line) {
   StudyConfig s = pick.study;
   s.scenario.name = pick.study.scenario.name + "_pick";
@@ -286,8 +292,10 @@ std::string PickStudyYaml(const Pick& pick, const std::string& command_line) {
   out << "# " << CommentText(pick.controller_name) << " picked from " << CommentText(pick.results_dir) << " ("
       << CommentText(pick.rule.Text()) << "): front row " << pick.row.rank << " of " << pick.front.rows.size()
       << ".\n"
-      << "# Written by: " << CommentText(command_line) << "\n"
-      << "# Run: cleggtune simulate <this file>\n";
+      << "# Written by: " << CommentText(command_line) << "\n";
+  if (const std::string effective = EffectiveText(pick); !effective.empty())
+    out << "# " << CommentText(pick.controller_name) << " is " << effective << ".\n";
+  out << "# Run: cleggtune simulate <this file>\n";
   return out.str() + ToYaml(s);
 }
 
@@ -313,15 +321,16 @@ void CheckRos2NodeName(const std::string& node) {
 std::string Ros2ParamsYaml(const Pick& pick, const std::string& node) {
   CheckRos2NodeName(node);
   const ControllerConfig& c = pick.controller;
-  return Ros2ParameterYaml(
-      pick.study, c, node,
-      {"ROS 2 parameters of a " + c.type + " controller node: " + CommentText(pick.controller_name) + " picked from " +
+  std::vector<std::string> header = {"ROS 2 parameters of a " + c.type + " controller node: " + CommentText(pick.controller_name) + " picked from " +
            CommentText(pick.results_dir) + " (" + CommentText(pick.rule.Text()) + ", front row " +
            std::to_string(pick.row.rank) + ").",
        "Everything the law and its task need (docs/deploy.md): the controller's keys as in a study's controllers[]",
        "entry and sample_time (the study's simulation.sample_time), then the study's key paths (plant.*, reference.*,",
        "limits when set). SI units, angles in rad (reference.tilt_deg in deg).",
-       "Load with: ros2 run <package> <executable> --ros-args --params-file <this file>"});
+       "Load with: ros2 run <package> <executable> --ros-args --params-file <this file>"};
+  if (const std::string effective = EffectiveText(pick); !effective.empty())
+    header.push_back(CommentText(pick.controller_name) + " is " + effective + ".");
+  return Ros2ParameterYaml(pick.study, c, node, header);
 }
 
 std::string PickSummaryText(const Pick& pick) {
@@ -344,7 +353,9 @@ std::string PickSummaryText(const Pick& pick) {
     out << (first ? " " : ", ") << name << " " << Significant(pick.controller.Get(name), 6);
     first = false;
   }
-  out << "\n  on a search bound: ";
+  out << "\n";
+  if (const std::string effective = EffectiveText(pick); !effective.empty()) out << "  " << effective << "\n";
+  out << "  on a search bound: ";
   if (pick.row.on_bound.empty()) {
     out << "no\n";
   } else {

@@ -264,9 +264,11 @@ TEST_F(InterruptPhases, SensitivityDuringGnuplotExits130AndKeepsThePreviousSet) 
   const fs::path study = Write("short.yaml", "scenario: " + kSource + "/studies/check_value.yaml\n"
                                              "simulation: {duration: 5}\n");
   const fs::path out = dir_ / "out";
-  const Output first = Cli("sensitivity '" + study.string() + "' --no-figure --out '" + out.string() + "'");
+  const Output first =
+      Cli("sensitivity '" + study.string() + "' --controller SMC --no-figure --out '" + out.string() + "'");
   ASSERT_EQ(first.code, 0) << first.err;
-  ExpectCtrlCDuringGnuplotKeepsThePreviousSet({"sensitivity", study.string(), "--out", out.string()}, out);
+  ExpectCtrlCDuringGnuplotKeepsThePreviousSet(
+      {"sensitivity", study.string(), "--controller", "SMC", "--out", out.string()}, out);
 }
 
 TEST_F(InterruptPhases, CompareDuringGnuplotExits130AndKeepsThePreviousSet) {

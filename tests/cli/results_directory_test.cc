@@ -71,7 +71,7 @@ TEST_F(ResultsDirectory, AnotherCommandsDirectoryIsRefusedUnchangedThenReplacedW
   // simulate, sensitivity and compare over a tune directory: exit 2, naming
   // the directory, its owner and the way out; nothing changed.
   const std::string sensitivity =
-      "sensitivity '" + (dir_ / "short.yaml").string() + "' --no-figure --out '" + out_.string() + "'";
+      "sensitivity '" + (dir_ / "short.yaml").string() + "' --controller SMC --no-figure --out '" + out_.string() + "'";
   const std::string compare = "compare '" + out_.string() + "' --no-figure --out '" + out_.string() + "'";
   for (const std::string& command : {Simulate(), sensitivity, compare}) {
     const Output o = Cli(command);

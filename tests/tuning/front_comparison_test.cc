@@ -85,7 +85,7 @@ TEST(FrontComparison, AUniformlyScaledFrontIsWorseByThatFactorEverywhere) {
   EXPECT_GT(v.hypervolume_change, 0.0);
   EXPECT_CONTAINS(v.text, "A is better (the reset element helps)");
   EXPECT_CONTAINS(v.text, "at the low-IAE end B needs 20 % more IAE and TVu to match A");
-  EXPECT_CONTAINS(v.text, "at the knee B needs 20 % more");
+  EXPECT_CONTAINS(v.text, "at the log knee B needs 20 % more");
   EXPECT_CONTAINS(v.text, "at the low-TVu end B needs 20 % more");
   EXPECT_CONTAINS(v.text, "100 % of B's front is dominated by A's, 0.0 % of A's by B's");
 }
@@ -133,7 +133,7 @@ TEST(FrontComparison, WhereEachFrontLeadsIsFoundRegionByRegion) {
   EXPECT_EQ(v.outcome, "mixed");
   EXPECT_CONTAINS(v.text, "mixed: each is better somewhere");
   EXPECT_CONTAINS(v.text, "at the low-IAE end B needs 10 % more IAE and TVu to match A");
-  EXPECT_CONTAINS(v.text, "at the knee they agree within 1.0 %");
+  EXPECT_CONTAINS(v.text, "at the log knee they agree within 1.0 %");
   EXPECT_CONTAINS(v.text, "at the low-TVu end A needs 10 % more IAE and TVu to match B");
   // The reverse pair reads the other way round.
   const FrontComparison r = CompareFronts({Front("A", "sta_reset", a), Front("B", "sta", b)}, {{1, 0}});

@@ -21,6 +21,7 @@
 #include "cleggtune/analysis/run_record.h"
 #include "cleggtune/study/study_config.h"
 #include "cleggtune/sim/batched_closed_loop.h"
+#include "cleggtune/sim/settling.h"
 
 namespace cleggtune {
 
@@ -54,6 +55,10 @@ struct SensitivityResult {
   SensitivityOptions options;
   ControllerConfig controller;
   RunRecord centre;                      // the gains as given
+  // Whether the centre run settles (sim/settling.h, `simulate`'s criterion):
+  // elasticities around an oscillating run describe the oscillation.
+  SettleCriterion settle;
+  RunEvidence centre_evidence;
   std::vector<std::string> metric_names;  // IAE, ISE, TVu, TVu_D, max_error, resets
   std::vector<GainSensitivity> gains;
   // Box plots: per box controller, its per-sample runs.

@@ -20,5 +20,8 @@ void WriteSensitivity(SensitivityResult& result, OutputDirectory::Transaction& f
 std::vector<std::string> SensitivityResultFiles();
 // The short table `cleggtune sensitivity` prints.
 std::string SensitivityTable(const SensitivityResult& result);
+// `simulate`'s warning (report/run_output.h SettleWarning) when the centre
+// run does not settle, else "".
+std::string SensitivityCentreWarning(const SensitivityResult& result);
 
 }  // namespace cleggtune

@@ -102,8 +102,15 @@ void CheckRos2NodeName(const std::string& node);
 // same bits.
 std::string Ros2ParamsYaml(const Pick& pick, const std::string& node);
 
-// What `cleggtune pick` prints: the pick, its gains, which sit on a search
-// bound, and its robust statistics (if any).
+// The simpler controller the picked gains make in practice over the study's
+// run (control/effective_type.h: "effectively smc: K_Cl 3.5e-19 acts as 0
+// (...)"), or "" when the pick is what its type says. Said by
+// PickSummaryText and in PickStudyYaml's header.
+std::string EffectiveText(const Pick& pick);
+
+// What `cleggtune pick` prints: the pick, its gains, whether it is
+// effectively a simpler controller, which gains sit on a search bound, and
+// its robust statistics (if any).
 std::string PickSummaryText(const Pick& pick);
 
 }  // namespace cleggtune::tuning
