@@ -1,5 +1,6 @@
 // Private: the identify figures, fit.svg/.png (measured and simulated
-// velocities and the residuals) and resid.svg/.png (the residual
+// velocities, the commands u_r and omega_r over the same stretch, and the
+// residuals) and resid.svg/.png (the residual
 // correlations with their bounds), as gnuplot scripts and data.
 #pragma once
 

@@ -1,6 +1,8 @@
 #include "cleggtune/report/simulation_figures.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <sstream>
 
 #include "cleggtune/render/gnuplot.h"
@@ -20,6 +22,14 @@ std::string D(const std::string& name) { return "datadir.'/" + name + "'"; }
 std::string Series(const std::vector<double>& t, const std::vector<double>& v) {
   std::string out;
   for (std::size_t k : EnvelopeIndices(v, kFigureBuckets)) out += G(t[k]) + " " + G(v[k]) + "\n";
+  return out;
+}
+
+// The same for a log axis: values <= 0 (no place on it) become NaN, a gap.
+std::string LogSeries(const std::vector<double>& t, const std::vector<double>& v) {
+  std::string out;
+  for (std::size_t k : EnvelopeIndices(v, kFigureBuckets))
+    out += G(t[k]) + " " + (v[k] > 0 ? G(v[k]) : std::string("NaN")) + "\n";
   return out;
 }
 
@@ -43,6 +53,7 @@ struct Curve {
   std::string name;    // controller
   std::string colour;
   const RunResult* run;
+  bool settles = true;  // sim/settling.h (true when the result has no evidence)
 };
 
 }  // namespace
@@ -116,7 +127,8 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
   for (std::size_t i = 0; i < result.runs.size(); ++i) {
     const RunResult& r = result.runs[i];
     if (!r.log || r.log->t.empty()) continue;
-    curves.push_back({r.controller, kColours[curves.size() % (sizeof kColours / sizeof kColours[0])], &r});
+    const bool settles = i >= result.evidence.size() || !result.evidence[i].available || result.evidence[i].tracks;
+    curves.push_back({r.controller, kColours[curves.size() % (sizeof kColours / sizeof kColours[0])], &r, settles});
   }
   std::vector<Figure> figs;
   if (curves.empty()) return figs;
@@ -135,60 +147,90 @@ std::vector<Figure> SimulationFigures(const SimulationResult& result, const std:
   // The first panel's key also names the shading (gnuplot >= 5.2.6 keyentry).
   const std::string shading_key =
       sc.disturbances.empty() ? "" : ", keyentry w boxes fc rgb '#f6c4c4' fs solid 1.0 noborder t 'disturbance'";
-  auto plot = [&](const std::string& what, bool first_panel, const char* style = "l") {
+  // `titles`: the key's text per curve (default: the controller's name).
+  auto plot = [&](const std::string& what, bool first_panel, const char* style = "l",
+                  const std::vector<std::string>& titles = {}) {
     std::string cmd = "plot ";
     for (std::size_t c = 0; c < curves.size(); ++c)
       cmd += (c ? ", " : "") + D(file(c, what)) + " u 1:2 w " + style + " lw 1.2 lc rgb '" + curves[c].colour +
-             "' t " + GnuplotQuote(curves[c].name);
+             "' t " + GnuplotQuote(c < titles.size() ? titles[c] : curves[c].name);
     return cmd + (first_panel ? shading_key : "") + "\n";
   };
+  // A run that does not settle (an oscillating one: metres against the
+  // others' millimetres) would flatten every other curve of a linear panel:
+  // when some runs settle and some do not, linear panels are fitted to the
+  // runs that settle and the others are clipped, said in the key; a log
+  // panel of the norm shows them all.
+  bool some_settle = false, some_do_not = false;
+  for (const Curve& c : curves) (c.settles ? some_settle : some_do_not) = true;
+  const bool clip = some_settle && some_do_not;
+  std::vector<std::string> clipped_titles;
+  for (const Curve& c : curves) clipped_titles.push_back(c.name + (clip && !c.settles ? " (does not settle; clipped)" : ""));
 
-  {  // errors
+  {  // errors: per axis (linear), then ||e|| (log)
     Figure f;
     f.stem = prefix + "errors";
     f.width = 900;
-    f.height = 750;
+    f.height = 960;
     const char* axes[] = {"x", "y", "z"};
+    std::array<double, 3> settled_peak{};  // max |e_i| over the runs that settle
     for (std::size_t c = 0; c < curves.size(); ++c) {
       const RunLog& log = *curves[c].run->log;
       for (int i = 0; i < 3; ++i) {
         std::vector<double> v(log.t.size());
         for (std::size_t k = 0; k < v.size(); ++k) v[k] = log.e[k][i];
+        if (curves[c].settles)
+          for (double x : v) settled_peak[i] = std::max(settled_peak[i], std::abs(x));
         f.data.emplace_back(file(c, std::string("e") + axes[i]), Series(log.t, v));
       }
+      std::vector<double> norm(log.t.size());
+      for (std::size_t k = 0; k < norm.size(); ++k) norm[k] = log.e[k].norm();
+      f.data.emplace_back(file(c, "enorm"), LogSeries(log.t, norm));
     }
     std::ostringstream g;
-    g << "set multiplot layout 3,1 title " << GnuplotQuote("Tracking error per axis, study " + study) << " noenhanced\n"
+    g << "set multiplot layout 4,1 title " << GnuplotQuote("Tracking error per axis, study " + study) << " noenhanced\n"
       << kFrame << Shading(sc) << xrange;
     for (int i = 0; i < 3; ++i) {
-      g << "set ylabel 'e_" << axes[i] << " (m)'\n" << (i == 2 ? "set xlabel 't (s)'\n" : "unset xlabel\n")
-        << (i == 0 ? "" : "unset key\n") << plot(std::string("e") + axes[i], i == 0);
+      g << "set ylabel 'e_" << axes[i] << " (m)'\n" << "unset xlabel\n"
+        << (clip && settled_peak[i] > 0
+                ? "set yrange [" + G(-1.15 * settled_peak[i]) + ":" + G(1.15 * settled_peak[i]) + "]\n"
+                : std::string("set yrange [*:*]\n"))
+        << (i == 0 ? "" : "unset key\n") << plot(std::string("e") + axes[i], i == 0, "l", clipped_titles);
     }
-    g << "unset multiplot\n";
+    g << "set yrange [*:*]\nset logscale y\nset format y '%g'\nset ylabel '||e|| (m, log)'\nset xlabel 't (s)'\n"
+      << plot("enorm", false) << "unset logscale y\nset format y\nunset multiplot\n";
     f.body = g.str();
     figs.push_back(std::move(f));
   }
-  {  // ||U||, ||U_D||
+  {  // the control vectors by unit: the platform's u (m/s), omega and the joints (rad/s); log axes
     Figure f;
     f.stem = prefix + "control_norms";
     f.width = 900;
-    f.height = 600;
+    f.height = 900;
     for (std::size_t c = 0; c < curves.size(); ++c) {
       const RunLog& log = *curves[c].run->log;
-      std::vector<double> u(log.t.size()), ud(log.t.size());
+      std::vector<double> u(log.t.size()), w(log.t.size()), ud(log.t.size()), wd(log.t.size());
       for (std::size_t k = 0; k < u.size(); ++k) {
-        u[k] = log.U[k].norm();
-        ud[k] = log.U_D[k].norm();
+        u[k] = std::abs(log.U[k][0]);
+        w[k] = log.U[k].tail<kInputSize - 1>().norm();
+        ud[k] = std::abs(log.U_D[k][0]);
+        wd[k] = log.U_D[k].tail<kInputSize - 1>().norm();
       }
-      f.data.emplace_back(file(c, "U"), Series(log.t, u));
-      f.data.emplace_back(file(c, "UD"), Series(log.t, ud));
+      f.data.emplace_back(file(c, "U_u"), LogSeries(log.t, u));
+      f.data.emplace_back(file(c, "U_rad"), LogSeries(log.t, w));
+      f.data.emplace_back(file(c, "UD_u"), LogSeries(log.t, ud));
+      f.data.emplace_back(file(c, "UD_rad"), LogSeries(log.t, wd));
     }
     std::ostringstream g;
-    g << "set multiplot layout 2,1 title " << GnuplotQuote("Norm of the control vectors, study " + study) << " noenhanced\n"
-      << kFrame << Shading(sc) << xrange
-      << "set ylabel '||U|| (m/s, rad/s)'\nunset xlabel\n" << plot("U", true)
-      << "unset key\nset ylabel '||U_D|| (m/s, rad/s)'\nset xlabel 't (s)'\n" << plot("UD", false)
-      << "unset multiplot\n";
+    g << "set multiplot layout 4,1 title "
+      << GnuplotQuote("The control U and its sliding-mode part U_D by unit (log axes), study " + study)
+      << " noenhanced\n"
+      << kFrame << Shading(sc) << xrange << "set logscale y\nset format y '%g'\nunset xlabel\n"
+      << "set ylabel '|u| (m/s)'\n" << plot("U_u", true)
+      << "unset key\nset ylabel '||(omega, dth1..3)|| (rad/s)' noenhanced\n" << plot("U_rad", false)
+      << "set ylabel '|u_D| (m/s)' noenhanced\n" << plot("UD_u", false)
+      << "set ylabel '||(omega_D, dth1..3_D)|| (rad/s)' noenhanced\nset xlabel 't (s)'\n" << plot("UD_rad", false)
+      << "unset logscale y\nset format y\nunset multiplot\n";
     f.body = g.str();
     figs.push_back(std::move(f));
   }

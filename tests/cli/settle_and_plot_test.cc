@@ -142,7 +142,8 @@ controllers:
   }
   // Units on the value axes (gnuplot writes e_x's subscript as its own text).
   EXPECT_NE(ReadText(out / "figures/errors.svg").find("(m)"), std::string::npos);
-  EXPECT_NE(ReadText(out / "figures/control_norms.svg").find("(m/s, rad/s)"), std::string::npos);
+  EXPECT_NE(ReadText(out / "figures/control_norms.svg").find("|u| (m/s)"), std::string::npos);
+  EXPECT_NE(ReadText(out / "figures/control_norms.svg").find("(rad/s)"), std::string::npos);
   EXPECT_NE(ReadText(out / "figures/resets.svg").find("resets (cumulative count)"), std::string::npos);
   // They are part of the set: listed in the manifest with the logs.
   const std::string manifest = ReadText(out / ".cleggtune-manifest");

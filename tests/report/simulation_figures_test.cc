@@ -61,14 +61,15 @@ TEST(SimulationFigures, OneCurvePerLoggedRunWithUnitsOnEveryAxis) {
     EXPECT_NE(figs[i].body.find("'SMC+Clegg'"), std::string::npos) << figs[i].stem;
     EXPECT_NE(figs[i].body.find("'disturbance'"), std::string::npos) << figs[i].stem;
   }
-  // errors: 3 axes x 2 logged runs; norms: 2 x 2; resets: 1 x 2.
-  EXPECT_EQ(figs[0].data.size(), 6u);
-  EXPECT_EQ(figs[1].data.size(), 4u);
+  // errors: (3 axes + ||e||) x 2 logged runs; norms: 4 by unit x 2; resets: 1 x 2.
+  EXPECT_EQ(figs[0].data.size(), 8u);
+  EXPECT_EQ(figs[1].data.size(), 8u);
   EXPECT_EQ(figs[2].data.size(), 2u);
-  for (const char* label : {"e_x (m)", "e_y (m)", "e_z (m)"})
+  for (const char* label : {"e_x (m)", "e_y (m)", "e_z (m)", "||e|| (m, log)"})
     EXPECT_NE(figs[0].body.find(label), std::string::npos) << label;
-  EXPECT_NE(figs[1].body.find("||U|| (m/s, rad/s)"), std::string::npos);
-  EXPECT_NE(figs[1].body.find("||U_D|| (m/s, rad/s)"), std::string::npos);
+  for (const char* label : {"|u| (m/s)", "||(omega, dth1..3)|| (rad/s)", "|u_D| (m/s)", "||(omega_D, dth1..3_D)|| (rad/s)"})
+    EXPECT_NE(figs[1].body.find(label), std::string::npos) << label;
+  EXPECT_EQ(figs[1].body.find("m/s, rad/s"), std::string::npos) << "no axis mixes the units";
   // The last row of SMC+Clegg's reset file is its total count of resets.
   const std::string& resets = figs[2].data[1].second;
   const std::size_t last = resets.rfind('\n', resets.size() - 2);

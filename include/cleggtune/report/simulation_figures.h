@@ -1,8 +1,13 @@
 // The time-response figures of `cleggtune simulate --plot`: every logged run
 // of a study on the same axes, one colour per controller.
 //
-//   errors         e_x, e_y, e_z (m) against t (s), one panel per axis
-//   control_norms  ||U|| and ||U_D|| (SI input units: m/s and rad/s) against t
+//   errors         e_x, e_y, e_z (m) against t (s), one panel per axis, and
+//                  ||e|| (m) on a log axis; when some runs settle and some do
+//                  not (sim/settling.h), the axis panels are fitted to the
+//                  runs that settle and the others are clipped, "(does not
+//                  settle; clipped)" in the key
+//   control_norms  U and U_D split by unit, on log axes: |u| (m/s), the norm
+//                  of (omega, dth1..3) (rad/s), the same for U_D
 //   resets         the cumulative count of axis resets against t
 //   inputs         each input in its own unit (u m/s; omega, dth1..3 rad/s;
 //                  the wheel speeds in rad/s when limits.wheel_speed is
