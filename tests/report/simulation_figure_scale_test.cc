@@ -72,7 +72,7 @@ TEST(SimulationFigureScale, AnOscillatingRunIsClippedOnTheAxisPanelsAndShownOnTh
   EXPECT_CONTAINS(errors.body, "'SMC knee'");
   EXPECT_EQ(errors.body.find("'SMC knee (does not settle"), std::string::npos);
   // The ||e|| panel: a log axis; sin(0) = 0 at t = 0 is a gap (NaN), not log 0.
-  EXPECT_CONTAINS(errors.body, "set logscale y\nset ylabel '||e|| (m, log)'");
+  EXPECT_CONTAINS(errors.body, "set logscale y\nset format y '%g'\nset ylabel '||e|| (m, log)'");
   const std::string& norm = DataOf(errors, "c0_enorm.dat");
   EXPECT_EQ(norm.substr(0, norm.find('\n')), "0 NaN");
   EXPECT_CONTAINS(norm, "\n0.1 0.09983342\n");  // |sin(0.1)|, both runs drawn in full
