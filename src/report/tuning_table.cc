@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/control/effective_type.h"
 #include "report/tuning_report_parts.h"
 
 namespace cleggtune::tuning {
@@ -28,6 +29,12 @@ std::string TuningTable(const TuningStudyResult& r) {
     if (c.knee) {
       out << c.configured.name << " knee: " << tuning_report::GainsText(*c.knee, r.parameter_names, c.configured) << " -> " << o[0] << " " << Significant(c.knee->objectives[0], 4)
           << ", " << o[1] << " " << Significant(c.knee->objectives[1], 4) << "\n";
+      // A knee whose gains make the type a simpler law in practice (a K_Cl of 1e-19): said, as pick says it.
+      const SimulationOptions& sim = r.study.study.scenario.simulation;
+      if (const std::string e = EffectiveControllerOf(c.knee->controller, sim.duration, sim.integrator.rtol)
+                                    .Text(c.knee->controller);
+          !e.empty())
+        out << "  " << c.configured.name << " knee is " << e << "\n";
     }
     out << c.configured.name << " configured gains: " << ToString(c.configured_run.status) << ", " << "max_error "
         << Significant(c.configured_run.metrics[Metric::kMaxError], 4) << " m" << (c.configured_feasible ? "" : " (infeasible)") << "\n";
