@@ -92,20 +92,45 @@ Scenario BatchedClosedLoop::MemberScenario(int member) const {
 }
 
 BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const BatchRunOptions& options) const {
+  return Run(std::vector<const ControllerConfig*>(members_.size(), &config), options);
+}
+
+BatchRunResult BatchedClosedLoop::Run(const std::vector<ControllerConfig>& one_per_member,
+                                      const BatchRunOptions& options) const {
+  if (one_per_member.size() != members_.size())
+    throw std::invalid_argument("a batched run needs one controller per member (" + std::to_string(members_.size()) +
+                                "), got " + std::to_string(one_per_member.size()));
+  std::vector<const ControllerConfig*> configs;
+  for (const ControllerConfig& c : one_per_member) configs.push_back(&c);
+  return Run(configs, options);
+}
+
+BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>& configs,
+                                      const BatchRunOptions& options) const {
   const double wall_start = NowMs();
   const Scenario& sc = scenario();
   const double Ts = sc.simulation.sample_time;
   const long n = sc.simulation.NumSamples();
-  const std::unique_ptr<Controller> law = MakeController(config, Ts);  // throws for an invalid config
-  const Controller& controller = *law;
   const int S = size();
   const auto Su = static_cast<std::size_t>(S);
+  // One controller law per distinct config (members running the same config
+  // share it: it is const, the state is the member's).
+  std::vector<std::unique_ptr<Controller>> laws;
+  std::vector<const Controller*> law_of(Su);
+  for (std::size_t m = 0; m < Su; ++m) {
+    if (m > 0 && configs[m] == configs[m - 1]) {
+      law_of[m] = law_of[m - 1];
+      continue;
+    }
+    laws.push_back(MakeController(*configs[m], Ts));  // throws for an invalid config
+    law_of[m] = laws.back().get();
+  }
 
   std::vector<Member> members;
   members.reserve(Su);
   for (int m = 0; m < S; ++m) {
-    members.emplace_back(controller, Ts, sc.initial_state);
-    members.back().result.controller = config.name;
+    members.emplace_back(*law_of[static_cast<std::size_t>(m)], Ts, sc.initial_state);
+    members.back().result.controller = configs[static_cast<std::size_t>(m)]->name;
     const double d = input_delays_[static_cast<std::size_t>(m)];
     if (d > 0) members.back().delay = std::make_unique<InputDelayLine>(d, Ts, n);
   }
@@ -249,11 +274,18 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
         const std::size_t mi = static_cast<std::size_t>(m);
         const TaskVector member_noise =
             noise_seeds_.empty() ? noise : DrawNoise(sc.noise, member_rng[mi], member_normal[mi]);
-        const SampleOutcome sample =
-            TakeSample(sc, controller, mb.controller_state, mb.q, ref, member_noise, disturbances, &mb.metrics);
+        const SampleOutcome sample = TakeSample(sc, *law_of[mi], mb.controller_state, mb.q, ref, member_noise,
+                                                disturbances, &mb.metrics);
         if (sample.output.damped) ++mb.damped_samples;
         if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
         ++mb.k;
+        if (options.stop_member_after_sample) {
+          // Where the standalone run checks RunOptions::stop_after_sample.
+          if (std::string why = options.stop_member_after_sample(m, mb.metrics.metrics()); !why.empty()) {
+            stop(m, RunStatus::kConstraint, why + " at t = " + std::to_string(t) + " s");
+            continue;
+          }
+        }
 
         if (std::optional<RunStop> halt = CheckSample(sc, sample, t)) {
           stop(m, halt->status, std::move(halt->why));

@@ -61,6 +61,13 @@ struct BatchRunOptions {
   // RunStatus::kConstraint at this sample (e.g. a robust statistic of a
   // `max`-constrained metric already exceeds its bound). Unset: never.
   std::function<std::string(const std::vector<Metrics>& running, int stopped_early)> stop_after_sample;
+  // Called for each running member right after it took a sample (before
+  // the divergence checks, where ClosedLoop::Run calls
+  // RunOptions::stop_after_sample), with its running metrics: a non-empty
+  // reason stops THAT member alone with RunStatus::kConstraint, as its
+  // standalone run with the same RunOptions::stop_after_sample would stop.
+  // Unset: never.
+  std::function<std::string(int member, const Metrics& running)> stop_member_after_sample;
   // Polled once per sample: when set, the members still running stop with
   // RunStatus::kCancelled. The process-wide flag by default; null for
   // callers that stop between runs themselves (the tuner).
@@ -96,8 +103,18 @@ class BatchedClosedLoop {
   // common/cancellation.h by default) is polled once per sample: the members
   // still running then stop with RunStatus::kCancelled.
   BatchRunResult Run(const ControllerConfig& controller, const BatchRunOptions& options = {}) const;
+  // One lockstep run where member m runs controller one_per_member[m] (the
+  // members may share a B: a search round's candidates on one plant). Each
+  // member's RunResult is ClosedLoop::Run of MemberScenario(m) with its
+  // controller, up to the integrator tolerance, as above. Throws
+  // std::invalid_argument when the list's size is not size() or a config is
+  // invalid.
+  BatchRunResult Run(const std::vector<ControllerConfig>& one_per_member, const BatchRunOptions& options = {}) const;
 
  private:
+  // configs[m]: member m's controller (equal pointers share one law).
+  BatchRunResult Run(const std::vector<const ControllerConfig*>& configs, const BatchRunOptions& options) const;
+
   ClosedLoop loop_;  // the nominal loop: scenario, geometry, reference
   std::vector<PlatformB> members_;
   std::vector<double> input_delays_;  // one per member
