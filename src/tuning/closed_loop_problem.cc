@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "cleggtune/common/number_format.h"
+#include "cleggtune/sim/batched_closed_loop.h"
 #include "cleggtune/tuning/tuning_study.h"
 
 namespace cleggtune::tuning {
@@ -171,6 +172,46 @@ Evaluation ClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const
   if (!limits.max_bounds.empty()) e.exceeded = watch.exceeded();
   AddDelayMargin(Controller(x), &e);
   return e;
+}
+
+std::vector<Evaluation> ClosedLoopProblem::EvaluateBatchWithin(const std::vector<std::vector<double>>& xs,
+                                                               const EvaluationLimits& limits) const {
+  if (xs.empty()) return {};
+  const Scenario& sc = loop_.scenario();
+  const double Ts = sc.simulation.sample_time;
+  const std::size_t k = xs.size();
+  // Every member on the scenario's plant: same B, delay and noise sequence.
+  const BatchedClosedLoop batch(sc, std::vector<PlatformB>(k, sc.plant.B));
+  std::vector<ControllerConfig> controllers;
+  controllers.reserve(k);
+  for (const std::vector<double>& x : xs) controllers.push_back(Controller(x));
+  std::vector<ExceedanceWatch> watches;
+  watches.reserve(k);
+  for (std::size_t i = 0; i < k; ++i) watches.emplace_back(limits, samples_, RunMetricNames());
+  BatchRunOptions options;
+  options.cancel = nullptr;  // as EvaluateWithin: never a run cut off halfway
+  if (!limits.max_bounds.empty()) {
+    options.stop_member_after_sample = [&](int m, const Metrics& met) {
+      return watches[static_cast<std::size_t>(m)].Observe(met.samples, [&](int i) { return RunMetric(met, i, Ts); });
+    };
+  }
+  const BatchRunResult runs = batch.Run(controllers, options);
+  std::vector<Evaluation> out;
+  out.reserve(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    const RunResult& r = runs.members[i];
+    Evaluation e;
+    e.completed = r.status == RunStatus::kOk;
+    e.status = ToString(r.status);
+    e.progress = samples_ > 0 ? static_cast<double>(r.samples) / static_cast<double>(samples_) : 1.0;
+    if (e.completed) e.progress = 1.0;
+    e.message = r.message;
+    e.metrics = RunMetricValues(r.metrics, r.samples, r.stop_time);
+    if (!limits.max_bounds.empty()) e.exceeded = watches[i].exceeded();
+    AddDelayMargin(controllers[i], &e);
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 }  // namespace cleggtune::tuning

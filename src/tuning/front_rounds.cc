@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -37,6 +40,42 @@ FrontArchive MakeArchive(const Problem& problem, const FrontSearchOptions& optio
 }
 
 }  // namespace
+
+// The tasks of one lockstep group and their pending queries: each task runs
+// on its own thread and blocks in Query until the group (RunGroup, on the
+// executor's thread) has answered every query its tasks asked in this
+// generation, all at once (EvaluateGeneration). Only the group's thread
+// evaluates, emits and touches the cache; a task's thread only its Task.
+class Lockstep {
+ public:
+  struct Slot {
+    Task* task = nullptr;
+    // Set by the task's thread.
+    bool asking = false;
+    bool finished = false;
+    std::vector<double> x;
+    std::vector<double> parameters;
+    EvaluationCache::Key key;
+    // Set by the group.
+    bool answered = false;
+    bool ok = false;
+    Evaluation evaluation;
+    bool preloaded = false;
+    bool computed = false;
+    std::exception_ptr error;
+  };
+  explicit Lockstep(const std::vector<Task*>& tasks) : slots(tasks.size()) {
+    for (std::size_t i = 0; i < tasks.size(); ++i) slots[i].task = tasks[i];
+  }
+  std::mutex mutex;
+  std::condition_variable to_group;
+  std::condition_variable to_tasks;
+  std::vector<Slot> slots;
+  std::size_t waiting = 0;  // slots asking or finished
+  // What the group evaluated (or replayed) in this round, for its later
+  // queries: never another group's values, whose batches may differ.
+  std::map<EvaluationCache::Key, std::pair<Evaluation, bool>> local;  // evaluation, preloaded
+};
 
 SearchRounds::SearchRounds(const Problem& problem, const FrontSearchOptions& options, EvaluationCache* cache,
                            const FrontSearchCallbacks& callbacks)
@@ -85,7 +124,31 @@ bool SearchRounds::Query(Task& task, const double* xp, ArchiveEntry* out) {
   Evaluation e;
   bool preloaded = false;
   bool computed = false;
-  if (!cache_->FindOrReserve(key, &e, &preloaded)) {
+  if (task.lockstep) {
+    // Ask the group, which answers the generation's queries together.
+    Lockstep& g = *task.lockstep;
+    Lockstep::Slot& slot = g.slots[static_cast<std::size_t>(task.slot)];
+    {
+      std::unique_lock<std::mutex> lock(g.mutex);
+      slot.x = x;
+      slot.parameters = parameters;
+      slot.key = key;
+      slot.asking = true;
+      ++g.waiting;
+      g.to_group.notify_one();
+      g.to_tasks.wait(lock, [&slot] { return slot.answered; });
+      slot.answered = false;
+    }
+    if (slot.error) {
+      std::exception_ptr error = slot.error;
+      slot.error = nullptr;
+      std::rethrow_exception(error);
+    }
+    if (!slot.ok) return false;
+    e = slot.evaluation;
+    preloaded = slot.preloaded;
+    computed = slot.computed;
+  } else if (!cache_->FindOrReserve(key, &e, &preloaded)) {
     // This thread computes the key; others asking for it wait, so every
     // distinct evaluation is computed once whatever the number of threads.
     if (options_.max_new_evaluations >= 0 && new_evaluations_.fetch_add(1) >= options_.max_new_evaluations) {
@@ -240,9 +303,210 @@ void SearchRounds::RunTask(Task& task) {
   }
 }
 
+void SearchRounds::RunGroup(const std::vector<Task*>& group, TaskContext& context) {
+  Lockstep g(group);
+  std::vector<std::thread> threads;
+  threads.reserve(group.size());
+  for (std::size_t i = 0; i < group.size(); ++i) {
+    Task& t = *group[i];
+    t.lockstep = &g;
+    t.slot = static_cast<int>(i);
+    t.context = &context;
+    threads.emplace_back([this, &t, &g] {
+      RunTask(t);  // catches into t.error
+      {
+        std::lock_guard<std::mutex> lock(g.mutex);
+        g.slots[static_cast<std::size_t>(t.slot)].finished = true;
+        ++g.waiting;
+      }
+      g.to_group.notify_one();
+    });
+  }
+  for (;;) {
+    std::vector<int> asking;
+    {
+      std::unique_lock<std::mutex> lock(g.mutex);
+      g.to_group.wait(lock, [&g] { return g.waiting == g.slots.size(); });
+      for (std::size_t i = 0; i < g.slots.size(); ++i) {
+        if (g.slots[i].asking) asking.push_back(static_cast<int>(i));
+      }
+    }
+    if (asking.empty()) break;  // every task finished
+    EvaluateGeneration(g, asking, context);
+    {
+      std::lock_guard<std::mutex> lock(g.mutex);
+      for (int i : asking) {
+        g.slots[static_cast<std::size_t>(i)].asking = false;
+        g.slots[static_cast<std::size_t>(i)].answered = true;
+      }
+      g.waiting -= asking.size();
+    }
+    g.to_tasks.notify_all();
+  }
+  for (std::thread& th : threads) th.join();
+  for (Task* t : group) {
+    t->lockstep = nullptr;
+    t->context = nullptr;
+  }
+}
+
+void SearchRounds::EvaluateGeneration(Lockstep& g, const std::vector<int>& asking, TaskContext& context) {
+  // The distinct keys to evaluate, in slot order: a key the group evaluated
+  // earlier in the round, or one the archive held before it (also when
+  // replayed from evaluations.csv), is answered as it stands. A replayed key
+  // first met in this round is a member of the batch as it was in the
+  // session that computed it: when the batch has new members it runs whole
+  // and the replayed members take its values, so that a resumed search
+  // equals an uninterrupted one; when all are replayed nothing runs.
+  struct Member {
+    int slot;
+    bool preloaded;
+    Evaluation replay;
+    bool dropped = false;
+  };
+  std::vector<Member> members;
+  std::map<EvaluationCache::Key, std::size_t> member_of;
+  std::vector<std::pair<int, std::size_t>> waits;  // slot, member
+  for (int i : asking) {
+    Lockstep::Slot& s = g.slots[static_cast<std::size_t>(i)];
+    s.ok = true;
+    s.error = nullptr;
+    s.preloaded = false;
+    s.computed = false;
+    if (const auto it = g.local.find(s.key); it != g.local.end()) {
+      s.evaluation = it->second.first;
+      s.preloaded = it->second.second;
+      continue;
+    }
+    Evaluation e;
+    bool pre = false;
+    const bool found = cache_->Find(s.key, &e, &pre);
+    if (found && (!pre || archive_.Contains(s.key))) {
+      s.evaluation = std::move(e);
+      s.preloaded = pre;
+      continue;
+    }
+    const auto [it, fresh] = member_of.emplace(s.key, members.size());
+    if (fresh) members.push_back({i, found, found ? std::move(e) : Evaluation{}});
+    waits.emplace_back(i, it->second);
+  }
+  bool any_new = false;
+  for (Member& m : members) {
+    if (m.preloaded) continue;
+    // A key another group of this round evaluates too is evaluated here as
+    // well (each group's batches are its own) but counted once.
+    bool first = true;
+    {
+      std::lock_guard<std::mutex> lock(round_mutex_);
+      first = round_keys_.insert(g.slots[static_cast<std::size_t>(m.slot)].key).second;
+    }
+    if (!first) {
+      any_new = true;
+      continue;
+    }
+    if (options_.max_new_evaluations >= 0 && new_evaluations_.fetch_add(1) >= options_.max_new_evaluations) {
+      interrupted_ = true;
+      m.dropped = true;
+    } else {
+      any_new = true;
+    }
+  }
+  std::vector<Evaluation> values(members.size());
+  if (any_new) {
+    std::vector<std::vector<double>> xs;
+    std::vector<std::size_t> index;
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      if (members[m].dropped) continue;
+      xs.push_back(g.slots[static_cast<std::size_t>(members[m].slot)].x);
+      index.push_back(m);
+    }
+    try {
+      std::vector<Evaluation> evaluated = problem_.EvaluateBatchWithin(xs, limits_);
+      for (std::size_t j = 0; j < index.size(); ++j) values[index[j]] = std::move(evaluated.at(j));
+      for (std::size_t m : index) {
+        const Lockstep::Slot& s = g.slots[static_cast<std::size_t>(members[m].slot)];
+        // To the root's OnRecord at once (evaluations.csv is appended as they come).
+        if (!members[m].preloaded && (callbacks_.on_new_evaluation || executor_->ranks() > 1)) {
+          ArchiveEntry fresh = archive_.MakeEntry(s.x, s.parameters, values[m]);
+          fresh.subproblem = s.task->label;
+          context.Emit(Encode(fresh));
+        }
+      }
+    } catch (...) {
+      const std::exception_ptr error = std::current_exception();
+      for (const auto& [i, m] : waits) g.slots[static_cast<std::size_t>(i)].error = error;
+      return;
+    }
+  } else {
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      if (members[m].preloaded) values[m] = members[m].replay;
+    }
+  }
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    if (!members[m].dropped) g.local[g.slots[static_cast<std::size_t>(members[m].slot)].key] = {values[m], members[m].preloaded};
+  }
+  for (const auto& [i, m] : waits) {
+    Lockstep::Slot& s = g.slots[static_cast<std::size_t>(i)];
+    if (members[m].dropped) {
+      s.ok = false;
+      continue;
+    }
+    s.evaluation = values[m];
+    s.preloaded = members[m].preloaded;
+    s.computed = !members[m].preloaded && members[m].slot == i;
+  }
+}
+
 void SearchRounds::RunRound(std::vector<Task>& tasks, const std::string& phase) {
   if (tasks.empty()) return;
   ++rounds_;
+  const std::size_t batch = static_cast<std::size_t>(std::max(1, problem_.BatchSize()));
+  if (batch > 1) {
+    RunLockstepRound(tasks, batch);
+  } else {
+    RunTasks(tasks);
+  }
+  MergeRound(tasks, phase);
+}
+
+void SearchRounds::RunLockstepRound(std::vector<Task>& tasks, std::size_t batch) {
+  // The partition is a function of the task list alone: consecutive tasks
+  // in task order, ceil(T / batch) groups, but at least two when the round
+  // has two tasks (so that a short round still keeps two threads busy),
+  // sized evenly. Each group's batches then depend only on its own tasks,
+  // whatever thread or rank runs it and whenever.
+  round_keys_.clear();
+  const std::size_t T = tasks.size();
+  const std::size_t n_groups = std::max((T + batch - 1) / batch, std::min<std::size_t>(T, 2));
+  const std::size_t per = (T + n_groups - 1) / n_groups;
+  std::vector<std::vector<Task*>> groups;
+  for (std::size_t first = 0; first < T; first += per) {
+    std::vector<Task*> g;
+    for (std::size_t i = first; i < std::min(T, first + per); ++i) g.push_back(&tasks[i]);
+    groups.push_back(std::move(g));
+  }
+  std::vector<ExecutorTask> jobs(groups.size());
+  for (std::size_t j = 0; j < groups.size(); ++j) {
+    const std::vector<Task*>& g = groups[j];
+    for (const Task* t : g) jobs[j].cost += static_cast<double>(t->budget);
+    jobs[j].run = [this, &g](TaskContext& context) {
+      RunGroup(g, context);
+      for (Task* t : g) {
+        if (t->error) std::rethrow_exception(t->error);
+      }
+    };
+    jobs[j].result = [&g](ByteCodec& c) {
+      for (Task* t : g) CodeAll(c, t->evals, t->computed, t->queries, t->nlopt_results);
+    };
+  }
+  RunSpec spec;
+  spec.threads = threads_;
+  spec.stop_on_cancel = false;  // Query polls the flag: the round ends as interrupted
+  spec.on_record = [this](const std::string& record) { return OnRecord(record); };
+  executor_->Run(jobs, spec);
+}
+
+void SearchRounds::RunTasks(std::vector<Task>& tasks) {
   // The executor (exec/task_executor.h) runs the tasks on this process's
   // threads or on the ranks of an MPI run, largest budgets first (LPT
   // scheduling, so that no thread is left with a long task at the end); each
@@ -266,7 +530,9 @@ void SearchRounds::RunRound(std::vector<Task>& tasks, const std::string& phase) 
   spec.stop_on_cancel = false;  // Query polls the flag: the round ends as interrupted
   spec.on_record = [this](const std::string& record) { return OnRecord(record); };
   executor_->Run(jobs, spec);
+}
 
+void SearchRounds::MergeRound(std::vector<Task>& tasks, const std::string& phase) {
   // Merge in task order: the archive does not depend on which thread ran what.
   for (Task& t : tasks) {
     queries_ += t.queries;
@@ -278,6 +544,9 @@ void SearchRounds::RunRound(std::vector<Task>& tasks, const std::string& phase) 
       // Evaluations another rank computed answer this rank's later queries.
       cache_->Insert(key, e.evaluation);
       if (t.computed[k] && computed_keys_.insert(key).second) ++simulations_;
+      // A replayed entry that a lockstep batch evaluated again holds the
+      // batch's value: the cache answers later rounds with it too.
+      if (e.replayed && !archive_.Contains(key)) cache_->Preload(key, e.evaluation);
       archive_.Add(std::move(key), std::move(e));
     }
     t.evals.clear();

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <exception>
 #include <map>
+#include <mutex>
 #include <set>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ class TaskContext;
 namespace cleggtune::tuning::internal {
 
 struct NloptProblem;
+class Lockstep;
 
 struct Task {
   enum class Kind { kEvaluate, kLocal, kGlobalThenLocal };
@@ -48,6 +50,10 @@ struct Task {
   std::vector<std::string> nlopt_results;
   std::exception_ptr error;
   TaskContext* context = nullptr;  // while the task runs (exec/task_executor.h)
+  // While the task runs in a lockstep group (RunRound): its queries go to
+  // the group, which evaluates them with the group's other tasks' at once.
+  Lockstep* lockstep = nullptr;
+  int slot = 0;  // the task's place in its group
 };
 
 class SearchRounds {
@@ -87,6 +93,13 @@ class SearchRounds {
   using Clock = std::chrono::steady_clock;
 
   bool Query(Task& task, const double* x, ArchiveEntry* out);
+  // The tasks of one lockstep group (RunRound), each on its own thread, their
+  // queries answered a generation at a time by EvaluateGeneration.
+  void RunGroup(const std::vector<Task*>& group, TaskContext& context);
+  void RunLockstepRound(std::vector<Task>& tasks, std::size_t batch);
+  void RunTasks(std::vector<Task>& tasks);  // one executor job per task
+  void MergeRound(std::vector<Task>& tasks, const std::string& phase);
+  void EvaluateGeneration(Lockstep& group, const std::vector<int>& asking, TaskContext& context);
   // Gives an NLopt call what is left of the study's time budget; false (and
   // the study marked as out of time) when nothing is left.
   bool SetTimeLimit(NloptProblem* p);
@@ -121,6 +134,10 @@ class SearchRounds {
   // many ranks computed one), and (root) those already passed to
   // on_new_evaluation.
   std::set<EvaluationCache::Key> computed_keys_;
+  // Lockstep rounds: the keys some group of this round evaluates, so that
+  // max_new_evaluations counts a key two groups evaluated once.
+  std::mutex round_mutex_;
+  std::set<EvaluationCache::Key> round_keys_;
   std::set<EvaluationCache::Key> recorded_keys_;
 };
 

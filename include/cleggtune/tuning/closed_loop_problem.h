@@ -77,6 +77,17 @@ class ClosedLoopProblem : public Problem {
   // grows with time) and, with limits.early_stop, ends at the first sample
   // where one is exceeded (RunStatus::kConstraint).
   Evaluation EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const override;
+  // The candidates on the one plant as one BatchedClosedLoop run (member i
+  // runs Controller(xs[i]); sim/batched_closed_loop.h): each equals its
+  // EvaluateWithin within the integrator's tolerance. A member that diverges
+  // or exceeds a `max` bound (with early_stop) stops alone.
+  std::vector<Evaluation> EvaluateBatchWithin(const std::vector<std::vector<double>>& xs,
+                                              const EvaluationLimits& limits) const override;
+  int BatchSize() const override { return batch_size_; }
+  // Candidates per lockstep batch (>= 1; 1: standalone runs, as before
+  // batching). kDefaultBatchSize by measurement (docs/tuning.md).
+  void set_batch_size(int size) { batch_size_ = size < 1 ? 1 : size; }
+  static constexpr int kDefaultBatchSize = 16;
 
   // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
   // stop_time from the sample count and Ts).
@@ -114,6 +125,7 @@ class ClosedLoopProblem : public Problem {
   std::vector<std::string> parameter_names_;
   long samples_ = 0;  // N of a complete run
   std::optional<DelayMarginCheck> delay_margin_;
+  int batch_size_ = kDefaultBatchSize;
 };
 
 }  // namespace cleggtune::tuning

@@ -77,6 +77,22 @@ class Problem {
     (void)limits;
     return Evaluate(x);
   }
+  // Several points under the same limits at once (a search round's
+  // candidates integrated in lockstep): element i is EvaluateWithin(xs[i],
+  // limits) up to the problem's numerical tolerance, and a deterministic
+  // function of the list (its contents and order), never of timing: the
+  // search fixes the lists (front_search.h). The default evaluates them one
+  // by one.
+  virtual std::vector<Evaluation> EvaluateBatchWithin(const std::vector<std::vector<double>>& xs,
+                                                      const EvaluationLimits& limits) const {
+    std::vector<Evaluation> out;
+    out.reserve(xs.size());
+    for (const std::vector<double>& x : xs) out.push_back(EvaluateWithin(x, limits));
+    return out;
+  }
+  // How many points the search hands EvaluateBatchWithin at most; 1: the
+  // search evaluates one point at a time, as EvaluateWithin.
+  virtual int BatchSize() const { return 1; }
 };
 
 // Records, sample by sample, when the `max` bounds of EvaluationLimits are

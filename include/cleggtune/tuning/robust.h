@@ -182,6 +182,12 @@ class RobustClosedLoopProblem : public ClosedLoopProblem {
 
   Evaluation Evaluate(const std::vector<double>& x) const override;
   Evaluation EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const override;
+  // One candidate per batched run (its S samples are the batch).
+  std::vector<Evaluation> EvaluateBatchWithin(const std::vector<std::vector<double>>& xs,
+                                              const EvaluationLimits& limits) const override {
+    return Problem::EvaluateBatchWithin(xs, limits);
+  }
+  int BatchSize() const override { return 1; }
 
   // The robust evaluation of a controller, and its per-sample runs.
   Evaluation EvaluateController(const ControllerConfig& controller, const EvaluationLimits& limits = {},
