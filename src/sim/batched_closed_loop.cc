@@ -68,6 +68,10 @@ struct Member {
   long k = 0;  // samples taken
   bool running = true;
   RunResult result;
+  // Stopped by stop_member_after_sample: its result as of then. The member
+  // runs on to the end, so that the batch's steps, and hence the other
+  // members, do not depend on whether it was stopped.
+  std::optional<RunResult> stopped;
 };
 
 }  // namespace
@@ -279,11 +283,19 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
         if (sample.output.damped) ++mb.damped_samples;
         if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
         ++mb.k;
-        if (options.stop_member_after_sample) {
+        if (options.stop_member_after_sample && !mb.stopped) {
           // Where the standalone run checks RunOptions::stop_after_sample.
           if (std::string why = options.stop_member_after_sample(m, mb.metrics.metrics()); !why.empty()) {
-            stop(m, RunStatus::kConstraint, why + " at t = " + std::to_string(t) + " s");
-            continue;
+            RunResult r = mb.result;
+            r.status = RunStatus::kConstraint;
+            r.message = why + " at t = " + std::to_string(t) + " s";
+            if (integrator) r.integrator = integrator->stats();
+            r.wall_ms = NowMs() - wall_start;
+            r.metrics = mb.metrics.metrics();
+            r.samples = mb.k;
+            r.stop_time = static_cast<double>(mb.k - 1) * Ts;
+            r.damped_samples = mb.damped_samples;
+            mb.stopped = std::move(r);
           }
         }
 
@@ -351,6 +363,10 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
 
   out.members.reserve(Su);
   for (Member& mb : members) {
+    if (mb.stopped) {
+      out.members.push_back(std::move(*mb.stopped));
+      continue;
+    }
     RunResult r = std::move(mb.result);
     r.metrics = mb.metrics.metrics();
     r.samples = mb.k;

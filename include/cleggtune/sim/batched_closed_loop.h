@@ -65,8 +65,11 @@ struct BatchRunOptions {
   // the divergence checks, where ClosedLoop::Run calls
   // RunOptions::stop_after_sample), with its running metrics: a non-empty
   // reason stops THAT member alone with RunStatus::kConstraint, as its
-  // standalone run with the same RunOptions::stop_after_sample would stop.
-  // Unset: never.
+  // standalone run with the same RunOptions::stop_after_sample would stop
+  // (its RunResult is the one of then). Its plant runs on to the end,
+  // unseen, so that the batch's steps and the other members are the same
+  // whether or not it was stopped (a search's archive must not depend on
+  // early_stop). Unset: never.
   std::function<std::string(int member, const Metrics& running)> stop_member_after_sample;
   // Polled once per sample: when set, the members still running stop with
   // RunStatus::kCancelled. The process-wide flag by default; null for
