@@ -52,10 +52,12 @@ SearchRounds::SearchRounds(const Problem& problem, const FrontSearchOptions& opt
   executor_ = options_.executor ? options_.executor : &ProcessExecutor();
   remaining_ = options_.max_evaluations;
   start_time_ = Clock::now();
+  if (options_.clock) budget_start_ = options_.clock();
 }
 
 double SearchRounds::SecondsLeft() const {
-  const double elapsed = std::chrono::duration<double>(Clock::now() - start_time_).count();
+  const double elapsed = options_.clock ? options_.clock() - budget_start_
+                                        : std::chrono::duration<double>(Clock::now() - start_time_).count();
   return options_.max_seconds - elapsed;
 }
 

@@ -113,6 +113,7 @@ class SearchRounds {
   std::map<std::string, long> nlopt_results_;
 
   Clock::time_point start_time_;
+  double budget_start_ = 0.0;  // options_.clock() at the start (with a clock)
   std::atomic<bool> time_up_{false};
   std::atomic<bool> interrupted_{false};
   std::atomic<long> new_evaluations_{0};

@@ -4,6 +4,7 @@
 #include "cleggtune/tuning/tuning_study.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <iomanip>
@@ -20,6 +21,7 @@
 #include "cleggtune/exec/task_executor.h"
 #include "cleggtune/tuning/closed_loop_problem.h"
 #include "cleggtune/tuning/robust.h"
+#include "cleggtune/tuning/study_time_left.h"
 #include "tuning/archive_codec.h"
 
 namespace cleggtune::tuning {
@@ -100,10 +102,18 @@ double RelativeSpread(const BatchRunResult& runs, const std::vector<std::string>
 // Ctrl-C in either step ends it with nominal_search.status kInterrupted
 // (the caller then drops the comparison and commits the interrupted set, as
 // for an interruption of the main search; --resume computes it again).
+//
+// Time budget: the search gets options.max_seconds; the sampling of its
+// front may run until `deadline` on the budget clock, or for `reserve` s if
+// the search's last round ran past it. A point not started by then is not
+// evaluated, and *sampling_cut says so (the caller drops the comparison: a
+// front with points missing would mislead).
 RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const RobustClosedLoopProblem& robust,
                                     const FrontSearchOptions& options, const ControllerTuning& c,
                                     const std::vector<std::string>& metric_names,
-                                    const std::function<void(const SearchProgress&)>& on_progress) {
+                                    const std::function<void(const SearchProgress&)>& on_progress,
+                                    const std::function<double()>& clock, double deadline, double reserve,
+                                    bool* sampling_cut) {
   RobustComparison out;
   FrontSearchOptions so = options;
   so.max_new_evaluations = -1;  // --stop-after counts the robust evaluations
@@ -127,11 +137,17 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
   // each point's evaluation comes back exactly (exec/task_executor.h).
   out.nominal_sampled.resize(out.nominal_front.size());
   std::vector<ExecutorTask> jobs(out.nominal_front.size());
+  std::atomic<bool> cut{false};
+  const double sampling_end = std::max(deadline, clock() + reserve);
   for (std::size_t k = 0; k < jobs.size(); ++k) {
     SampledPoint& point = out.nominal_sampled[k];
     jobs[k].cost = 1.0;
     jobs[k].run = [&, k](TaskContext&) {
       if (CancellationRequested()) return;  // the comparison is dropped (below)
+      if (clock() >= sampling_end) {
+        cut = true;  // the time budget is used up: dropped too
+        return;
+      }
       BatchRunResult runs;
       SampledPoint& p = out.nominal_sampled[k];
       p = Sampled(robust, out.nominal_front[k].controller, so.constraints, metric_names, &runs);
@@ -154,9 +170,17 @@ RobustComparison CompareWithNominal(const ClosedLoopProblem& nominal, const Robu
   // Every rank of a distributed study decides alike (the flag reaches the
   // ranks at different times): stopped if it was seen anywhere.
   bool stopped = CancellationRequested();
-  for (const std::string& f : executor.AllGather(std::string(1, stopped ? '1' : '0'))) stopped = stopped || f == "1";
+  bool timed_out = cut.load();
+  for (const std::string& f : executor.AllGather(std::string{stopped ? '1' : '0', timed_out ? '1' : '0'})) {
+    stopped = stopped || (f.size() == 2 && f[0] == '1');
+    timed_out = timed_out || (f.size() == 2 && f[1] == '1');
+  }
   if (stopped) {
     out.nominal_search.status = SearchStatus::kInterrupted;
+    return out;
+  }
+  if (timed_out) {
+    *sampling_cut = true;
     return out;
   }
   // Both fronts in the statistic's units, on the normalisation of their union.
@@ -202,6 +226,13 @@ std::string SamplesCannotMatterWarning(const std::string& controller, const Robu
          so.objectives[0] + " " + percent(r.largest_spread[0]) + ", " + so.objectives[1] + " " +
          percent(r.largest_spread[1]) + " of the nominal value): the robust front is the nominal front at " +
          std::to_string(samples) + " times the cost; widen robust.plant_uncertainty (scale) or tune without `robust:`";
+}
+
+// The seconds of a budget as written ("120", "0.5").
+std::string FormatSeconds(double s) {
+  std::ostringstream text;
+  text << s;
+  return text.str();
 }
 
 // The search options of the recipe with the command line's overrides.
@@ -373,13 +404,26 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
   res.resume_rejected = session.resume_rejected;
   res.ranks = (opt.executor ? *opt.executor : ProcessExecutor()).ranks();
 
+  // The clock of the time budget: budget.seconds bounds each controller's
+  // whole work (its search, its configured runs and, in a robust study,
+  // the nominal comparison search and the sampling of that front).
+  const std::function<double()> clock =
+      opt.clock ? opt.clock : std::function<double()>([] { return NowMs() / 1000.0; });
+  const bool compares = batch && t.recipe.robust->nominal_front;
+
   // The searches, one controller after the other (each in parallel).
   long new_left = opt.stop_after;
   for (std::size_t i = 0; i < problems.size(); ++i) {
     const ClosedLoopProblem& problem = *problems[i];
     const std::string name = problem.base().name;
     const double c0 = NowMs();
+    const double budget_start = clock();
+    const auto budget_left = [&] { return base.max_seconds - (clock() - budget_start); };
     FrontSearchOptions so = base;
+    so.clock = clock;
+    // A robust search that the time budget stops leaves a quarter of it to
+    // the nominal comparison (which otherwise gets whatever is left).
+    if (compares) so.max_seconds = base.max_seconds * kRobustSearchShare;
     so.initial_points = {problem.ScaledOf(problem.base())};
     so.max_new_evaluations = new_left;
     FrontSearchCallbacks callbacks;
@@ -391,6 +435,9 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     c.space = problem.space();
     EvaluationCache* cache = nullptr;
     if (const auto it = session.caches.find(name); it != session.caches.end()) cache = it->second.get();
+    // A line before the first round: the controller's start is visible (and
+    // timed by the estimate of the time left) as soon as it happens.
+    if (opt.on_progress) opt.on_progress(name, SearchProgress{"search", 0, so.max_evaluations, 0, 0});
     c.search = SearchFront(problem, so, cache, callbacks);
     if (new_left >= 0) new_left = std::max(0L, new_left - c.search.simulations);
     res.threads = c.search.threads;
@@ -416,16 +463,46 @@ TuningStudyResult RunTuning(const TuningStudy& t, const TuneOptions& opt, const 
     if (batch) {
       const auto& robust_problem = static_cast<const RobustClosedLoopProblem&>(problem);
       c.configured_sampled = Sampled(robust_problem, c.configured, base.constraints, res.metric_names);
-      if (t.recipe.robust->nominal_front && c.search.status != SearchStatus::kInterrupted) {
+      if (compares && c.search.status != SearchStatus::kInterrupted) {
         std::function<void(const SearchProgress&)> nominal_progress;
         if (opt.on_progress) nominal_progress = [&](const SearchProgress& p) { opt.on_progress(name, p); };
-        c.robust = CompareWithNominal(*nominal_problems[i], robust_problem, so, c, res.metric_names, nominal_progress);
-        if (c.robust->nominal_search.status == SearchStatus::kInterrupted) {
-          // As when the main search is interrupted: no comparison in the set.
-          c.robust.reset();
-          res.status = SearchStatus::kInterrupted;
-        } else if (c.robust->samples_cannot_matter) {
-          res.warnings.push_back(SamplesCannotMatterWarning(name, *c.robust, robust_problem.batch().size(), so));
+        // What is left of the budget, less the sampling of the nominal
+        // front: about as many robust evaluations as the robust front has
+        // points, at the cost per evaluation the robust search measured.
+        const double search_seconds = clock() - budget_start;
+        const double per_evaluation = search_seconds / static_cast<double>(std::max(1L, c.search.simulations));
+        const double reserve = per_evaluation * static_cast<double>(c.front.size());
+        FrontSearchOptions comparison = so;
+        comparison.max_seconds = budget_left() - reserve;
+        const std::string budget_text = "budget.seconds (" + FormatSeconds(base.max_seconds) + " s)";
+        if (!(comparison.max_seconds > 0)) {
+          res.warnings.push_back(name + ": no nominal comparison: the robust search used the time of " + budget_text +
+                                 " (raise it to compare with the nominal front)");
+          if (res.status == SearchStatus::kCompleted) res.status = SearchStatus::kTimeLimit;
+        } else {
+          bool sampling_cut = false;
+          c.robust = CompareWithNominal(*nominal_problems[i], robust_problem, comparison, c, res.metric_names,
+                                        nominal_progress, clock, budget_start + base.max_seconds, reserve,
+                                        &sampling_cut);
+          if (c.robust->nominal_search.status == SearchStatus::kInterrupted) {
+            // As when the main search is interrupted: no comparison in the set.
+            c.robust.reset();
+            res.status = SearchStatus::kInterrupted;
+          } else if (sampling_cut) {
+            c.robust.reset();
+            res.warnings.push_back(name + ": no nominal comparison: " + budget_text +
+                                   " ran out while the nominal front was run on the plant samples");
+            if (res.status == SearchStatus::kCompleted) res.status = SearchStatus::kTimeLimit;
+          } else {
+            if (c.robust->nominal_search.status == SearchStatus::kTimeLimit) {
+              res.warnings.push_back(name + ": the nominal comparison search was stopped by " + budget_text + " after " +
+                                     std::to_string(c.robust->nominal_search.queries) + " of " +
+                                     std::to_string(base.max_evaluations) + " evaluations");
+              if (res.status == SearchStatus::kCompleted) res.status = SearchStatus::kTimeLimit;
+            }
+            if (c.robust->samples_cannot_matter)
+              res.warnings.push_back(SamplesCannotMatterWarning(name, *c.robust, robust_problem.batch().size(), so));
+          }
         }
       }
     }

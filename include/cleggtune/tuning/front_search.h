@@ -133,6 +133,9 @@ struct FrontSearchOptions {
   int points = 15;              // subproblems of the first sweep (>= 2)
   long max_evaluations = 3000;  // objective queries, cache hits included (> 0)
   double max_seconds = 120.0;   // wall time (> 0)
+  // The clock max_seconds is measured on (seconds, any origin); null: the
+  // steady clock. A test drives the time budget with a fake clock.
+  std::function<double()> clock;
   int starts = 4;               // local searches per anchor / sweep subproblem (>= 1)
   std::uint64_t seed = 1;
   int threads = 0;              // 0: all cores

@@ -43,6 +43,11 @@ struct TuneOptions {
   int threads = -1;      // >= 0 overrides the recipe's `threads`
   long max_evaluations = -1;  // > 0 overrides the recipe's budget.evaluations
   double max_seconds = -1;    // > 0 overrides the recipe's budget.seconds
+  // The clock of the time budget (seconds, any origin); null: the steady
+  // clock. budget.seconds bounds each controller's whole work: its search,
+  // and in a robust study the nominal comparison search and the sampling of
+  // that front too (a test drives it with a fake clock).
+  std::function<double()> clock;
   // Stop as interrupted after this many new evaluations in this session
   // (all controllers together; -1: no limit), or when *stop becomes true.
   long stop_after = -1;
