@@ -9,6 +9,7 @@
 
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/tuning/recipe.h"
+#include "cleggtune/tuning/study_time_left.h"
 #include "cleggtune/report/tuning_report.h"
 #include "cleggtune/app/tune_workflow.h"
 #include "cleggtune/common/progress.h"
@@ -53,56 +54,51 @@ int RunTune(const TuneArgs& args) {
   // Ctrl-C (main's handler sets the flag) ends the study cleanly: what was
   // evaluated is kept, and --resume continues from it.
   options.stop = &CancellationFlag();
-  // Progress in evaluations over the whole study (every controller has the
-  // same budget); the time left is also bounded by the per-controller time
-  // budget.
-  const std::size_t controllers = study.tune.empty() ? study.study.controllers.size() : study.tune.size();
-  const double seconds_budget = args.seconds > 0 ? args.seconds : study.recipe.seconds;
+  // Progress per controller and step; the time left of the whole study
+  // (tuning/study_time_left.h: the controllers still to come, a robust
+  // study's nominal comparison and its sampling, the surrogate's growing
+  // model time, budget.seconds per controller).
+  const int controllers = static_cast<int>(study.tune.empty() ? study.study.controllers.size() : study.tune.size());
+  StudyShape shape;
+  shape.controllers = controllers;
+  shape.evaluations = args.evaluations > 0 ? args.evaluations : study.recipe.evaluations;
+  shape.seconds = args.seconds > 0 ? args.seconds : study.recipe.seconds;
+  shape.samples = study.recipe.robust ? study.recipe.robust->Members() : 0;
+  shape.comparison = study.recipe.robust && study.recipe.robust->nominal_front;
   cli::ProgressPrinter printer;
-  ProgressMeter evaluations("evaluations", 0, 0.0);
-  std::string current;
-  std::size_t index = 0;
-  double offset = 0.0, last_queries = 0.0, controller_start = 0.0;
-  std::string last_phase;
+  StudyTimeLeft time_left(shape, printer.Now());
+  ProgressMeter evaluations("evaluations", 0, 0.0);  // the rate of the current search
+  std::string current, last_phase;
+  int index = -1;
   options.on_progress = [&](const std::string& controller, const SearchProgress& p) {
     const double t = printer.Now();
-    // A robust study's nominal comparison (after its controller's search):
-    // its own evaluations, outside the study's budget and time estimate.
-    if (p.phase.rfind("nominal comparison", 0) == 0) {
-      std::ostringstream line;
-      line << controller << " (" << index + 1 << "/" << std::max(controllers, index + 1) << "): " << p.phase;
-      if (p.budget > 0) line << ", " << p.queries << "/" << p.budget << " evaluations";
-      line << ", front " << p.front_size << " points";
-      if (p.phase != last_phase) printer.Flush();
-      printer.Print(line.str(), p.phase != last_phase);  // each step's first line is always shown
-      last_phase = p.phase;
-      return;
-    }
-    last_phase = p.phase;
     const bool first_of_controller = controller != current;
     if (first_of_controller) {
       printer.Flush();  // the previous controller's last state
-      if (!current.empty()) ++index;
-      offset += last_queries;  // the finished controller's evaluations
+      ++index;
       current = controller;
-      controller_start = t;
     }
-    last_queries = static_cast<double>(p.queries);
-    const std::size_t after = controllers > index + 1 ? controllers - index - 1 : 0;
-    evaluations.SetTotal(offset + static_cast<double>(p.budget) * static_cast<double>(after + 1));
-    evaluations.Update(t, offset + last_queries);
+    const bool comparison = p.phase.rfind("nominal comparison", 0) == 0;
+    const bool sampling = comparison && p.budget == 0;
+    const StudyStep step = sampling ? StudyStep::kSampling : comparison ? StudyStep::kComparison : StudyStep::kSearch;
+    time_left.Update(t, index, step, p.queries, p.front_size);
+    const bool new_step = first_of_controller || (comparison && p.phase != last_phase);
+    if (p.queries == 0 && !sampling) evaluations = ProgressMeter("evaluations", static_cast<double>(p.budget), t);
+    else evaluations.Update(t, static_cast<double>(p.queries));
     std::ostringstream line;
-    line << controller << " (" << index + 1 << "/" << std::max(controllers, index + 1) << "): " << p.phase << ", "
-         << p.queries << "/" << p.budget << " evaluations (" << p.simulations << " simulated), front "
-         << p.front_size << " points";
-    if (const auto rate = evaluations.Rate()) line << ", " << FormatRate(*rate, "evaluations");
-    std::optional<double> left = evaluations.SecondsLeft();
-    if (left && seconds_budget > 0) {
-      const double cap = std::max(0.0, seconds_budget - (t - controller_start)) + seconds_budget * after;
-      left = std::min(*left, cap);
+    line << controller << " (" << index + 1 << "/" << std::max(controllers, index + 1) << "): " << p.phase;
+    if (p.budget > 0) {
+      line << ", " << p.queries << "/" << p.budget << " evaluations";
+      if (!comparison) line << " (" << p.simulations << " simulated)";
     }
-    if (left) line << ", " << FormatDuration(*left) << " left";
-    printer.Print(line.str(), first_of_controller);
+    line << ", front " << p.front_size << " points";
+    if (!sampling) {
+      if (const auto rate = evaluations.Rate()) line << ", " << FormatRate(*rate, "evaluations");
+    }
+    if (const std::optional<double> left = time_left.SecondsLeft()) line << ", " << FormatDuration(*left) << " left";
+    if (comparison && p.phase != last_phase) printer.Flush();
+    printer.Print(line.str(), new_step);  // each step's first line is always shown
+    last_phase = p.phase;
   };
 
   cli::NoteOverwrite(args.overwrite, args.out.empty() ? "results/" + study.study.scenario.name : args.out, "tune");

@@ -1,0 +1,251 @@
+#include "cleggtune/tuning/study_time_left.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cleggtune::tuning {
+
+StudyTimeLeft::StudyTimeLeft(const StudyShape& shape, double start_time)
+    : shape_(shape), start_(start_time), now_(start_time) {}
+
+void StudyTimeLeft::Close(Controller& c, double t) {
+  switch (c.step) {
+    case StudyStep::kSearch:
+      c.search_seconds = t - c.search.start;
+      break;
+    case StudyStep::kComparison:
+      c.comparison_seconds = t - c.comparison.start;
+      break;
+    case StudyStep::kSampling:
+      c.sampling_seconds = t - c.sampling_start;
+      break;
+  }
+}
+
+void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, std::size_t front_size) {
+  if (t < now_) return;
+  now_ = t;
+  if (index != index_) {
+    if (current_) {
+      Close(*current_, t);
+      done_.push_back(*current_);
+    }
+    current_.emplace();
+    // The first controller starts with the study; a later one when the
+    // previous one's last step ended (its first line comes at its start).
+    current_->start = done_.empty() ? start_ : t;
+    current_->search.start = current_->start;
+    current_->search.points.push_back({0.0, 0.0});
+    index_ = index;
+  }
+  Controller& c = *current_;
+  if (step != c.step && static_cast<int>(step) > static_cast<int>(c.step)) {
+    Close(c, t);
+    // A step skipped (no comparison line before the sampling) took no time.
+    if (c.step == StudyStep::kSearch && step == StudyStep::kSampling) c.comparison_seconds = 0.0;
+    c.step = step;
+    if (step == StudyStep::kComparison) {
+      c.comparison.start = t;
+      c.comparison.points.push_back({0.0, 0.0});
+    } else {
+      c.sampling_start = t;
+    }
+  }
+  if (c.step == StudyStep::kSearch) {
+    c.search.points.push_back({t - c.search.start, static_cast<double>(queries)});
+    c.front_size = front_size;
+  } else if (c.step == StudyStep::kComparison) {
+    c.comparison.points.push_back({t - c.comparison.start, static_cast<double>(queries)});
+  } else if (front_size > 0) {
+    c.front_size = front_size;  // the nominal front to be sampled
+  }
+}
+
+std::optional<StudyTimeLeft::Fit> StudyTimeLeft::FitOf(const Trace& trace) const {
+  if (trace.points.empty()) return std::nullopt;
+  const auto [tn, qn] = trace.points.back();
+  if (!(qn > 0) || !(tn > 0)) return std::nullopt;
+  // The first round (the design: many evaluations at once, none of the
+  // model's) is the base: the growth is fitted to what came after it.
+  std::pair<double, double> base{0.0, 0.0};
+  for (const auto& p : trace.points) {
+    if (p.second > 0) {
+      base = p;
+      break;
+    }
+  }
+  const auto [t1, q1] = base;
+  if (!(qn > q1)) return Fit{0.0, 0.0, tn / qn, 0.0};
+  Fit flat{t1, q1, (tn - t1) / (qn - q1), 0.0};
+  // The half point after the base; a span of a tenth of the budget at
+  // least, or the growth is noise.
+  std::pair<double, double> half{t1, q1};
+  for (const auto& p : trace.points)
+    if (p.second > q1 && p.second <= (q1 + qn) / 2) half = p;
+  const auto [th, qh] = half;
+  if (qh - q1 < static_cast<double>(shape_.evaluations) / 10) return flat;
+  // a (q - q1) + b (q^2 - q1^2) = t - t1 at the half point and the last.
+  const double x1 = qh - q1, y1 = qh * qh - q1 * q1, z1 = th - t1;
+  const double x2 = qn - q1, y2 = qn * qn - q1 * q1, z2 = tn - t1;
+  const double det = x1 * y2 - x2 * y1;
+  if (!(det > 0)) return flat;
+  const double a = (z1 * y2 - z2 * y1) / det;
+  const double b = (x1 * z2 - x2 * z1) / det;
+  if (!(b > 0)) return flat;  // no growth measured
+  if (a < 0) return Fit{t1, q1, 0.0, z2 / y2};
+  return Fit{t1, q1, a, b};
+}
+
+namespace {
+
+double SearchCap(const StudyShape& s) {
+  if (!(s.seconds > 0)) return 1e300;
+  return s.comparison ? s.seconds * kRobustSearchShare : s.seconds;
+}
+
+// The time `trace` took to reach q queries (linear between its points);
+// nullopt beyond its last point.
+std::optional<double> TimeAt(const std::vector<std::pair<double, double>>& points, double q) {
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const auto [t0, q0] = points[k - 1];
+    const auto [t1, q1] = points[k];
+    if (q <= q1) return q1 > q0 ? t0 + (t1 - t0) * (q - q0) / (q1 - q0) : t1;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<double> StudyTimeLeft::StepLeft(const Trace& trace, const Trace* previous,
+                                              std::optional<double> previous_seconds,
+                                              std::optional<double> predicted) const {
+  const double e = static_cast<double>(shape_.evaluations);
+  const double at = trace.points.empty() ? 0.0 : trace.points.back().second;
+  const double elapsed = now_ - trace.start;
+  // The same step of the previous controller, at this one's pace: its time
+  // profile (cheap design rounds, dearer refinements) scaled by how much
+  // slower or faster this one has been so far.
+  if (previous && previous_seconds) {
+    if (!(at > 0)) return std::max(0.0, *previous_seconds - elapsed);
+    const std::optional<double> then = TimeAt(previous->points, at);
+    if (then && *then > 0 && elapsed > 0) return std::max(0.0, (*previous_seconds - *then) * elapsed / *then);
+  }
+  // This step's own history once it has a quarter of its evaluations (its
+  // first rounds say little of the growth to come); before that what the
+  // earlier steps predict, less the time it has run.
+  const std::optional<Fit> f = FitOf(trace);
+  if (f && (!predicted || at >= e / 4)) return std::max(0.0, f->At(e) - f->At(at));
+  if (!predicted) return std::nullopt;
+  return std::max(0.0, *predicted - elapsed);
+}
+
+double StudyTimeLeft::NominalShare() const { return std::min(1.0, 4.0 / std::max(1, shape_.samples)); }
+
+std::size_t StudyTimeLeft::NominalFrontSize() const {
+  if (!current_) return 0;
+  const Controller& c = *current_;
+  if (c.step == StudyStep::kSampling) return c.front_size;
+  if (!done_.empty() && done_.back().front_size > 0) return done_.back().front_size;
+  // As many as the robust front has: its final size once the search is
+  // done, else the front so far grown in proportion to the evaluations.
+  if (c.step == StudyStep::kComparison) return c.front_size;
+  const double at = c.search.points.empty() ? 0.0 : c.search.points.back().second;
+  if (!(at > 0)) return c.front_size;
+  const double e = static_cast<double>(shape_.evaluations);
+  return static_cast<std::size_t>(std::min(e, std::round(static_cast<double>(c.front_size) * e / at)));
+}
+
+std::optional<double> StudyTimeLeft::SearchTotal() const {
+  if (!done_.empty() && done_.back().search_seconds) return *done_.back().search_seconds;
+  if (!current_) return std::nullopt;
+  const std::optional<Fit> f = FitOf(current_->search);
+  if (!f) return std::nullopt;
+  return std::min(f->At(static_cast<double>(shape_.evaluations)), SearchCap(shape_));
+}
+
+std::optional<double> StudyTimeLeft::ComparisonTotal() const {
+  for (auto it = done_.rbegin(); it != done_.rend(); ++it)
+    if (it->comparison_seconds) return *it->comparison_seconds;
+  if (!current_) return std::nullopt;
+  const double e = static_cast<double>(shape_.evaluations);
+  if (current_->step == StudyStep::kComparison && current_->comparison.points.back().second >= e / 4) {
+    if (const std::optional<Fit> f = FitOf(current_->comparison)) return f->At(e);
+  }
+  // From the search: a nominal run per evaluation, the same model time.
+  std::optional<Fit> f = FitOf(current_->search);
+  if (!f && !done_.empty()) f = FitOf(done_.back().search);
+  if (!f) return std::nullopt;
+  return f->a * NominalShare() * e + f->b * e * e;
+}
+
+std::optional<double> StudyTimeLeft::SamplingTotal(std::size_t front_size) const {
+  const double points = static_cast<double>(front_size);
+  for (auto it = done_.rbegin(); it != done_.rend(); ++it)
+    if (it->sampling_seconds && it->front_size > 0)
+      return *it->sampling_seconds / static_cast<double>(it->front_size) * points;
+  std::optional<Fit> f;
+  if (current_) f = FitOf(current_->search);
+  if (!f && !done_.empty()) f = FitOf(done_.back().search);
+  if (!f) return std::nullopt;
+  // A robust evaluation per point: the search's cost per evaluation
+  // without its model time.
+  return f->a * points;
+}
+
+std::optional<double> StudyTimeLeft::SecondsLeft() const {
+  if (!current_) return std::nullopt;
+  const Controller& c = *current_;
+  const double budget = shape_.seconds > 0 ? shape_.seconds : 1e300;
+  const std::size_t nominal_front = NominalFrontSize();
+  const Controller* previous = done_.empty() ? nullptr : &done_.back();
+  // What is left of this controller.
+  double left = 0.0;
+  if (c.step == StudyStep::kSearch) {
+    const std::optional<double> search_left =
+        StepLeft(c.search, previous ? &previous->search : nullptr,
+                 previous ? previous->search_seconds : std::nullopt, std::nullopt);
+    if (!search_left) return std::nullopt;
+    const double cap = std::max(0.0, SearchCap(shape_) - (now_ - c.search.start));
+    left = std::min(*search_left, cap);
+    if (shape_.comparison) {
+      const std::optional<double> comparison = ComparisonTotal();
+      const std::optional<double> sampling = SamplingTotal(nominal_front);
+      if (!comparison || !sampling) return std::nullopt;
+      left += *comparison + *sampling;
+    }
+  } else if (c.step == StudyStep::kComparison) {
+    std::optional<double> predicted;
+    if (const std::optional<Fit> f = FitOf(c.search)) {
+      const double e = static_cast<double>(shape_.evaluations);
+      predicted = f->a * NominalShare() * e + f->b * e * e;
+    }
+    const std::optional<double> comparison_left =
+        StepLeft(c.comparison, previous ? &previous->comparison : nullptr,
+                 previous ? previous->comparison_seconds : std::nullopt, predicted);
+    const std::optional<double> sampling = SamplingTotal(nominal_front);
+    if (!comparison_left || !sampling) return std::nullopt;
+    left = *comparison_left + *sampling;
+  } else {
+    const std::optional<double> sampling = SamplingTotal(nominal_front);
+    if (!sampling) return std::nullopt;
+    left = std::max(0.0, *sampling - (now_ - c.sampling_start));
+  }
+  left = std::min(left, std::max(0.0, budget - (now_ - c.start)));
+  // The controllers not started yet.
+  const int after = std::max(0, shape_.controllers - index_ - 1);
+  if (after > 0) {
+    const std::optional<double> search = SearchTotal();
+    if (!search) return std::nullopt;
+    double each = std::min(*search, SearchCap(shape_));
+    if (shape_.comparison) {
+      const std::optional<double> comparison = ComparisonTotal();
+      const std::optional<double> sampling = SamplingTotal(nominal_front);
+      if (!comparison || !sampling) return std::nullopt;
+      each += *comparison + *sampling;
+    }
+    left += after * std::min(each, budget);
+  }
+  return left;
+}
+
+}  // namespace cleggtune::tuning

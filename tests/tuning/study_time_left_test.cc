@@ -1,0 +1,188 @@
+// The time left of a tuning study (tuning/study_time_left.h) on synthetic
+// progress with known answers: a fake clock (the times are computed from a
+// cost model), never wall time.
+#include "cleggtune/tuning/study_time_left.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace cleggtune::tuning {
+namespace {
+
+struct Line {
+  double t;
+  int index;
+  StudyStep step;
+  long queries;
+  std::size_t front;
+};
+
+// A study whose searches cost T(q) = a q + b q^2 (the comparison search
+// a 4/S q + b q^2) and whose sampling costs a per front point, reported as
+// `tune` reports it: a line at each step's start, one every `every`
+// evaluations, the robust front growing in proportion to the evaluations
+// up to `front` points. Returns the lines; *end is when the study ends.
+std::vector<Line> Synthetic(const StudyShape& s, double a, double b, std::size_t front, long every, double* end) {
+  std::vector<Line> lines;
+  double t = 0.0;
+  const auto search = [&](int i, StudyStep step, double cost) {
+    const double t0 = t;
+    lines.push_back({t0, i, step, 0, 0});
+    for (long q = every; q <= s.evaluations; q += every) {
+      t = t0 + cost * q + b * std::pow(static_cast<double>(q), 2);
+      lines.push_back({t, i, step, q, front * static_cast<std::size_t>(q) / static_cast<std::size_t>(s.evaluations)});
+    }
+  };
+  for (int i = 0; i < s.controllers; ++i) {
+    search(i, StudyStep::kSearch, a);
+    if (s.comparison) {
+      search(i, StudyStep::kComparison, a * 4.0 / s.samples);
+      lines.push_back({t, i, StudyStep::kSampling, 0, front});
+      t += a * static_cast<double>(front);
+    }
+  }
+  *end = t;
+  return lines;
+}
+
+TEST(StudyTimeLeft, UnknownUntilTheFirstSearchHasAMeasuredCost) {
+  StudyShape s;
+  s.controllers = 2;
+  s.evaluations = 100;
+  StudyTimeLeft left(s, 0.0);
+  EXPECT_FALSE(left.SecondsLeft().has_value());
+  left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
+  EXPECT_FALSE(left.SecondsLeft().has_value());
+  left.Update(2.0, 0, StudyStep::kSearch, 20, 3);
+  ASSERT_TRUE(left.SecondsLeft().has_value());
+  // Classic-like history (no half point): 0.1 s an evaluation, 80 + 100 left.
+  EXPECT_NEAR(*left.SecondsLeft(), 18.0, 1e-9);
+}
+
+TEST(StudyTimeLeft, ARobustSurrogateStudyIsPredictedExactlyFromItsFirstRounds) {
+  // Two controllers, 100 evaluations, 16 plant samples, the comparison:
+  // search 0.1 * 100 + 1e-4 * 100^2 = 11 s, comparison 2.5 + 1 = 3.5 s,
+  // sampling 10 points x 0.1 s: 15.5 s a controller, 31 s in all.
+  StudyShape s;
+  s.controllers = 2;
+  s.evaluations = 100;
+  s.samples = 16;
+  s.comparison = true;
+  double end = 0.0;
+  const std::vector<Line> lines = Synthetic(s, 0.1, 1e-4, 10, 10, &end);
+  ASSERT_NEAR(end, 31.0, 1e-9);
+  StudyTimeLeft left(s, 0.0);
+  int checked = 0;
+  for (const Line& l : lines) {
+    left.Update(l.t, l.index, l.step, l.queries, l.front);
+    // Once the growth can be fitted (a half point a tenth of the budget
+    // after the first round) every estimate is the truth.
+    if (l.index == 0 && l.step == StudyStep::kSearch && l.queries < 30) continue;
+    ASSERT_TRUE(left.SecondsLeft().has_value()) << "t " << l.t;
+    EXPECT_NEAR(*left.SecondsLeft(), end - l.t, 1e-6) << "t " << l.t << " controller " << l.index << " step "
+                                                      << static_cast<int>(l.step) << " q " << l.queries;
+    ++checked;
+  }
+  EXPECT_GT(checked, 40);
+  // Before that, the rate after the first round: 0.1 + 1e-4 x 30 s an
+  // evaluation at q = 20, so a little short.
+  StudyTimeLeft early(s, 0.0);
+  for (std::size_t k = 0; k < 3; ++k) early.Update(lines[k].t, 0, StudyStep::kSearch, lines[k].queries, lines[k].front);
+  ASSERT_EQ(lines[2].queries, 20);
+  EXPECT_LT(*early.SecondsLeft(), end - lines[2].t);
+  EXPECT_GT(*early.SecondsLeft(), 0.85 * (end - lines[2].t));
+}
+
+TEST(StudyTimeLeft, TheModelTimeGrowthIsWhatAFlatRateMisses) {
+  // The same study at its tenth (search of the first controller at q = 30,
+  // 3.09 s): a flat rate (0.103 s an evaluation, the old estimate's model)
+  // would say 2 x 100 x 0.103 - 3.09 = 17.5 s for the searches alone; the
+  // truth is 27.91 s, and the estimate says so.
+  StudyShape s;
+  s.controllers = 2;
+  s.evaluations = 100;
+  s.samples = 16;
+  s.comparison = true;
+  StudyTimeLeft left(s, 0.0);
+  left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
+  left.Update(0.1 * 10 + 1e-4 * 100, 0, StudyStep::kSearch, 10, 1);
+  left.Update(0.1 * 20 + 1e-4 * 400, 0, StudyStep::kSearch, 20, 2);
+  const double t = 0.1 * 30 + 1e-4 * 900;
+  left.Update(t, 0, StudyStep::kSearch, 30, 3);  // a front heading for 10 points
+  ASSERT_TRUE(left.SecondsLeft().has_value());
+  EXPECT_NEAR(*left.SecondsLeft(), 31.0 - t, 1e-9);
+}
+
+TEST(StudyTimeLeft, AClassicNominalStudyOfThreeControllers) {
+  StudyShape s;
+  s.controllers = 3;
+  s.evaluations = 200;
+  double end = 0.0;
+  const std::vector<Line> lines = Synthetic(s, 0.05, 0.0, 12, 25, &end);
+  ASSERT_NEAR(end, 30.0, 1e-9);
+  StudyTimeLeft left(s, 0.0);
+  for (const Line& l : lines) {
+    left.Update(l.t, l.index, l.step, l.queries, l.front);
+    if (l.index == 0 && l.queries == 0) continue;
+    ASSERT_TRUE(left.SecondsLeft().has_value());
+    EXPECT_NEAR(*left.SecondsLeft(), end - l.t, 1e-9) << l.t;
+  }
+}
+
+TEST(StudyTimeLeft, BudgetSecondsCapsEachControllersWholeWork) {
+  // budget.seconds 8: the robust search may use 6 s (kRobustSearchShare),
+  // the comparison and the sampling what is left of the 8.
+  StudyShape s;
+  s.controllers = 2;
+  s.evaluations = 100;
+  s.seconds = 8.0;
+  s.samples = 16;
+  s.comparison = true;
+  StudyTimeLeft left(s, 0.0);
+  left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
+  left.Update(0.1 * 10 + 1e-4 * 100, 0, StudyStep::kSearch, 10, 1);
+  left.Update(0.1 * 20 + 1e-4 * 400, 0, StudyStep::kSearch, 20, 2);
+  const double t = 0.1 * 30 + 1e-4 * 900;  // 3.09 s
+  left.Update(t, 0, StudyStep::kSearch, 30, 3);
+  ASSERT_TRUE(left.SecondsLeft().has_value());
+  // This controller: min(search 7.91, 6 - t) + comparison 3.5 + sampling
+  // 1 = 7.41, capped at 8 - t = 4.91; the next: min(6 + 4.5, 8) = 8.
+  EXPECT_NEAR(*left.SecondsLeft(), (8.0 - t) + 8.0, 1e-9);
+  // Without the comparison the search may use all of the 8 s.
+  s.comparison = false;
+  StudyTimeLeft nominal(s, 0.0);
+  nominal.Update(0.0, 0, StudyStep::kSearch, 0, 0);
+  nominal.Update(0.1 * 10 + 1e-4 * 100, 0, StudyStep::kSearch, 10, 1);
+  nominal.Update(0.1 * 20 + 1e-4 * 400, 0, StudyStep::kSearch, 20, 2);
+  nominal.Update(t, 0, StudyStep::kSearch, 30, 3);
+  EXPECT_NEAR(*nominal.SecondsLeft(), (8.0 - t) + 8.0, 1e-9);
+}
+
+TEST(StudyTimeLeft, TheLaterControllersCostWhatTheMeasuredOnesDid) {
+  // The first controller's steps took 5, 1 and 0.5 s (measured, whatever
+  // the model said); the second is at its start: 6.5 s left.
+  StudyShape s;
+  s.controllers = 2;
+  s.evaluations = 100;
+  s.samples = 16;
+  s.comparison = true;
+  StudyTimeLeft left(s, 0.0);
+  left.Update(0.0, 0, StudyStep::kSearch, 0, 10);
+  left.Update(2.0, 0, StudyStep::kSearch, 50, 10);
+  left.Update(5.0, 0, StudyStep::kComparison, 0, 10);
+  left.Update(5.5, 0, StudyStep::kComparison, 50, 10);
+  left.Update(6.0, 0, StudyStep::kSampling, 0, 10);
+  left.Update(6.5, 1, StudyStep::kSearch, 0, 10);
+  ASSERT_TRUE(left.SecondsLeft().has_value());
+  EXPECT_NEAR(*left.SecondsLeft(), 6.5, 1e-9);
+  // 20 evaluations in 1 s, where the first one took 0.8 s (its profile:
+  // 50 in 2 s, done after 5): (5 - 0.8) x 1 / 0.8 = 5.25 s of search left,
+  // then the comparison and the sampling as measured.
+  left.Update(7.5, 1, StudyStep::kSearch, 20, 10);
+  EXPECT_NEAR(*left.SecondsLeft(), 5.25 + 1.0 + 0.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace cleggtune::tuning
