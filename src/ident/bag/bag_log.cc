@@ -5,6 +5,7 @@
 #include "cleggtune/common/config_error.h"
 #include "cleggtune/common/printable.h"
 #include "cleggtune/ident/bag.h"
+#include "ident/bag/ros2_message.h"
 
 namespace cleggtune {
 namespace {
@@ -28,6 +29,39 @@ std::vector<std::size_t> SortedUnique(const std::vector<std::int64_t>& stamps, s
     }
   }
   return kept;
+}
+
+bool OneOf(const std::string& type, const std::vector<std::pair<std::string, std::vector<std::string>>>& defaults) {
+  const std::string t = bag::NormaliseTypeName(type);
+  return std::any_of(defaults.begin(), defaults.end(),
+                     [&](const auto& d) { return bag::NormaliseTypeName(d.first) == t; });
+}
+
+// Reading the two topics failed (`error`): when the command topic has a type
+// only odometry has and the odometry topic a command's type, the cause is
+// almost surely that the two were given the other way round; say so (the
+// reader's own message, e.g. "has no default fields", names the symptom).
+void ThrowIfSwapped(const std::string& path, const BagSeriesRequest& command, const BagSeriesRequest& odometry,
+                    const std::string& key) {
+  BagInfo info;
+  try {
+    info = ReadBagInfo(path, key);
+  } catch (const ConfigError&) {
+    return;  // the original error stands
+  }
+  const auto type_of = [&](const std::string& topic) -> std::string {
+    for (const BagTopic& t : info.topics)
+      if (t.name == topic) return t.type;
+    return "";
+  };
+  const std::string c = type_of(command.topic), o = type_of(odometry.topic);
+  if (c.empty() || o.empty()) return;
+  if (OneOf(c, command.defaults) || !OneOf(c, odometry.defaults) || !OneOf(o, command.defaults)) return;
+  throw ConfigError(path, 0, key + ".topics",
+                    "command and odometry topics swapped? topics.command " + Printable(command.topic) + " is a " +
+                        Printable(c) + " (a measurement type) and topics.odometry " + Printable(odometry.topic) +
+                        " is a " + Printable(o) + " (a command type); give topics: {command: " +
+                        Printable(odometry.topic) + ", odometry: " + Printable(command.topic) + "}");
 }
 
 }  // namespace
@@ -58,7 +92,13 @@ PlatformLog ReadBagLog(const std::string& path, const BagLogOptions& options, co
     progress = [&](const BagReadProgress& p) { options.progress({p.bytes_done, p.bytes_total, p.messages}); };
   }
   BagInfo info;
-  const std::vector<BagSeries> series = ReadBagSeries(path, {command, odometry}, key, progress, &info);
+  std::vector<BagSeries> series;
+  try {
+    series = ReadBagSeries(path, {command, odometry}, key, progress, &info);
+  } catch (const ConfigError&) {
+    ThrowIfSwapped(path, command, odometry, key);
+    throw;
+  }
   const BagSeries& c = series[0];
   const BagSeries& o = series[1];
   // A publisher that does not fill header.stamp gives every message the same
