@@ -175,6 +175,10 @@ struct LogKeys {
     a->Visit("window", &s.window,
              Key().Unit("s").OmitDefault().Doc("[t0, t1] in s from the first command: only this part of the log is used"));
     if (s.window) {
+      if constexpr (kReads<Archive>) {
+        s.window_file = a->At("window").file();
+        s.window_line = a->At("window").line();
+      }
       CheckRange(a, "window[0]", (*s.window)[0], Range::NonNegative());
       Rule(a, "window[1]", [&]() -> std::string {
         return (*s.window)[1] > (*s.window)[0] ? "" : "the window's end must be greater than its start";

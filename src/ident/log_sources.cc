@@ -4,9 +4,12 @@
 // progress lines use, and its reader.
 #include "cleggtune/ident/log_source.h"
 
+#include <iomanip>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "cleggtune/common/config_error.h"
 #include "cleggtune/ident/bag.h"
 #include "cleggtune/ident/platform_log.h"
 
@@ -84,8 +87,35 @@ const LogSourceType& RecogniseLogSource(const std::string& path) {
 
 const LogSourceType& DefaultLogSource() { return LogSourceTypes().back(); }
 
+namespace {
+
+std::string Seconds(double s) {
+  std::ostringstream text;
+  text << std::setprecision(6) << s;
+  return text.str();
+}
+
+}  // namespace
+
+// A window is the part of the log the user says the experiment is: one that
+// reaches past the log's end (by more than one measurement interval) was
+// written for another log or another unit, and a fit of what is left is not
+// what was asked. An error, not a clip: the fix (the right log, or the
+// window the log has) is the user's to choose.
 PlatformLog ReadLogSource(const LogSource& source, const LogProgressCallback& progress) {
-  return source.type->read(source, progress);
+  PlatformLog log = source.type->read(source, progress);
+  if (source.window) {
+    const auto [t0, t1] = *source.window;
+    const auto [first, last] = log.time.span;
+    if (t1 > last + log.time.median_interval) {
+      throw ConfigError(source.window_file, source.window_line, source.key + ".window",
+                        "window [" + Seconds(t0) + ", " + Seconds(t1) + "] s reaches past the end of the log " +
+                            source.path + ": its measurements span [" + Seconds(first) + ", " + Seconds(last) +
+                            "] s from the first command; give a window inside that span (or leave `window` out "
+                            "to use the whole log)");
+    }
+  }
+  return log;
 }
 
 }  // namespace cleggtune

@@ -132,6 +132,7 @@ void FinishLogTimes(PlatformLog* log, double raw_base, TimeUnit unit,
   if (const std::size_t before = keep_measurements(0.0, std::numeric_limits<double>::infinity())) {
     log->notes.push_back(std::to_string(before) + " measurement(s) before the first command dropped");
   }
+  if (!log->t.empty()) tb.span = {log->t.front(), log->t.back()};
   if (window) {
     const double t0 = (*window)[0], t1 = (*window)[1];
     const std::size_t dropped = keep_measurements(t0, t1);
@@ -150,7 +151,11 @@ void FinishLogTimes(PlatformLog* log, double raw_base, TimeUnit unit,
   if (log->t.size() < (window || have_steps ? 2u : 1u)) {
     throw ConfigError(log->source, header_line, key + (window ? ".window" : ""),
                       "only " + std::to_string(log->t.size()) +
-                          " measurement(s) at or after the first command" + (window ? " inside the window" : "") +
+                          " measurement(s) at or after the first command" +
+                          (window ? " inside the window [" + Fmt((*window)[0]) + ", " + Fmt((*window)[1]) +
+                                        "] s (the log's measurements span [" + Fmt(tb.span[0]) + ", " +
+                                        Fmt(tb.span[1]) + "] s from the first command)"
+                                  : "") +
                           "; at least 2 are needed");
   }
 }

@@ -69,6 +69,10 @@ struct LogSource {
   LogOptions options = DefaultLogSource().defaults;
   // [t0, t1] in s from the first command (every kind).
   std::optional<std::array<double, 2>> window;
+  // Where the window is written (the study file and line), for the error of
+  // a window that reaches past the log.
+  std::string window_file;
+  int window_line = 0;
 
   // The options as `T` (nullptr when the log is of another kind).
   template <typename T>

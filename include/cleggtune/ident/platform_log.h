@@ -77,6 +77,9 @@ struct LogTimeBase {
   double origin_seconds = 0.0;
   bool epoch = false;             // origin looks like a date (2000..2100)
   double median_interval = 0.0;   // s, of the measurements
+  // The first and last measurement at or after the first command, s, before
+  // a window is applied: what a window can select from.
+  std::array<double, 2> span{0.0, 0.0};
   std::string stamps;             // bags: "header" / "receive" per topic, for the report
 };
 
