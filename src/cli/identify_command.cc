@@ -112,6 +112,7 @@ int RunIdentifyCommand(const IdentifyArgs& args) {
     for (int i = 0; i < 6; ++i) {
       std::cout << std::setw(4) << kParameterNames[i] << std::setw(15) << std::setprecision(7) << result.B[i];
       if (result.fixed[i]) std::cout << std::setw(13) << "fixed";
+      else if (!result.IntervalsDetermined()) std::cout << std::setw(13) << "-" << "  " << kIntervalsNotDetermined;
       else if (!result.identifiable[i]) std::cout << std::setw(13) << "-" << "  not identifiable";
       else std::cout << std::setw(13) << std::setprecision(3) << result.std_error[i] << "  [" << std::setprecision(6)
                      << result.ci95[i][0] << ", " << result.ci95[i][1] << "]";
@@ -120,6 +121,7 @@ int RunIdentifyCommand(const IdentifyArgs& args) {
     const IdentificationResult::InputDelay& d = result.input_delay;
     std::cout << std::setw(4) << "d" << std::setw(15) << std::setprecision(7) << d.value;
     if (!d.estimated) std::cout << std::setw(13) << "fixed";
+    else if (!result.IntervalsDetermined()) std::cout << std::setw(13) << "-" << "  " << kIntervalsNotDetermined;
     else if (!std::isfinite(d.std_error)) std::cout << std::setw(13) << "-" << "  not determined";
     else std::cout << std::setw(13) << std::setprecision(3) << d.std_error << "  [" << std::setprecision(6) << d.ci95[0]
                    << ", " << d.ci95[1] << "]" << (d.at_bound ? " (at a bound)" : "");

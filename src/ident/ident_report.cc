@@ -77,6 +77,7 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
   for (int i = 0; i < 6; ++i) {
     m << "| " << kParameterNames[i] << " | " << Sig(r.equation_error.B[i]) << " | " << Sig(r.B[i], 8) << " | ";
     if (r.fixed[i]) m << "fixed | fixed |";
+    else if (!r.IntervalsDetermined()) m << "— | — (not determined: fit not usable) |";
     else if (!r.identifiable[i]) m << "— | — (not identifiable) |";
     else if (!std::isfinite(r.ci95[i][0])) m << Sig(r.std_error[i], 3) << " | — (at a bound) |";
     else m << Sig(r.std_error[i], 3) << " | [" << Sig(r.ci95[i][0], 7) << ", " << Sig(r.ci95[i][1], 7) << "] |";
@@ -86,9 +87,16 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
     }
     m << " " << (r.identifiable[i] ? "yes" : "**no**") << " |\n";
   }
-  m << "\nIntervals: estimate ± 1.96 std; std from ceres::Covariance of the free parameters "
-       "(B and the initial velocities of each log), scaled by the residual variance "
-    << Sig(r.residual_variance, 4) << ".\n";
+  if (!r.IntervalsDetermined()) {
+    m << "\nIntervals: " << kIntervalsNotDetermined
+      << " (see Acceptance): the covariance of a fit that misses the data is scaled by its residuals around "
+         "values that are not the plant's, so its intervals would look tight and mean nothing. Fix what "
+         "Acceptance says and identify again.\n";
+  } else {
+    m << "\nIntervals: estimate ± 1.96 std; std from ceres::Covariance of the free parameters "
+         "(B and the initial velocities of each log), scaled by the residual variance "
+      << Sig(r.residual_variance, 4) << ".\n";
+  }
   if (!r.not_identifiable.empty()) {
     m << "\n**Not identifiable from these logs:** ";
     for (std::size_t i = 0; i < r.not_identifiable.size(); ++i) m << (i ? ", " : "") << r.not_identifiable[i];
@@ -100,9 +108,13 @@ std::string IdentifyReport(const IdentifyStudy& study, const IdentificationResul
     m << "Fixed at " << Sig(d.value) << " s (`identification.input_delay`): each command acts from its stamp + "
       << Sig(d.value) << " s.\n";
   } else {
-    m << "Estimated jointly with B: **d = " << Sig(1e3 * d.value, 5) << " ms**, std " << Sig(1e3 * d.std_error, 3)
-      << " ms, 95 % interval [" << Sig(1e3 * d.ci95[0], 5) << ", " << Sig(1e3 * d.ci95[1], 5) << "] ms"
-      << (d.at_bound ? " (on a bound of input_delay_bounds: one-sided)" : "") << "; bounds ["
+    m << "Estimated jointly with B: **d = " << Sig(1e3 * d.value, 5) << " ms**, ";
+    if (r.IntervalsDetermined())
+      m << "std " << Sig(1e3 * d.std_error, 3) << " ms, 95 % interval [" << Sig(1e3 * d.ci95[0], 5) << ", "
+        << Sig(1e3 * d.ci95[1], 5) << "] ms" << (d.at_bound ? " (on a bound of input_delay_bounds: one-sided)" : "");
+    else
+      m << "interval " << kIntervalsNotDetermined;
+    m << "; bounds ["
       << Sig(study.options.input_delay_bounds[0]) << ", " << Sig(study.options.input_delay_bounds[1]) << "] s.\n\n"
       << "Correlation of d with B1..B6: ";
     for (int i = 0; i < 6; ++i) m << (i ? ", " : "") << Sig(d.correlation[i], 3);

@@ -70,9 +70,14 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
   j["study"] = study.name;
   j["B"] = Array(r.B);
   j["std"] = Array(r.std_error);
+  // An unusable fit's std, intervals and covariance mean nothing: null (and
+  // covariance.interval says why).
+  const bool determined = r.IntervalsDetermined();
+  if (!determined) j["std"] = std::vector<std::nullptr_t>(6, nullptr);
   json ci = json::array();
   for (int i = 0; i < 6; ++i) {
-    if (std::isfinite(r.ci95[i][0]) && std::isfinite(r.ci95[i][1])) ci.push_back({r.ci95[i][0], r.ci95[i][1]});
+    if (determined && std::isfinite(r.ci95[i][0]) && std::isfinite(r.ci95[i][1]))
+      ci.push_back({r.ci95[i][0], r.ci95[i][1]});
     else ci.push_back(nullptr);
   }
   j["ci95"] = ci;
@@ -90,7 +95,7 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
   j["parameters"] = json::array();
   for (int i = 0; i < 6; ++i) {
     json p = {{"name", kParameterNames[i]},     {"estimate", Number(r.B[i])},
-              {"std", Number(r.std_error[i])},  {"ci95", ci[i]},
+              {"std", determined ? Number(r.std_error[i]) : json(nullptr)},  {"ci95", ci[i]},
               {"identifiable", r.identifiable[i]}, {"fixed", r.fixed[i]},
               {"at_bound", r.at_bound[i]},      {"start", Number(r.start[i])},
               {"equation_error", Number(r.equation_error.B[i])}};
@@ -134,7 +139,7 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
   j["covariance"] = {{"ok", r.covariance_ok},
                      {"message", r.covariance_message},
                      {"residual_variance", Number(r.residual_variance)},
-                     {"interval", "estimate +- 1.96 std (normal, 95 %)"}};
+                     {"interval", determined ? "estimate +- 1.96 std (normal, 95 %)" : kIntervalsNotDetermined}};
   // The full 6 x 6 matrix (SI units squared; zero rows and columns for fixed
   // and unidentifiable parameters), null when it could not be computed.
   json matrix = nullptr;
@@ -156,13 +161,14 @@ std::string IdentifySummaryJson(const IdentifyStudy& study, const Identification
     last.push_back(Number(d.variance));
     matrix.push_back(last);
   }
-  j["covariance"]["matrix"] = matrix;
+  j["covariance"]["matrix"] = determined ? matrix : json(nullptr);
   j["covariance"]["parameters"] = joint ? json{"B1", "B2", "B3", "B4", "B5", "B6", "input_delay"}
                                         : json{"B1", "B2", "B3", "B4", "B5", "B6"};
   json delay = {{"estimated", d.estimated},
                 {"value", d.value},
-                {"std", Number(d.std_error)},
-                {"ci95", std::isfinite(d.ci95[0]) && std::isfinite(d.ci95[1]) ? json{d.ci95[0], d.ci95[1]} : json(nullptr)},
+                {"std", determined ? Number(d.std_error) : json(nullptr)},
+                {"ci95", determined && std::isfinite(d.ci95[0]) && std::isfinite(d.ci95[1]) ? json{d.ci95[0], d.ci95[1]}
+                                                                                            : json(nullptr)},
                 {"at_bound", d.at_bound}};
   if (d.estimated) {
     delay["bounds"] = {study.options.input_delay_bounds[0], study.options.input_delay_bounds[1]};
@@ -234,15 +240,18 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
   // includes this plant simulates it.
   y << "  input_delay: " << FormatNumber(r.input_delay.value) << "  # s, "
     << (r.input_delay.estimated ? "estimated" : "fixed (identification.input_delay)") << "\n";
+  const bool determined = r.IntervalsDetermined();
   y << "identification:\n"
     << "  study: " << yaml::QuoteString(study.name) << "\n"
     << "  std: [";
-  for (int i = 0; i < 6; ++i) y << (i ? ", " : "") << (std::isfinite(r.std_error[i]) ? FormatNumber(r.std_error[i]) : "null");
-  y << "]\n";
+  for (int i = 0; i < 6; ++i)
+    y << (i ? ", " : "") << (determined && std::isfinite(r.std_error[i]) ? FormatNumber(r.std_error[i]) : "null");
+  y << "]" << (determined ? "" : std::string("  # ") + kIntervalsNotDetermined) << "\n";
   const IdentificationResult::InputDelay& d = r.input_delay;
   if (d.estimated) {
-    y << "  input_delay: {std: " << (std::isfinite(d.std_error) ? FormatNumber(d.std_error) : "null") << ", ci95: ";
-    if (std::isfinite(d.ci95[0]) && std::isfinite(d.ci95[1]))
+    y << "  input_delay: {std: " << (determined && std::isfinite(d.std_error) ? FormatNumber(d.std_error) : "null")
+      << ", ci95: ";
+    if (determined && std::isfinite(d.ci95[0]) && std::isfinite(d.ci95[1]))
       y << "[" << FormatNumber(d.ci95[0]) << ", " << FormatNumber(d.ci95[1]) << "]";
     else
       y << "null";
@@ -258,7 +267,9 @@ std::string IdentifiedYaml(const IdentifyStudy& study, const IdentificationResul
     << ", omega_sigma_robust: " << FormatNumber(r.noise_sigma[1]) << "}\n";
   // The full covariance (a robust tuning recipe's plant_uncertainty.from reads it).
   const bool joint = r.covariance_ok && d.estimated && d.covariance_ok;
-  if (r.covariance_ok) {
+  if (!determined) {
+    y << "  covariance: null  # " << kIntervalsNotDetermined << "\n";
+  } else if (r.covariance_ok) {
     y << "  # Covariance of B1..B6" << (joint ? " and input_delay (7th row and column, s)" : "")
       << " (row i, column j: cov(Bi, Bj), SI units squared): the output-error fit's,\n"
       << "  # scaled by the residual variance. Rows and columns of fixed parameters (known exactly) and of\n"

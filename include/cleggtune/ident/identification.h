@@ -201,7 +201,20 @@ struct IdentificationResult {
   // `unusable_reasons` gives the figures.
   bool usable = true;
   std::vector<std::string> unusable_reasons;
+
+  // Whether std_error, ci95, the covariance and the input delay's interval
+  // mean anything: only for a usable fit. The covariance of a fit that
+  // misses the data (a wrong model, a log without excitation) is scaled by
+  // its residuals and centred on wrong values: its intervals can be
+  // absurdly tight around numbers that are not the plant's. Every writer
+  // (report.md, summary.json, identified.yaml, the CLI) says "not
+  // determined" instead when this is false.
+  bool IntervalsDetermined() const { return usable; }
 };
+
+// What the writers print instead of an interval that IntervalsDetermined()
+// says is meaningless.
+inline constexpr const char* kIntervalsNotDetermined = "not determined: the fit is not usable";
 
 // Fit percentage 100 (1 - ||y - yhat|| / ||y - mean(y)||).
 double FitPercent(const std::vector<double>& y, const std::vector<double>& yhat);
