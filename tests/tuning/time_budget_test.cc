@@ -50,11 +50,13 @@ FakeClockRun RunWithFakeClock(double seconds, double search_step, double compari
     const Phase phase = PhaseOf(p.phase);
     if (!run.first.count(controller)) run.first[controller] = now.load();
     long& q = run.queries[controller][phase];
+    // Time passes with work done: a line with more evaluations than the
+    // last of its phase, or the start of the sampling (not the line that
+    // marks a search's start, nor one after a round that found nothing to do).
+    const bool worked = phase == Phase::kSampling || p.queries > q;
     q = std::max(q, p.queries);
     const double step = phase == Phase::kSearch ? search_step : phase == Phase::kComparison ? comparison_step : sampling_step;
-    // The line before a search's first round marks its start: no time.
-    const bool start = p.phase == "search" || p.phase == "nominal comparison: search";
-    if (!start) now = now.load() + step;
+    if (worked) now = now.load() + step;
     run.last[controller] = now.load();
   };
   run.result = RunTuning(t, options, TuningSession{});
@@ -100,10 +102,10 @@ TEST(TimeBudget, ARobustSearchThatUsesTheBudgetLeavesNoComparisonAndSaysSo) {
 }
 
 TEST(TimeBudget, TheNominalComparisonSearchStopsAtWhatIsLeftOfTheControllersBudget) {
-  // The robust search is cheap (1 s a round) and completes; every line of
-  // the comparison search costs 20 s, so it cannot reach its 80 evaluations
-  // within the ~85 s left.
-  const FakeClockRun run = RunWithFakeClock(100, 1.0, 20.0, 0.0);
+  // The robust search is cheap (1 s a round) and completes; every round of
+  // the comparison search costs 30 s, so it cannot reach its 80 evaluations
+  // (4 or 5 rounds) within the ~85 s left.
+  const FakeClockRun run = RunWithFakeClock(100, 1.0, 30.0, 0.0);
   EXPECT_EQ(run.result.status, SearchStatus::kTimeLimit);
   for (const ControllerTuning& c : run.result.controllers) {
     const std::string& name = c.configured.name;
@@ -115,9 +117,9 @@ TEST(TimeBudget, TheNominalComparisonSearchStopsAtWhatIsLeftOfTheControllersBudg
     EXPECT_LT(run.queries.at(name).at(Phase::kComparison), 80) << name;
     // The points that were found are all run on the samples.
     EXPECT_EQ(c.robust->nominal_sampled.size(), c.robust->nominal_front.size()) << name;
-    // One line (20 s) past the budget at most: the budget is checked
+    // One round (30 s) past the budget at most: the budget is checked
     // before each evaluation, and a round's line comes after it.
-    EXPECT_LE(run.last.at(name) - run.first.at(name), 100.0 + 20.0) << name;
+    EXPECT_LE(run.last.at(name) - run.first.at(name), 100.0 + 30.0) << name;
     EXPECT_TRUE(HasWarning(run.result, name + ": the nominal comparison search was stopped by budget.seconds (100 s)"))
         << name;
   }
