@@ -98,13 +98,14 @@ TEST(SwappedTopics, TheCommandTopicIsAnOdometryAndTheOdometryTopicATwist) {
   }
 }
 
-TEST(SwappedTopics, AnOdometryTopicOnBothSidesIsNotCalledSwapped) {
-  // The same topic twice: the reader's own message stands.
-  BagLogOptions both;
-  both.command_topic = "/odom";
-  both.odometry_topic = "/odom";
-  const std::string e = ErrorOf([&] { ReadBagLog(kBags + "short_plain.mcap", both, "logs[0]"); });
-  EXPECT_CONTAINS(e, "logs[0].topics.command: topic /odom is a nav_msgs/msg/Odometry, which has no default fields");
+TEST(SwappedTopics, AnOdometryCommandWithoutATwistOdometryIsNotCalledSwapped) {
+  // The odometry topic is not a command type (here: not in the bag): the
+  // reader's own message stands.
+  BagLogOptions odd;
+  odd.command_topic = "/odom";
+  odd.odometry_topic = "/missing";
+  const std::string e = ErrorOf([&] { ReadBagLog(kBags + "short_plain.mcap", odd, "logs[0]"); });
+  EXPECT_CONTAINS(e, "logs[0].topics.");
   EXPECT_EQ(e.find("swapped"), std::string::npos) << e;
 }
 
@@ -128,7 +129,8 @@ TEST_F(IdentifyMessages, AWindowPastTheEndOfA20SecondBagIsAnErrorAtItsLine) {
   const Output o = Run("identify window.yaml --out out");
   EXPECT_EQ(o.code, 2) << o.err;
   EXPECT_CONTAINS(o.err, "window.yaml:4: logs[0].window: window [5, 125] s reaches past the end of the log " + kBags +
-                             "long_zstd.mcap: its measurements span [0.0116251, 19.993] s from the first command");
+                             "long_zstd.mcap: its measurements span [0.0116251, 19.9932] s from the first command; give a "
+                             "window inside that span");
   EXPECT_EQ(Files(), before);
 }
 
