@@ -387,7 +387,10 @@ TEST(IdentifyResults, ParametersThatAreNotIdentifiableGetZeroCovarianceRowsAndAN
     for (int k = 0; k < 6; ++k) EXPECT_EQ(r.covariance[i][k], 0.0) << i << "," << k;
   EXPECT_GT(r.covariance[0][0], 0.0);
   const std::string yaml = IdentifiedYaml(s, r);
-  EXPECT_CONTAINS(yaml, "parameters that are not identifiable (the data say nothing about them) are zero");
+  // A fit that marks itself unusable (half the parameters unidentifiable)
+  // writes no covariance at all (its intervals mean nothing).
+  if (r.usable) EXPECT_CONTAINS(yaml, "parameters that are not identifiable (the data say nothing about them) are zero");
+  else EXPECT_CONTAINS(yaml, "covariance: null  # not determined: the fit is not usable");
   // A robust recipe says that they keep their identified values.
   Write(dir.path() / "identified.yaml", yaml);
   Write(dir.path() / "recipe.yaml", "robust: {plant_uncertainty: {from: identified.yaml}}\n");

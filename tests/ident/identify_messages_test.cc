@@ -105,7 +105,7 @@ TEST(SwappedTopics, AnOdometryCommandWithoutATwistOdometryIsNotCalledSwapped) {
   odd.command_topic = "/odom";
   odd.odometry_topic = "/missing";
   const std::string e = ErrorOf([&] { ReadBagLog(kBags + "short_plain.mcap", odd, "logs[0]"); });
-  EXPECT_CONTAINS(e, "logs[0].topics.");
+  EXPECT_CONTAINS(e, "logs[0].fields: topic /odom is a nav_msgs/msg/Odometry, which has no default fields");
   EXPECT_EQ(e.find("swapped"), std::string::npos) << e;
 }
 
