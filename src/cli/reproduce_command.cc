@@ -50,6 +50,11 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
   using namespace cleggtune;
   const auto t0 = std::chrono::steady_clock::now();
   ReproduceStudy rs = LoadReproduceStudy(args.study);
+  // --threads changes how the work is run, not what it computes: the files
+  // written (config.yaml, the reports) keep the study's reproduce.threads, so
+  // that a rerun with any --threads rewrites them byte for byte (the count
+  // used goes to run_info.json, which is not committed).
+  const int study_threads = rs.options.threads;
   if (args.threads >= 0) rs.options.threads = args.threads;
   if (!args.controllers.empty()) {
     if (const std::string why = ControllerPairError(rs.study, args.controllers); !why.empty())
@@ -96,7 +101,8 @@ int RunReproduce(const ReproduceArgs& args, const std::string& command) {
     if (const std::string left = TimeLeftText({&runs, &linearisations}); !left.empty()) line += "; " + left;
     printer.Print(line, p.runs_done == p.runs_total && p.linearisations_done == p.linearisations_total);
   };
-  const Reproduction rep = RunReproduction(rs.study, rs.options, progress);
+  Reproduction rep = RunReproduction(rs.study, rs.options, progress);
+  rep.options.threads = study_threads;  // rep.threads keeps the count used (run_info.json)
   if (!root) return 0;
 
   if (args.check) {

@@ -39,7 +39,9 @@ std::map<std::string, std::string> CommittedFiles(const fs::path& dir) {
 
 TEST(ReproduceRerun, AnUnchangedTreeWritesTheSameCommittedFiles) {
   // The same relative study path and --out in two directories, so that the
-  // command line recorded in report.md is the same too.
+  // command line recorded in report.md is the same too; and a different
+  // --threads each time: the thread count is how the work runs, not part of
+  // a committed file (it once went into config.yaml's reproduce block).
   TempDir tmp;
   const std::string flags = cleggtune::GnuplotAvailable() ? "" : " --no-figures";
   std::map<std::string, std::string> files[2];
@@ -47,7 +49,7 @@ TEST(ReproduceRerun, AnUnchangedTreeWritesTheSameCommittedFiles) {
     const fs::path d = tmp.path() / (i == 0 ? "first" : "second");
     fs::create_directories(d);
     tmp.Write((i == 0 ? "first/short.yaml" : "second/short.yaml"), cleggtune::testing_util::kShortReproduceStudy);
-    const Output o = RunCommand("cd '" + d.string() + "' && " + CLEGGTUNE_CLI + " reproduce short.yaml --out out" + flags, d);
+    const Output o = RunCommand("cd '" + d.string() + "' && " + CLEGGTUNE_CLI + " reproduce short.yaml --out out --threads " + (i == 0 ? "1" : "2") + flags, d);
     ASSERT_EQ(o.code, 0) << o.err;
     files[i] = CommittedFiles(d / "out");
     // The host facts are written, beside the committed files.
@@ -55,6 +57,7 @@ TEST(ReproduceRerun, AnUnchangedTreeWritesTheSameCommittedFiles) {
     EXPECT_TRUE(info.contains("wall_ms"));
     EXPECT_TRUE(info.contains("os"));
     EXPECT_TRUE(info.contains("threads"));
+    EXPECT_EQ(info["threads"], i == 0 ? 1 : 2);
     EXPECT_EQ(info["study"], "short_repro");
   }
   for (const char* name : {"tables.json", "config.yaml", "report.md", "report.html"})
