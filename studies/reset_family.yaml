@@ -2,7 +2,7 @@
 # partial reset) and super-twisting, each tuned for IAE against TVu on the
 # paper's scenario, dynamic platform. The compensated platform is
 # studies/reset_family_compensated.yaml.
-# Run:     cleggtune tune studies/reset_family.yaml            (results/reset_family/)
+# Run:     cleggtune tune studies/reset_family.yaml --overwrite   (replaces the committed results/reset_family/)
 # Compare: cleggtune compare results/reset_family results/reset_family_compensated --out results/reset_family_comparison
 name: reset_family
 scenario: paper.yaml         # plant (dynamic), simulation (erk), reference, disturbance of the paper

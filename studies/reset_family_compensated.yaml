@@ -2,7 +2,7 @@
 # platform: an inner velocity loop (gain kv = 20 1/s, the plant's own B) in
 # front of the platform dynamics, so the platform follows the commanded
 # velocities closely. Everything else as in reset_family.yaml.
-# Run:     cleggtune tune studies/reset_family_compensated.yaml   (results/reset_family_compensated/)
+# Run:     cleggtune tune studies/reset_family_compensated.yaml --overwrite   (replaces the committed results/reset_family_compensated/)
 # Compare: cleggtune compare results/reset_family results/reset_family_compensated --out results/reset_family_comparison
 name: reset_family_compensated
 scenario: paper.yaml

@@ -11,7 +11,7 @@
 # deviation 100 times (about 13 % on B1, 4 % on B2 and B4, 7 % on B6; the
 # correlations of the fit kept), the uncertainty this example tunes for.
 #
-# Run: cleggtune tune studies/robust_paper.yaml     (results/robust_paper/, ~2 min on 2 cores)
+# Run: cleggtune tune studies/robust_paper.yaml --overwrite   (replaces the committed results/robust_paper/)
 name: robust_paper
 scenario: paper.yaml
 tuning:

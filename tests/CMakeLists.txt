@@ -25,6 +25,10 @@ foreach(dir ${CLEGGTUNE_TEST_DIRS})
   target_compile_definitions(${target} PRIVATE
     CLEGGTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     CLEGGTUNE_CLI="$<TARGET_FILE:cleggtune_cli>")
+  if(folder STREQUAL "cli")
+    # The documentation's mpirun lines run where the binary has MPI.
+    target_compile_definitions(${target} PRIVATE CLEGGTUNE_TESTS_MPI=$<BOOL:${CLEGGTUNE_MPI}>)
+  endif()
   add_dependencies(${target} cleggtune_cli cleggtune_bash_completion)
   if(folder STREQUAL "tuning")
     # The CI tuning study is run once per ctest run, on 1 and 2 threads, by
