@@ -213,6 +213,9 @@ const std::vector<Rule>& Rules() {
       // lines alone run the whole reproduction here.
       {"docs/reproduce.md", R"re(^cleggtune reproduce --(json|no-figures|threads))re", How::kSkip,
        "the option is run on a short study by tests/report"},
+      // The example of a recording outside its band, with the flag that makes
+      // that exit 1.
+      {"", R"re(validate_outside\.yaml --require-within-band)re", How::kExpectExit, "1"},
       // Long searches, with a small budget (they run as printed otherwise);
       // a --resume continues the committed study as printed.
       {"", R"re(cleggtune tune .*--resume)re", How::kRun, ""},
