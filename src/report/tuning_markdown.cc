@@ -60,8 +60,8 @@ std::string ReportMarkdown(const TuningStudyResult& r) {
     md << "Method: classic " << ToString(recipe.method) << " (" << recipe.points << " sweep points, " << recipe.starts
        << " starts), NLopt " << internal::NloptVersion() << " GN_DIRECT_L + LN_COBYLA; budget ";
   md << r.evaluations_budget << " evaluations and " << Significant(r.seconds_budget, 4) << " s per controller; seed "
-     << recipe.seed << "; " << (r.ranks > 1 ? std::to_string(r.ranks) + " MPI ranks x " : std::string()) << r.threads
-     << " threads. Status: " << ToString(r.status) << ".";
+     << recipe.seed << " (the fronts do not depend on the thread or rank count: summary.json says what ran). "
+     << "Status: " << ToString(r.status) << ".";
   doc.Paragraph(md.str());
 
   doc.Heading(2, "Summary");
