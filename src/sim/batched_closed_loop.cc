@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -14,7 +15,7 @@
 #include "cleggtune/common/clock.h"
 #include "cleggtune/common/cancellation.h"
 #include "cleggtune/sim/input_delay.h"
-#include "sim/delayed_hold.h"
+#include "sim/member_run.h"
 #include "sim/plant_integrator.h"
 #include "sim/sample_step.h"
 
@@ -52,24 +53,6 @@ std::vector<double> ValidatedDelays(const Scenario& scenario, std::size_t member
   return delays;
 }
 
-// Per-member run state: what ClosedLoopRun holds for one run, minus the
-// integrator (shared by the batch) and the noise generator (one sequence,
-// the same for every member).
-struct Member {
-  Member(const Controller& controller, double sample_time, const State& q0)
-      : controller_state(controller.MakeState()), metrics(sample_time), q(q0) {}
-  ControllerState controller_state;
-  long damped_samples = 0;
-  MetricsAccumulator metrics;
-  State q;
-  Input U_applied = Input::Zero();    // over the interval (no latency)
-  std::unique_ptr<InputDelayLine> delay;  // only with input_delay > 0
-  DelayedInputs delayed;              // with a latency: the two parts' inputs
-  long k = 0;  // samples taken
-  bool running = true;
-  RunResult result;
-};
-
 }  // namespace
 
 BatchedClosedLoop::BatchedClosedLoop(const Scenario& scenario, std::vector<PlatformB> members,
@@ -95,23 +78,20 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
   const double wall_start = NowMs();
   const Scenario& sc = scenario();
   const double Ts = sc.simulation.sample_time;
-  const long n = sc.simulation.NumSamples();
-  const std::unique_ptr<Controller> law = MakeController(config, Ts);  // throws for an invalid config
-  const Controller& controller = *law;
   const int S = size();
   const auto Su = static_cast<std::size_t>(S);
 
-  std::vector<Member> members;
+  // The members (sim/member_run.h: the standalone run's code), each with
+  // its controller, input delay and noise seed.
+  const std::unique_ptr<Controller> law = MakeController(config, Ts);  // throws for an invalid config
+  std::vector<MemberRun> members;
   members.reserve(Su);
-  for (int m = 0; m < S; ++m) {
-    members.emplace_back(controller, Ts, sc.initial_state);
+  const RunOptions member_options;  // no log, no tail
+  for (std::size_t m = 0; m < Su; ++m) {
+    members.emplace_back(*law, sc, input_delays_[m], noise_seeds_.empty() ? sc.noise.seed : noise_seeds_[m],
+                         member_options);
     members.back().result.controller = config.name;
-    const double d = input_delays_[static_cast<std::size_t>(m)];
-    if (d > 0) members.back().delay = std::make_unique<InputDelayLine>(d, Ts, n);
   }
-  // The arrival instants t_k + f of the members' commands inside an
-  // interval, as fractions f (s): the shared integrator stops at each of
-  // them (the union over the running members).
   std::vector<double> splits;
   splits.reserve(Su + 1);
   BatchRunResult out;
@@ -123,10 +103,8 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
   // Ends member m's run (status, reason, the batch's counters and time so
   // far) and freezes its platform in the batch.
   auto stop = [&](int m, RunStatus status, std::string why) {
-    Member& mb = members[static_cast<std::size_t>(m)];
-    mb.running = false;
-    mb.result.status = status;
-    mb.result.message = std::move(why);
+    MemberRun& mb = members[static_cast<std::size_t>(m)];
+    StopMember(&mb, status, std::move(why));
     if (integrator) {
       integrator->SetActive(m, false);
       mb.result.integrator = integrator->stats();
@@ -151,16 +129,6 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
     }
   }
 
-  std::mt19937_64 rng(sc.noise.seed);  // the standalone runs' noise sequence
-  std::normal_distribution<double> normal(0.0, 1.0);
-  // Per-member noise seeds: each member its own generator (and its own
-  // normal_distribution, which keeps the second value of each pair).
-  std::vector<std::mt19937_64> member_rng;
-  std::vector<std::normal_distribution<double>> member_normal;
-  for (std::uint64_t seed : noise_seeds_) {
-    member_rng.emplace_back(seed);
-    member_normal.emplace_back(0.0, 1.0);
-  }
   std::vector<const Disturbance*> disturbances;
   disturbances.reserve(sc.disturbances.size());
   std::vector<double> z_start(kMember * Su);  // states at t_k, for retries
@@ -171,7 +139,7 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
   // integration fails stops as its standalone run would; the others keep
   // their solo result and the batch goes on. Costs S parts, once per
   // failure. False when no member is left running.
-  auto AdvanceOrRetry = [&](double t0, double t1) -> bool {
+  const std::function<bool(double, double)> AdvanceOrRetry = [&](double t0, double t1) -> bool {
     double* z = integrator->state();
     std::copy(z, z + kMember * Su, z_start.begin());
     std::string error;
@@ -231,40 +199,14 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
       break;
     }
     const ReferenceSample ref = loop_.reference().At(t);
-    // Noise on the measured position: every member's standalone run draws
-    // the same three normals at sample k, so they are drawn once here.
-    const TaskVector noise = noise_seeds_.empty() ? DrawNoise(sc.noise, rng, normal) : TaskVector::Zero();
     ActiveDisturbances(sc, t, &disturbances);
-
-    double* z = integrator->state();
     for (int m = 0; m < S; ++m) {
-      Member& mb = members[static_cast<std::size_t>(m)];
+      MemberRun& mb = members[static_cast<std::size_t>(m)];
       if (!mb.running) continue;
       try {
-        for (int i = 0; i < kMember; ++i) mb.q[i] = z[kMember * m + i];
-        if (const std::optional<RunStop> halt = CheckState(mb.q)) {
-          stop(m, halt->status, halt->why);
-          continue;
-        }
-        const std::size_t mi = static_cast<std::size_t>(m);
-        const TaskVector member_noise =
-            noise_seeds_.empty() ? noise : DrawNoise(sc.noise, member_rng[mi], member_normal[mi]);
-        const SampleOutcome sample =
-            TakeSample(sc, controller, mb.controller_state, mb.q, ref, member_noise, disturbances, &mb.metrics);
-        if (sample.output.damped) ++mb.damped_samples;
+        std::optional<RunStop> halt = TakeMemberSample(sc, t, ref, disturbances, nullptr, &mb);
         if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
-        ++mb.k;
-
-        if (std::optional<RunStop> halt = CheckSample(sc, sample, t)) {
-          stop(m, halt->status, std::move(halt->why));
-          continue;
-        }
-        if (mb.k >= n) {
-          stop(m, RunStatus::kOk, "");
-          continue;
-        }
-        mb.U_applied = sample.U_applied;
-        if (mb.delay) mb.delayed = DelayedInputsAfterPush(*mb.delay, sample.output.U, disturbances);
+        if (halt) stop(m, halt->status, std::move(halt->why));
       } catch (const std::exception& ex) {
         stop(m, RunStatus::kIntegratorFailure, std::string("exception during the run: ") + ex.what());
       }
@@ -279,53 +221,11 @@ BatchRunResult BatchedClosedLoop::Run(const ControllerConfig& config, const Batc
       }
     }
     if (running == 0) break;
-
-    // Zero-order hold on [t_k, t_{k+1}): all platforms by SUNDIALS at once,
-    // in parts split at the members' arrival instants (one part without a
-    // latency), each member under the input it holds on that part.
-    const double t_next = static_cast<double>(k + 1) * Ts;
-    splits.clear();
-    for (const Member& mb : members) {
-      if (mb.running && mb.delay && mb.delay->splits_interval()) splits.push_back(mb.delay->split().fraction);
-    }
-    std::sort(splits.begin(), splits.end());
-    // Arrivals within 1e-9 Ts of each other are one instant.
-    splits.erase(std::unique(splits.begin(), splits.end(),
-                             [Ts](double a, double b) { return b - a <= 1e-9 * Ts; }),
-                 splits.end());
-    const std::size_t parts = splits.size() + 1;
-    for (std::size_t part = 0; part < parts && running > 0; ++part) {
-      const double a = part == 0 ? t : t + splits[part - 1];
-      const double b = part + 1 == parts ? t_next : t + splits[part];
-      // The held input of member mb on [a, b).
-      auto held = [&](const Member& mb) -> const Input& {
-        if (!mb.delay) return mb.U_applied;
-        if (!mb.delay->splits_interval()) return mb.delayed.late;
-        return a < t + mb.delay->split().fraction - 1e-9 * Ts ? mb.delayed.early : mb.delayed.late;
-      };
-      for (int m = 0; m < S; ++m) {
-        const Member& mb = members[static_cast<std::size_t>(m)];
-        if (!mb.running) continue;
-        HoldPlatformVelocities(sc, held(mb), z + kMember * m);
-        integrator->SetInput(m, held(mb));
-      }
-      if (!AdvanceOrRetry(a, b)) break;
-      // The arm joints exactly.
-      for (Member& mb : members) {
-        if (mb.running) AdvanceArm(held(mb), b - a, &mb.q);
-      }
-    }
+    HoldInterval(sc, t, static_cast<double>(k + 1) * Ts, members, *integrator, AdvanceOrRetry, &splits);
   }
 
   out.members.reserve(Su);
-  for (Member& mb : members) {
-    RunResult r = std::move(mb.result);
-    r.metrics = mb.metrics.metrics();
-    r.samples = mb.k;
-    r.stop_time = mb.k > 0 ? static_cast<double>(mb.k - 1) * Ts : 0.0;
-    r.damped_samples = mb.damped_samples;
-    out.members.push_back(std::move(r));
-  }
+  for (const MemberRun& mb : members) out.members.push_back(MemberResult(mb, Ts));
   if (integrator) out.integrator = integrator->stats();
   out.wall_ms = NowMs() - wall_start;
   return out;

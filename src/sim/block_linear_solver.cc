@@ -165,8 +165,8 @@ int BlockSolverSetup(SUNLinearSolver S, SUNMatrix A) {
 int BlockSolverSolve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype) {
   BlockSolverContent& L = Solvers(S);
   const BlockMatrixContent& M = Blocks(A);
-  const double* bd = N_VGetArrayPointer_Serial(b);
-  double* xd = N_VGetArrayPointer_Serial(x);
+  const double* bd = NV_DATA_S(b);
+  double* xd = NV_DATA_S(x);
   for (sunindextype m = 0; m < M.members; ++m) {
     SolveBlock(M.data.data() + 25 * m, L.pivots.data() + kMember * m, bd + kMember * m,
                xd + kMember * m);

@@ -1,12 +1,11 @@
-// The plant integrators: one platform (PlantIntegrator) or S platforms in
-// lockstep (BatchedPlantIntegrator), each a right-hand side over the
-// model's equations (model/platform_rhs.h) handed to the shared SUNDIALS
-// solver (sim/sundials_solver.h).
+// The plant integrator: S platforms in lockstep (BatchedPlantIntegrator; a
+// standalone run is a batch of one), a right-hand side over the model's
+// equations (model/platform_rhs.h) handed to the SUNDIALS solver
+// (sim/sundials_solver.h).
 #include "sim/plant_integrator.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <exception>
 #include <stdexcept>
 
@@ -19,72 +18,6 @@ namespace {
 
 constexpr int kMember = kPlatformSize;
 using sundials::Solver;
-
-struct RhsData {
-  const MobileManipulator* model = nullptr;
-  Input U = Input::Zero();
-  std::string error;  // last SUNDIALS or callback message
-};
-
-// y' = f(t, y) for the platform states under the held input. C callback:
-// never lets an exception escape; a non-finite state is an unrecoverable
-// failure so the run is reported as diverged instead of looping.
-int SinglePlantRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
-  auto* data = static_cast<RhsData*>(user_data);
-  try {
-    const double* z = N_VGetArrayPointer(y);
-    double* dz = N_VGetArrayPointer(ydot);
-    for (int i = 0; i < PlantIntegrator::kSize; ++i) {
-      if (!std::isfinite(z[i])) {
-        data->error = "non-finite plant state";
-        return -1;
-      }
-    }
-    PlatformDerivative(data->model->platform(), z, data->U[0], data->U[1], dz);
-    return 0;
-  } catch (const std::exception& e) {
-    data->error = e.what();
-    return -1;
-  } catch (...) {
-    data->error = "unknown exception in the right-hand side";
-    return -1;
-  }
-}
-
-}  // namespace
-
-// ---- one plant ---------------------------------------------------------------
-
-struct PlantIntegrator::Impl {
-  RhsData data;
-  double z[kSize] = {0, 0, 0, 0, 0};
-  Solver solver;
-};
-
-PlantIntegrator::PlantIntegrator(const MobileManipulator& model, const IntegratorOptions& options,
-                                 double t0, const double* z0)
-    : impl_(std::make_unique<Impl>()) {
-  Impl& m = *impl_;
-  m.data.model = &model;
-  std::memcpy(m.z, z0, sizeof(m.z));
-  sundials::SetUp(m.solver, options, t0, m.z, kSize, SinglePlantRhs, &m.data, &m.data.error, nullptr);
-}
-
-PlantIntegrator::~PlantIntegrator() = default;
-
-bool PlantIntegrator::Advance(double t0, double t1, const Input& U, double* z, std::string* error) {
-  Impl& m = *impl_;
-  m.data.U = U;
-  std::memcpy(m.z, z, sizeof(m.z));
-  if (!sundials::Advance(m.solver, t0, t1, error)) return false;
-  std::memcpy(z, m.z, sizeof(m.z));
-  return true;
-}
-
-IntegratorStats PlantIntegrator::stats() const { return impl_->solver.total; }
-
-// ---- S plants in lockstep ------------------------------------------------------
-namespace {
 
 // What the right-hand side needs of one member, contiguous.
 struct MemberRhs {
@@ -161,8 +94,8 @@ int BatchDerivative(const BatchRhsData& d, const double* __restrict z, double* _
 int BatchRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
   auto* data = static_cast<BatchRhsData*>(user_data);
   try {
-    const double* z = N_VGetArrayPointer_Serial(y);
-    double* dz = N_VGetArrayPointer_Serial(ydot);
+    const double* z = NV_DATA_S(y);
+    double* dz = NV_DATA_S(ydot);
     int bad = -1;
     switch (data->mode) {
       case PlatformMode::kDynamic:
@@ -176,7 +109,9 @@ int BatchRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
         break;
     }
     if (bad >= 0) {
-      data->rhs_error = "non-finite plant state of member " + std::to_string(bad);
+      // A batch of one is a standalone run: no member to name.
+      data->rhs_error = data->size == 1 ? std::string("non-finite plant state")
+                                        : "non-finite plant state of member " + std::to_string(bad);
       return -1;
     }
     return 0;
@@ -194,7 +129,7 @@ int BatchRhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
 int BatchJacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix J, void* user_data,
                   N_Vector, N_Vector, N_Vector) {
   const auto* data = static_cast<const BatchRhsData*>(user_data);
-  const double* z = N_VGetArrayPointer_Serial(y);
+  const double* z = NV_DATA_S(y);
 
   for (int m = 0; m < data->size; ++m) {
     const MemberRhs& p = data->members[static_cast<std::size_t>(m)];

@@ -1,6 +1,7 @@
 // Private: integrates the platform states [x, y, psi, u, omega] over one
-// sample interval with a held input, for one plant (PlantIntegrator) or for S
-// plant variants in lockstep (BatchedPlantIntegrator). SUNDIALS is called
+// sample interval with a held input, for S plant variants in lockstep
+// (BatchedPlantIntegrator; a standalone run is a batch of one, so this is
+// the only plant integrator). SUNDIALS is called
 // only behind this header (sim/sundials_solver.h and the plumbing it uses);
 // no SUNDIALS type leaks out of it.
 #pragma once
@@ -17,35 +18,11 @@
 
 namespace cleggtune {
 
-class PlantIntegrator {
- public:
-  static constexpr int kSize = kPlatformSize;
-
-  // Throws std::runtime_error naming the SUNDIALS call if set-up fails.
-  PlantIntegrator(const MobileManipulator& model, const IntegratorOptions& options, double t0,
-                  const double* z0);
-  ~PlantIntegrator();
-  PlantIntegrator(const PlantIntegrator&) = delete;
-  PlantIntegrator& operator=(const PlantIntegrator&) = delete;
-
-  // Integrates z from t0 to t1 (the input is held at U) as a fresh initial-value
-  // problem: the input jumps at every sample, so each interval restarts the
-  // method. Returns false with a message (naming the SUNDIALS call and its
-  // flag) on failure; z is then unspecified.
-  bool Advance(double t0, double t1, const Input& U, double* z, std::string* error);
-
-  IntegratorStats stats() const;
-
- private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
-
 // S platforms that share the geometry, the platform mode and kv of `shared`
 // but each have their own B (eq. 9), integrated as ONE SUNDIALS system of 5 S
 // states: member m's [x, y, psi, u, omega] are state()[5 m .. 5 m + 4] (the
 // standalone layout, member after member). Same method, rtol, atol and
-// max_steps as the single-plant integrator; BDF's Newton matrix is block diagonal (one 5 x 5
+// max_steps for every S; BDF's Newton matrix is block diagonal (one 5 x 5
 // block per member, the model's analytic PlatformJacobian).
 //
 // The error norm is the largest of the members' own weighted RMS norms
@@ -60,11 +37,12 @@ class PlantIntegrator {
 //
 // The right-hand side is the model's (PlatformRhs, model/platform_rhs.h),
 // with cos psi and sin psi from their values at the interval's start by the
-// angle-addition formulas (within 2.2e-16): a member agrees with a standalone
-// integration to rounding, not bit for bit.
+// angle-addition formulas (within 2.2e-16). With S = 1 this is the
+// standalone run's integrator; a member of a larger batch agrees with its
+// standalone run within the tolerance (the batch's steps are shared).
 class BatchedPlantIntegrator {
  public:
-  static constexpr int kMemberSize = PlantIntegrator::kSize;
+  static constexpr int kMemberSize = kPlatformSize;
 
   // `B` has one entry per member (S = B.size() >= 1); z0 holds 5 S values.
   // Throws std::runtime_error naming the SUNDIALS call if set-up fails, and
@@ -89,7 +67,8 @@ class BatchedPlantIntegrator {
   bool active(int member) const;
 
   // Integrates every member from t0 to t1 under its held input, as one
-  // fresh initial-value problem (see PlantIntegrator::Advance). Returns false
+  // fresh initial-value problem (the input jumps at every sample, so each interval restarts the
+  // method). Returns false
   // with a message on failure; state() is then unspecified.
   bool Advance(double t0, double t1, std::string* error);
 

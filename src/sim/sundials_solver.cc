@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <sstream>
 
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include "cleggtune/model/platform_rhs.h"
@@ -15,7 +13,6 @@ namespace cleggtune::sundials {
 
 void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data, sunindextype n,
            CVRhsFn rhs, void* user_data, std::string* error, CVLsJacFn block_jacobian) {
-  const bool batch = block_jacobian != nullptr;
   m.options = options;
   m.error = error;
   SUNContext ctx = nullptr;
@@ -31,10 +28,8 @@ void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data,
   // N_VLinearSum calls per stage. With 5-element vectors the per-call overhead
   // is what costs, so this is measurable (README, benchmark).
   Check(N_VEnableFusedOps_Serial(m.y.get(), SUNTRUE), "N_VEnableFusedOps_Serial");
-  if (batch) {
-    // Every vector the integrator clones from y copies these operations.
-    UseMemberVectorOps(m.y.get());
-  }
+  // Every vector the integrator clones from y copies these operations.
+  UseMemberVectorOps(m.y.get());
 
   if (options.method == IntegratorMethod::kErk) {
     m.erk.reset(CheckPtr(ERKStepCreate(rhs, t0, m.y.get(), ctx), "ERKStepCreate"));
@@ -43,6 +38,12 @@ void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data,
     Check(ERKStepSStolerances(mem, options.rtol, options.atol), "ERKStepSStolerances");
     Check(ERKStepSetUserData(mem, user_data), "ERKStepSetUserData");
     Check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps");
+    // The output is taken at the interval's end, where the last step ends
+    // (at the stop time): a linear interpolant between the step's end points
+    // is enough there. ARKODE's default Hermite degree (5) needs an extra
+    // right-hand side and nested evaluations at every output: 9 % of a
+    // standalone run's instructions.
+    Check(ERKStepSetInterpolantDegree(mem, 1), "ERKStepSetInterpolantDegree");
 #if SUNDIALS_VERSION_MAJOR < 7
     Check(ERKStepSetErrHandlerFn(mem, CaptureError, error), "ERKStepSetErrHandlerFn");
 #endif
@@ -62,10 +63,6 @@ void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data,
       // fixed-point corrector needs no Jacobian or linear solve.
       m.NLS.reset(CheckPtr(SUNNonlinSol_FixedPoint(m.y.get(), 0, ctx), "SUNNonlinSol_FixedPoint"));
       Check(CVodeSetNonlinearSolver(mem, m.NLS.get()), "CVodeSetNonlinearSolver");
-    } else if (!batch) {
-      m.A.reset(CheckPtr(SUNDenseMatrix(n, n, ctx), "SUNDenseMatrix"));
-      m.LS.reset(CheckPtr(SUNLinSol_Dense(m.y.get(), m.A.get(), ctx), "SUNLinSol_Dense"));
-      Check(CVodeSetLinearSolver(mem, m.LS.get(), m.A.get()), "CVodeSetLinearSolver");
     } else {
       m.A.reset(CheckPtr(NewBlockMatrix(n / kPlatformSize, ctx), "NewBlockMatrix"));
       m.LS.reset(CheckPtr(NewBlockSolver(ctx), "NewBlockSolver"));

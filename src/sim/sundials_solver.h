@@ -1,5 +1,5 @@
-// Private (sim/): what the single-plant and the batched integrator share:
-// the SUNDIALS objects over one N_Vector that wraps the caller's array (CVODE
+// Private (sim/): the batched plant integrator's SUNDIALS set-up (a
+// standalone run is a batch of one): the SUNDIALS objects over one N_Vector that wraps the caller's array (CVODE
 // Adams with a fixed-point corrector, CVODE BDF with Newton and a direct
 // solver, or ARKODE ERKStep Dormand-Prince 5(4)), the first-step guess
 // carried from interval to interval, and the run's counters. Every SUNDIALS
@@ -38,11 +38,10 @@ struct Solver {
 // Creates the method of `options` over the n values at `data` (which the
 // N_Vector wraps: the caller's array, read and written in place) with the
 // right-hand side `rhs(t, y, ydot, user_data)`; callbacks and SUNDIALS 6's
-// handler write their messages to *error. `block_jacobian` null: one plant
-// (SUNDIALS' own norm and vector operations, a dense difference-quotient BDF
-// Jacobian). Otherwise members of kPlatformSize values: the member-max norm
-// and vector operations (member_vector_ops.h), and for BDF the block-diagonal
-// matrix and solver (block_linear_solver.h) with this analytic Jacobian.
+// handler write their messages to *error. The n values are members of
+// kPlatformSize values: the member-max norm and vector operations
+// (member_vector_ops.h), and for BDF the block-diagonal matrix and solver
+// (block_linear_solver.h) with the analytic Jacobian `block_jacobian`.
 // Throws std::runtime_error naming the SUNDIALS call that failed.
 void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data, sunindextype n,
            CVRhsFn rhs, void* user_data, std::string* error, CVLsJacFn block_jacobian);

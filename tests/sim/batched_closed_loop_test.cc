@@ -100,26 +100,28 @@ void ExpectBitIdentical(const RunResult& a, const RunResult& b) {
 
 class BatchedByMethod : public ::testing::TestWithParam<IntegratorMethod> {};
 
-// One member is the standalone computation except for cos psi and sin psi
-// in the right-hand side, which the batch takes from their values at the
-// interval's start by the angle-addition formulas (an ulp or two from libm's):
-// the results agree to round-off (measured 3e-14 for ERK; CVODE's step
-// sequence may shift by a step, 1e-9 at rtol 1e-9), well within the bound.
-TEST_P(BatchedByMethod, OneMemberIsTheStandaloneRunWithinTheTolerance) {
+// A standalone run is a batch of one (sim/member_run.h): the same code, so
+// one member is the standalone run bit for bit, integrator counters included.
+TEST_P(BatchedByMethod, OneMemberIsTheStandaloneRunBitForBit) {
   const Scenario sc = TightScenario(GetParam());
   const ControllerConfig c = CheckGains("smc_clegg");
   const RunResult standalone = ClosedLoop(sc).Run(c);
   const BatchRunResult batch = BatchedClosedLoop(sc, {sc.plant.B}).Run(c);
   ASSERT_EQ(batch.members.size(), 1u);
   ASSERT_EQ(standalone.status, RunStatus::kOk);
-  ExpectMatchesStandalone(batch.members[0], standalone, "S = 1");
+  ExpectBitIdentical(batch.members[0], standalone);
+  EXPECT_EQ(batch.members[0].stop_time, standalone.stop_time);
+  EXPECT_EQ(batch.members[0].metrics[Metric::kITAE], standalone.metrics[Metric::kITAE]);
   EXPECT_EQ(batch.integrator.steps, batch.members[0].integrator.steps);
-  EXPECT_NEAR(static_cast<double>(batch.integrator.steps),
-              static_cast<double>(standalone.integrator.steps),
-              1e-2 * static_cast<double>(standalone.integrator.steps));
+  EXPECT_EQ(batch.integrator.steps, standalone.integrator.steps);
+  EXPECT_EQ(batch.integrator.rhs_evals, standalone.integrator.rhs_evals);
+  EXPECT_EQ(batch.integrator.error_test_failures, standalone.integrator.error_test_failures);
   EXPECT_EQ(batch.retries, 0);
 }
 
+// With S > 1 the members share the batch's steps (the largest member error
+// decides), which their standalone runs (batches of one) do not: two
+// different integrations of each member, equal within the tolerance.
 TEST_P(BatchedByMethod, MembersMatchTheirStandaloneRunsWithinTheTolerance) {
   const Scenario sc = TightScenario(GetParam());
   const BatchedClosedLoop batch(sc, SettlingSamples(sc));

@@ -1,5 +1,5 @@
 // The lockstep integrator of S platforms against closed-form solutions and
-// against the single-platform integrator.
+// against a batch of one (the standalone run's integrator).
 #include <array>
 #include <algorithm>
 #include <cmath>
@@ -82,21 +82,18 @@ TEST_P(BatchedIntegratorTest, EachMemberFollowsItsOwnClosedForm) {
 // members: one moving platform among resting ones (zero derivative, zero
 // error) is integrated with exactly the steps it takes in a batch of its own,
 // bit for bit. Under the RMS norm over 16 members its error would count
-// sqrt(16) = 4 times less and the batch would take fewer, larger steps. A
-// batch of one takes the steps of the single-platform integrator to within
-// a step or two (its cos psi, sin psi round differently) and agrees with it
-// within the tolerance.
+// sqrt(16) = 4 times less and the batch would take fewer, larger steps. The
+// batch of one agrees with a converged integration (rtol 1e-12) within its
+// tolerance.
 TEST_P(BatchedIntegratorTest, OneMovingMemberTakesTheStepsItTakesAlone) {
   ManipulatorParameters p;
-  MobileManipulator model(p);
   const IntegratorOptions opt = Options(GetParam(), 1e-6);
   constexpr int S = 16;
   std::vector<std::array<double, 6>> B(S, p.B);
   std::vector<double> z0(5 * S, 0.0);
   BatchedPlantIntegrator batch(p, B, opt, 0.0, z0.data());
   BatchedPlantIntegrator alone(p, {p.B}, opt, 0.0, z0.data());
-  double z[5] = {0, 0, 0, 0, 0};
-  PlantIntegrator single(model, opt, 0.0, z);
+  BatchedPlantIntegrator converged(p, {p.B}, Options(GetParam(), 1e-12), 0.0, z0.data());
   double worst = 0.0;
   for (int k = 0; k < 100; ++k) {
     // A turning, accelerating platform, its input changing at every sample.
@@ -108,17 +105,16 @@ TEST_P(BatchedIntegratorTest, OneMovingMemberTakesTheStepsItTakesAlone) {
     std::string error;
     ASSERT_TRUE(batch.Advance(k * 0.01, (k + 1) * 0.01, &error)) << error;
     ASSERT_TRUE(alone.Advance(k * 0.01, (k + 1) * 0.01, &error)) << error;
-    ASSERT_TRUE(single.Advance(k * 0.01, (k + 1) * 0.01, U, z, &error)) << error;
+    converged.SetInput(0, U);
+    ASSERT_TRUE(converged.Advance(k * 0.01, (k + 1) * 0.01, &error)) << error;
     for (int i = 0; i < 5; ++i) {
       ASSERT_EQ(batch.state()[25 + i], alone.state()[i]) << "k = " << k;
-      worst = std::max(worst, std::abs(alone.state()[i] - z[i]));
+      worst = std::max(worst, std::abs(alone.state()[i] - converged.state()[i]));
     }
   }
   EXPECT_EQ(batch.stats().steps, alone.stats().steps);
   EXPECT_EQ(batch.stats().error_test_failures, alone.stats().error_test_failures);
   EXPECT_GT(alone.stats().steps, 100);
-  EXPECT_NEAR(static_cast<double>(alone.stats().steps),
-              static_cast<double>(single.stats().steps), 2.0);
   // 100 restarts of local error <= rtol |y| + atol, |y| <= 0.5 (x after 1 s).
   EXPECT_LT(worst, 100 * 10 * (opt.rtol * 0.5 + opt.atol));
 }

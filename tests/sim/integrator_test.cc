@@ -1,5 +1,8 @@
-// The SUNDIALS integration between samples against closed-form solutions.
+// The SUNDIALS integration between samples against closed-form solutions,
+// through the standalone run's integrator: a batch of one platform.
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -9,6 +12,25 @@
 namespace cleggtune {
 namespace {
 
+// One platform as a standalone run integrates it (sim/member_run.h): the
+// batched integrator with one member, the state copied in and out.
+class OnePlatform {
+ public:
+  OnePlatform(const ManipulatorParameters& p, const IntegratorOptions& opt, const double* z0)
+      : integ_(p, {p.B}, opt, 0.0, z0) {}
+  bool Advance(double t0, double t1, const Input& U, double* z, std::string* error) {
+    std::copy(z, z + 5, integ_.state());
+    integ_.SetInput(0, U);
+    if (!integ_.Advance(t0, t1, error)) return false;
+    std::copy(integ_.state(), integ_.state() + 5, z);
+    return true;
+  }
+  IntegratorStats stats() const { return integ_.stats(); }
+
+ private:
+  BatchedPlantIntegrator integ_;
+};
+
 class PlantIntegratorTest : public ::testing::TestWithParam<std::tuple<IntegratorMethod, double>> {};
 
 // omega = 0 and a constant u_r: udot = -(B4/B1) u + u_r/B1, so
@@ -16,13 +38,12 @@ class PlantIntegratorTest : public ::testing::TestWithParam<std::tuple<Integrato
 TEST_P(PlantIntegratorTest, DynamicPlatformStepResponseMatchesClosedForm) {
   const auto [method, rtol] = GetParam();
   ManipulatorParameters p;
-  MobileManipulator model(p);
   IntegratorOptions opt;
   opt.method = method;
   opt.rtol = rtol;
   opt.atol = rtol * 1e-2;
   double z[5] = {0, 0, 0, 0, 0};
-  PlantIntegrator integ(model, opt, 0.0, z);
+  OnePlatform integ(p, opt, z);
   Input U = Input::Zero();
   const double ur = 0.4;
   U[0] = ur;
@@ -66,12 +87,11 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(PlantIntegrator, KinematicPlatformArcMatchesClosedForm) {
   ManipulatorParameters p;
   p.platform = PlatformMode::kKinematic;
-  MobileManipulator model(p);
   IntegratorOptions opt;
   opt.rtol = 1e-10;
   opt.atol = 1e-12;
   double z[5] = {0, 0, 0, 0, 0};
-  PlantIntegrator integ(model, opt, 0.0, z);
+  OnePlatform integ(p, opt, z);
   Input U = Input::Zero();
   const double u = 0.3, w = 0.7, a = p.a;
   U[0] = u;
@@ -88,14 +108,15 @@ TEST(PlantIntegrator, KinematicPlatformArcMatchesClosedForm) {
 
 TEST(PlantIntegrator, NonFiniteStateIsAFailureNotAnException) {
   ManipulatorParameters p;
-  MobileManipulator model(p);
   IntegratorOptions opt;
   double z[5] = {0, 0, 0, 0, 0};
-  PlantIntegrator integ(model, opt, 0.0, z);
+  OnePlatform integ(p, opt, z);
   z[3] = std::nan("");
   std::string error;
   EXPECT_FALSE(integ.Advance(0.0, 0.01, Input::Zero(), z, &error));
   EXPECT_NE(error.find("CVode"), std::string::npos) << error;
+  EXPECT_NE(error.find("non-finite plant state"), std::string::npos) << error;
+  EXPECT_EQ(error.find("member"), std::string::npos) << "a batch of one names no member: " << error;
 }
 
 }  // namespace

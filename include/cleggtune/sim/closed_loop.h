@@ -118,7 +118,6 @@ struct RunOptions {
 
 class ClosedLoop;
 class InputDelayLine;
-class PlantIntegrator;
 
 class ClosedLoop {
  public:
@@ -143,6 +142,8 @@ class ClosedLoop {
 // One run, sample by sample: what ClosedLoop::Run does, opened up for
 // analyses that need the loop's state between samples (e.g. the one-step map
 // linearised by finite differences). Per-run state only; the loop is shared.
+// It is a lockstep batch of one member (sim/member_run.h): the same code as
+// every member of a BatchedClosedLoop run.
 class ClosedLoopRun {
  public:
   ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& controller,
@@ -155,44 +156,27 @@ class ClosedLoopRun {
   // the metrics (and log), then integrates the plant to t_{k+1}. Returns false
   // once the run has ended (all N samples taken, or diverged).
   bool Step();
-  bool finished() const { return finished_; }
-  long samples_taken() const { return k_; }
+  bool finished() const;
+  long samples_taken() const;
   double time() const;  // t_k of the next sample
 
   // The plant state at t_k and the controller's memory, open for perturbation.
-  State& state() { return q_; }
-  ControllerState& controller_state() { return controller_state_; }
-  const ControlOutput& last_output() const { return last_output_; }
-  const Controller& controller() const { return *controller_; }
+  State& state();
+  ControllerState& controller_state();
+  const ControlOutput& last_output() const;
+  const Controller& controller() const;
   // The commands in flight when plant.input_delay > 0 (sim/input_delay.h),
   // open for perturbation like state(); null without a latency.
-  InputDelayLine* input_delay() { return delay_.get(); }
+  InputDelayLine* input_delay();
 
   // The result so far (final once finished()).
   RunResult Result() const;
 
  private:
-  void Diverge(const std::string& why, RunStatus status = RunStatus::kDiverged);
-
+  struct Impl;
   const ClosedLoop& loop_;
   RunOptions options_;
-  std::unique_ptr<Controller> controller_;
-  ControllerState controller_state_;
-  MetricsAccumulator metrics_;
-  State q_;
-  ControlOutput last_output_;
-  std::unique_ptr<PlantIntegrator> integrator_;
-  std::unique_ptr<InputDelayLine> delay_;  // only when plant.input_delay > 0
-  std::mt19937_64 rng_;  // measurement noise, seeded from noise.seed
-  std::normal_distribution<double> normal_{0.0, 1.0};
-  std::vector<const Disturbance*> disturbances_;  // those acting at the current sample
-  long damped_samples_ = 0;
-  long k_ = 0;
-  long n_ = 0;
-  double tail_start_ = 0.0;  // s, first sample time kept in result_.tail
-  bool finished_ = false;
-  RunResult result_;
-  double wall_start_ = 0.0;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace cleggtune
