@@ -10,6 +10,11 @@
 namespace cleggtune::sundials {
 namespace {
 
+// The vectors' data and length are read with the serial vector's macros
+// (NV_DATA_S, NV_LENGTH_S), not its accessor functions: with 5 values per
+// vector a call through the library's PLT for each was 8 % of a standalone
+// run's instructions (callgrind).
+
 // ---- the error norm ------------------------------------------------------------
 // For a vector of S members of 5 values each: max_m sqrt(sum_{i<5} (x w)^2 / 5),
 // the largest of the members' own weighted RMS norms (the serial vector's
@@ -36,14 +41,14 @@ sunrealtype MaxMemberSum(sunindextype n, const double* x, const double* w, const
 }
 
 sunrealtype MemberMaxWrmsNorm(N_Vector x, N_Vector w) {
-  const double sum = MaxMemberSum(N_VGetLength_Serial(x), N_VGetArrayPointer_Serial(x),
-                                  N_VGetArrayPointer_Serial(w), nullptr);
+  const double sum = MaxMemberSum(NV_LENGTH_S(x), NV_DATA_S(x),
+                                  NV_DATA_S(w), nullptr);
   return SUNRsqrt(sum / static_cast<sunrealtype>(kMember));
 }
 
 sunrealtype MemberMaxWrmsNormMask(N_Vector x, N_Vector w, N_Vector id) {
-  const double sum = MaxMemberSum(N_VGetLength_Serial(x), N_VGetArrayPointer_Serial(x),
-                                  N_VGetArrayPointer_Serial(w), N_VGetArrayPointer_Serial(id));
+  const double sum = MaxMemberSum(NV_LENGTH_S(x), NV_DATA_S(x),
+                                  NV_DATA_S(w), NV_DATA_S(id));
   return SUNRsqrt(sum / static_cast<sunrealtype>(kMember));
 }
 
@@ -63,71 +68,84 @@ int MemberMaxWrmsNormMaskVectorArray(int nvec, N_Vector* X, N_Vector* W, N_Vecto
 // compiled for any target and cost ~8 instructions per element; these are
 // the same arithmetic (so the same bits), in loops the compiler vectorises,
 // including the serial N_VScale's and N_VLinearSum's special cases.
+//
+// ForEach(n, f) calls f(j) for j < n; for one member (n = 5, a standalone
+// run) with the trip count known at compile time, so the loop is unrolled
+// instead of a vector loop plus its scalar remainder for five values.
+template <typename F>
+inline void ForEach(sunindextype n, F&& f) {
+  if (n == kMember) {
+    for (int j = 0; j < kMember; ++j) f(j);
+  } else {
+    for (sunindextype j = 0; j < n; ++j) f(j);
+  }
+}
+
 void BatchScale(sunrealtype c, N_Vector x, N_Vector z) {
-  const sunindextype n = N_VGetLength_Serial(z);
-  const double* xd = N_VGetArrayPointer_Serial(x);
-  double* zd = N_VGetArrayPointer_Serial(z);
+  const sunindextype n = NV_LENGTH_S(z);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
   if (c == 1.0) {
     if (xd != zd) std::copy(xd, xd + n, zd);
     return;
   }
   // c = -1 negates: -x and -1 * x are the same number.
-  for (sunindextype j = 0; j < n; ++j) zd[j] = c * xd[j];
+  ForEach(n, [&](auto j) { zd[j] = c * xd[j]; });
 }
 
 void BatchAbs(N_Vector x, N_Vector z) {
-  const sunindextype n = N_VGetLength_Serial(z);
-  const double* xd = N_VGetArrayPointer_Serial(x);
-  double* zd = N_VGetArrayPointer_Serial(z);
-  for (sunindextype j = 0; j < n; ++j) zd[j] = std::abs(xd[j]);
+  const sunindextype n = NV_LENGTH_S(z);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
+  ForEach(n, [&](auto j) { zd[j] = std::abs(xd[j]); });
 }
 
 void BatchInv(N_Vector x, N_Vector z) {
-  const sunindextype n = N_VGetLength_Serial(z);
-  const double* xd = N_VGetArrayPointer_Serial(x);
-  double* zd = N_VGetArrayPointer_Serial(z);
-  for (sunindextype j = 0; j < n; ++j) zd[j] = 1.0 / xd[j];
+  const sunindextype n = NV_LENGTH_S(z);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
+  ForEach(n, [&](auto j) { zd[j] = 1.0 / xd[j]; });
 }
 
 void BatchAddConst(N_Vector x, sunrealtype b, N_Vector z) {
-  const sunindextype n = N_VGetLength_Serial(z);
-  const double* xd = N_VGetArrayPointer_Serial(x);
-  double* zd = N_VGetArrayPointer_Serial(z);
-  for (sunindextype j = 0; j < n; ++j) zd[j] = xd[j] + b;
+  const sunindextype n = NV_LENGTH_S(z);
+  const double* xd = NV_DATA_S(x);
+  double* zd = NV_DATA_S(z);
+  ForEach(n, [&](auto j) { zd[j] = xd[j] + b; });
 }
 
 // z = a x + b y with the serial version's cases: a = b gives a (x + y) and
 // a = -b gives a (x - y), which round differently from a x + b y; a or b = 1
 // and -1 are exact either way.
 void BatchLinearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
-  const sunindextype n = N_VGetLength_Serial(z);
-  const double* xd = N_VGetArrayPointer_Serial(x);
-  const double* yd = N_VGetArrayPointer_Serial(y);
-  double* zd = N_VGetArrayPointer_Serial(z);
+  const sunindextype n = NV_LENGTH_S(z);
+  const double* xd = NV_DATA_S(x);
+  const double* yd = NV_DATA_S(y);
+  double* zd = NV_DATA_S(z);
   const bool unit = a == 1.0 || a == -1.0 || b == 1.0 || b == -1.0;
   if (!unit && a == b) {
-    for (sunindextype j = 0; j < n; ++j) zd[j] = a * (xd[j] + yd[j]);
+    ForEach(n, [&](auto j) { zd[j] = a * (xd[j] + yd[j]); });
   } else if (!unit && a == -b) {
-    for (sunindextype j = 0; j < n; ++j) zd[j] = a * (xd[j] - yd[j]);
+    ForEach(n, [&](auto j) { zd[j] = a * (xd[j] - yd[j]); });
   } else {
-    for (sunindextype j = 0; j < n; ++j) zd[j] = a * xd[j] + b * yd[j];
+    ForEach(n, [&](auto j) { zd[j] = a * xd[j] + b * yd[j]; });
   }
 }
 
 void BatchConst(sunrealtype c, N_Vector z) {
-  double* zd = N_VGetArrayPointer_Serial(z);
-  std::fill(zd, zd + N_VGetLength_Serial(z), c);
+  double* zd = NV_DATA_S(z);
+  std::fill(zd, zd + NV_LENGTH_S(z), c);
 }
 
 // CVODE's Nordsieck-array updates: Z_i = a_i x + Y_i and Z_i = c_i X_i.
 int BatchScaleAddMulti(int nvec, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const sunindextype n = N_VGetLength_Serial(x);
-  const double* xd = N_VGetArrayPointer_Serial(x);
+  const sunindextype n = NV_LENGTH_S(x);
+  const double* xd = NV_DATA_S(x);
   for (int i = 0; i < nvec; ++i) {
     const double ai = a[i];
-    const double* yd = N_VGetArrayPointer_Serial(Y[i]);
-    double* zd = N_VGetArrayPointer_Serial(Z[i]);
-    for (sunindextype j = 0; j < n; ++j) zd[j] = ai * xd[j] + yd[j];
+    const double* yd = NV_DATA_S(Y[i]);
+    double* zd = NV_DATA_S(Z[i]);
+    ForEach(n, [&](auto j) { zd[j] = ai * xd[j] + yd[j]; });
   }
   return 0;
 }
@@ -154,11 +172,11 @@ void LinearCombinationFixed(sunindextype n, const sunrealtype* c, const double* 
     cc[i] = c[i];
     xx[i] = x[i];
   }
-  for (sunindextype j = 0; j < n; ++j) {
+  ForEach(n, [&](auto j) {
     double acc = cc[0] * xx[0][j];
     for (int i = 1; i < kVectors; ++i) acc += cc[i] * xx[i][j];
     z[j] = acc;  // every x_i[j] is read before z[j] is written: z may be any X_i
-  }
+  });
 }
 
 int BatchLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
@@ -173,9 +191,9 @@ int BatchLinearCombination(int nvec, sunrealtype* c, N_Vector* X, N_Vector z) {
   constexpr int kMax = 10;
   if (nvec < 1 || nvec > kMax) return N_VLinearCombination_Serial(nvec, c, X, z);
   const double* x[kMax];
-  for (int i = 0; i < nvec; ++i) x[i] = N_VGetArrayPointer_Serial(X[i]);
-  const sunindextype n = N_VGetLength_Serial(z);
-  double* zd = N_VGetArrayPointer_Serial(z);
+  for (int i = 0; i < nvec; ++i) x[i] = NV_DATA_S(X[i]);
+  const sunindextype n = NV_LENGTH_S(z);
+  double* zd = NV_DATA_S(z);
   switch (nvec) {
     case 3: LinearCombinationFixed<3>(n, c, x, zd); break;
     case 4: LinearCombinationFixed<4>(n, c, x, zd); break;

@@ -9,7 +9,13 @@
 //   BM_Standalone/method/S    the same S members as S ClosedLoop::Run calls;
 //   BM_Rk4Yardstick           the single run's loop with the platform
 //                             integrated by classical RK4, 4 substeps per
-//                             sample (a yardstick only, not shipped).
+//                             sample (a yardstick only, not shipped);
+//   BM_StandaloneVsRk4        one warm standalone ClosedLoop::Run (erk) and
+//                             one yardstick run alternately, each timed by
+//                             the thread's CPU clock: `ratio` is the
+//                             standalone's CPU time over the yardstick's,
+//                             measured in ONE benchmark run (the load hits
+//                             both alike). Issue target: ratio <= 1.5.
 // Issue targets: BM_Batched at S = 16 costs at most 4 single runs (its total
 // time <= 4 x BM_Standalone's per_member) and its per_member is at most
 // BM_Rk4Yardstick's.
@@ -22,6 +28,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <vector>
@@ -173,6 +180,36 @@ void BM_Rk4Yardstick(benchmark::State& state) {
   SetPerMember(state, 1);
 }
 
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+void BM_StandaloneVsRk4(benchmark::State& state) {
+  const ClosedLoop loop(MakeScenario(IntegratorMethod::kErk, 1e-6));
+  const ControllerConfig c = CheckGainsClegg();
+  double standalone_ms = 0, rk4_ms = 0;
+  // Warm: the first runs fill the caches and the allocator.
+  benchmark::DoNotOptimize(loop.Run(c).metrics[Metric::kIAE]);
+  benchmark::DoNotOptimize(Rk4Run(loop, c));
+  for (auto _ : state) {
+    const double t0 = ThreadCpuMs();
+    const RunResult r = loop.Run(c);
+    const double t1 = ThreadCpuMs();
+    const double iae = Rk4Run(loop, c);
+    const double t2 = ThreadCpuMs();
+    benchmark::DoNotOptimize(r.metrics[Metric::kIAE]);
+    benchmark::DoNotOptimize(iae);
+    standalone_ms += t1 - t0;
+    rk4_ms += t2 - t1;
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["standalone_ms"] = standalone_ms / n;
+  state.counters["rk4_ms"] = rk4_ms / n;
+  state.counters["ratio"] = standalone_ms / rk4_ms;
+}
+
 // The candidate at the check gains (they settle: no early stop), under the
 // study's bound on max_error.
 tuning::EvaluationLimits StudyLimits() {
@@ -237,11 +274,13 @@ BENCHMARK(BM_Batched)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 BENCHMARK(BM_Standalone)
+    ->ArgsProduct({{kErk}, {1}})
     ->ArgsProduct({{kErk, kAdams, kBdf}, {16}})
     ->ArgNames({"method", "S"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 BENCHMARK(BM_Rk4Yardstick)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_StandaloneVsRk4)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_RobustCandidate)->Arg(16)->ArgNames({"S"})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(BM_NominalCandidates)->Arg(16)->ArgNames({"S"})->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
