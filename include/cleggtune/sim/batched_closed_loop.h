@@ -15,11 +15,9 @@
 // the union of their arrival instants inside each interval (a member whose
 // input does not change there is merely restarted, within the tolerance).
 //
-// ClosedLoop::Run is a batch of one (the same code, sim/member_run.h), so a
-// batch of one member returns the standalone run bit for bit. Each member's
-// RunResult is what ClosedLoop::Run on the scenario with that member's B
-// returns, up to the integrator tolerance (the step sizes are the batch's,
-// not the member's own): same status, stop time and sample count,
+// Each member's RunResult is what ClosedLoop::Run on the scenario with that
+// member's B returns, up to the integrator tolerance (the step sizes are the
+// batch's, not the member's own): same status, stop time and sample count,
 // metrics within the tolerance. A member that diverges (||e|| >
 // divergence_error, a non-finite state or control, or an integrator failure
 // that a retry of that member alone reproduces) is frozen: its derivative is
