@@ -85,9 +85,14 @@ class ClosedLoopProblem : public Problem {
                                               const EvaluationLimits& limits) const override;
   int BatchSize() const override { return batch_size_; }
   // Candidates per lockstep batch (>= 1; 1: standalone runs, as before
-  // batching). kDefaultBatchSize by measurement (docs/tuning.md).
+  // batching). The default is 1, batching OFF: when two groups of one round
+  // evaluate the same gains, each gets its own value (its batch-mates set the
+  // steps), the archive keeps one and evaluations.csv both, so a resumed study
+  // can differ from an uninterrupted one (the CI study does: found at the
+  // merge by CiStudy.ResumeAfterAnInterruption...). 16 measured best
+  // (docs/tuning.md) once a round's points are de-duplicated across groups.
   void set_batch_size(int size) { batch_size_ = size < 1 ? 1 : size; }
-  static constexpr int kDefaultBatchSize = 16;
+  static constexpr int kDefaultBatchSize = 1;
 
   // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
   // stop_time from the sample count and Ts).
