@@ -5,7 +5,7 @@
 # Run: cleggtune validate studies/validate_outside.yaml   (results/validate_outside/, docs/validate.md)
 name: validate_outside
 # The picked study: the controller that ran and its task (reference, sample time, duration, limits).
-scenario: ../results/robust_paper_pick/smc_clegg_knee.yaml
+scenario: ../tests/data/validate/knee_controller.yaml
 # The model under test: B, its covariance (the band) and its input delay.
 plant: ../results/identify_platform/identified.yaml
 # The robot's run had no disturbance pulse (any study key overrides the picked study's).

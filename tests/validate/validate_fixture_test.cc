@@ -77,7 +77,7 @@ TEST_F(ValidateFixtureTest, AnotherPlantIsOutsideAndFailsTheBench) {
 
 TEST_F(ValidateFixtureTest, AJointNameTheRecordingLacksNamesTheKeyAndItsNames) {
   const fs::path study = dir_ / "bad.yaml";
-  std::ofstream(study) << "name: bad\nscenario: " << (kSource / "results/robust_paper_pick/smc_clegg_knee.yaml").string()
+  std::ofstream(study) << "name: bad\nscenario: " << (kSource / "tests/data/validate/knee_controller.yaml").string()
                        << "\nplant: " << (kSource / "results/identify_platform/identified.yaml").string()
                        << "\nlogs:\n  - {path: " << (kSource / "tests/data/validate/inside.mcap").string()
                        << ", joint_names: [joint1, joint2, wrist]}\n";

@@ -1,0 +1,36 @@
+# The controller the closed-loop fixtures ran: the SMC+Clegg knee of results/robust_paper_pick/
+# as committed before 2026-12-22 (kept here because that pick moves whenever the robust
+# study is regenerated, while the recordings are of these gains).
+# SMC+Clegg picked from results/robust_paper (the knee): front row 88 of 228.
+# Written by: cleggtune pick results/robust_paper --controller 'SMC+Clegg' --out results/robust_paper_pick/smc_clegg_knee.yaml --knee --ros2-params smc_clegg_controller
+# Run: cleggtune simulate <this file>
+# Fully resolved study config (every default written out); cleggtune reads it back.
+name: robust_paper_pick
+plant:
+  l1: 0.4  # m
+  l2: 0.25  # m
+  l3: 0.25  # m
+  lm: 0.2  # m
+  a: 0.13  # m
+  b: 0.13  # m
+  B: [0.2604, 0.2509, -0.000499, 0.9965, 0.00263, 1.0768]  # SI units (m, s, rad)
+  platform: dynamic
+  velocity_loop_gain: 20  # 1/s
+  initial_state: {x: 0, y: 0, psi: 0, u: 0, omega: 0, theta: [0, 0.7853981633974483, -1.5707963267948966]}  # m, rad, m/s, rad/s
+simulation:
+  sample_time: 0.01  # s
+  duration: 40  # s
+  divergence_error: 2  # m
+  max_samples: 100000000
+  integrator: {method: erk, rtol: 1.0e-08, atol: 1.0e-10, max_steps: 100000}
+reference:
+  type: inclined_square
+  side: 1  # m
+  tilt_deg: 20  # deg
+  edge_time: 10  # s
+disturbances:
+  - {start: 15, end: 15.5, input: [0.3, 0.5, 0.3, -0.3, 0.3]}
+noise: {position_std: 0, seed: 1}
+limits: null  # m/s, rad/s x4
+controllers:
+  - {name: SMC+Clegg, type: smc_clegg, lambda1: 18.4640453908, kD: 0.1, delta: 2, K_Cl: 3.51717531504e-19, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
