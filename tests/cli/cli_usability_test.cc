@@ -41,7 +41,7 @@ TEST_F(CliUsability, AMisspeltCommandSuggestsTheRightOne) {
   o = RunCli("frobnicate", dir_);
   EXPECT_EQ(o.code, 2);
   EXPECT_EQ(o.err.find("did you mean"), std::string::npos) << o.err;
-  EXPECT_NE(o.err.find("the commands are bag-info, compare, completion, excite, identify, keys, pick, reproduce, sensitivity, simulate, tune"),
+  EXPECT_NE(o.err.find("the commands are bag-info, compare, completion, excite, help, identify, keys, pick, reproduce, sensitivity, simulate, tune, validate"),
             std::string::npos)
       << o.err;
 }

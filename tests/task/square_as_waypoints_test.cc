@@ -65,7 +65,12 @@ TEST(SquareAsWaypoints, SameRunsAsTheBuiltInSquare) {
       if (m.whole) {
         EXPECT_EQ(ra.metrics[m.id], rb.metrics[m.id]) << c.name << " " << m.name;
       } else {
-        EXPECT_NEAR(ra.metrics[m.id], rb.metrics[m.id], 1e-8 * std::abs(ra.metrics[m.id])) << c.name << " " << m.name;
+        // Within the integrator's tolerance: rtol per step, a few rtol over
+        // the run (docs/simulation.md); TVu, a sum of |dU| over 4500 samples
+        // of a resetting law, is the most sensitive (5e-8 relative for the
+        // check gains' smc_clegg since the one closed-loop implementation).
+        const double rtol = square.simulation.integrator.rtol;
+        EXPECT_NEAR(ra.metrics[m.id], rb.metrics[m.id], 10 * rtol * std::abs(ra.metrics[m.id])) << c.name << " " << m.name;
       }
     }
   }

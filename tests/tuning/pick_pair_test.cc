@@ -7,7 +7,10 @@
 // so on stdout and in both files. The results directories are copies of
 // committed ones (no tuning run).
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -100,10 +103,49 @@ TEST_F(PickPair, APlantedParameterFileThatCannotBeReplacedRefusesThePickBeforeEi
 }
 
 TEST_F(PickPair, AResetProportionBelowTheSolversResolutionIsReportedAsTheLawWithoutTheReset) {
-  // The robust_paper SMC+Clegg knee: K_Cl 3.51718e-19 (lambda1 18.5, 40-s run):
-  // 2 lambda1 K_Cl T = 5.2e-16, far below rtol 1e-8: plain SMC.
+  // The robust_paper SMC+Clegg knee as it was committed before 2026-12-22's
+  // regeneration: K_Cl 3.51718e-19 at lambda1 18.46 (40-s run): 2 lambda1
+  // K_Cl T = 5.2e-16, far below rtol 1e-8: plain SMC. The knee row of the
+  // copied front is given those gains (the regenerated knee has K_Cl 0
+  // exactly), and the row with the largest K_Cl is the one whose reset matters.
   const fs::path results = Copy("robust_paper", {"study.yaml", "recipe.yaml", "summary.json", "front_SMC.csv",
                                                  "front_SMC_Clegg.csv", "front_SMC_Clegg_nominal.csv"});
+  std::string largest_k_cl_rank;
+  {
+    std::istringstream in(ReadText(results / "front_SMC_Clegg.csv"));
+    std::string line, out;
+    std::getline(in, line);
+    out = line + "\n";
+    std::size_t lambda1 = 0, k_cl = 0, knee = 0, rank = 0;
+    {
+      std::istringstream h(line);
+      std::string cell;
+      for (std::size_t i = 0; std::getline(h, cell, ','); ++i) {
+        if (cell == "lambda1") lambda1 = i;
+        if (cell == "K_Cl") k_cl = i;
+        if (cell == "knee") knee = i;
+        if (cell == "rank") rank = i;
+      }
+    }
+    double largest = -1;
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::istringstream r(line);
+      for (std::string cell; std::getline(r, cell, ',');) cells.push_back(cell);
+      if (cells.size() > knee && cells[knee] == "1") {
+        cells[lambda1] = "18.4640453908";
+        cells[k_cl] = "3.51717531504e-19";
+      } else if (cells.size() > k_cl && !cells[k_cl].empty() && std::stod(cells[k_cl]) > largest) {
+        largest = std::stod(cells[k_cl]);
+        largest_k_cl_rank = cells[rank];
+      }
+      std::string joined;
+      for (std::size_t i = 0; i < cells.size(); ++i) joined += (i ? "," : "") + cells[i];
+      out += joined + "\n";
+    }
+    ASSERT_GT(largest, 0.01) << "the front has a row whose reset matters";
+    std::ofstream(results / "front_SMC_Clegg.csv", std::ios::binary | std::ios::trunc) << out;
+  }
   Output o = Pick(results, "--knee");
   ASSERT_EQ(o.code, 0) << o.err;
   const std::string said = "effectively smc: K_Cl 3.52e-19 acts as 0 (2 lambda1 K_Cl T = 5.2e-16 <= rtol 1e-08, T = 40 s)";
@@ -111,7 +153,7 @@ TEST_F(PickPair, AResetProportionBelowTheSolversResolutionIsReportedAsTheLawWith
   EXPECT_CONTAINS(ReadText(root_ / "picked.yaml"), "\n# SMC+Clegg is " + said + ".\n");
   EXPECT_CONTAINS(ReadText(root_ / "picked_ros2_params.yaml"), "\n# SMC+Clegg is " + said + ".\n");
   // A row whose K_Cl matters says nothing of the kind.
-  o = Pick(results, "--rank 12");
+  o = Pick(results, "--rank " + largest_k_cl_rank);
   ASSERT_EQ(o.code, 0) << o.err;
   EXPECT_EQ(o.out.find("effectively"), std::string::npos) << o.out;
   EXPECT_EQ(ReadText(root_ / "picked.yaml").find("effectively"), std::string::npos);
