@@ -35,9 +35,9 @@ controllers:
   - {name: SMC+partial, type: smc_reset, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, pole: 0, gamma: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: STA, type: sta, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: STA+reset, type: sta_reset, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, K_Cl: 0.5, pole: 0, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC knee", type: smc, lambda1: 12.0842048421, kD: 0.106188729903, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 14.9973329785, kD: 0.102156483163, delta: 1.64776175462, K_Cl: 1, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 16.1788399577, kD: 0.117014599059, delta: 2, K_Cl: 1, pole: 0, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+partial knee", type: smc_reset, lambda1: 12.1442239276, kD: 0.103764811087, delta: 1.81533548341, K_Cl: 0.999886567385, pole: 0, gamma: 0.333508710597, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "STA knee", type: sta, lambda1: 6.45238167179, k1: 0.01, k2: 0, delta: 1.91752949144, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "STA+reset knee", type: sta_reset, lambda1: 12.3841826916, k1: 0.01, k2: 0, delta: 2, K_Cl: 0.782079129175, pole: 41.1641860067, gamma: 0.793573095997, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC knee", type: smc, lambda1: 15.1798988425, kD: 1.29663804537, delta: 0.793667420849, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 11.1645260203, kD: 0.100185978438, delta: 1.94288467387, K_Cl: 0.999285746839, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 14.5464508294, kD: 0.100216527908, delta: 1.93368909339, K_Cl: 0.988661814842, pole: 0.0693518098656, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+partial knee", type: smc_reset, lambda1: 14.6713035572, kD: 0.1, delta: 2, K_Cl: 1, pole: 0, gamma: 0.268246491152, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA knee", type: sta, lambda1: 7.1894373182, k1: 0.01, k2: 0, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA+reset knee", type: sta_reset, lambda1: 12.3841803722, k1: 0.01, k2: 0, delta: 2, K_Cl: 0.781700874864, pole: 41.2071391908, gamma: 0.793390337611, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
