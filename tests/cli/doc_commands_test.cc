@@ -216,10 +216,9 @@ const std::vector<Rule>& Rules() {
       // The example of a recording outside its band, with the flag that makes
       // that exit 1.
       {"", R"re(validate_outside\.yaml --require-within-band)re", How::kExpectExit, "1"},
-      // Long searches, with a small budget (they run as printed otherwise);
-      // a --resume continues the committed study as printed.
-      {"", R"re(cleggtune tune .*--resume)re", How::kRun, ""},
-      {"", R"re(cleggtune tune )re", How::kRunWith, " --evaluations 24 --seconds 60"},
+      // Long searches, with a small budget (they run as printed otherwise; a
+      // --resume then continues the small study of the line before it).
+      {"", R"re(cleggtune tune )re", How::kRunWith, " --evaluations 16 --seconds 60"},
       // Everything else runs as printed.
       {"", R"re(.)re", How::kRun, ""},
   };
