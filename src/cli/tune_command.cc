@@ -81,7 +81,7 @@ int RunTune(const TuneArgs& args) {
     const bool comparison = p.phase.rfind("nominal comparison", 0) == 0;
     const bool sampling = comparison && p.budget == 0;
     const StudyStep step = sampling ? StudyStep::kSampling : comparison ? StudyStep::kComparison : StudyStep::kSearch;
-    time_left.Update(t, index, step, p.queries, p.front_size);
+    time_left.Update(t, index, step, p.queries, p.front_size, p.model_seconds);
     const bool new_step = first_of_controller || (comparison && p.phase != last_phase);
     if (p.queries == 0 && !sampling) evaluations = ProgressMeter("evaluations", static_cast<double>(p.budget), t);
     else evaluations.Update(t, static_cast<double>(p.queries));

@@ -568,6 +568,7 @@ void SearchRounds::MergeRound(std::vector<Task>& tasks, const std::string& phase
     progress.budget = options_.max_evaluations;
     progress.simulations = simulations_.load();
     progress.front_size = archive_.Front().size();
+    progress.model_seconds = model_seconds_;
     callbacks_.on_progress(progress);
   }
 }

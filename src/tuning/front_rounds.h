@@ -74,6 +74,8 @@ class SearchRounds {
   bool Stopping() const { return time_up_ || interrupted_; }
   double SecondsLeft() const;
   void MarkTimeUp() { time_up_ = true; }
+  // The strategy's model time (wall seconds), for the progress.
+  void AddModelSeconds(double seconds) { model_seconds_ += seconds; }
 
   // A kLocal task: COBYLA on `s` from archive entry `start`.
   Task LocalTask(std::string label, const Subproblem& s, std::size_t start, long budget, double initial_step) const;
@@ -120,6 +122,7 @@ class SearchRounds {
   int threads_ = 1;
   TaskExecutor* executor_ = nullptr;
 
+  double model_seconds_ = 0.0;
   long remaining_ = 0;  // queries left
   long queries_ = 0;
   int rounds_ = 0;

@@ -22,7 +22,8 @@ void StudyTimeLeft::Close(Controller& c, double t) {
   }
 }
 
-void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, std::size_t front_size) {
+void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, std::size_t front_size,
+                           double model_seconds) {
   if (t < now_) return;
   now_ = t;
   if (index != index_) {
@@ -35,7 +36,7 @@ void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, st
     // previous one's last step ended (its first line comes at its start).
     current_->start = done_.empty() ? start_ : t;
     current_->search.start = current_->start;
-    current_->search.points.push_back({0.0, 0.0});
+    current_->search.points.push_back({});
     index_ = index;
   }
   Controller& c = *current_;
@@ -46,16 +47,18 @@ void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, st
     c.step = step;
     if (step == StudyStep::kComparison) {
       c.comparison.start = t;
-      c.comparison.points.push_back({0.0, 0.0});
+      c.comparison.points.push_back({});
     } else {
       c.sampling_start = t;
     }
   }
+  const double model = std::max(0.0, model_seconds);
   if (c.step == StudyStep::kSearch) {
-    c.search.points.push_back({t - c.search.start, static_cast<double>(queries)});
+    c.search.points.push_back({t - c.search.start, static_cast<double>(queries), model});
     c.front_size = front_size;
   } else if (c.step == StudyStep::kComparison) {
-    c.comparison.points.push_back({t - c.comparison.start, static_cast<double>(queries)});
+    c.comparison.points.push_back({t - c.comparison.start, static_cast<double>(queries), model});
+    c.comparison_front = front_size;
   } else if (front_size > 0) {
     c.front_size = front_size;  // the nominal front to be sampled
   }
@@ -63,37 +66,37 @@ void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, st
 
 std::optional<StudyTimeLeft::Fit> StudyTimeLeft::FitOf(const Trace& trace) const {
   if (trace.points.empty()) return std::nullopt;
-  const auto [tn, qn] = trace.points.back();
-  if (!(qn > 0) || !(tn > 0)) return std::nullopt;
-  // The first round (the design: many evaluations at once, none of the
-  // model's) is the base: the growth is fitted to what came after it.
-  std::pair<double, double> base{0.0, 0.0};
-  for (const auto& p : trace.points) {
-    if (p.second > 0) {
-      base = p;
+  const Point& last = trace.points.back();
+  if (!(last.q > 0) || !(last.t > 0)) return std::nullopt;
+  Fit f;
+  // The model time: mn at qn, then at its rate since half the queries
+  // (the last point at or below half of them).
+  f.mn = std::min(last.model, last.t);
+  f.qn = last.q;
+  const Point* half = &trace.points.front();
+  for (const Point& p : trace.points)
+    if (p.q <= last.q / 2) half = &p;
+  if (last.q > half->q) f.m = std::max(0.0, f.mn - half->model) / (last.q - half->q);
+  // The evaluations' time (wall time less model time), at a constant cost
+  // after the first round (the design: many evaluations at once, none of
+  // the model's); before there is a second round, the first one's rate.
+  const Point* base = nullptr;
+  for (const Point& p : trace.points) {
+    if (p.q > 0) {
+      base = &p;
       break;
     }
   }
-  const auto [t1, q1] = base;
-  if (!(qn > q1)) return Fit{0.0, 0.0, tn / qn, 0.0};
-  Fit flat{t1, q1, (tn - t1) / (qn - q1), 0.0};
-  // The half point after the base; a span of a tenth of the budget at
-  // least, or the growth is noise.
-  std::pair<double, double> half{t1, q1};
-  for (const auto& p : trace.points)
-    if (p.second > q1 && p.second <= (q1 + qn) / 2) half = p;
-  const auto [th, qh] = half;
-  if (qh - q1 < static_cast<double>(shape_.evaluations) / 10) return flat;
-  // a (q - q1) + b (q^2 - q1^2) = t - t1 at the half point and the last.
-  const double x1 = qh - q1, y1 = qh * qh - q1 * q1, z1 = th - t1;
-  const double x2 = qn - q1, y2 = qn * qn - q1 * q1, z2 = tn - t1;
-  const double det = x1 * y2 - x2 * y1;
-  if (!(det > 0)) return flat;
-  const double a = (z1 * y2 - z2 * y1) / det;
-  const double b = (x1 * z2 - x2 * z1) / det;
-  if (!(b > 0)) return flat;  // no growth measured
-  if (a < 0) return Fit{t1, q1, 0.0, z2 / y2};
-  return Fit{t1, q1, a, b};
+  const double un = last.t - f.mn;
+  const double u1 = base->t - std::min(base->model, base->t);
+  if (last.q > base->q && un > u1) {
+    f.u1 = u1;
+    f.q1 = base->q;
+    f.a = (un - u1) / (last.q - base->q);
+  } else {
+    f.a = std::max(0.0, un) / last.q;
+  }
+  return f;
 }
 
 namespace {
@@ -105,10 +108,11 @@ double SearchCap(const StudyShape& s) {
 
 // The time `trace` took to reach q queries (linear between its points);
 // nullopt beyond its last point.
-std::optional<double> TimeAt(const std::vector<std::pair<double, double>>& points, double q) {
+template <typename P>
+std::optional<double> TimeAt(const std::vector<P>& points, double q) {
   for (std::size_t k = 1; k < points.size(); ++k) {
-    const auto [t0, q0] = points[k - 1];
-    const auto [t1, q1] = points[k];
+    const double t0 = points[k - 1].t, q0 = points[k - 1].q;
+    const double t1 = points[k].t, q1 = points[k].q;
     if (q <= q1) return q1 > q0 ? t0 + (t1 - t0) * (q - q0) / (q1 - q0) : t1;
   }
   return std::nullopt;
@@ -120,7 +124,7 @@ std::optional<double> StudyTimeLeft::StepLeft(const Trace& trace, const Trace* p
                                               std::optional<double> previous_seconds,
                                               std::optional<double> predicted) const {
   const double e = static_cast<double>(shape_.evaluations);
-  const double at = trace.points.empty() ? 0.0 : trace.points.back().second;
+  const double at = trace.points.empty() ? 0.0 : trace.points.back().q;
   const double elapsed = now_ - trace.start;
   // The same step of the previous controller, at this one's pace: its time
   // profile (cheap design rounds, dearer refinements) scaled by how much
@@ -145,13 +149,18 @@ std::size_t StudyTimeLeft::NominalFrontSize() const {
   if (!current_) return 0;
   const Controller& c = *current_;
   if (c.step == StudyStep::kSampling) return c.front_size;
-  if (!done_.empty() && done_.back().front_size > 0) return done_.back().front_size;
-  // As many as the robust front has: its final size once the search is
-  // done, else the front so far grown in proportion to the evaluations.
-  if (c.step == StudyStep::kComparison) return c.front_size;
-  const double at = c.search.points.empty() ? 0.0 : c.search.points.back().second;
-  if (!(at > 0)) return c.front_size;
   const double e = static_cast<double>(shape_.evaluations);
+  // In the comparison: its own front so far, grown in proportion to its
+  // evaluations (the first rounds' fronts are too small to say much).
+  const double q = c.comparison.points.empty() ? 0.0 : c.comparison.points.back().q;
+  if (c.step == StudyStep::kComparison && q >= e / 4 && c.comparison_front > 0)
+    return static_cast<std::size_t>(std::min(e, std::round(static_cast<double>(c.comparison_front) * e / q)));
+  if (!done_.empty() && done_.back().front_size > 0) return done_.back().front_size;
+  if (c.step == StudyStep::kComparison) return c.front_size;
+  // Before it, as many as the robust front has: the front so far grown in
+  // proportion to the evaluations.
+  const double at = c.search.points.empty() ? 0.0 : c.search.points.back().q;
+  if (!(at > 0)) return c.front_size;
   return static_cast<std::size_t>(std::min(e, std::round(static_cast<double>(c.front_size) * e / at)));
 }
 
@@ -168,14 +177,14 @@ std::optional<double> StudyTimeLeft::ComparisonTotal() const {
     if (it->comparison_seconds) return *it->comparison_seconds;
   if (!current_) return std::nullopt;
   const double e = static_cast<double>(shape_.evaluations);
-  if (current_->step == StudyStep::kComparison && current_->comparison.points.back().second >= e / 4) {
+  if (current_->step == StudyStep::kComparison && current_->comparison.points.back().q >= e / 4) {
     if (const std::optional<Fit> f = FitOf(current_->comparison)) return f->At(e);
   }
   // From the search: a nominal run per evaluation, the same model time.
   std::optional<Fit> f = FitOf(current_->search);
   if (!f && !done_.empty()) f = FitOf(done_.back().search);
   if (!f) return std::nullopt;
-  return f->a * NominalShare() * e + f->b * e * e;
+  return f->a * NominalShare() * e + f->Model(e);
 }
 
 std::optional<double> StudyTimeLeft::SamplingTotal(std::size_t front_size) const {
@@ -217,7 +226,7 @@ std::optional<double> StudyTimeLeft::SecondsLeft() const {
     std::optional<double> predicted;
     if (const std::optional<Fit> f = FitOf(c.search)) {
       const double e = static_cast<double>(shape_.evaluations);
-      predicted = f->a * NominalShare() * e + f->b * e * e;
+      predicted = f->a * NominalShare() * e + f->Model(e);
     }
     const std::optional<double> comparison_left =
         StepLeft(c.comparison, previous ? &previous->comparison : nullptr,

@@ -658,7 +658,9 @@ bool SurrogateStrategy::SurrogateRound(long batch) {
     }
     covs.push_back(std::move(cov));
   }
-  model_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  model_ms_ += ms;
+  search_->AddModelSeconds(ms / 1000);
 
   std::vector<Task> tasks;
   for (const Task& t : local) tasks.push_back(t);

@@ -17,22 +17,28 @@ struct Line {
   StudyStep step;
   long queries;
   std::size_t front;
+  double model = 0.0;  // the search's model seconds so far
 };
 
-// A study whose searches cost T(q) = a q + b q^2 (the comparison search
-// a 4/S q + b q^2) and whose sampling costs a per front point, reported as
-// `tune` reports it: a line at each step's start, one every `every`
-// evaluations, the robust front growing in proportion to the evaluations
-// up to `front` points. Returns the lines; *end is when the study ends.
-std::vector<Line> Synthetic(const StudyShape& s, double a, double b, std::size_t front, long every, double* end) {
+// A study whose searches cost T(q) = a q + m (q - every) (the comparison
+// search a 4/S q + the same model time): the first round, `every`
+// evaluations, is the design (no model time), each later evaluation costs
+// its run and m of model time. The sampling costs a per front point.
+// Reported as `tune` reports it: a line at each step's start, one every
+// `every` evaluations, the robust front growing in proportion to the
+// evaluations up to `front` points. Returns the lines; *end is when the
+// study ends.
+std::vector<Line> Synthetic(const StudyShape& s, double a, double m, std::size_t front, long every, double* end) {
   std::vector<Line> lines;
   double t = 0.0;
   const auto search = [&](int i, StudyStep step, double cost) {
     const double t0 = t;
     lines.push_back({t0, i, step, 0, 0});
     for (long q = every; q <= s.evaluations; q += every) {
-      t = t0 + cost * q + b * std::pow(static_cast<double>(q), 2);
-      lines.push_back({t, i, step, q, front * static_cast<std::size_t>(q) / static_cast<std::size_t>(s.evaluations)});
+      const double model = m * static_cast<double>(q - every);
+      t = t0 + cost * static_cast<double>(q) + model;
+      lines.push_back(
+          {t, i, step, q, front * static_cast<std::size_t>(q) / static_cast<std::size_t>(s.evaluations), model});
     }
   };
   for (int i = 0; i < s.controllers; ++i) {
@@ -57,62 +63,82 @@ TEST(StudyTimeLeft, UnknownUntilTheFirstSearchHasAMeasuredCost) {
   EXPECT_FALSE(left.SecondsLeft().has_value());
   left.Update(2.0, 0, StudyStep::kSearch, 20, 3);
   ASSERT_TRUE(left.SecondsLeft().has_value());
-  // Classic-like history (no half point): 0.1 s an evaluation, 80 + 100 left.
+  // Classic-like history (no model time): 0.1 s an evaluation, 80 + 100 left.
   EXPECT_NEAR(*left.SecondsLeft(), 18.0, 1e-9);
 }
 
-TEST(StudyTimeLeft, ARobustSurrogateStudyIsPredictedExactlyFromItsFirstRounds) {
+TEST(StudyTimeLeft, ARobustSurrogateStudyIsPredictedExactlyFromItsSecondRound) {
   // Two controllers, 100 evaluations, 16 plant samples, the comparison:
-  // search 0.1 * 100 + 1e-4 * 100^2 = 11 s, comparison 2.5 + 1 = 3.5 s,
-  // sampling 10 points x 0.1 s: 15.5 s a controller, 31 s in all.
+  // search 0.1 * 100 + 0.01 * 90 = 10.9 s, comparison 2.5 + 0.9 = 3.4 s,
+  // sampling 10 points x 0.1 s: 15.3 s a controller, 30.6 s in all.
   StudyShape s;
   s.controllers = 2;
   s.evaluations = 100;
   s.samples = 16;
   s.comparison = true;
   double end = 0.0;
-  const std::vector<Line> lines = Synthetic(s, 0.1, 1e-4, 10, 10, &end);
-  ASSERT_NEAR(end, 31.0, 1e-9);
+  const std::vector<Line> lines = Synthetic(s, 0.1, 0.01, 10, 10, &end);
+  ASSERT_NEAR(end, 30.6, 1e-9);
   StudyTimeLeft left(s, 0.0);
   int checked = 0;
   for (const Line& l : lines) {
-    left.Update(l.t, l.index, l.step, l.queries, l.front);
-    // Once the growth can be fitted (a half point a tenth of the budget
-    // after the first round) every estimate is the truth.
-    if (l.index == 0 && l.step == StudyStep::kSearch && l.queries < 30) continue;
+    left.Update(l.t, l.index, l.step, l.queries, l.front, l.model);
+    // Once the model's rate is measured (the second round, after the
+    // design) every estimate is the truth.
+    if (l.index == 0 && l.step == StudyStep::kSearch && l.queries < 20) continue;
     ASSERT_TRUE(left.SecondsLeft().has_value()) << "t " << l.t;
     EXPECT_NEAR(*left.SecondsLeft(), end - l.t, 1e-6) << "t " << l.t << " controller " << l.index << " step "
                                                       << static_cast<int>(l.step) << " q " << l.queries;
     ++checked;
   }
   EXPECT_GT(checked, 40);
-  // Before that, the rate after the first round: 0.1 + 1e-4 x 30 s an
-  // evaluation at q = 20, so a little short.
+  // After the design alone: its rate, no model time yet, so short by the
+  // model's 0.9 s per search (3.6 s in all).
   StudyTimeLeft early(s, 0.0);
-  for (std::size_t k = 0; k < 3; ++k) early.Update(lines[k].t, 0, StudyStep::kSearch, lines[k].queries, lines[k].front);
-  ASSERT_EQ(lines[2].queries, 20);
-  EXPECT_LT(*early.SecondsLeft(), end - lines[2].t);
-  EXPECT_GT(*early.SecondsLeft(), 0.85 * (end - lines[2].t));
+  for (std::size_t k = 0; k < 2; ++k) early.Update(lines[k].t, 0, StudyStep::kSearch, lines[k].queries, lines[k].front);
+  ASSERT_EQ(lines[1].queries, 10);
+  EXPECT_NEAR(*early.SecondsLeft(), end - lines[1].t - 3.6, 1e-9);
 }
 
-TEST(StudyTimeLeft, TheModelTimeGrowthIsWhatAFlatRateMisses) {
-  // The same study at its tenth (search of the first controller at q = 30,
-  // 3.09 s): a flat rate (0.103 s an evaluation, the old estimate's model)
-  // would say 2 x 100 x 0.103 - 3.09 = 17.5 s for the searches alone; the
-  // truth is 27.91 s, and the estimate says so.
+TEST(StudyTimeLeft, TheModelTimeIsMeasuredNotInferredFromTheWallTime) {
+  // The evaluations' cost falls from 0.1 to 0.05 s while the model time
+  // grows (0.02 s per evaluation after the design): the wall time's rate
+  // (0.07 s an evaluation after the design) says nothing of which part
+  // will go on; the measured model time does. At q = 40 of 100 (a nominal
+  // study, one controller): evaluations 10 x 0.1 + 30 x 0.05, model
+  // 30 x 0.02; left 60 x (0.05 + 0.02) = 4.2 s.
   StudyShape s;
-  s.controllers = 2;
+  s.controllers = 1;
   s.evaluations = 100;
-  s.samples = 16;
-  s.comparison = true;
   StudyTimeLeft left(s, 0.0);
   left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
-  left.Update(0.1 * 10 + 1e-4 * 100, 0, StudyStep::kSearch, 10, 1);
-  left.Update(0.1 * 20 + 1e-4 * 400, 0, StudyStep::kSearch, 20, 2);
-  const double t = 0.1 * 30 + 1e-4 * 900;
-  left.Update(t, 0, StudyStep::kSearch, 30, 3);  // a front heading for 10 points
+  left.Update(1.0, 0, StudyStep::kSearch, 10, 1);
+  left.Update(1.0 + 10 * 0.05 + 0.2, 0, StudyStep::kSearch, 20, 2, 0.2);
+  left.Update(1.0 + 30 * 0.05 + 0.6, 0, StudyStep::kSearch, 40, 4, 0.6);
   ASSERT_TRUE(left.SecondsLeft().has_value());
-  EXPECT_NEAR(*left.SecondsLeft(), 31.0 - t, 1e-9);
+  EXPECT_NEAR(*left.SecondsLeft(), 60 * (0.05 + 0.02), 1e-9);
+}
+
+TEST(StudyTimeLeft, AModelTimeRampIsExtrapolatedAtItsRecentRate) {
+  // The model's cost per evaluation grows while its training set does and
+  // then stays (0.01 s per evaluation beyond q = 100): from q = 200 on, the
+  // rate since half the queries is the one that goes on, and the estimate
+  // is exact; a power law fitted to the ramp would say far more.
+  StudyShape s;
+  s.controllers = 1;
+  s.evaluations = 1000;
+  const auto model = [](double q) { return q <= 100 ? 0.01 * q * q / 200 : 0.5 + 0.01 * (q - 100); };
+  StudyTimeLeft left(s, 0.0);
+  left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
+  for (long q = 50; q <= 400; q += 50) {
+    const double t = 0.02 * static_cast<double>(q) + model(static_cast<double>(q));
+    left.Update(t, 0, StudyStep::kSearch, q, 1, model(static_cast<double>(q)));
+    ASSERT_TRUE(left.SecondsLeft().has_value());
+    const double truth = 0.02 * 1000 + model(1000) - t;
+    if (q >= 200) {
+      EXPECT_NEAR(*left.SecondsLeft(), truth, 1e-9) << q;
+    }
+  }
 }
 
 TEST(StudyTimeLeft, AClassicNominalStudyOfThreeControllers) {
@@ -148,7 +174,8 @@ TEST(StudyTimeLeft, BudgetSecondsCapsEachControllersWholeWork) {
   left.Update(t, 0, StudyStep::kSearch, 30, 3);
   ASSERT_TRUE(left.SecondsLeft().has_value());
   // This controller: min(search 7.91, 6 - t) + comparison 3.5 + sampling
-  // 1 = 7.41, capped at 8 - t = 4.91; the next: min(6 + 4.5, 8) = 8.
+  // 1 = 7.41, capped at 8 - t = 4.91; the next: min(6 + 4.5, 8) = 8
+  // (no model time reported: the searches' growth shows as their rate).
   EXPECT_NEAR(*left.SecondsLeft(), (8.0 - t) + 8.0, 1e-9);
   // Without the comparison the search may use all of the 8 s.
   s.comparison = false;

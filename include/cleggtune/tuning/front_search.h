@@ -225,6 +225,10 @@ struct SearchProgress {
   long budget = 0;
   long simulations = 0;
   std::size_t front_size = 0;
+  // Wall seconds this search has spent so far on its models (the
+  // surrogate's fits and candidate selection; 0 for the classic search):
+  // what grows with the evaluations, apart from the evaluations themselves.
+  double model_seconds = 0.0;
 };
 
 struct FrontSearchCallbacks {

@@ -7,15 +7,20 @@
 // (E evaluations on the nominal plant) and the sampling of that front (one
 // robust evaluation per front point). The estimate models what is left of
 // all of it:
-//  - the first controller's search takes T(q) = a q + b q^2 after q of E
-//    evaluations (counted from its first round, the design): a is the cost
-//    of an evaluation (robust: of a candidate on all its plant samples),
-//    b q^2 what grows with the evaluations (the surrogate's model time,
-//    fitted on them; later rounds' candidates that run to the end where the
-//    first ones stopped early). a and b are fitted to the search's own
-//    times halfway and now, once that spans a tenth of the budget (b = 0
-//    when nothing grows; a cubic, the exact model's cost, extrapolated the
-//    noise of the first rounds a hundredfold);
+//  - the first controller's search takes T(q) = u1 + a (q - q1) + M(q)
+//    after q of E evaluations: the evaluations' time (the wall time less
+//    the model time the search reports) at a constant cost a per
+//    evaluation after the first round (the design, at (q1, u1)), a being
+//    the cost of an evaluation (robust: of a candidate on all its plant
+//    samples), and the surrogate's model time M(q), measured (M_n at q_n)
+//    and extrapolated at its rate over the second half of the evaluations
+//    so far: M(q) = M_n + m (q - q_n). The model's cost per round grows
+//    while its training set does, up to the cap, then with the front, so
+//    neither a power law fitted to the first rounds (it said 20 s of model
+//    time where 4 s came) nor a growth fitted to the wall time alone
+//    (a q + b q^2: it extrapolated the noise of the first rounds, a robust
+//    study's estimate went from 29 to 52 s and back within two seconds)
+//    did better;
 //  - a later controller's step takes the time profile of the same step of
 //    the controller before it, scaled by its own pace so far;
 //  - the comparison search has the search's model time (same gains, same
@@ -29,6 +34,7 @@
 //    kRobustSearchShare of it when a comparison follows, the rest after it.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -56,29 +62,40 @@ class StudyTimeLeft {
 
   // Progress at time t: controller `index` (0-based, in tune order) is at
   // `step`, `queries` of the step's search done (0 for kSampling), its
-  // (robust) front has `front_size` points. Steps move forward only; an
-  // update with an earlier time than the last is ignored.
-  void Update(double t, int index, StudyStep step, long queries, std::size_t front_size);
+  // front has `front_size` points (the search's: the robust front so far;
+  // the comparison's: its nominal front so far; the sampling's: the nominal
+  // front), and the step's search has spent `model_seconds` of its time on
+  // its models so far (SearchProgress::model_seconds). Steps move forward
+  // only; an update with an earlier time than the last is ignored.
+  void Update(double t, int index, StudyStep step, long queries, std::size_t front_size,
+              double model_seconds = 0.0);
 
   // Seconds left of the study at the last update; nullopt until the first
   // search has a measured cost (two updates apart in time and progress).
   std::optional<double> SecondsLeft() const;
 
  private:
-  struct Trace {  // one search: (t, queries) from its start
-    double start = 0.0;
-    std::vector<std::pair<double, double>> points;
+  struct Point {
+    double t = 0.0;      // s from the step's start
+    double q = 0.0;      // queries
+    double model = 0.0;  // model seconds so far
   };
-  // T(q) = t1 + a (q - q1) + b (q^2 - q1^2): from the end of the first
-  // round (t1, q1), a an evaluation's cost, b q the model time's growth
-  // per evaluation.
+  struct Trace {  // one search from its start
+    double start = 0.0;
+    std::vector<Point> points;
+  };
+  // T(q) = u1 + a (q - q1) + mn + m (q - qn): the evaluations' time from
+  // the end of the first round (u1 at q1, a an evaluation's cost) and the
+  // model time (mn at qn, m per evaluation), for q >= qn.
   struct Fit {
-    double t1 = 0.0, q1 = 0.0, a = 0.0, b = 0.0;
-    double At(double q) const { return t1 + a * (q - q1) + b * (q * q - q1 * q1); }
+    double u1 = 0.0, q1 = 0.0, a = 0.0, mn = 0.0, qn = 0.0, m = 0.0;
+    double Model(double q) const { return mn + m * std::max(0.0, q - qn); }
+    double At(double q) const { return u1 + a * (q - q1) + Model(q); }
   };
   struct Controller {
     double start = 0.0;
     Trace search, comparison;
+    std::size_t comparison_front = 0;  // the nominal front so far
     std::optional<double> search_seconds, comparison_seconds;  // when finished
     double sampling_start = 0.0;
     std::optional<double> sampling_seconds;
