@@ -7,8 +7,6 @@
 #include <utility>
 
 namespace cleggtune {
-namespace {
-
 std::string HtmlEscape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -22,6 +20,8 @@ std::string HtmlEscape(const std::string& s) {
   }
   return o;
 }
+
+namespace {
 
 // Inline markup shared by both renderers: `code`, **bold** and *italic*.
 std::string HtmlInline(const std::string& s) {

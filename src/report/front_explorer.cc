@@ -1,47 +1,20 @@
 // The explorable front (front_explorer.h): the data as JSON, drawn by
-// kExplorerScript (front_explorer_script.cc).
+// ExplorerScript() (front_explorer_script.cc).
 #include "cleggtune/report/front_explorer.h"
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 
-#include "cleggtune/common/number_format.h"
+#include "cleggtune/render/page_script.h"
 #include "report/front_explorer_script.h"
 
 namespace cleggtune {
 namespace {
 
-// A JSON string literal that is also safe inside <script>: '<' as \u003c,
-// so that no "</script>" can end the element.
-std::string Json(const std::string& text) {
-  std::string out(1, '"');
-  for (char ch : text) {
-    const unsigned char c = static_cast<unsigned char>(ch);
-    switch (ch) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '<': out += "\\u003c"; break;
-      case '>': out += "\\u003e"; break;
-      case '&': out += "\\u0026"; break;
-      default:
-        if (c < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += ch;
-        }
-    }
-  }
-  out += '"';
-  return out;
-}
-
-// A number for the script: 6 significant digits, null when not finite.
-std::string Num(double v) { return std::isfinite(v) ? Significant(v, 6) : std::string("null"); }
+// The page's JSON (page_script.h: also safe inside <script>).
+std::string Json(const std::string& text) { return page_script::JsonString(text); }
+std::string Num(double v) { return page_script::JsonNumber(v); }
 
 std::string Pairs(const std::vector<std::pair<std::string, std::string>>& pairs) {
   std::string s = "[";
@@ -156,31 +129,11 @@ std::string DataJson(const std::vector<ExplorerSeries>& series, const ExplorerOp
   return s.str();
 }
 
-std::string Attr(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 std::string FrontExplorerHtml(const std::vector<ExplorerSeries>& series, const ExplorerOptions& o) {
-  const std::string id = Attr(o.id);
-  std::ostringstream s;
-  s << "<div class=\"cg-explorer\" id=\"" << id << "\" data-explorer=\"" << id << "\">\n"
-    << "<noscript>" << (o.fallback_html.empty() ? "<p>The interactive figure needs JavaScript.</p>" : o.fallback_html)
-    << "</noscript>\n"
-    << "<script type=\"application/json\" id=\"" << id << "-data\">" << DataJson(series, o) << "</script>\n"
-    << "<script>" << internal::kExplorerScript << "</script>\n</div>\n";
-  return s.str();
+  return page_script::Fragment("cg-explorer", "explorer", o.id, o.fallback_html, DataJson(series, o),
+                               internal::ExplorerScript());
 }
 
 }  // namespace cleggtune

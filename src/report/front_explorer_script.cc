@@ -6,28 +6,16 @@
 // lines of plain SVG and DOM calls that run from a file with no network.
 #include "report/front_explorer_script.h"
 
-namespace cleggtune::internal {
+#include <string>
 
-const char* const kExplorerScript = R"JS(
-(function () {
-  var root = document.currentScript.parentNode;
-  var D = JSON.parse(document.getElementById(root.id + '-data').textContent);
-  var NS = 'http://www.w3.org/2000/svg';
-  function el(tag, attrs, parent, text) {
-    var e = document.createElementNS(NS, tag);
-    for (var k in attrs) e.setAttribute(k, attrs[k]);
-    if (text !== undefined) e.textContent = text;
-    if (parent) parent.appendChild(e);
-    return e;
-  }
-  function h(tag, attrs, parent, text) {
-    var e = document.createElement(tag);
-    for (var k in attrs) e.setAttribute(k, attrs[k]);
-    if (text !== undefined) e.textContent = text;
-    if (parent) parent.appendChild(e);
-    return e;
-  }
-  if (!document.getElementById('cg-explorer-style')) {
+#include "cleggtune/render/page_script.h"
+
+namespace cleggtune::internal {
+namespace {
+
+// The figure's own parts, around the shared page_script pieces (the scope:
+// page_script::kOpen; el, h: kDom; fmt, linTics: kNumbers).
+const char* const kStyle = R"JS(  if (!document.getElementById('cg-explorer-style')) {
     h('style', {id: 'cg-explorer-style'}, document.head,
       '.cg-plot{max-width:100%;height:auto;cursor:grab;user-select:none;border:1px solid #ccc;background:#fff}' +
       '.cg-plot [data-rank]{cursor:pointer}.cg-tools button{margin-right:4px}' +
@@ -38,21 +26,9 @@ const char* const kExplorerScript = R"JS(
       '.cg-tables{display:flex;flex-wrap:wrap;gap:24px}.cg-tables table{margin:0}' +
       '.cg-details code{word-break:break-all}.cg-resp svg{margin:2px 8px 2px 0}');
   }
-  function fmt(v) {
-    if (v === null || !isFinite(v)) return String(v);
-    var a = Math.abs(v);
-    if (a !== 0 && (a < 1e-3 || a >= 1e5)) return v.toExponential(1).replace('e+', 'e');
-    return String(Number(v.toPrecision(3)));
-  }
-  function linTics(a, b) {
-    var raw = (b - a) / 6;
-    if (!(raw > 0)) return [a];
-    var mag = Math.pow(10, Math.floor(Math.log10(raw))), n = raw / mag;
-    var step = (n < 1.5 ? 1 : n < 3.5 ? 2 : n < 7.5 ? 5 : 10) * mag, out = [];
-    for (var v = Math.ceil(a / step) * step; v <= b + 1e-9 * step; v += step) out.push(Math.abs(v) < 1e-9 * step ? 0 : v);
-    return out;
-  }
-  // Tics in axis units (log10 of the value on a log axis).
+)JS";
+
+const char* const kBody = R"JS(  // Tics in axis units (log10 of the value on a log axis).
   function tics(lo, hi, log) {
     if (!log) return linTics(lo, hi);
     var span = hi - lo, out = [];
@@ -312,5 +288,13 @@ const char* const kExplorerScript = R"JS(
   root.setAttribute('data-ready', '1');
 })();
 )JS";
+
+}  // namespace
+
+const std::string& ExplorerScript() {
+  static const std::string script =
+      std::string(page_script::kOpen) + page_script::kDom + kStyle + page_script::kNumbers + kBody;
+  return script;
+}
 
 }  // namespace cleggtune::internal

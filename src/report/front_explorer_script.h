@@ -1,10 +1,12 @@
 // Private to report/: the script of the explorable front (front_explorer.h).
 #pragma once
 
+#include <string>
+
 namespace cleggtune::internal {
 
 // Plain JavaScript (no library, no network): draws the fragment it sits in
 // from the JSON element "<id>-data" as soon as it is parsed.
-extern const char* const kExplorerScript;
+const std::string& ExplorerScript();
 
 }  // namespace cleggtune::internal

@@ -75,6 +75,9 @@ std::string RenderMarkdown(const Document& doc);
 // (body[data-figures-loaded="n/m"]) and says so when some did not.
 std::string RenderHtml(const Document& doc, const std::string& title, const std::string& dir);
 
+// `text` for HTML text or a double-quoted attribute (& < > " escaped).
+std::string HtmlEscape(const std::string& text);
+
 // RFC 4648 base64 (with '=' padding).
 std::string Base64(const std::string& bytes);
 
