@@ -1,5 +1,7 @@
 // The validate outputs (validate.h): summary.json, report.md / report.html,
 // figures/ and config.yaml, written as one set.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -13,6 +15,7 @@
 #include "cleggtune/metrics/metric_catalogue.h"
 #include "cleggtune/render/document.h"
 #include "cleggtune/render/gnuplot.h"
+#include "cleggtune/render/series_explorer.h"
 #include "cleggtune/validate/validate.h"
 
 namespace cleggtune {
@@ -110,7 +113,83 @@ Figure CommandFigure(const std::string& stem, const LogValidation& l, const Scen
   return f;
 }
 
-Document ReportDocument(const ValidateResult& r, const std::string& figure_note, bool figures) {
+// The limit of input i the plant enforces: the tighter of the study's
+// `limits` and (for a joint) its actuator's joint_velocity; NaN: none.
+double InputLimit(const Scenario& sc, int i) {
+  double limit = sc.limits ? (*sc.limits)[i] : NAN;
+  const auto& jv = sc.actuator_limits.joint_velocity;
+  if (i >= 2 && jv) limit = std::isnan(limit) ? (*jv)[i - 2] : std::min(limit, (*jv)[i - 2]);
+  return limit;
+}
+
+// report.html's figure of recording `i`: the data of both static figures
+// (error per axis, command per input) in one explorable figure
+// (render/series_explorer.h), its eight panels on one time axis. The
+// series are embedded thinned to at most 2002 points each (4004 for the
+// band's two edges): of each of 1000 equal intervals of the run, the
+// smallest and the largest sample, then only the corners a straight line
+// would miss by more than 0.3 px of a 1000 x 400 plot; a run of at most 2002
+// samples (20 s at 100 Hz) is embedded whole.
+std::string RecordingExplorer(std::size_t i, const LogValidation& l, const ValidateStudy& v, bool figures) {
+  const ValidateSeries& s = l.series;
+  const Scenario& sc = v.study.scenario;
+  static const char* kInputKey[5] = {"u", "omega", "dth1", "dth2", "dth3"};
+  using Style = SeriesLegendEntry::Style;
+  SeriesFigure f;
+  f.t = s.t;
+  f.t_label = "t (s from the task start)";
+  f.legend = {{"achieved", "achieved (the recording)", "#d62728", Style::kLine, false},
+              {"predicted", "predicted (nominal)", "#1f77b4", Style::kLine, false},
+              {"band", "band q" + Sig(v.band.quantiles[0], 3) + "..q" + Sig(v.band.quantiles[1], 3), "#c6dbef",
+               Style::kBand, false}};
+  bool limits = false;
+  for (int a = 0; a < 3; ++a) {
+    SeriesPanel p;
+    p.key = std::string("e_") + kAxes[a];
+    p.title = p.key + " (m)";
+    p.unit = "m";
+    SeriesTrace achieved{"achieved", {}, {}}, predicted{"predicted", {}, {}}, band{"band", {}, {}};
+    for (std::size_t k = 0; k < s.t.size(); ++k) {
+      achieved.y.push_back(s.achieved_e[k][a]);
+      predicted.y.push_back(s.predicted_e[k][a]);
+      band.y.push_back(s.band_lo[k][a]);
+      band.y_hi.push_back(s.band_hi[k][a]);
+    }
+    p.traces = {std::move(band), std::move(predicted), std::move(achieved)};
+    f.panels.push_back(std::move(p));
+  }
+  for (int in = 0; in < 5; ++in) {
+    SeriesPanel p;
+    p.key = kInputKey[in];
+    p.title = kInputs[in];
+    p.unit = in == 0 ? "m/s" : "rad/s";
+    p.limit = InputLimit(sc, in);
+    limits = limits || std::isfinite(p.limit);
+    SeriesTrace achieved{"achieved", {}, {}}, predicted{"predicted", {}, {}};
+    for (std::size_t k = 0; k < s.t.size(); ++k) {
+      achieved.y.push_back(s.achieved_U[k][in]);
+      predicted.y.push_back(s.predicted_U[k][in]);
+    }
+    p.traces = {std::move(predicted), std::move(achieved)};
+    f.panels.push_back(std::move(p));
+  }
+  if (limits) f.legend.push_back({"limits", "limits (dashed)", "#555555", Style::kLimits, false});
+  SeriesExplorerOptions o;
+  o.id = "recording" + std::to_string(i);
+  o.title = "Recording " + std::to_string(i) + ": the error per axis, each command in its unit" +
+            std::string(limits ? " against its limit" : "") + ", achieved against predicted";
+  o.help = "The band is drawn on the error only (the quantiles of the band's samples at each instant).";
+  if (figures) {
+    const std::string e = FigureStem(i, "error") + ".png", c = FigureStem(i, "commands") + ".png";
+    o.fallback_html = "<p>The interactive figure needs JavaScript; the static figures are <a href=\"" + e + "\">" + e +
+                      "</a> and <a href=\"" + c + "\">" + c + "</a> beside this page.</p>";
+  }
+  return SeriesExplorerHtml(f, o);
+}
+
+// `html`: report.html's document (each recording's figures as one
+// explorable figure), else report.md's (the static figures).
+Document ReportDocument(const ValidateResult& r, const std::string& figure_note, bool figures, bool html = false) {
   const ValidateStudy& v = r.study;
   Document d;
   d.Heading(1, "Validation: " + v.study.scenario.name);
@@ -135,7 +214,16 @@ Document ReportDocument(const ValidateResult& r, const std::string& figure_note,
     }
     d.Table(rows);
     if (!l.notes.empty()) d.List(l.notes);
-    if (figures) {
+    // (With `plots: false` RunValidate keeps no band series: no figure at all.)
+    if (html && v.plots && !l.series.t.empty()) {
+      d.Figure({"recording" + std::to_string(i) + "-figure",
+                "Per axis the achieved and predicted error with the band shaded; each command against its prediction" +
+                    std::string(" and the limits. Wheel or +/-: zoom the time axis of every panel; drag: pan; click a "
+                                "legend entry: hide or show a series; hover or click: read the values at that time.") +
+                    (figures ? " The static figures: `" + FigureStem(i, "error") + ".png`, `" + FigureStem(i, "commands") +
+                                   ".png` (and .svg)." : std::string()),
+                "", "", RecordingExplorer(i, l, v, figures)});
+    } else if (figures) {
       d.Figure({"error" + std::to_string(i), "Per axis: the achieved and predicted error over time, the band shaded.",
                 FigureStem(i, "error") + ".png", FigureStem(i, "error") + ".svg", ""});
       d.Figure({"commands" + std::to_string(i), "The recorded commands against their prediction and the limits.",
@@ -236,7 +324,9 @@ std::vector<std::string> WriteValidate(OutputDirectory& out, const ValidateResul
   }
   const Document doc = ReportDocument(r, figure_note, figure_note.empty());
   run.Write("report.md", RenderMarkdown(doc));
-  run.Write("report.html", RenderHtml(doc, "Validation: " + r.study.study.scenario.name, std::filesystem::path(run.StagedPath("report.html")).parent_path().string()));
+  run.Write("report.html", RenderHtml(ReportDocument(r, figure_note, figure_note.empty(), true),
+                                      "Validation: " + r.study.study.scenario.name,
+                                      std::filesystem::path(run.StagedPath("report.html")).parent_path().string()));
   run.Write("summary.json", ValidateSummaryJson(r));
   run.Write("config.yaml", ValidateStudyYaml(r.study, out.path()));
   ThrowIfCancelled();
