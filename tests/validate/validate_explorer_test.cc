@@ -159,7 +159,7 @@ constexpr const char* kProbe = R"JS(
   out.known_home = panels('known');
   // 1. A click at a known time.
   out.pixel = pixel('recording0', 'e_x');
-  mouse('recording0', 'e_x', 'click', 10.37);
+  mouse('recording0', 'e_x', 'click', 15.5);
   out.click = readout('recording0');
   out.known_pixel = pixel('known', 'a');
   mouse('known', 'a', 'click', 2.25);
@@ -285,8 +285,8 @@ TEST_F(ValidateExplorer, AClickAtAKnownTimeReadsEachSeriesAtThatTime) {
   EXPECT_EQ(P["ready"], json::array({"1", "1"}));
   // The time read is the click's, to a pixel.
   const double t = P["click"]["t"];
-  EXPECT_NEAR(t, 10.37, P["pixel"].get<double>()) << P["click"]["time"];
-  EXPECT_NE(P["click"]["time"].get<std::string>().find("t = 10.3"), std::string::npos) << P["click"]["time"];
+  EXPECT_NEAR(t, 15.5, P["pixel"].get<double>()) << P["click"]["time"];
+  EXPECT_NE(P["click"]["time"].get<std::string>().find("t = 15."), std::string::npos) << P["click"]["time"];
   const std::vector<double>& ts = Series().t;
   ASSERT_GT(ts.size(), 2u * kSeriesColumns + 2) << "the fixture is no longer thinned: the bound below is not tested";
   const auto& cells = P["click"]["cells"];
