@@ -247,6 +247,10 @@ class ValidateExplorer : public ::testing::Test {
   void SetUp() override {
     if (!result_) GTEST_SKIP() << "tests/data/validate/inside.mcap is not in this tree";
   }
+  static void CheckPage();
+  static void CheckClick(const json& P);
+  static void CheckLegend(const json& P);
+  static void CheckZoom(const json& P);
   // The DOM's record, or a skip (no Chromium) / a failure (Chromium failed).
   const json* Probe() {
     if (!fs::exists(kChromium)) return nullptr;
@@ -274,15 +278,8 @@ std::string* ValidateExplorer::html_ = nullptr;
 json* ValidateExplorer::probe_ = nullptr;
 std::string* ValidateExplorer::chromium_err_ = nullptr;
 
-#define SKIP_WITHOUT_CHROMIUM()                                                                              \
-  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed (" << kChromium << "): scripts/setup installs it"; \
-  const json* probe = Probe();                                                                               \
-  ASSERT_TRUE(probe);                                                                                        \
-  const json& P = *probe
-
-TEST_F(ValidateExplorer, AClickAtAKnownTimeReadsEachSeriesAtThatTime) {
-  SKIP_WITHOUT_CHROMIUM();
-  EXPECT_EQ(P["ready"], json::array({"1", "1"}));
+// A click at a known time reads each series at that time.
+void ValidateExplorer::CheckClick(const json& P) {
   // The time read is the click's, to a pixel.
   const double t = P["click"]["t"];
   EXPECT_NEAR(t, 15.5, P["pixel"].get<double>()) << P["click"]["time"];
@@ -345,8 +342,8 @@ TEST_F(ValidateExplorer, AClickAtAKnownTimeReadsEachSeriesAtThatTime) {
   EXPECT_LE(fast, bf[1]);
 }
 
-TEST_F(ValidateExplorer, ALegendClickHidesThatSeriesInEveryPanelOfItsFigureOnly) {
-  SKIP_WITHOUT_CHROMIUM();
+// A legend click hides that series in every panel of its figure, and only there.
+void ValidateExplorer::CheckLegend(const json& P) {
   // The band: in the three error panels, each hidden; the lines stay.
   EXPECT_EQ(P["band"], json::array({"1:display:none:e_x", "1:display:none:e_y", "1:display:none:e_z"}));
   ASSERT_EQ(P["achieved"].size(), 8u);
@@ -370,8 +367,8 @@ TEST_F(ValidateExplorer, ALegendClickHidesThatSeriesInEveryPanelOfItsFigureOnly)
   EXPECT_NEAR(P["known_home"][1]["y"][1].get<double>(), 0.22, 1e-3);
 }
 
-TEST_F(ValidateExplorer, AZoomOnOnePanelMovesEveryPanelsTimeViewAndResetRestoresIt) {
-  SKIP_WITHOUT_CHROMIUM();
+// A zoom on one panel moves every panel's time view; "reset" restores it.
+void ValidateExplorer::CheckZoom(const json& P) {
   const double t0 = Series().t.front(), t1 = Series().t.back();
   ASSERT_EQ(P["home"].size(), 8u);  // e_x, e_y, e_z, u, omega, dth1..dth3
   for (const auto& p : P["home"]) {
@@ -423,7 +420,7 @@ TEST_F(ValidateExplorer, AZoomOnOnePanelMovesEveryPanelsTimeViewAndResetRestores
 // The page itself, without a browser: the verdict first, the data embedded
 // thinned (at most 2002 points a curve, 4004 a band), nothing loaded from
 // elsewhere, report.md unchanged (the static figures, no explorer).
-TEST_F(ValidateExplorer, PageEmbedsTheThinnedDataAndLoadsNothing) {
+void ValidateExplorer::CheckPage() {
   const std::string& html = *html_;
   const std::size_t verdict = html.find("<strong>Verdict: inside the band</strong>");
   const std::size_t figure = html.find("<div class=\"cg-series\" id=\"recording0\"");
@@ -462,6 +459,31 @@ TEST_F(ValidateExplorer, PageEmbedsTheThinnedDataAndLoadsNothing) {
   const std::string md = ReadText(*dir_ / "out/report.md");
   EXPECT_EQ(md, ValidateReportMarkdown(*result_, GnuplotAvailable() ? "" : "(figures skipped: gnuplot was not found on PATH)"));
   EXPECT_EQ(md.find("cg-series"), std::string::npos);
+}
+
+// One test, so that ctest (a process per test) starts one validate run and
+// one Chromium for the whole file.
+TEST_F(ValidateExplorer, ReportHtmlEmbedsItsDataAndAnswersAClickALegendClickAndAZoom) {
+  {
+    SCOPED_TRACE("the page");
+    CheckPage();
+  }
+  if (!fs::exists(kChromium)) GTEST_SKIP() << "chromium is not installed (" << kChromium << "): scripts/setup installs it";
+  const json* probe = Probe();
+  ASSERT_TRUE(probe);
+  EXPECT_EQ((*probe)["ready"], json::array({"1", "1"}));
+  {
+    SCOPED_TRACE("a click at a known time");
+    CheckClick(*probe);
+  }
+  {
+    SCOPED_TRACE("a legend click");
+    CheckLegend(*probe);
+  }
+  {
+    SCOPED_TRACE("a zoom");
+    CheckZoom(*probe);
+  }
 }
 
 }  // namespace
