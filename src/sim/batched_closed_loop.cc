@@ -113,7 +113,8 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
   // its controller, input delay and noise seed.
   std::vector<MemberRun> members;
   members.reserve(Su);
-  const RunOptions member_options;  // no log, no tail
+  RunOptions member_options;  // no tail; a log only when asked
+  member_options.record_log = options.record_log;
   for (std::size_t m = 0; m < Su; ++m) {
     members.emplace_back(*law_of[m], sc, input_delays_[m], noise_seeds_.empty() ? sc.noise.seed : noise_seeds_[m],
                          member_options);
@@ -138,7 +139,7 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
     StopMember(&mb, status, std::move(why));
     if (integrator) {
       integrator->SetActive(m, false);
-      mb.result.integrator = integrator->stats();
+      mb.result.integrator = integrator->stats(m);
     }
     mb.result.wall_ms = NowMs() - wall_start;
     --running;
@@ -164,21 +165,33 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
   disturbances.reserve(sc.disturbances.size());
   std::vector<double> z_start(kMember * Su);  // states at t_k, for retries
 
-  // Integrates every running member over [t0, t1) under the inputs set.
-  // On a failure: which member failed the batch? Re-integrate the part for
-  // each running member alone (the others inactive): a member whose own
-  // integration fails stops as its standalone run would; the others keep
-  // their solo result and the batch goes on. Costs S parts, once per
-  // failure. False when no member is left running.
-  const std::function<bool(double, double)> AdvanceOrRetry = [&](double t0, double t1) -> bool {
+  // Integrates every running member over its span under the inputs set.
+  // With per-member steps (`erk`) a failure is the failed members' own:
+  // they stop with their own message, the others finished their spans.
+  // With shared steps (CVODE), which member failed the batch? Re-integrate
+  // the part for each running member alone (the others inactive): a member
+  // whose own integration fails stops as its standalone run would; the
+  // others keep their solo result and the batch goes on. Costs S parts, once
+  // per failure. False when no member is left running.
+  const std::function<bool()> AdvanceOrRetry = [&]() -> bool {
     double* z = integrator->state();
     std::copy(z, z + kMember * Su, z_start.begin());
     std::string error;
     bool ok = false;
+    bool threw = false;
     try {
-      ok = integrator->Advance(t0, t1, &error);
+      ok = integrator->AdvanceSpans(&error);
     } catch (const std::exception& ex) {
       error = std::string("exception during the run: ") + ex.what();
+      threw = true;
+    }
+    if (!ok && integrator->per_member_steps() && !threw) {
+      for (int m = 0; m < S; ++m) {
+        if (members[static_cast<std::size_t>(m)].running && integrator->failed(m)) {
+          stop(m, RunStatus::kIntegratorFailure, integrator->failure(m));
+        }
+      }
+      return running > 0;
     }
     if (!ok) {
       if (running == 1) {
@@ -199,7 +212,7 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
           std::string solo_error;
           bool solo_ok = false;
           try {
-            solo_ok = integrator->Advance(t0, t1, &solo_error);
+            solo_ok = integrator->AdvanceSpans(&solo_error);
           } catch (const std::exception& ex) {
             solo_error = std::string("exception during the run: ") + ex.what();
           }
@@ -245,7 +258,7 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
             RunResult r = MemberResult(mb, Ts);
             r.status = RunStatus::kConstraint;
             r.message = why + " at t = " + std::to_string(t) + " s";
-            if (integrator) r.integrator = integrator->stats();
+            if (integrator) r.integrator = integrator->stats(m);
             r.wall_ms = NowMs() - wall_start;
             stopped[mi] = std::move(r);
           }

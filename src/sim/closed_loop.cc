@@ -50,7 +50,7 @@ struct ClosedLoopRun::Impl {
   std::unique_ptr<BatchedPlantIntegrator> integrator;
   std::vector<const Disturbance*> disturbances;  // those acting at the current sample
   std::vector<double> splits;
-  std::function<bool(double, double)> advance;
+  std::function<bool()> advance;
   double wall_start = 0.0;
   MemberRun& run() { return member.front(); }
   const MemberRun& run() const { return member.front(); }
@@ -73,9 +73,9 @@ ClosedLoopRun::ClosedLoopRun(const ClosedLoop& loop, const ControllerConfig& con
   } catch (const std::exception& e) {
     StopMember(&m.run(), RunStatus::kIntegratorFailure, std::string("integrator set-up: ") + e.what());
   }
-  m.advance = [&m](double a, double b) {
+  m.advance = [&m]() {
     std::string error;
-    if (m.integrator->Advance(a, b, &error)) return true;
+    if (m.integrator->AdvanceSpans(&error)) return true;
     StopMember(&m.run(), RunStatus::kIntegratorFailure, std::move(error));
     return false;
   };

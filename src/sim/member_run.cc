@@ -83,10 +83,70 @@ std::optional<RunStop> TakeMemberSample(const Scenario& sc, double t, const Refe
 }
 
 bool HoldInterval(const Scenario& sc, double t, double t_next, std::vector<MemberRun>& members,
-                  BatchedPlantIntegrator& integrator, const std::function<bool(double, double)>& advance,
+                  BatchedPlantIntegrator& integrator, const std::function<bool()>& advance,
                   std::vector<double>* splits) {
   constexpr int kMember = BatchedPlantIntegrator::kMemberSize;
   const double Ts = sc.simulation.sample_time;
+  const int S = static_cast<int>(members.size());
+  double* z = integrator.state();
+  // Hands member m's platform and held input to the integrator for [a, b).
+  auto load = [&](int m, const Input& U, double a, double b) {
+    MemberRun& mb = members[static_cast<std::size_t>(m)];
+    HoldPlatformVelocities(sc, U, mb.q.data());
+    std::copy(mb.q.data(), mb.q.data() + kMember, z + kMember * m);
+    integrator.SetInput(m, U);
+    integrator.SetSpan(m, a, b);
+  };
+  // Reads member m's platform back and advances its arm exactly.
+  auto store = [&](int m, const Input& U, double a, double b) {
+    MemberRun& mb = members[static_cast<std::size_t>(m)];
+    std::copy(z + kMember * m, z + kMember * (m + 1), mb.q.data());
+    AdvanceArm(U, b - a, &mb.q);
+  };
+
+  if (integrator.per_member_steps()) {
+    // Every member steps on its own, so each is split at its OWN arrival
+    // instant only (two parts with a latency that falls inside the
+    // interval, one otherwise): its trajectory does not depend on its
+    // batch-mates' latencies.
+    auto part_of = [&](const MemberRun& mb, int part, double* a, double* b) -> const Input* {
+      const bool split = mb.delay && mb.delay->splits_interval();
+      if (part == 1 && !split) return nullptr;
+      const double at = split ? t + mb.delay->split().fraction : t_next;
+      *a = part == 0 ? t : at;
+      *b = part == 0 ? at : t_next;
+      if (!mb.delay) return &mb.U_applied;
+      if (!split) return &mb.delayed.late;
+      return part == 0 ? &mb.delayed.early : &mb.delayed.late;
+    };
+    for (int part = 0; part < 2; ++part) {
+      bool any_part = false;
+      for (int m = 0; m < S; ++m) {
+        const MemberRun& mb = members[static_cast<std::size_t>(m)];
+        if (!mb.running) continue;
+        double a = t, b = t;
+        if (const Input* U = part_of(mb, part, &a, &b)) {
+          load(m, *U, a, b);
+          any_part = true;
+        } else {
+          integrator.SetSpan(m, t_next, t_next);
+        }
+      }
+      if (!any_part) break;
+      const bool any = advance();
+      for (int m = 0; m < S; ++m) {
+        const MemberRun& mb = members[static_cast<std::size_t>(m)];
+        if (!mb.running) continue;
+        double a = t, b = t;
+        if (const Input* U = part_of(mb, part, &a, &b)) store(m, *U, a, b);
+      }
+      if (!any) return false;
+    }
+    return true;
+  }
+
+  // Shared steps (CVODE): the parts are split at the union of the members'
+  // arrival instants.
   splits->clear();
   for (const MemberRun& mb : members) {
     if (mb.running && mb.delay && mb.delay->splits_interval()) splits->push_back(mb.delay->split().fraction);
@@ -99,8 +159,6 @@ bool HoldInterval(const Scenario& sc, double t, double t_next, std::vector<Membe
                   splits->end());
   }
   const std::size_t parts = splits->size() + 1;
-  const int S = static_cast<int>(members.size());
-  double* z = integrator.state();
   for (std::size_t part = 0; part < parts; ++part) {
     const double a = part == 0 ? t : t + (*splits)[part - 1];
     const double b = part + 1 == parts ? t_next : t + (*splits)[part];
@@ -111,19 +169,11 @@ bool HoldInterval(const Scenario& sc, double t, double t_next, std::vector<Membe
       return a < t + mb.delay->split().fraction - 1e-9 * Ts ? mb.delayed.early : mb.delayed.late;
     };
     for (int m = 0; m < S; ++m) {
-      MemberRun& mb = members[static_cast<std::size_t>(m)];
-      if (!mb.running) continue;
-      HoldPlatformVelocities(sc, held(mb), mb.q.data());
-      std::copy(mb.q.data(), mb.q.data() + kMember, z + kMember * m);
-      integrator.SetInput(m, held(mb));
+      if (members[static_cast<std::size_t>(m)].running) load(m, held(members[static_cast<std::size_t>(m)]), a, b);
     }
-    const bool any = advance(a, b);
+    const bool any = advance();
     for (int m = 0; m < S; ++m) {
-      MemberRun& mb = members[static_cast<std::size_t>(m)];
-      if (!mb.running) continue;
-      std::copy(z + kMember * m, z + kMember * (m + 1), mb.q.data());
-      // The arm joints exactly.
-      AdvanceArm(held(mb), b - a, &mb.q);
+      if (members[static_cast<std::size_t>(m)].running) store(m, held(members[static_cast<std::size_t>(m)]), a, b);
     }
     if (!any) return false;
   }

@@ -75,14 +75,16 @@ inline void StopMember(MemberRun* mb, RunStatus status, std::string why) {
 }
 
 // Integrates members[m] (the running ones) over [t, t + Ts) under the
-// zero-order hold: the platforms by `integrator` (member m is its member m)
-// in parts split at the union of the members' arrival instants (one part
-// without a latency), each member under the input it holds on that part;
-// the arm joints exactly. `advance(a, b)` integrates the integrator's state
-// over [a, b) and returns false when no member is left running (it stops
-// the members that failed). `splits` is scratch space.
+// zero-order hold: the platforms by `integrator` (member m is its member m),
+// each member under the input it holds on each part, the arm joints
+// exactly. With per-member steps (`erk`) each member's interval is split at
+// its own arrival instant only (one part without a latency); with shared
+// steps (CVODE) at the union of the members' arrival instants. `advance()`
+// integrates the integrator's members over the spans set (SetSpan) and
+// returns false when no member is left running (it stops the members that
+// failed). `splits` is scratch space.
 bool HoldInterval(const Scenario& scenario, double t, double t_next, std::vector<MemberRun>& members,
-                  BatchedPlantIntegrator& integrator, const std::function<bool(double, double)>& advance,
+                  BatchedPlantIntegrator& integrator, const std::function<bool()>& advance,
                   std::vector<double>* splits);
 
 // The member's RunResult: its status, message, log and tail with the

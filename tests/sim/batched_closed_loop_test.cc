@@ -180,8 +180,10 @@ TEST_P(BatchedByMethod, DivergingMembersAreFrozenAndTheOthersUnchanged) {
   }
   EXPECT_EQ(with.members[1].samples, 41);  // t = 0.40 s
   EXPECT_GT(with.members[3].samples, 1000);
-  // The integrator failure of member 3 was found by one member-by-member retry.
-  EXPECT_EQ(with.retries, 1);
+  // With shared steps (CVODE) the integrator failure of member 3 was found
+  // by one member-by-member retry; `erk` steps each member on its own, so
+  // the failure is member 3's from the start and needs no retry.
+  EXPECT_EQ(with.retries, GetParam() == IntegratorMethod::kErk ? 0 : 1);
 
   for (int i = 0; i < 2; ++i) {
     const RunResult& a = with.members[static_cast<std::size_t>(2 * i)];

@@ -112,8 +112,10 @@ TEST_P(BatchedIntegratorTest, OneMovingMemberTakesTheStepsItTakesAlone) {
       worst = std::max(worst, std::abs(alone.state()[i] - converged.state()[i]));
     }
   }
-  EXPECT_EQ(batch.stats().steps, alone.stats().steps);
-  EXPECT_EQ(batch.stats().error_test_failures, alone.stats().error_test_failures);
+  // The member's own counters (`erk` counts per member; CVODE's are the
+  // shared system's).
+  EXPECT_EQ(batch.stats(5).steps, alone.stats().steps);
+  EXPECT_EQ(batch.stats(5).error_test_failures, alone.stats().error_test_failures);
   EXPECT_GT(alone.stats().steps, 100);
   // 100 restarts of local error <= rtol |y| + atol, |y| <= 0.5 (x after 1 s).
   EXPECT_LT(worst, 100 * 10 * (opt.rtol * 0.5 + opt.atol));

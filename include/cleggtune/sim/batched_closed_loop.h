@@ -75,6 +75,9 @@ struct BatchRunOptions {
   // RunStatus::kCancelled. The process-wide flag by default; null for
   // callers that stop between runs themselves (the tuner).
   const std::atomic<bool>* cancel = &CancellationFlag();
+  // Record every member's RunLog (as RunOptions::record_log): N rows per
+  // member. Off by default (a search needs the metrics only).
+  bool record_log = false;
 };
 
 class BatchedClosedLoop {
