@@ -174,6 +174,10 @@ Evaluation ClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const
   return e;
 }
 
+int ClosedLoopProblem::BatchSize() const {
+  return loop_.scenario().simulation.integrator.method == IntegratorMethod::kErk ? batch_size_ : 1;
+}
+
 std::vector<Evaluation> ClosedLoopProblem::EvaluateBatchWithin(const std::vector<std::vector<double>>& xs,
                                                                const EvaluationLimits& limits) const {
   if (xs.empty()) return {};

@@ -78,21 +78,24 @@ class ClosedLoopProblem : public Problem {
   // where one is exceeded (RunStatus::kConstraint).
   Evaluation EvaluateWithin(const std::vector<double>& x, const EvaluationLimits& limits) const override;
   // The candidates on the one plant as one BatchedClosedLoop run (member i
-  // runs Controller(xs[i]); sim/batched_closed_loop.h): each equals its
-  // EvaluateWithin within the integrator's tolerance. A member that diverges
+  // runs Controller(xs[i]); sim/batched_closed_loop.h): with `erk` each is
+  // its EvaluateWithin bit for bit, with CVODE within the integrator's
+  // tolerance (shared steps). A member that diverges
   // or exceeds a `max` bound (with early_stop) stops alone.
   std::vector<Evaluation> EvaluateBatchWithin(const std::vector<std::vector<double>>& xs,
                                               const EvaluationLimits& limits) const override;
-  int BatchSize() const override { return batch_size_; }
-  // Candidates per lockstep batch (>= 1; 1: standalone runs, as before
-  // batching). The default is 1, batching OFF: when two groups of one round
-  // evaluate the same gains, each gets its own value (its batch-mates set the
-  // steps), the archive keeps one and evaluations.csv both, so a resumed study
-  // can differ from an uninterrupted one (the CI study does: found at the
-  // merge by CiStudy.ResumeAfterAnInterruption...). 16 measured best
-  // (docs/tuning.md) once a round's points are de-duplicated across groups.
+  // Candidates per lockstep batch: batch_size() with `erk`, whose members
+  // step on their own (sim/plant_integrator.h), so a point's value is a pure
+  // function of its gains, bit for bit the same in any batch or alone; 1
+  // (standalone runs) with CVODE `adams` or `bdf`, whose batch shares its
+  // steps and would make a point's value depend on its batch-mates (two
+  // groups of one round evaluating the same gains would get two values, and
+  // a resumed study could differ from an uninterrupted one).
+  int BatchSize() const override;
+  int batch_size() const { return batch_size_; }
+  // >= 1; 1: standalone runs. 16 measured best (docs/tuning.md).
   void set_batch_size(int size) { batch_size_ = size < 1 ? 1 : size; }
-  static constexpr int kDefaultBatchSize = 1;
+  static constexpr int kDefaultBatchSize = 16;
 
   // RunMetricNames()[index] of a run's metrics (samples from `metrics`,
   // stop_time from the sample count and Ts).
