@@ -63,7 +63,7 @@ int MemberMaxWrmsNormMaskVectorArray(int nvec, N_Vector* X, N_Vector* W, N_Vecto
   return 0;
 }
 
-// The element-wise operations ARKODE and CVODE call several times per step
+// The element-wise operations CVODE calls several times per step
 // (copies, the error weights 1 / (rtol |y| + atol)). The serial versions are
 // compiled for any target and cost ~8 instructions per element; these are
 // the same arithmetic (so the same bits), in loops the compiler vectorises,

@@ -8,7 +8,6 @@
 #include <string>
 #include <type_traits>
 
-#include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -57,9 +56,6 @@ struct NonlinSolDeleter {
 struct CvodeDeleter {
   void operator()(void* mem) const { CVodeFree(&mem); }
 };
-struct ErkDeleter {
-  void operator()(void* mem) const { ERKStepFree(&mem); }
-};
 
 using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
 using VectorPtr = std::unique_ptr<_generic_N_Vector, VectorDeleter>;
@@ -67,6 +63,5 @@ using MatrixPtr = std::unique_ptr<_generic_SUNMatrix, MatrixDeleter>;
 using LinSolPtr = std::unique_ptr<_generic_SUNLinearSolver, LinSolDeleter>;
 using NonlinSolPtr = std::unique_ptr<_generic_SUNNonlinearSolver, NonlinSolDeleter>;
 using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
-using ErkPtr = std::unique_ptr<void, ErkDeleter>;
 
 }  // namespace cleggtune::sundials

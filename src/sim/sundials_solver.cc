@@ -1,6 +1,7 @@
 #include "sim/sundials_solver.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <sstream>
 
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
@@ -32,22 +33,9 @@ void SetUp(Solver& m, const IntegratorOptions& options, double t0, double* data,
   UseMemberVectorOps(m.y.get());
 
   if (options.method == IntegratorMethod::kErk) {
-    m.erk.reset(CheckPtr(ERKStepCreate(rhs, t0, m.y.get(), ctx), "ERKStepCreate"));
-    void* mem = m.erk.get();
-    Check(ERKStepSetTableNum(mem, ARKODE_DORMAND_PRINCE_7_4_5), "ERKStepSetTableNum");
-    Check(ERKStepSStolerances(mem, options.rtol, options.atol), "ERKStepSStolerances");
-    Check(ERKStepSetUserData(mem, user_data), "ERKStepSetUserData");
-    Check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps");
-    // The output is taken at the interval's end, where the last step ends
-    // (at the stop time): a linear interpolant between the step's end points
-    // is enough there. ARKODE's default Hermite degree (5) needs an extra
-    // right-hand side and nested evaluations at every output: 9 % of a
-    // standalone run's instructions.
-    Check(ERKStepSetInterpolantDegree(mem, 1), "ERKStepSetInterpolantDegree");
-#if SUNDIALS_VERSION_MAJOR < 7
-    Check(ERKStepSetErrHandlerFn(mem, CaptureError, error), "ERKStepSetErrHandlerFn");
-#endif
-  } else {
+    throw std::invalid_argument("erk is the in-house Dormand-Prince stepper, not a SUNDIALS method");
+  }
+  {
     const int lmm = options.method == IntegratorMethod::kAdams ? CV_ADAMS : CV_BDF;
     m.cvode.reset(CheckPtr(CVodeCreate(lmm, ctx), "CVodeCreate"));
     void* mem = m.cvode.get();
@@ -81,24 +69,11 @@ bool Advance(Solver& m, double t0, double t1, std::string* error) {
   const char* call = "";
   // First-step guess from the previous interval, capped at the interval: it
   // saves the method's own initial-step estimation (extra RHS evaluations) at
-  // every restart. Measured (README): ERK takes one step per 10 ms sample;
-  // CVODE with the previous interval's *initial* step has 300x fewer
-  // error-test failures than with its final step.
+  // every restart. Measured (README): CVODE with the previous interval's
+  // *initial* step has 300x fewer error-test failures than with its final
+  // step.
   const double h0 = m.last_step > 0 ? std::min(m.last_step, t1 - t0) : 0.0;
-  if (m.erk) {
-    void* mem = m.erk.get();
-    // ERKStepReset restarts the one-step method at (t0, z) with the new input
-    // (the FSAL stage is recomputed) and keeps the step-size history; a full
-    // ERKStepReInit also re-validates the Butcher table at every sample.
-    if ((flag = ERKStepReset(mem, t0, m.y.get())) < 0) call = "ERKStepReset";
-    else if ((flag = ERKStepSetInitStep(mem, h0)) < 0) call = "ERKStepSetInitStep";
-    else if ((flag = ERKStepSetStopTime(mem, t1)) < 0) call = "ERKStepSetStopTime";
-    else if ((flag = ERKStepEvolve(mem, t1, m.y.get(), &t_reached, ARK_NORMAL)) < 0) call = "ERKStepEvolve";
-    else {
-      sunrealtype h = 0;
-      if (ERKStepGetCurrentStep(mem, &h) >= 0) m.last_step = h;
-    }
-  } else {
+  {
     void* mem = m.cvode.get();
     if ((flag = CVodeReInit(mem, t0, m.y.get())) < 0) call = "CVodeReInit";
     else if ((flag = CVodeSetInitStep(mem, h0)) < 0) call = "CVodeSetInitStep";
@@ -122,13 +97,7 @@ bool Advance(Solver& m, double t0, double t1, std::string* error) {
     return false;
   }
   long v = 0;
-  if (m.erk) {
-    // A reset keeps ERKStep's counters: they are totals already.
-    void* mem = m.erk.get();
-    if (ERKStepGetNumSteps(mem, &v) >= 0) m.total.steps = v;
-    if (ERKStepGetNumRhsEvals(mem, &v) >= 0) m.total.rhs_evals = v;
-    if (ERKStepGetNumErrTestFails(mem, &v) >= 0) m.total.error_test_failures = v;
-  } else {
+  {
     // CVodeReInit zeroes CVODE's counters: sum them over the intervals.
     void* mem = m.cvode.get();
     if (CVodeGetNumSteps(mem, &v) >= 0) m.total.steps += v;

@@ -1,7 +1,8 @@
-// Private (sim/): the batched plant integrator's SUNDIALS set-up (a
-// standalone run is a batch of one): the SUNDIALS objects over one N_Vector that wraps the caller's array (CVODE
-// Adams with a fixed-point corrector, CVODE BDF with Newton and a direct
-// solver, or ARKODE ERKStep Dormand-Prince 5(4)), the first-step guess
+// Private (sim/): the batched plant integrator's SUNDIALS set-up for `adams`
+// and `bdf` (a standalone run is a batch of one; `erk` is the in-house
+// stepper of plant_integrator.cc): the SUNDIALS objects over one N_Vector that
+// wraps the caller's array (CVODE Adams with a fixed-point corrector, CVODE
+// BDF with Newton and a direct solver), the first-step guess
 // carried from interval to interval, and the run's counters. Every SUNDIALS
 // return flag is checked and reported with the call's name.
 #pragma once
@@ -32,10 +33,10 @@ struct Solver {
   LinSolPtr LS;
   NonlinSolPtr NLS;
   CvodePtr cvode;
-  ErkPtr erk;
 };
 
-// Creates the method of `options` over the n values at `data` (which the
+// Creates the CVODE method of `options` (adams or bdf; erk throws
+// std::invalid_argument) over the n values at `data` (which the
 // N_Vector wraps: the caller's array, read and written in place) with the
 // right-hand side `rhs(t, y, ydot, user_data)`; callbacks and SUNDIALS 6's
 // handler write their messages to *error. The n values are members of

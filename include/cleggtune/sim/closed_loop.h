@@ -1,6 +1,6 @@
 // The sampled-data closed loop (SPEC §3): the controller samples at t_k = k Ts,
 // its output is held (zero-order hold), and the plant is integrated between
-// samples by SUNDIALS (CVODE Adams/BDF or ARKODE ERK).
+// samples by the in-house Dormand-Prince 5(4) (erk) or SUNDIALS (CVODE Adams/BDF).
 //
 // ClosedLoop is const after construction and holds no per-run state: a tuner
 // may call Run() for many gain sets from several threads at once.

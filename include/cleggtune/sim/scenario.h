@@ -20,14 +20,14 @@ namespace cleggtune {
 enum class IntegratorMethod {
   kAdams,  // CVODE Adams-Moulton (default, as the design asks)
   kBdf,    // CVODE BDF
-  kErk,    // ARKODE ERKStep, Dormand-Prince 5(4)
+  kErk,    // in-house Dormand-Prince 5(4), a step size per batch member
 };
 template <>
 struct EnumTable<IntegratorMethod> {
   static constexpr EnumEntry<IntegratorMethod> kEntries[] = {
       {IntegratorMethod::kAdams, "adams", "CVODE Adams-Moulton, restarted at every sample"},
       {IntegratorMethod::kBdf, "bdf", "CVODE BDF, restarted at every sample"},
-      {IntegratorMethod::kErk, "erk", "ARKODE ERKStep, Dormand-Prince 5(4): one-step, fastest here"},
+      {IntegratorMethod::kErk, "erk", "Dormand-Prince 5(4), in-house, a step size per batch member: one-step, fastest here"},
   };
 };
 
