@@ -121,8 +121,9 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
     members.back().result.controller = configs[m]->name;
   }
   // Members stopped by stop_member_after_sample: their result as of then.
-  // They run on to the end, so that the batch's steps, and hence the other
-  // members, do not depend on whether one was stopped.
+  // With shared steps (CVODE) they run on to the end, so that the batch's
+  // steps, and hence the other members, do not depend on whether one was
+  // stopped; with per-member steps (erk) they stop.
   std::vector<std::optional<RunResult>> stopped(Su);
   std::vector<double> splits;
   splits.reserve(Su + 1);
@@ -251,6 +252,7 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
         std::optional<RunStop> halt = TakeMemberSample(sc, t, ref, disturbances, nullptr, &mb);
         if (options.stop_after_sample) running_metrics[static_cast<std::size_t>(m)] = mb.metrics.metrics();
         const auto mi = static_cast<std::size_t>(m);
+        bool stopped_here = false;
         if (options.stop_member_after_sample && !stopped[mi]) {
           // Where the standalone run checks RunOptions::stop_after_sample
           // (before the divergence check of the same sample).
@@ -261,9 +263,15 @@ BatchRunResult BatchedClosedLoop::Run(const std::vector<const ControllerConfig*>
             if (integrator) r.integrator = integrator->stats(m);
             r.wall_ms = NowMs() - wall_start;
             stopped[mi] = std::move(r);
+            // With per-member steps (erk) nobody depends on its plant: it
+            // stops here for real (unless the batch-wide hook counts it).
+            if (integrator && integrator->per_member_steps() && !options.stop_after_sample) {
+              stop(m, RunStatus::kConstraint, stopped[mi]->message);
+              stopped_here = true;
+            }
           }
         }
-        if (halt) stop(m, halt->status, std::move(halt->why));
+        if (halt && !stopped_here) stop(m, halt->status, std::move(halt->why));
       } catch (const std::exception& ex) {
         stop(m, RunStatus::kIntegratorFailure, std::string("exception during the run: ") + ex.what());
       }

@@ -155,5 +155,34 @@ TEST(BatchIndependence, AFailingMemberStopsAloneAndTheOthersAreUnchanged) {
   }
 }
 
+// A member stopped by stop_member_after_sample (a search's early stop) gets
+// its standalone run's early-stopped result, and with erk its plant really
+// stops (nobody depends on it): the batch takes fewer steps than with the
+// member run on; the other member is untouched.
+TEST(BatchIndependence, AnEarlyStoppedMemberStopsForRealWithErk) {
+  const Scenario sc = ErkScenario();
+  const ControllerConfig c = CheckGains("smc_clegg");
+  auto after_100 = [](const Metrics& m) { return m.samples >= 100 ? std::string("bound exceeded") : std::string(); };
+  BatchRunOptions options;
+  options.record_log = true;
+  options.stop_member_after_sample = [&](int member, const Metrics& m) {
+    return member == 0 ? after_100(m) : std::string();
+  };
+  const BatchedClosedLoop batch(sc, {sc.plant.B, Scaled(sc.plant.B, 1.2, 0.9, 1.1)});
+  const BatchRunResult r = batch.Run(c, options);
+  RunOptions stopped_alone;
+  stopped_alone.record_log = true;
+  stopped_alone.stop_after_sample = after_100;
+  const RunResult a = ClosedLoop(batch.MemberScenario(0)).Run(c, stopped_alone);
+  ASSERT_EQ(a.status, RunStatus::kConstraint);
+  EXPECT_EQ(a.samples, 100);
+  ExpectSameRun(r.members[0], a, "early-stopped member");
+  RunOptions log;
+  log.record_log = true;
+  const RunResult b = ClosedLoop(batch.MemberScenario(1)).Run(c, log);
+  ExpectSameRun(r.members[1], b, "the other member");
+  EXPECT_EQ(r.integrator.steps, a.integrator.steps + b.integrator.steps);
+}
+
 }  // namespace
 }  // namespace cleggtune

@@ -66,10 +66,12 @@ struct BatchRunOptions {
   // RunOptions::stop_after_sample), with its running metrics: a non-empty
   // reason stops THAT member alone with RunStatus::kConstraint, as its
   // standalone run with the same RunOptions::stop_after_sample would stop
-  // (its RunResult is the one of then). Its plant runs on to the end,
-  // unseen, so that the batch's steps and the other members are the same
-  // whether or not it was stopped (a search's archive must not depend on
-  // early_stop). Unset: never.
+  // (its RunResult is the one of then). With shared steps (CVODE) its plant
+  // runs on to the end, unseen, so that the batch's steps and the other
+  // members are the same whether or not it was stopped (a search's archive
+  // must not depend on early_stop); with per-member steps (erk) nobody
+  // depends on it and it stops, unless stop_after_sample is set too. Unset:
+  // never.
   std::function<std::string(int member, const Metrics& running)> stop_member_after_sample;
   // Polled once per sample: when set, the members still running stop with
   // RunStatus::kCancelled. The process-wide flag by default; null for
