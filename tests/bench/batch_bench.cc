@@ -119,7 +119,7 @@ void BM_Standalone(benchmark::State& state) {
   state.SetLabel(ToString(method));
 }
 
-// The single run's loop (ClosedLoopRun::Step) with SUNDIALS replaced by
+// The single run's loop (ClosedLoopRun::Step) with the plant integrator replaced by
 // classical RK4 on the platform states, h = Ts / 4, and the arm exact.
 double Rk4Run(const ClosedLoop& loop, const ControllerConfig& config) {
   const Scenario& sc = loop.scenario();

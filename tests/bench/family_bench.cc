@@ -1,4 +1,4 @@
-// One full 40-s closed-loop run (default scenario, dynamic platform, ARKODE
+// One full 40-s closed-loop run (default scenario, dynamic platform, the
 // erk at rtol 1e-6, atol 1e-8) per controller type of the reset family,
 // against SMC+Clegg: the per-run cost a tuner pays for each evaluation.
 // Each type runs at the check gains (SMC and SMC+Clegg at SPEC §4's, the

@@ -1,4 +1,4 @@
-// The SUNDIALS integration between samples against closed-form solutions,
+// The plant integration between samples (CVODE and erk) against closed-form solutions,
 // through the standalone run's integrator: a batch of one platform.
 #include <algorithm>
 #include <cmath>
