@@ -111,7 +111,7 @@ target_compile_options(cleggtune PRIVATE ${CLEGGTUNE_WARNINGS} -Wpedantic)
 # SQLite stay private.
 target_link_libraries(cleggtune
   PUBLIC cleggtune_runtime_static Eigen3::Eigen Threads::Threads
-  PRIVATE SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial
           yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Ceres::ceres
           PkgConfig::ZSTD PkgConfig::LZ4 PkgConfig::SQLITE3)
 target_compile_definitions(cleggtune PRIVATE

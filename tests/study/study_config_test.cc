@@ -248,7 +248,7 @@ TEST(StudyConfig, PaperStudyLoadsThePapersNumbers) {
   }
   EXPECT_EQ(study.controllers[1].k_cl, 0.5);
   EXPECT_EQ(study.controllers[1].reset_filter_window, 5);
-  // The shipped study chooses ARKODE Dormand-Prince explicitly (README: faster
+  // The shipped study chooses Dormand-Prince (erk) explicitly (README: faster
   // and more accurate than the adams default on this plant) ...
   EXPECT_EQ(study.scenario.simulation.integrator.method, IntegratorMethod::kErk);
   // ... and is otherwise the default study written out in full.

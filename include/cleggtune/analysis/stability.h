@@ -1,7 +1,7 @@
 // Local stability of the sampled-data loop (issue 5): the one-step map
 //   x_{k+1} = F(x_k),   x = [q (8), I_all (3), I_reset (3)]
 // over one sample period Ts, linearised by central finite differences through
-// the real closed-loop step (controller law + CVODE/ARKODE interval), at rest
+// the real closed-loop step (controller law + CVODE or erk interval), at rest
 // at the initial configuration with the reference held still (e = 0, U = 0).
 //
 // The controller's memory enters U only through the sliding surface

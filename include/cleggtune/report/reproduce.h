@@ -44,7 +44,7 @@ struct ReproduceOptions {
                                       PlatformMode::kCompensated};
   // Replaces simulation.integrator for every run of the reproduction (the
   // linearisation has its own, StabilityOptions::integrator); nullopt keeps
-  // the study's. ARKODE Dormand-Prince at rtol 1e-10 is ~3x faster than
+  // the study's. Dormand-Prince (erk) at rtol 1e-10 is ~3x faster than
   // CVODE Adams at 1e-8 on this loop and closer to the converged answer.
   std::optional<IntegratorOptions> integrator =
       IntegratorOptions{IntegratorMethod::kErk, 1e-10, 1e-12, 100000};

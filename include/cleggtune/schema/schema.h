@@ -7,7 +7,7 @@
 //     double rtol = 1e-8;
 //     template <typename Archive>
 //     void Serialize(Archive* a) {
-//       a->Visit("method", &method, Key().Doc("CVODE adams | bdf, or ARKODE erk"));
+//       a->Visit("method", &method, Key().Doc("CVODE adams | bdf, or the in-house erk"));
 //       a->Visit("rtol", &rtol, Key().Range(Range::Positive()).Doc("relative tolerance"));
 //     }
 //   };
