@@ -104,7 +104,9 @@ std::string TimeLeftText(const std::vector<const ProgressMeter*>& meters) {
 std::string FormatDuration(double seconds) {
   const double s = std::max(0.0, seconds);
   char text[48];
-  if (s < 0.95) {
+  // Tenths below 10 s: at the end of a run a whole second is a large part
+  // of what is left.
+  if (s < 9.95) {
     std::snprintf(text, sizeof text, "%.1f s", s);
   } else if (s < 59.5) {
     std::snprintf(text, sizeof text, "%.0f s", s);

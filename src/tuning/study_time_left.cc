@@ -54,7 +54,8 @@ void StudyTimeLeft::Update(double t, int index, StudyStep step, long queries, st
   }
   const double model = std::max(0.0, model_seconds);
   if (c.step == StudyStep::kSearch) {
-    c.search.points.push_back({t - c.search.start, static_cast<double>(queries), model});
+    c.search.points.push_back({t - c.search.start, static_cast<double>(queries), model,
+                               static_cast<double>(front_size)});
     c.front_size = front_size;
   } else if (c.step == StudyStep::kComparison) {
     c.comparison.points.push_back({t - c.comparison.start, static_cast<double>(queries), model});
@@ -108,6 +109,19 @@ double SearchCap(const StudyShape& s) {
 
 // The time `trace` took to reach q queries (linear between its points);
 // nullopt beyond its last point.
+// The front size `trace` had at q queries (linear between its points; its
+// last beyond them); nullopt without points.
+template <typename P>
+std::optional<double> FrontAt(const std::vector<P>& points, double q) {
+  if (points.empty()) return std::nullopt;
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const double f0 = points[k - 1].front, q0 = points[k - 1].q;
+    const double f1 = points[k].front, q1 = points[k].q;
+    if (q <= q1) return q1 > q0 ? f0 + (f1 - f0) * (q - q0) / (q1 - q0) : f1;
+  }
+  return points.back().front;
+}
+
 template <typename P>
 std::optional<double> TimeAt(const std::vector<P>& points, double q) {
   for (std::size_t k = 1; k < points.size(); ++k) {
@@ -143,7 +157,9 @@ std::optional<double> StudyTimeLeft::StepLeft(const Trace& trace, const Trace* p
   return std::max(0.0, *predicted - elapsed);
 }
 
-double StudyTimeLeft::NominalShare() const { return std::min(1.0, 4.0 / std::max(1, shape_.samples)); }
+double StudyTimeLeft::NominalShare() const {
+  return std::min(1.0, kNominalRunsPerRobust / std::max(1, shape_.samples));
+}
 
 std::size_t StudyTimeLeft::NominalFrontSize() const {
   if (!current_) return 0;
@@ -155,13 +171,23 @@ std::size_t StudyTimeLeft::NominalFrontSize() const {
   const double q = c.comparison.points.empty() ? 0.0 : c.comparison.points.back().q;
   if (c.step == StudyStep::kComparison && q >= e / 4 && c.comparison_front > 0)
     return static_cast<std::size_t>(std::min(e, std::round(static_cast<double>(c.comparison_front) * e / q)));
-  if (!done_.empty() && done_.back().front_size > 0) return done_.back().front_size;
-  if (c.step == StudyStep::kComparison) return c.front_size;
-  // Before it, as many as the robust front has: the front so far grown in
-  // proportion to the evaluations.
+  // Before it: the previous controller's nominal front, scaled by this
+  // robust front against that one's at the same evaluation count.
   const double at = c.search.points.empty() ? 0.0 : c.search.points.back().q;
-  if (!(at > 0)) return c.front_size;
-  return static_cast<std::size_t>(std::min(e, std::round(static_cast<double>(c.front_size) * e / at)));
+  if (!done_.empty() && done_.back().front_size > 0) {
+    const Controller& p = done_.back();
+    const double nominal = static_cast<double>(p.front_size);
+    const double q_now = c.step == StudyStep::kSearch ? at : e;
+    const std::optional<double> then = FrontAt(p.search.points, q_now);
+    if (!then || !(*then > 0) || !(c.front_size > 0)) return p.front_size;
+    return static_cast<std::size_t>(std::round(nominal * static_cast<double>(c.front_size) / *then));
+  }
+  // The first controller: a share of the robust front, the front so far
+  // grown in proportion to the evaluations.
+  const double robust = c.step == StudyStep::kSearch && at > 0
+                            ? std::min(e, static_cast<double>(c.front_size) * e / at)
+                            : static_cast<double>(c.front_size);
+  return static_cast<std::size_t>(std::round(kNominalFrontShare * robust));
 }
 
 std::optional<double> StudyTimeLeft::SearchTotal() const {

@@ -119,7 +119,9 @@ TEST(TimeLeftText, SumsTheMetersAndSaysWhenAPartIsUnknown) {
 TEST(FormatDuration, SecondsMinutesHours) {
   EXPECT_EQ(FormatDuration(0.44), "0.4 s");
   EXPECT_EQ(FormatDuration(-3.0), "0.0 s");
-  EXPECT_EQ(FormatDuration(6.2), "6 s");
+  EXPECT_EQ(FormatDuration(6.2), "6.2 s");
+  EXPECT_EQ(FormatDuration(9.94), "9.9 s");
+  EXPECT_EQ(FormatDuration(9.96), "10 s");
   EXPECT_EQ(FormatDuration(59.4), "59 s");
   EXPECT_EQ(FormatDuration(59.6), "1 min 00 s");
   EXPECT_EQ(FormatDuration(125.0), "2 min 05 s");

@@ -21,32 +21,34 @@ struct Line {
 };
 
 // A study whose searches cost T(q) = a q + m (q - every) (the comparison
-// search a 4/S q + the same model time): the first round, `every`
-// evaluations, is the design (no model time), each later evaluation costs
-// its run and m of model time. The sampling costs a per front point.
-// Reported as `tune` reports it: a line at each step's start, one every
-// `every` evaluations, the robust front growing in proportion to the
-// evaluations up to `front` points. Returns the lines; *end is when the
-// study ends.
+// search a kNominalRunsPerRobust / S q + the same model time): the first
+// round, `every` evaluations, is the design (no model time), each later
+// evaluation costs its run and m of model time. The sampling costs a per
+// point of the nominal front, which has kNominalFrontShare of the robust
+// front's `front` points. Reported as `tune` reports it: a line at each
+// step's start, one every `every` evaluations, each front growing in
+// proportion to the evaluations. Returns the lines; *end is when the study
+// ends.
 std::vector<Line> Synthetic(const StudyShape& s, double a, double m, std::size_t front, long every, double* end) {
   std::vector<Line> lines;
   double t = 0.0;
-  const auto search = [&](int i, StudyStep step, double cost) {
+  const auto nominal = static_cast<std::size_t>(std::round(kNominalFrontShare * static_cast<double>(front)));
+  const auto search = [&](int i, StudyStep step, double cost, std::size_t size) {
     const double t0 = t;
     lines.push_back({t0, i, step, 0, 0});
     for (long q = every; q <= s.evaluations; q += every) {
       const double model = m * static_cast<double>(q - every);
       t = t0 + cost * static_cast<double>(q) + model;
       lines.push_back(
-          {t, i, step, q, front * static_cast<std::size_t>(q) / static_cast<std::size_t>(s.evaluations), model});
+          {t, i, step, q, size * static_cast<std::size_t>(q) / static_cast<std::size_t>(s.evaluations), model});
     }
   };
   for (int i = 0; i < s.controllers; ++i) {
-    search(i, StudyStep::kSearch, a);
+    search(i, StudyStep::kSearch, a, front);
     if (s.comparison) {
-      search(i, StudyStep::kComparison, a * 4.0 / s.samples);
-      lines.push_back({t, i, StudyStep::kSampling, 0, front});
-      t += a * static_cast<double>(front);
+      search(i, StudyStep::kComparison, a * kNominalRunsPerRobust / s.samples, nominal);
+      lines.push_back({t, i, StudyStep::kSampling, 0, nominal});
+      t += a * static_cast<double>(nominal);
     }
   }
   *end = t;
@@ -69,16 +71,17 @@ TEST(StudyTimeLeft, UnknownUntilTheFirstSearchHasAMeasuredCost) {
 
 TEST(StudyTimeLeft, ARobustSurrogateStudyIsPredictedExactlyFromItsSecondRound) {
   // Two controllers, 100 evaluations, 16 plant samples, the comparison:
-  // search 0.1 * 100 + 0.01 * 90 = 10.9 s, comparison 2.5 + 0.9 = 3.4 s,
-  // sampling 10 points x 0.1 s: 15.3 s a controller, 30.6 s in all.
+  // search 0.1 * 100 + 0.01 * 90 = 10.9 s, comparison 0.75 + 0.9 = 1.65 s,
+  // sampling 20 points (of a robust front of 30) x 0.1 s: 14.55 s a
+  // controller, 29.1 s in all.
   StudyShape s;
   s.controllers = 2;
   s.evaluations = 100;
   s.samples = 16;
   s.comparison = true;
   double end = 0.0;
-  const std::vector<Line> lines = Synthetic(s, 0.1, 0.01, 10, 10, &end);
-  ASSERT_NEAR(end, 30.6, 1e-9);
+  const std::vector<Line> lines = Synthetic(s, 0.1, 0.01, 30, 10, &end);
+  ASSERT_NEAR(end, 29.1, 1e-9);
   StudyTimeLeft left(s, 0.0);
   int checked = 0;
   for (const Line& l : lines) {
@@ -164,7 +167,7 @@ TEST(StudyTimeLeft, BudgetSecondsCapsEachControllersWholeWork) {
   s.controllers = 2;
   s.evaluations = 100;
   s.seconds = 8.0;
-  s.samples = 16;
+  s.samples = 2;  // a nominal run costs 0.6 of a robust evaluation
   s.comparison = true;
   StudyTimeLeft left(s, 0.0);
   left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
@@ -173,9 +176,10 @@ TEST(StudyTimeLeft, BudgetSecondsCapsEachControllersWholeWork) {
   const double t = 0.1 * 30 + 1e-4 * 900;  // 3.09 s
   left.Update(t, 0, StudyStep::kSearch, 30, 3);
   ASSERT_TRUE(left.SecondsLeft().has_value());
-  // This controller: min(search 7.91, 6 - t) + comparison 3.5 + sampling
-  // 1 = 7.41, capped at 8 - t = 4.91; the next: min(6 + 4.5, 8) = 8
-  // (no model time reported: the searches' growth shows as their rate).
+  // At 0.104 s an evaluation (no model time reported: the searches' growth
+  // shows as their rate), this controller: min(search 7.28, 6 - t) +
+  // comparison 6.24 + sampling 7 x 0.104 = 9.9, capped at 8 - t = 4.91; the
+  // next: min(6 + 6.24 + 0.73, 8) = 8.
   EXPECT_NEAR(*left.SecondsLeft(), (8.0 - t) + 8.0, 1e-9);
   // Without the comparison the search may use all of the 8 s.
   s.comparison = false;
@@ -209,6 +213,30 @@ TEST(StudyTimeLeft, TheLaterControllersCostWhatTheMeasuredOnesDid) {
   // then the comparison and the sampling as measured.
   left.Update(7.5, 1, StudyStep::kSearch, 20, 10);
   EXPECT_NEAR(*left.SecondsLeft(), 5.25 + 1.0 + 0.5, 1e-9);
+}
+
+TEST(StudyTimeLeft, TheNominalFrontFollowsThePreviousControllersShare) {
+  // The first controller's robust front had 30 points and its nominal one
+  // 15, sampled in 1.5 s (0.1 s a point). The second one's robust front is
+  // heading for 20 points (10 at half its evaluations): its nominal front
+  // is taken as 10, its sampling 1 s. Its search has 1 s left (at its
+  // pace), its comparison takes what the first one's did (0.5 s).
+  StudyShape s;
+  s.controllers = 2;
+  s.evaluations = 100;
+  s.samples = 16;
+  s.comparison = true;
+  StudyTimeLeft left(s, 0.0);
+  left.Update(0.0, 0, StudyStep::kSearch, 0, 0);
+  left.Update(1.0, 0, StudyStep::kSearch, 50, 15);
+  left.Update(2.0, 0, StudyStep::kSearch, 100, 30);
+  left.Update(2.0, 0, StudyStep::kComparison, 0, 0);
+  left.Update(2.5, 0, StudyStep::kComparison, 100, 15);
+  left.Update(2.5, 0, StudyStep::kSampling, 0, 15);
+  left.Update(4.0, 1, StudyStep::kSearch, 0, 0);
+  left.Update(5.0, 1, StudyStep::kSearch, 50, 10);
+  ASSERT_TRUE(left.SecondsLeft().has_value());
+  EXPECT_NEAR(*left.SecondsLeft(), 1.0 + 0.5 + 1.0, 1e-9);
 }
 
 }  // namespace

@@ -24,11 +24,18 @@
 //  - a later controller's step takes the time profile of the same step of
 //    the controller before it, scaled by its own pace so far;
 //  - the comparison search has the search's model time (same gains, same
-//    budget) and the cost of a nominal run per evaluation: 4/S of a robust
-//    one on S plant samples (measured on studies/robust_paper.yaml: 0.27
-//    for S = 16), until a comparison has been measured;
-//  - the sampling costs a robust evaluation per point of the nominal front
-//    (as many as the robust front is heading for) until one was measured;
+//    budget) and the cost of a nominal run per evaluation:
+//    kNominalRunsPerRobust / S of a robust one on S plant samples (a robust
+//    evaluation is one batch of S members, each cheaper than a run alone),
+//    until a comparison has been measured;
+//  - the sampling costs a robust evaluation (without model time) per point
+//    of the nominal front: the comparison's front so far, grown to its
+//    budget, once it has a quarter of its evaluations; before that the
+//    previous controller's nominal front scaled by how this controller's
+//    robust front compares with that one's at the same evaluation count
+//    (for the first controller: kNominalFrontShare of the robust front
+//    grown in proportion to the evaluations); once one sampling was
+//    measured, its cost per point;
 //  - the controllers not started yet cost what the last one did;
 //  - budget.seconds caps each controller's whole work: the search at
 //    kRobustSearchShare of it when a comparison follows, the rest after it.
@@ -45,6 +52,17 @@ namespace cleggtune::tuning {
 // comparison follows it (the comparison and its sampling get the rest and
 // whatever the search left).
 inline constexpr double kRobustSearchShare = 0.75;
+
+// A nominal run's cost in robust evaluations on S plant samples is
+// kNominalRunsPerRobust / S: measured on studies/robust_paper.yaml (S = 16,
+// 2026-12-22), the classic comparison's 800 nominal evaluations took 0.074
+// of as many robust ones (1.18 / S); a batch member costs 1.38 ms, a run
+// alone 1.70 ms (docs/simulation.md).
+inline constexpr double kNominalRunsPerRobust = 1.2;
+// The nominal front's size as a share of the robust front's, until a
+// comparison says: measured 0.62 to 0.93 (median 0.66) for the two
+// controllers of studies/robust_paper.yaml with either search.
+inline constexpr double kNominalFrontShare = 2.0 / 3.0;
 
 struct StudyShape {
   int controllers = 1;
@@ -79,6 +97,7 @@ class StudyTimeLeft {
     double t = 0.0;      // s from the step's start
     double q = 0.0;      // queries
     double model = 0.0;  // model seconds so far
+    double front = 0.0;  // the search's front size
   };
   struct Trace {  // one search from its start
     double start = 0.0;
@@ -109,7 +128,7 @@ class StudyTimeLeft {
   // own fit, else from `predicted` (its duration, from earlier steps).
   std::optional<double> StepLeft(const Trace& trace, const Trace* previous, std::optional<double> previous_seconds,
                                  std::optional<double> predicted) const;
-  // Of a robust evaluation's cost, a nominal run's: 4/S.
+  // Of a robust evaluation's cost, a nominal run's: kNominalRunsPerRobust / S.
   double NominalShare() const;
   // The points the current controller's nominal front will have.
   std::size_t NominalFrontSize() const;
