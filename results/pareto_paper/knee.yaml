@@ -31,5 +31,5 @@ limits: null  # m/s, rad/s x4
 controllers:
   - {name: SMC, type: smc, lambda1: 28, kD: 11.5, delta: 0.8, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: SMC+Clegg, type: smc_clegg, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC knee", type: smc, lambda1: 25.6468649486, kD: 0.100000002501, delta: 1.99997312976, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 19.1336593876, kD: 0.1, delta: 2, K_Cl: 1, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC knee", type: smc, lambda1: 25.922016597, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 18.4655030336, kD: 0.1, delta: 2, K_Cl: 1, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

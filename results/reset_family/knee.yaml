@@ -35,9 +35,9 @@ controllers:
   - {name: SMC+partial, type: smc_reset, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, pole: 0, gamma: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: STA, type: sta, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: STA+reset, type: sta_reset, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, K_Cl: 0.5, pole: 0, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC knee", type: smc, lambda1: 25.3469416176, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 17.7493208407, kD: 0.105314653948, delta: 1.9852841705, K_Cl: 0.969447359985, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 23.2748613015, kD: 0.119902601185, delta: 1.98838992925, K_Cl: 0.999994324867, pole: 49.9849019903, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+partial knee", type: smc_reset, lambda1: 15.5291395781, kD: 0.100040357269, delta: 1.99982430398, K_Cl: 0.937795471421, pole: 0, gamma: 0.628286810549, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "STA knee", type: sta, lambda1: 3.32274920045, k1: 0.0107203946199, k2: 0, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "STA+reset knee", type: sta_reset, lambda1: 27.4579002517, k1: 0.0100000627296, k2: 0, delta: 0.131568477736, K_Cl: 0.754368010592, pole: 0.227355996377, gamma: -0.0360930806859, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC knee", type: smc, lambda1: 23.8144077501, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 19.7136278328, kD: 0.1, delta: 2, K_Cl: 0.96929307282, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 18.5194929419, kD: 0.100000527777, delta: 2, K_Cl: 1, pole: 50, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+partial knee", type: smc_reset, lambda1: 14.993402029, kD: 0.1, delta: 2, K_Cl: 0.972003221293, pole: 0, gamma: -0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA knee", type: sta, lambda1: 3.31199795574, k1: 0.0100107594875, k2: 0, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA+reset knee", type: sta_reset, lambda1: 26.8883116573, k1: 0.0101651842484, k2: 0, delta: 0.888167925583, K_Cl: 0.388931499871, pole: 11.688598531, gamma: -0.133857956801, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

@@ -36,8 +36,8 @@ controllers:
   - {name: STA, type: sta, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: STA+reset, type: sta_reset, lambda1: 10, k1: 1, k2: 0.5, delta: 0.5, K_Cl: 0.5, pole: 0, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: "SMC knee", type: smc, lambda1: 15.1798988425, kD: 1.29663804537, delta: 0.793667420849, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 11.1645260203, kD: 0.100185978438, delta: 1.94288467387, K_Cl: 0.999285746839, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 14.5464508294, kD: 0.100216527908, delta: 1.93368909339, K_Cl: 0.988661814842, pole: 0.0693518098656, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+partial knee", type: smc_reset, lambda1: 14.6713035572, kD: 0.1, delta: 2, K_Cl: 1, pole: 0, gamma: 0.268246491152, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "STA knee", type: sta, lambda1: 7.1894373182, k1: 0.01, k2: 0, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "STA+reset knee", type: sta_reset, lambda1: 12.3841803722, k1: 0.01, k2: 0, delta: 2, K_Cl: 0.781700874864, pole: 41.2071391908, gamma: 0.793390337611, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 13.9626588156, kD: 0.100241894504, delta: 2, K_Cl: 1, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+FORE knee", type: smc_reset, lambda1: 12.5491592382, kD: 0.102910264284, delta: 1.99610817717, K_Cl: 0.99558019463, pole: 49.9922623256, gamma: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+partial knee", type: smc_reset, lambda1: 11.0304338158, kD: 0.1, delta: 2, K_Cl: 1, pole: 0, gamma: 0.0850872854758, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA knee", type: sta, lambda1: 6.70391545572, k1: 0.0100005550366, k2: 0, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "STA+reset knee", type: sta_reset, lambda1: 12.1314901709, k1: 0.0100135132775, k2: 0, delta: 1.9999885848, K_Cl: 0.997764451805, pole: 13.319238646, gamma: 0.56637063171, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

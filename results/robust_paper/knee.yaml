@@ -31,5 +31,5 @@ limits: null  # m/s, rad/s x4
 controllers:
   - {name: SMC, type: smc, lambda1: 28, kD: 11.5, delta: 0.8, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
   - {name: SMC+Clegg, type: smc_clegg, lambda1: 28, kD: 11.5, delta: 0.8, K_Cl: 0.5, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC knee", type: smc, lambda1: 18.7765510656, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
-  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 15.3195711218, kD: 0.1, delta: 1.01800501203, K_Cl: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC knee", type: smc, lambda1: 19.2512758466, kD: 0.100004175319, delta: 1.99999999993, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: "SMC+Clegg knee", type: smc_clegg, lambda1: 21.1448181667, kD: 0.125063258168, delta: 1.27689180331, K_Cl: 0.547725251061, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

@@ -1,6 +1,5 @@
-# SMC+Clegg picked from results/robust_paper (the knee): front row 96 of 198.
+# SMC+Clegg picked from results/robust_paper (the knee): front row 99 of 234.
 # Written by: cleggtune pick results/robust_paper --controller 'SMC+Clegg' --out results/robust_paper_pick/smc_clegg_knee.yaml --knee --ros2-params smc_clegg_controller
-# SMC+Clegg is effectively smc: K_Cl 0 acts as 0 (no reset term in s).
 # Run: cleggtune simulate <this file>
 # Fully resolved study config (every default written out); cleggtune reads it back.
 name: robust_paper_pick
@@ -31,4 +30,4 @@ disturbances:
 noise: {position_std: 0, seed: 1}
 limits: null  # m/s, rad/s x4
 controllers:
-  - {name: SMC+Clegg, type: smc_clegg, lambda1: 15.3195711218, kD: 0.1, delta: 1.01800501203, K_Cl: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC+Clegg, type: smc_clegg, lambda1: 21.1448181667, kD: 0.125063258168, delta: 1.27689180331, K_Cl: 0.547725251061, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

@@ -1,19 +1,18 @@
-# ROS 2 parameters of a smc_clegg controller node: SMC+Clegg picked from results/robust_paper (the knee, front row 96).
+# ROS 2 parameters of a smc_clegg controller node: SMC+Clegg picked from results/robust_paper (the knee, front row 99).
 # Everything the law and its task need (docs/deploy.md): the controller's keys as in a study's controllers[]
 # entry and sample_time (the study's simulation.sample_time), then the study's key paths (plant.*, reference.*,
 # limits when set). SI units, angles in rad (reference.tilt_deg in deg).
 # Load with: ros2 run <package> <executable> --ros-args --params-file <this file>
-# SMC+Clegg is effectively smc: K_Cl 0 acts as 0 (no reset term in s).
 # The reference starts at the end effector's initial position, the forward kinematics of
 # plant.initial_state: h0 = [0.4835533905932738, 0.0, 0.6000000000000001] m.
 smc_clegg_controller:
   ros__parameters:
     controller_name: SMC+Clegg
     controller_type: smc_clegg
-    lambda1: 15.3195711218  # 1/s
-    kD: 0.1  # m/s
-    delta: 1.01800501203  # m
-    K_Cl: 0.0
+    lambda1: 21.1448181667  # 1/s
+    kD: 0.125063258168  # m/s
+    delta: 1.27689180331  # m
+    K_Cl: 0.547725251061
     reset_filter_window: 5  # samples
     reset_dwell: 0.0  # s
     reset_deadband: 0.0  # m/s

@@ -1,4 +1,4 @@
-# SMC picked from results/robust_paper (the knee): front row 187 of 361.
+# SMC picked from results/robust_paper (the knee): front row 163 of 292.
 # Written by: cleggtune pick results/robust_paper --controller 'SMC' --out results/robust_paper_pick/smc_knee.yaml --knee --ros2-params smc_controller
 # Run: cleggtune simulate <this file>
 # Fully resolved study config (every default written out); cleggtune reads it back.
@@ -30,4 +30,4 @@ disturbances:
 noise: {position_std: 0, seed: 1}
 limits: null  # m/s, rad/s x4
 controllers:
-  - {name: SMC, type: smc, lambda1: 18.7765510656, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC, type: smc, lambda1: 19.2512758466, kD: 0.100004175319, delta: 1.99999999993, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

@@ -1,4 +1,4 @@
-# ROS 2 parameters of a smc controller node: SMC picked from results/robust_paper (the knee, front row 187).
+# ROS 2 parameters of a smc controller node: SMC picked from results/robust_paper (the knee, front row 163).
 # Everything the law and its task need (docs/deploy.md): the controller's keys as in a study's controllers[]
 # entry and sample_time (the study's simulation.sample_time), then the study's key paths (plant.*, reference.*,
 # limits when set). SI units, angles in rad (reference.tilt_deg in deg).
@@ -9,9 +9,9 @@ smc_controller:
   ros__parameters:
     controller_name: SMC
     controller_type: smc
-    lambda1: 18.7765510656  # 1/s
-    kD: 0.1  # m/s
-    delta: 2.0  # m
+    lambda1: 19.2512758466  # 1/s
+    kD: 0.100004175319  # m/s
+    delta: 1.99999999993  # m
     reset_filter_window: 5  # samples
     sigma_min: 0.001
     damping: 0.01  # m

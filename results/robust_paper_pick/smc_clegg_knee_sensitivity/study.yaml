@@ -27,4 +27,4 @@ disturbances:
 noise: {position_std: 0, seed: 1}
 limits: null  # m/s, rad/s x4
 controllers:
-  - {name: SMC+Clegg, type: smc_clegg, lambda1: 15.3195711218, kD: 0.1, delta: 1.01800501203, K_Cl: 0, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC+Clegg, type: smc_clegg, lambda1: 21.1448181667, kD: 0.125063258168, delta: 1.27689180331, K_Cl: 0.547725251061, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}

@@ -27,4 +27,4 @@ disturbances:
 noise: {position_std: 0, seed: 1}
 limits: null  # m/s, rad/s x4
 controllers:
-  - {name: SMC, type: smc, lambda1: 18.7765510656, kD: 0.1, delta: 2, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
+  - {name: SMC, type: smc, lambda1: 19.2512758466, kD: 0.100004175319, delta: 1.99999999993, reset_filter_window: 5, sigma_min: 0.001, damping: 0.01}
