@@ -107,8 +107,6 @@ double SearchCap(const StudyShape& s) {
   return s.comparison ? s.seconds * kRobustSearchShare : s.seconds;
 }
 
-// The time `trace` took to reach q queries (linear between its points);
-// nullopt beyond its last point.
 // The front size `trace` had at q queries (linear between its points; its
 // last beyond them); nullopt without points.
 template <typename P>
@@ -122,6 +120,8 @@ std::optional<double> FrontAt(const std::vector<P>& points, double q) {
   return points.back().front;
 }
 
+// The time `trace` took to reach q queries (linear between its points);
+// nullopt beyond its last point.
 template <typename P>
 std::optional<double> TimeAt(const std::vector<P>& points, double q) {
   for (std::size_t k = 1; k < points.size(); ++k) {
