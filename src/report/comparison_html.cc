@@ -2,7 +2,6 @@
 #include "cleggtune/report/comparison_html.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 
 #include "cleggtune/common/number_format.h"
@@ -14,16 +13,6 @@ namespace cleggtune {
 namespace {
 
 const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
-
-std::string ShellWord(const std::string& text) {
-  bool plain = !text.empty();
-  for (char c : text)
-    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || std::string("-_./+=:,").find(c) != std::string::npos);
-  if (plain) return text;
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
 
 std::string ValueText(const std::string& metric, double v) {
   const std::string unit = MetricUnit(metric);
@@ -51,8 +40,7 @@ std::string ComparisonHtml(const tuning::ComparisonResult& r) {
       s.name = f.name + " (" + std::to_string(f.points.size()) + " points, " + f.dir + ")";
       s.colour = kColours[i % 8];
       s.dashed = i >= 8;
-      s.command = "cleggtune pick " + ShellWord(f.dir) + " --controller " + ShellWord(f.name) +
-                  " --rank {rank} --out picked.yaml";
+      s.command = PickCommandTemplate(f.dir, f.name);
       for (std::size_t k = 0; k < f.points.size(); ++k) {
         ExplorerPoint p;
         p.x = f.points[k][0];

@@ -3,8 +3,10 @@
 #include "cleggtune/report/front_explorer.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
+#include <string>
 
 #include "cleggtune/render/page_script.h"
 #include "report/front_explorer_script.h"
@@ -129,7 +131,22 @@ std::string DataJson(const std::vector<ExplorerSeries>& series, const ExplorerOp
   return s.str();
 }
 
+std::string ShellWord(const std::string& text) {
+  bool plain = !text.empty();
+  for (char c : text)
+    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || std::string("-_./+=:,").find(c) != std::string::npos);
+  if (plain) return text;
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 }  // namespace
+
+std::string PickCommandTemplate(const std::string& results_dir, const std::string& controller) {
+  return "cleggtune pick " + ShellWord(results_dir) + " --controller " + ShellWord(controller) +
+         " --rank {rank} --out picked.yaml";
+}
 
 std::string FrontExplorerHtml(const std::vector<ExplorerSeries>& series, const ExplorerOptions& o) {
   return page_script::Fragment("cg-explorer", "explorer", o.id, o.fallback_html, DataJson(series, o),

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 
 #include "cleggtune/common/file_name.h"
@@ -23,18 +22,6 @@ const char* const kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff
 std::string ValueText(const std::string& metric, double v) {
   const std::string unit = MetricUnit(metric);
   return Significant(v, 4) + (unit.empty() || !std::isfinite(v) ? "" : " " + unit);
-}
-
-// Shell quoting for the pick command: single quotes unless the text is
-// plain (letters, digits and -_./+=:,).
-std::string ShellWord(const std::string& text) {
-  bool plain = !text.empty();
-  for (char c : text)
-    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || std::string("-_./+=:,").find(c) != std::string::npos);
-  if (plain) return text;
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
 }
 
 // The gains exactly as front_<controller>.csv writes them (those the
@@ -84,8 +71,7 @@ std::vector<ExplorerSeries> ExplorerSeriesOf(const TuningStudyResult& r) {
     f.key = name;
     f.name = name + (robust ? " robust" : "") + " front (" + std::to_string(c.front.size()) + " points)";
     f.colour = kColours[i % 6];
-    f.command = "cleggtune pick " + ShellWord(r.out_dir) + " --controller " + ShellWord(name) +
-                " --rank {rank} --out picked.yaml";
+    f.command = PickCommandTemplate(r.out_dir, name);
     for (std::size_t k = 0; k < c.front.size(); ++k) {
       const TunedPoint& p = c.front[k];
       ExplorerPoint e;

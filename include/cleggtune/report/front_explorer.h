@@ -58,6 +58,12 @@ struct ExplorerSeries {
   std::vector<ExplorerPoint> points;
 };
 
+// ExplorerSeries::command for the front of `controller` in the results
+// directory `results_dir`: `cleggtune pick DIR --controller NAME --rank
+// {rank} --out picked.yaml`, each word in single quotes unless it is plain
+// (letters, digits and -_./+=:,).
+std::string PickCommandTemplate(const std::string& results_dir, const std::string& controller);
+
 struct ExplorerOptions {
   std::string id = "explorer";  // the element id prefix (unique in the page)
   std::string title, x_label, y_label;
