@@ -160,17 +160,21 @@ Evaluation ClosedLoopProblem::EvaluateWithin(const std::vector<double>& x, const
       return watch.Observe(m.samples, [&](int i) { return RunMetric(m, i, Ts); });
     };
   }
-  const RunResult r = loop_.Run(Controller(x), options);
+  const ControllerConfig controller = Controller(x);
+  return EvaluationOf(loop_.Run(controller, options), watch, limits, controller);
+}
+
+Evaluation ClosedLoopProblem::EvaluationOf(const RunResult& r, const ExceedanceWatch& watch,
+                                           const EvaluationLimits& limits, const ControllerConfig& controller) const {
   Evaluation e;
   e.completed = r.status == RunStatus::kOk;
   e.status = ToString(r.status);
   e.progress = samples_ > 0 ? static_cast<double>(r.samples) / static_cast<double>(samples_) : 1.0;
   if (e.completed) e.progress = 1.0;
   e.message = r.message;
-  const Metrics& m = r.metrics;
-  e.metrics = RunMetricValues(m, r.samples, r.stop_time);
+  e.metrics = RunMetricValues(r.metrics, r.samples, r.stop_time);
   if (!limits.max_bounds.empty()) e.exceeded = watch.exceeded();
-  AddDelayMargin(Controller(x), &e);
+  AddDelayMargin(controller, &e);
   return e;
 }
 
@@ -202,19 +206,7 @@ std::vector<Evaluation> ClosedLoopProblem::EvaluateBatchWithin(const std::vector
   const BatchRunResult runs = batch.Run(controllers, options);
   std::vector<Evaluation> out;
   out.reserve(k);
-  for (std::size_t i = 0; i < k; ++i) {
-    const RunResult& r = runs.members[i];
-    Evaluation e;
-    e.completed = r.status == RunStatus::kOk;
-    e.status = ToString(r.status);
-    e.progress = samples_ > 0 ? static_cast<double>(r.samples) / static_cast<double>(samples_) : 1.0;
-    if (e.completed) e.progress = 1.0;
-    e.message = r.message;
-    e.metrics = RunMetricValues(r.metrics, r.samples, r.stop_time);
-    if (!limits.max_bounds.empty()) e.exceeded = watches[i].exceeded();
-    AddDelayMargin(controllers[i], &e);
-    out.push_back(std::move(e));
-  }
+  for (std::size_t i = 0; i < k; ++i) out.push_back(EvaluationOf(runs.members[i], watches[i], limits, controllers[i]));
   return out;
 }
 

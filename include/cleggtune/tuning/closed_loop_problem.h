@@ -127,6 +127,11 @@ class ClosedLoopProblem : public Problem {
   static std::string GainsText(const ControllerConfig& c, int digits = 4);
 
  private:
+  // The Evaluation of run `r` of `controller` (the run watched by `watch`
+  // when a `max` bound is set), with its delay margin when constrained.
+  Evaluation EvaluationOf(const RunResult& r, const ExceedanceWatch& watch, const EvaluationLimits& limits,
+                          const ControllerConfig& controller) const;
+
   const ClosedLoop& loop_;
   ControllerConfig base_;
   SearchSpace space_;
